@@ -1,0 +1,96 @@
+//! The wire messages between the world and the agents, `#[repr(C)]` so that they cross
+//! process boundaries through iceoryx2 shared memory unchanged.
+//!
+//! The in-process engine passes the very same structs by reference, which is what makes
+//! the multi-process run reproduce it bit for bit. Every message carries
+//! [`PROTOCOL_VERSION`] and an explicit iceoryx2 type name, so that two builds that
+//! disagree on the layout refuse to connect instead of misreading each other.
+//!
+//! Not for: validation policy (the world decides what it accepts, see
+//! `swarm_world::world::World::apply_command`), transport (see the `ipc` modules).
+
+use iceoryx2::prelude::ZeroCopySend;
+
+/// Bumped whenever a field of any message changes.
+pub const PROTOCOL_VERSION: u32 = 1;
+
+/// One radio message as delivered to an agent: the sender's broadcast plus the time at
+/// which the medium delivered it.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("swarm::RadioMsg::v1")]
+pub struct RadioMsg {
+    /// Agent id of the sender.
+    pub sender: u32,
+    pub _reserved: u32,
+    /// Simulated time at which the sender measured and sent it (its tick time).
+    pub sent_at: f64,
+    /// Simulated time at which the radio delivered it to this recipient.
+    pub arrived_at: f64,
+    /// Sender's measured position (true + GPS noise) at `sent_at`.
+    pub pos: [f64; 3],
+    /// Sender's measured velocity (true + GPS noise) at `sent_at`.
+    pub vel: [f64; 3],
+}
+
+/// What the world sends an agent at each of its sensor ticks. Over iceoryx2 it is the
+/// user header of a `[RadioMsg]` slice that holds the delivered messages.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("swarm::SenseHeader::v1")]
+pub struct SenseHeader {
+    pub version: u32,
+    /// The agent this sample is for.
+    pub agent: u32,
+    /// Sequence number, strictly increasing per agent; the command must echo it.
+    pub seq: u64,
+    /// World step index of this tick.
+    pub step: u64,
+    /// Simulated time of this tick (`step * dt`).
+    pub t: f64,
+    /// The agent's own GPS fix: true position + inner noise.
+    pub pos: [f64; 3],
+    /// The agent's own GPS velocity: true velocity + inner noise.
+    pub vel: [f64; 3],
+    /// Target position broadcast by the ground station (target scenarios).
+    pub target: [f64; 3],
+    /// Number of radio messages that follow.
+    pub n_msgs: u32,
+    /// Bit flags, see `SENSE_FLAG_*`.
+    pub flags: u32,
+}
+
+/// The world asks the agent to stop after answering this sample.
+pub const SENSE_FLAG_SHUTDOWN: u32 = 1;
+
+/// What an agent answers to a [`SenseHeader`].
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("swarm::Command::v1")]
+pub struct Command {
+    pub version: u32,
+    /// The agent that sends it; must match the service it arrives on.
+    pub agent: u32,
+    /// The `seq` of the sense sample this command answers.
+    pub seq: u64,
+    /// Desired velocity `v_i^d` (m/s); the world holds it until the next command.
+    pub desired_vel: [f64; 3],
+    /// Simulated time at which this agent's sensor clock fires next (s).
+    pub next_tick: f64,
+    /// The broadcast the radio carries to the others.
+    pub broadcast: Broadcast,
+}
+
+/// An agent's radio broadcast: its measured state, stamped with its tick time.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("swarm::Broadcast::v1")]
+pub struct Broadcast {
+    pub pos: [f64; 3],
+    pub vel: [f64; 3],
+    /// Tick time at which `pos` and `vel` were measured.
+    pub stamp: f64,
+    /// 1 to send, 0 to stay silent this tick.
+    pub enabled: u32,
+    pub _reserved: u32,
+}
