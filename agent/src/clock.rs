@@ -1,0 +1,128 @@
+//! The agent's own sensor clock: period t_s, a phase, a per-agent rate error (drift)
+//! and per-tick jitter, all drawn from the agent's own random stream (seed, agent id).
+//! Not for: mapping ticks to world steps (the world serves a tick at the first step at
+//! or after it, DESIGN §4).
+
+use rand::RngExt;
+use rand_distr::StandardNormal;
+use swarm_common::config::{Config, Phase};
+use swarm_common::rng::{stream, SimRng, Stream};
+
+/// When this agent's sensors fire, in simulated seconds.
+#[derive(Debug, Clone)]
+pub struct SensorClock {
+    /// Own period: `t_s (1 + drift)`.
+    period: f64,
+    phase: f64,
+    jitter: f64,
+    /// Index of the last tick handed out.
+    k: u64,
+    rng: SimRng,
+}
+
+impl SensorClock {
+    /// The clock of agent `id`: phase 0 (`sync`) or uniform in `[0, t_s)` (`random`), a
+    /// rate error uniform in `±clock.drift_ppm`, Gaussian jitter of `clock.jitter` s.
+    pub fn new(cfg: &Config, id: u32) -> Self {
+        let mut rng = stream(cfg.seed, Stream::Clock, id as u64);
+        let t_s = cfg.robot.sensor_period;
+        let u: f64 = rng.random();
+        let phase = match cfg.clock.phase {
+            Phase::Sync => 0.0,
+            Phase::Random => u * t_s,
+        };
+        let w: f64 = rng.random();
+        let drift = (2.0 * w - 1.0) * cfg.clock.drift_ppm * 1e-6;
+        SensorClock {
+            period: t_s * (1.0 + drift),
+            phase,
+            jitter: cfg.clock.jitter,
+            k: 0,
+            rng,
+        }
+    }
+
+    fn tick_time(&mut self, k: u64) -> f64 {
+        let nominal = self.phase + k as f64 * self.period;
+        if self.jitter > 0.0 {
+            let z: f64 = self.rng.sample(StandardNormal);
+            (nominal + self.jitter * z).max(0.0)
+        } else {
+            nominal
+        }
+    }
+
+    /// The time of the first tick.
+    pub fn first_tick(&mut self) -> f64 {
+        self.k = 0;
+        self.tick_time(0)
+    }
+
+    /// The time of the next tick. Jitter never accumulates: tick k is at
+    /// `phase + k · period + jitter_k`.
+    pub fn next_tick(&mut self) -> f64 {
+        self.k += 1;
+        self.tick_time(self.k)
+    }
+
+    /// This clock's own period (s).
+    pub fn period(&self) -> f64 {
+        self.period
+    }
+
+    /// This clock's phase (s).
+    pub fn phase(&self) -> f64 {
+        self.phase
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sync_clock_ticks_on_multiples_of_t_s() {
+        let mut cfg = Config::default();
+        cfg.clock.phase = Phase::Sync;
+        let mut c = SensorClock::new(&cfg, 3);
+        assert_eq!(c.first_tick(), 0.0);
+        assert_eq!(c.next_tick(), 0.2);
+        assert_eq!(c.next_tick(), 0.4);
+    }
+
+    #[test]
+    fn random_phases_are_in_range_and_differ() {
+        let cfg = Config::default();
+        let phases: Vec<f64> = (0..50).map(|i| SensorClock::new(&cfg, i).phase()).collect();
+        assert!(phases.iter().all(|p| (0.0..0.2).contains(p)));
+        let mut sorted = phases.clone();
+        sorted.sort_by(f64::total_cmp);
+        sorted.dedup();
+        assert_eq!(sorted.len(), 50);
+    }
+
+    #[test]
+    fn drift_changes_the_period_within_bounds() {
+        let mut cfg = Config::default();
+        cfg.clock.drift_ppm = 1000.0;
+        for i in 0..20 {
+            let p = SensorClock::new(&cfg, i).period();
+            assert!((p - 0.2).abs() <= 0.2 * 1e-3 + 1e-15);
+            assert_ne!(p, 0.2);
+        }
+    }
+
+    #[test]
+    fn jitter_does_not_accumulate() {
+        let mut cfg = Config::default();
+        cfg.clock.phase = Phase::Sync;
+        cfg.clock.jitter = 0.01;
+        let mut c = SensorClock::new(&cfg, 1);
+        c.first_tick();
+        let mut last = 0.0;
+        for _ in 0..999 {
+            last = c.next_tick();
+        }
+        assert!((last - 999.0 * 0.2).abs() < 0.1, "tick 999 at {last}");
+    }
+}
