@@ -64,10 +64,18 @@ impl std::fmt::Display for SenseError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             SenseError::Version { got } => {
-                write!(f, "sense sample has protocol version {got}, this agent speaks {PROTOCOL_VERSION}")
+                write!(
+                    f,
+                    "sense sample has protocol version {got}, this agent speaks {PROTOCOL_VERSION}"
+                )
             }
-            SenseError::WrongAgent { got, mine } => write!(f, "sense sample for agent {got} reached agent {mine}"),
-            SenseError::NonFinite => write!(f, "sense sample holds a non-finite time, position or velocity"),
+            SenseError::WrongAgent { got, mine } => {
+                write!(f, "sense sample for agent {got} reached agent {mine}")
+            }
+            SenseError::NonFinite => write!(
+                f,
+                "sense sample holds a non-finite time, position or velocity"
+            ),
         }
     }
 }
@@ -138,7 +146,12 @@ impl Agent {
                 mine: self.id,
             });
         }
-        let finite = s.t.is_finite() && s.pos.iter().chain(&s.vel).chain(&s.target).all(|x| x.is_finite());
+        let finite = s.t.is_finite()
+            && s.pos
+                .iter()
+                .chain(&s.vel)
+                .chain(&s.target)
+                .all(|x| x.is_finite());
         if !finite {
             return Err(SenseError::NonFinite);
         }
@@ -186,7 +199,9 @@ mod tests {
         let mut cfg = Config::default();
         cfg.flocking.v_flock = 10.0;
         let mut a = Agent::new(0, &cfg);
-        let c = a.on_sense(&sense(0, 0.0, [0.0; 3], [1.0, 0.0, 0.0]), &[]).unwrap();
+        let c = a
+            .on_sense(&sense(0, 0.0, [0.0; 3], [1.0, 0.0, 0.0]), &[])
+            .unwrap();
         assert_eq!(c.desired_vel, [4.0, 0.0, 0.0]);
     }
 
@@ -238,7 +253,9 @@ mod tests {
             ..Default::default()
         };
         // At rest (no SPP); repulsion from (3, 4): (−1.8, −2.4).
-        let c = a.on_sense(&sense(0, 1.0, [0.0; 3], [0.0; 3]), &[m]).unwrap();
+        let c = a
+            .on_sense(&sense(0, 1.0, [0.0; 3], [0.0; 3]), &[m])
+            .unwrap();
         assert!((c.desired_vel[0] + 1.8).abs() < 1e-15 && (c.desired_vel[1] + 2.4).abs() < 1e-15);
         // 1.5 s later with nothing new the neighbour has timed out.
         let c = a.on_sense(&sense(0, 2.5, [0.0; 3], [0.0; 3]), &[]).unwrap();

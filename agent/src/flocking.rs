@@ -68,7 +68,9 @@ pub fn flocking_velocity<'a>(
     neighbours: impl Iterator<Item = (&'a Vec3, &'a Vec3)>,
     p: &FlockingParams,
 ) -> Vec3 {
-    self_propulsion(v_i, p.v_flock) + shill_wall(x_i, v_i, p) + pair_terms(x_i, v_i, neighbours, &p.pair)
+    self_propulsion(v_i, p.v_flock)
+        + shill_wall(x_i, v_i, p)
+        + pair_terms(x_i, v_i, neighbours, &p.pair)
 }
 
 #[cfg(test)]
@@ -138,7 +140,9 @@ mod tests {
         let p = params();
         // x = (51, 51): r = 51√2 = 72.125, R̃ = 50√2 = 70.711, r − R̃ = √2.
         // s = 0.5 (sin(π/2 · √2 − π/2) + 1) = 0.802849.
-        let s = 0.5 * ((std::f64::consts::FRAC_PI_2 * 2f64.sqrt() - std::f64::consts::FRAC_PI_2).sin() + 1.0);
+        let s = 0.5
+            * ((std::f64::consts::FRAC_PI_2 * 2f64.sqrt() - std::f64::consts::FRAC_PI_2).sin()
+                + 1.0);
         assert!((s - 0.802_849).abs() < 1e-6);
         let u = v(-1.0, -1.0) / 2f64.sqrt();
         let expect = (u * 2.0 - Vec3::zeros()) * (2.0 * s);
@@ -152,7 +156,12 @@ mod tests {
         let p = params();
         let n = [(v(3.0, 4.0), v(2.0, 0.0))];
         // SPP (2, 0); shill 0; repulsion (−1.8, −2.4); friction 20 · (0, 0)/25 = 0.
-        let got = flocking_velocity(&Vec3::zeros(), &v(2.0, 0.0), n.iter().map(|(x, v)| (x, v)), &p);
+        let got = flocking_velocity(
+            &Vec3::zeros(),
+            &v(2.0, 0.0),
+            n.iter().map(|(x, v)| (x, v)),
+            &p,
+        );
         assert!((got - v(0.2, -2.4)).norm() < 1e-14);
     }
 }

@@ -67,7 +67,8 @@ impl NeighbourTable {
 
     /// Forgets neighbours whose last message arrived more than `timeout` before `now`.
     pub fn expire(&mut self, now: f64, timeout: f64) {
-        self.entries.retain(|e| now - e.arrived_at <= timeout + 1e-9);
+        self.entries
+            .retain(|e| now - e.arrived_at <= timeout + 1e-9);
     }
 
     /// The held neighbours, sorted by id.
@@ -101,10 +102,21 @@ mod tests {
     #[test]
     fn keeps_latest_sent_per_sender_sorted() {
         let mut t = NeighbourTable::new();
-        t.merge(0, &[msg(5, 1.0, 2.0, 1.0), msg(2, 1.0, 2.0, 2.0), msg(5, 0.8, 2.1, 3.0)]);
+        t.merge(
+            0,
+            &[
+                msg(5, 1.0, 2.0, 1.0),
+                msg(2, 1.0, 2.0, 2.0),
+                msg(5, 0.8, 2.1, 3.0),
+            ],
+        );
         let ids: Vec<u32> = t.iter().map(|n| n.id).collect();
         assert_eq!(ids, vec![2, 5]);
-        assert_eq!(t.iter().nth(1).unwrap().pos.x, 1.0, "older message arriving later is ignored");
+        assert_eq!(
+            t.iter().nth(1).unwrap().pos.x,
+            1.0,
+            "older message arriving later is ignored"
+        );
         t.merge(0, &[msg(5, 1.2, 2.2, 4.0)]);
         assert_eq!(t.iter().nth(1).unwrap().pos.x, 4.0);
     }

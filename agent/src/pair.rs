@@ -71,8 +71,13 @@ mod tests {
         // |d| = 5 < 8: (5 − 8)/5 · (3, 4) = (−1.8, −2.4), magnitude 3 = D (r0 − |d|).
         let r = repulsion(&Vec3::new(3.0, 4.0, 0.0), &P);
         assert!((r - Vec3::new(-1.8, -2.4, 0.0)).norm() < 1e-15);
-        let p2 = PairParams { repulsion: 0.5, ..P };
-        assert!((repulsion(&Vec3::new(3.0, 4.0, 0.0), &p2) - Vec3::new(-0.9, -1.2, 0.0)).norm() < 1e-15);
+        let p2 = PairParams {
+            repulsion: 0.5,
+            ..P
+        };
+        assert!(
+            (repulsion(&Vec3::new(3.0, 4.0, 0.0), &p2) - Vec3::new(-0.9, -1.2, 0.0)).norm() < 1e-15
+        );
     }
 
     #[test]
@@ -89,13 +94,21 @@ mod tests {
     #[test]
     fn repulsion_in_3d_by_hand() {
         // d = (0, 0, 2): (2 − 8)/2 · (0,0,2) = (0, 0, −6).
-        assert_eq!(repulsion(&Vec3::new(0.0, 0.0, 2.0), &P), Vec3::new(0.0, 0.0, -6.0));
+        assert_eq!(
+            repulsion(&Vec3::new(0.0, 0.0, 2.0), &P),
+            Vec3::new(0.0, 0.0, -6.0)
+        );
     }
 
     #[test]
     fn friction_by_hand() {
         // |d| = 10: 20 · ((1,0) − (0,1)) / 100 = (0.2, −0.2).
-        let f = viscous_friction(&Vec3::new(6.0, 8.0, 0.0), &Vec3::new(0.0, 1.0, 0.0), &Vec3::new(1.0, 0.0, 0.0), &P);
+        let f = viscous_friction(
+            &Vec3::new(6.0, 8.0, 0.0),
+            &Vec3::new(0.0, 1.0, 0.0),
+            &Vec3::new(1.0, 0.0, 0.0),
+            &P,
+        );
         assert!((f - Vec3::new(0.2, -0.2, 0.0)).norm() < 1e-15);
     }
 
@@ -104,8 +117,14 @@ mod tests {
         // |d| = 0.5 < r_min = 1: 20 · (2, 0) / 1 = (40, 0); at the same point too.
         let v_i = Vec3::zeros();
         let v_j = Vec3::new(2.0, 0.0, 0.0);
-        assert_eq!(viscous_friction(&Vec3::new(0.5, 0.0, 0.0), &v_i, &v_j, &P), Vec3::new(40.0, 0.0, 0.0));
-        assert_eq!(viscous_friction(&Vec3::zeros(), &v_i, &v_j, &P), Vec3::new(40.0, 0.0, 0.0));
+        assert_eq!(
+            viscous_friction(&Vec3::new(0.5, 0.0, 0.0), &v_i, &v_j, &P),
+            Vec3::new(40.0, 0.0, 0.0)
+        );
+        assert_eq!(
+            viscous_friction(&Vec3::zeros(), &v_i, &v_j, &P),
+            Vec3::new(40.0, 0.0, 0.0)
+        );
     }
 
     #[test]

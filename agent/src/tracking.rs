@@ -54,7 +54,13 @@ pub fn saturated_attraction(v_trg: &Vec3, v0: f64) -> Vec3 {
 /// Eq. (10): `v_i^d = ṽ_i^trg + Σ_j (v_ij^rep + v_ij^frict)` over the neighbours heard,
 /// with the local centre of mass taken over the same neighbours. Not yet saturated at
 /// v_max. `neighbours` yields measured (position, velocity) and must be re-iterable.
-pub fn tracking_velocity<'a, I>(x_i: &Vec3, v_i: &Vec3, x_trg: &Vec3, neighbours: I, p: &TrackingParams) -> Vec3
+pub fn tracking_velocity<'a, I>(
+    x_i: &Vec3,
+    v_i: &Vec3,
+    x_trg: &Vec3,
+    neighbours: I,
+    p: &TrackingParams,
+) -> Vec3
 where
     I: Iterator<Item = (&'a Vec3, &'a Vec3)> + Clone,
 {
@@ -120,7 +126,10 @@ mod tests {
         let a = target_attraction(&Vec3::zeros(), &v(5.0, 0.0), &v(8.0, 0.0), &p);
         assert_eq!(a, Vec3::zeros());
         // Agent exactly on the CoM and the CoM exactly on the target: zero, not NaN.
-        assert_eq!(target_attraction(&Vec3::zeros(), &Vec3::zeros(), &Vec3::zeros(), &p), Vec3::zeros());
+        assert_eq!(
+            target_attraction(&Vec3::zeros(), &Vec3::zeros(), &Vec3::zeros(), &p),
+            Vec3::zeros()
+        );
     }
 
     #[test]
@@ -137,7 +146,13 @@ mod tests {
         // Neighbour at (3, 4) at rest, agent at rest at 0, target far along x.
         // CoM = (1.5, 2), |.| = 2.5 < r_CoM → 0. CoM→target ≈ (98.5, −2) → s = 1.
         let n = [(v(3.0, 4.0), Vec3::zeros())];
-        let got = tracking_velocity(&Vec3::zeros(), &Vec3::zeros(), &v(100.0, 0.0), n.iter().map(|(x, v)| (x, v)), &p);
+        let got = tracking_velocity(
+            &Vec3::zeros(),
+            &Vec3::zeros(),
+            &v(100.0, 0.0),
+            n.iter().map(|(x, v)| (x, v)),
+            &p,
+        );
         let u = unit_or_zero(&(v(100.0, 0.0) - v(1.5, 2.0)));
         let expect = u * 2.0 + v(-1.8, -2.4);
         assert!((got - expect).norm() < 1e-14);

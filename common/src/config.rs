@@ -384,47 +384,214 @@ const fn positive(hi: f64) -> Kind {
 
 /// Every configuration key with its valid range: the single source of validation.
 pub const KEYS: &[KeySpec] = &[
-    KeySpec { key: "scenario", kind: Kind::Choice(&["flocking", "target", "hover"]), meaning: "experiment" },
-    KeySpec { key: "agents", kind: Kind::Int { lo: 1, hi: 100_000 }, meaning: "N" },
-    KeySpec { key: "duration", kind: positive(1e7), meaning: "simulated seconds" },
-    KeySpec { key: "seed", kind: Kind::Int { lo: 0, hi: i64::MAX }, meaning: "random seed" },
-    KeySpec { key: "robot.tau_ctrl", kind: positive(1e3), meaning: "τ_CTRL, Eq. 1" },
-    KeySpec { key: "robot.a_max", kind: positive(1e3), meaning: "a_max, Eq. 1" },
-    KeySpec { key: "robot.v_max", kind: positive(1e3), meaning: "v_max" },
-    KeySpec { key: "robot.sensor_period", kind: positive(1e3), meaning: "t_s" },
-    KeySpec { key: "robot.gps_sigma", kind: closed(0.0, 1e3), meaning: "σ_s, App. B" },
-    KeySpec { key: "robot.outer_noise", kind: closed(0.0, 1e3), meaning: "σ, Eq. 1" },
-    KeySpec { key: "radio.range", kind: closed(0.0, 1e6), meaning: "r_c" },
-    KeySpec { key: "radio.delay", kind: closed(0.0, 1e3), meaning: "t_del" },
-    KeySpec { key: "radio.jitter", kind: closed(0.0, 1e3), meaning: "delay jitter" },
-    KeySpec { key: "radio.loss", kind: closed(0.0, 1.0), meaning: "loss probability" },
-    KeySpec { key: "radio.neighbour_timeout", kind: positive(1e6), meaning: "neighbour table timeout" },
-    KeySpec { key: "flocking.v_flock", kind: closed(0.0, 1e3), meaning: "v_flock, Eq. 2" },
-    KeySpec { key: "flocking.repulsion", kind: closed(0.0, 1e3), meaning: "D, Eq. 3" },
-    KeySpec { key: "flocking.r0", kind: closed(0.0, 1e4), meaning: "r_0, Eq. 3" },
-    KeySpec { key: "flocking.friction", kind: closed(0.0, 1e6), meaning: "C_frict, Eq. 4" },
-    KeySpec { key: "flocking.r_min", kind: positive(1e4), meaning: "r_min, Eq. 4" },
-    KeySpec { key: "flocking.arena_size", kind: positive(1e7), meaning: "R, Eq. 5" },
-    KeySpec { key: "flocking.shill", kind: closed(0.0, 1e3), meaning: "C_shill, Eq. 5" },
-    KeySpec { key: "flocking.wall_width", kind: positive(1e4), meaning: "d, Eq. 5-6" },
-    KeySpec { key: "target.v0", kind: closed(0.0, 1e3), meaning: "v_0, Eq. 8-9" },
-    KeySpec { key: "target.r_com", kind: closed(0.0, 1e6), meaning: "r_CoM, Eq. 8" },
-    KeySpec { key: "target.r_trg", kind: closed(0.0, 1e6), meaning: "r_trg, Eq. 8" },
-    KeySpec { key: "target.transition", kind: positive(1e4), meaning: "d, Eq. 8" },
-    KeySpec { key: "target.position", kind: Kind::Vec3 { max_abs: 1e7 }, meaning: "x_trg at t=0" },
-    KeySpec { key: "target.velocity", kind: Kind::Vec3 { max_abs: 1e3 }, meaning: "target velocity" },
-    KeySpec { key: "clock.mode", kind: Kind::Choice(&["lockstep", "realtime"]), meaning: "time model" },
-    KeySpec { key: "clock.dt", kind: positive(1.0), meaning: "world step" },
-    KeySpec { key: "clock.speed", kind: positive(1e6), meaning: "realtime pacing" },
-    KeySpec { key: "clock.phase", kind: Kind::Choice(&["sync", "random"]), meaning: "sensor clock phase" },
-    KeySpec { key: "clock.drift_ppm", kind: closed(0.0, 1e5), meaning: "clock rate error" },
-    KeySpec { key: "clock.jitter", kind: closed(0.0, 1e3), meaning: "tick jitter" },
-    KeySpec { key: "clock.agent_timeout", kind: positive(3600.0), meaning: "lockstep wait (wall s)" },
-    KeySpec { key: "record.interval", kind: closed(0.0, 1e6), meaning: "recording interval" },
-    KeySpec { key: "record.steady_after", kind: closed(0.0, 1e7), meaning: "start of time averages" },
-    KeySpec { key: "space.dims", kind: Kind::Int { lo: 2, hi: 3 }, meaning: "dimensions" },
-    KeySpec { key: "init.size", kind: positive(1e7), meaning: "initial square side" },
-    KeySpec { key: "metrics.collision_distance", kind: closed(0.0, 1e6), meaning: "collision threshold" },
+    KeySpec {
+        key: "scenario",
+        kind: Kind::Choice(&["flocking", "target", "hover"]),
+        meaning: "experiment",
+    },
+    KeySpec {
+        key: "agents",
+        kind: Kind::Int { lo: 1, hi: 100_000 },
+        meaning: "N",
+    },
+    KeySpec {
+        key: "duration",
+        kind: positive(1e7),
+        meaning: "simulated seconds",
+    },
+    KeySpec {
+        key: "seed",
+        kind: Kind::Int {
+            lo: 0,
+            hi: i64::MAX,
+        },
+        meaning: "random seed",
+    },
+    KeySpec {
+        key: "robot.tau_ctrl",
+        kind: positive(1e3),
+        meaning: "τ_CTRL, Eq. 1",
+    },
+    KeySpec {
+        key: "robot.a_max",
+        kind: positive(1e3),
+        meaning: "a_max, Eq. 1",
+    },
+    KeySpec {
+        key: "robot.v_max",
+        kind: positive(1e3),
+        meaning: "v_max",
+    },
+    KeySpec {
+        key: "robot.sensor_period",
+        kind: positive(1e3),
+        meaning: "t_s",
+    },
+    KeySpec {
+        key: "robot.gps_sigma",
+        kind: closed(0.0, 1e3),
+        meaning: "σ_s, App. B",
+    },
+    KeySpec {
+        key: "robot.outer_noise",
+        kind: closed(0.0, 1e3),
+        meaning: "σ, Eq. 1",
+    },
+    KeySpec {
+        key: "radio.range",
+        kind: closed(0.0, 1e6),
+        meaning: "r_c",
+    },
+    KeySpec {
+        key: "radio.delay",
+        kind: closed(0.0, 1e3),
+        meaning: "t_del",
+    },
+    KeySpec {
+        key: "radio.jitter",
+        kind: closed(0.0, 1e3),
+        meaning: "delay jitter",
+    },
+    KeySpec {
+        key: "radio.loss",
+        kind: closed(0.0, 1.0),
+        meaning: "loss probability",
+    },
+    KeySpec {
+        key: "radio.neighbour_timeout",
+        kind: positive(1e6),
+        meaning: "neighbour table timeout",
+    },
+    KeySpec {
+        key: "flocking.v_flock",
+        kind: closed(0.0, 1e3),
+        meaning: "v_flock, Eq. 2",
+    },
+    KeySpec {
+        key: "flocking.repulsion",
+        kind: closed(0.0, 1e3),
+        meaning: "D, Eq. 3",
+    },
+    KeySpec {
+        key: "flocking.r0",
+        kind: closed(0.0, 1e4),
+        meaning: "r_0, Eq. 3",
+    },
+    KeySpec {
+        key: "flocking.friction",
+        kind: closed(0.0, 1e6),
+        meaning: "C_frict, Eq. 4",
+    },
+    KeySpec {
+        key: "flocking.r_min",
+        kind: positive(1e4),
+        meaning: "r_min, Eq. 4",
+    },
+    KeySpec {
+        key: "flocking.arena_size",
+        kind: positive(1e7),
+        meaning: "R, Eq. 5",
+    },
+    KeySpec {
+        key: "flocking.shill",
+        kind: closed(0.0, 1e3),
+        meaning: "C_shill, Eq. 5",
+    },
+    KeySpec {
+        key: "flocking.wall_width",
+        kind: positive(1e4),
+        meaning: "d, Eq. 5-6",
+    },
+    KeySpec {
+        key: "target.v0",
+        kind: closed(0.0, 1e3),
+        meaning: "v_0, Eq. 8-9",
+    },
+    KeySpec {
+        key: "target.r_com",
+        kind: closed(0.0, 1e6),
+        meaning: "r_CoM, Eq. 8",
+    },
+    KeySpec {
+        key: "target.r_trg",
+        kind: closed(0.0, 1e6),
+        meaning: "r_trg, Eq. 8",
+    },
+    KeySpec {
+        key: "target.transition",
+        kind: positive(1e4),
+        meaning: "d, Eq. 8",
+    },
+    KeySpec {
+        key: "target.position",
+        kind: Kind::Vec3 { max_abs: 1e7 },
+        meaning: "x_trg at t=0",
+    },
+    KeySpec {
+        key: "target.velocity",
+        kind: Kind::Vec3 { max_abs: 1e3 },
+        meaning: "target velocity",
+    },
+    KeySpec {
+        key: "clock.mode",
+        kind: Kind::Choice(&["lockstep", "realtime"]),
+        meaning: "time model",
+    },
+    KeySpec {
+        key: "clock.dt",
+        kind: positive(1.0),
+        meaning: "world step",
+    },
+    KeySpec {
+        key: "clock.speed",
+        kind: positive(1e6),
+        meaning: "realtime pacing",
+    },
+    KeySpec {
+        key: "clock.phase",
+        kind: Kind::Choice(&["sync", "random"]),
+        meaning: "sensor clock phase",
+    },
+    KeySpec {
+        key: "clock.drift_ppm",
+        kind: closed(0.0, 1e5),
+        meaning: "clock rate error",
+    },
+    KeySpec {
+        key: "clock.jitter",
+        kind: closed(0.0, 1e3),
+        meaning: "tick jitter",
+    },
+    KeySpec {
+        key: "clock.agent_timeout",
+        kind: positive(3600.0),
+        meaning: "lockstep wait (wall s)",
+    },
+    KeySpec {
+        key: "record.interval",
+        kind: closed(0.0, 1e6),
+        meaning: "recording interval",
+    },
+    KeySpec {
+        key: "record.steady_after",
+        kind: closed(0.0, 1e7),
+        meaning: "start of time averages",
+    },
+    KeySpec {
+        key: "space.dims",
+        kind: Kind::Int { lo: 2, hi: 3 },
+        meaning: "dimensions",
+    },
+    KeySpec {
+        key: "init.size",
+        kind: positive(1e7),
+        meaning: "initial square side",
+    },
+    KeySpec {
+        key: "metrics.collision_distance",
+        kind: closed(0.0, 1e6),
+        meaning: "collision threshold",
+    },
 ];
 
 const SECTIONS: &[&str] = &[
@@ -449,7 +616,9 @@ impl fmt::Display for Kind {
             ),
             Kind::Int { lo, hi } => write!(f, "an integer in [{lo}, {hi}]"),
             Kind::Choice(c) => write!(f, "one of {}", c.join(", ")),
-            Kind::Vec3 { max_abs } => write!(f, "an array of 3 numbers, each in [-{max_abs}, {max_abs}]"),
+            Kind::Vec3 { max_abs } => {
+                write!(f, "an array of 3 numbers, each in [-{max_abs}, {max_abs}]")
+            }
         }
     }
 }
@@ -585,7 +754,9 @@ fn check_table(table: &toml::Table) -> Result<(), ConfigError> {
 fn parse_override_value(text: &str) -> Value {
     let text = text.trim();
     match format!("v = {text}").parse::<toml::Table>() {
-        Ok(mut t) => t.remove("v").unwrap_or_else(|| Value::String(text.to_string())),
+        Ok(mut t) => t
+            .remove("v")
+            .unwrap_or_else(|| Value::String(text.to_string())),
         Err(_) => Value::String(text.to_string()),
     }
 }
@@ -627,7 +798,10 @@ pub fn apply_override(table: &mut toml::Table, arg: &str) -> Result<(), ConfigEr
 
 impl Config {
     /// Parses a TOML text, applies `--set` overrides in order, validates everything.
-    pub fn from_toml_with_overrides(text: &str, overrides: &[String]) -> Result<Config, ConfigError> {
+    pub fn from_toml_with_overrides(
+        text: &str,
+        overrides: &[String],
+    ) -> Result<Config, ConfigError> {
         let mut table: toml::Table = text
             .parse()
             .map_err(|e: toml::de::Error| ConfigError::Parse(e.to_string().trim().to_string()))?;
@@ -654,8 +828,8 @@ impl Config {
     /// Checks ranges of a `Config` built in code, and the cross-key constraints.
     pub fn validate(&self) -> Result<(), ConfigError> {
         // Ranges: round-trip through TOML and reuse the table-driven checks.
-        let table: toml::Table = toml::Table::try_from(self)
-            .map_err(|e| ConfigError::Parse(e.to_string()))?;
+        let table: toml::Table =
+            toml::Table::try_from(self).map_err(|e| ConfigError::Parse(e.to_string()))?;
         check_table(&table)?;
         let inconsistent = |m: String| Err(ConfigError::Inconsistent(m));
         let dt = self.clock.dt;
@@ -666,7 +840,10 @@ impl Config {
             ));
         }
         if self.duration < dt {
-            return inconsistent(format!("duration = {} is shorter than clock.dt = {dt}", self.duration));
+            return inconsistent(format!(
+                "duration = {} is shorter than clock.dt = {dt}",
+                self.duration
+            ));
         }
         let steps = self.duration / dt;
         if steps > 1e10 {
@@ -683,7 +860,9 @@ impl Config {
                 ));
             }
         }
-        if self.space.dims == 2 && (self.target.position[2] != 0.0 || self.target.velocity[2] != 0.0) {
+        if self.space.dims == 2
+            && (self.target.position[2] != 0.0 || self.target.velocity[2] != 0.0)
+        {
             return inconsistent(
                 "space.dims = 2 but target.position or target.velocity has a non-zero z; set z = 0 or space.dims = 3"
                     .to_string(),
@@ -766,7 +945,11 @@ mod tests {
     fn resolved_config_round_trips() {
         let c = Config::from_toml_with_overrides(
             "agents = 33\n[radio]\ndelay = 0.3\n",
-            &["clock.phase=sync".into(), "seed=77".into(), "target.position=[1.5, 2, 0]".into()],
+            &[
+                "clock.phase=sync".into(),
+                "seed=77".into(),
+                "target.position=[1.5, 2, 0]".into(),
+            ],
         )
         .unwrap();
         assert_eq!(c.agents, 33);
@@ -788,7 +971,11 @@ mod tests {
     fn step_grid_rounds_up_robustly() {
         let c = Config::default();
         assert_eq!(c.step_at_or_after(0.0), 0);
-        assert_eq!(c.step_at_or_after(0.2), 20, "0.2/0.01 is 20.000000000000004 in f64");
+        assert_eq!(
+            c.step_at_or_after(0.2),
+            20,
+            "0.2/0.01 is 20.000000000000004 in f64"
+        );
         assert_eq!(c.step_at_or_after(0.2001), 21);
         assert_eq!(c.step_at_or_after(-1.0), 0);
     }
@@ -800,7 +987,10 @@ mod tests {
     #[test]
     fn errors_name_key_value_and_range() {
         let e = err("[robot]\ntau_ctrl = -1.0\n");
-        assert!(e.contains("robot.tau_ctrl") && e.contains("-1") && e.contains("(0, 1000]"), "{e}");
+        assert!(
+            e.contains("robot.tau_ctrl") && e.contains("-1") && e.contains("(0, 1000]"),
+            "{e}"
+        );
         let e = err("[robot]\ntau = 1.0\n");
         assert!(e.contains("robot.tau") && e.contains("tau_ctrl"), "{e}");
         let e = err("agents = \"ten\"\n");
@@ -808,7 +998,10 @@ mod tests {
         let e = err("[radio]\nloss = nan\n");
         assert!(e.contains("radio.loss") && e.contains("nan"), "{e}");
         let e = err("[clock]\nphase = \"sometimes\"\n");
-        assert!(e.contains("clock.phase") && e.contains("sync, random"), "{e}");
+        assert!(
+            e.contains("clock.phase") && e.contains("sync, random"),
+            "{e}"
+        );
         let e = err("[clock]\ndt = 0.5\n");
         assert!(e.contains("sensor_period"), "{e}");
         let e = err("[record]\ninterval = 0.015\n");
@@ -816,7 +1009,10 @@ mod tests {
         let e = err("robot = 3\n");
         assert!(e.contains("robot") && e.contains("tau_ctrl"), "{e}");
         let e = err("[target]\nposition = [1, 2]\n");
-        assert!(e.contains("target.position") && e.contains("3 numbers"), "{e}");
+        assert!(
+            e.contains("target.position") && e.contains("3 numbers"),
+            "{e}"
+        );
         let e = err("[target]\nposition = [1, 2, 3]\n");
         assert!(e.contains("space.dims"), "{e}");
         let e = err("agents = \n");
@@ -825,7 +1021,11 @@ mod tests {
 
     #[test]
     fn bad_overrides_are_named() {
-        let o = |s: &str| Config::from_toml_with_overrides("", &[s.to_string()]).unwrap_err().to_string();
+        let o = |s: &str| {
+            Config::from_toml_with_overrides("", &[s.to_string()])
+                .unwrap_err()
+                .to_string()
+        };
         assert!(o("radio.delay").contains("key=value"));
         assert!(o("radio.dely=1").contains("radio.dely"));
         let e = o("radio.delay=-1");

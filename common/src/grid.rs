@@ -120,7 +120,12 @@ impl SpatialHash {
     }
 
     /// Distance from `points[i]` to its nearest other point, or `None` if alone.
-    pub fn nearest_distance(&self, points: &[Vec3], i: usize, buckets: &mut Vec<usize>) -> Option<f64> {
+    pub fn nearest_distance(
+        &self,
+        points: &[Vec3],
+        i: usize,
+        buckets: &mut Vec<usize>,
+    ) -> Option<f64> {
         if points.len() < 2 {
             return None;
         }
@@ -163,13 +168,17 @@ mod tests {
     use super::*;
 
     fn brute_within(points: &[Vec3], p: &Vec3, r: f64) -> Vec<usize> {
-        (0..points.len()).filter(|&j| (points[j] - p).norm() <= r).collect()
+        (0..points.len())
+            .filter(|&j| (points[j] - p).norm() <= r)
+            .collect()
     }
 
     fn pseudo_points(n: usize, spread: f64, seed: u64) -> Vec<Vec3> {
         let mut s = seed;
         let mut next = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * spread
         };
         (0..n).map(|_| Vec3::new(next(), next(), 0.0)).collect()
@@ -219,7 +228,11 @@ mod tests {
 
     #[test]
     fn three_dimensional_queries() {
-        let pts = vec![Vec3::new(0.0, 0.0, 0.0), Vec3::new(0.0, 0.0, 9.0), Vec3::new(0.0, 0.0, 11.0)];
+        let pts = vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(0.0, 0.0, 9.0),
+            Vec3::new(0.0, 0.0, 11.0),
+        ];
         let mut g = SpatialHash::new();
         g.rebuild(&pts, 10.0, 3);
         let mut scratch = Vec::new();

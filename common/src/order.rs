@@ -48,7 +48,12 @@ pub struct Spacing {
 
 /// Computes [`Spacing`] with a spatial grid of cell `cell` (any positive length; a value
 /// near the typical spacing is fastest). `None` with fewer than two agents.
-pub fn spacing(positions: &[Vec3], dims: usize, cell: f64, grid: &mut SpatialHash) -> Option<Spacing> {
+pub fn spacing(
+    positions: &[Vec3],
+    dims: usize,
+    cell: f64,
+    grid: &mut SpatialHash,
+) -> Option<Spacing> {
     if positions.len() < 2 {
         return None;
     }

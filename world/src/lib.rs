@@ -1,1 +1,19 @@
-//! placeholder
+//! `swarm-world`: the only place that knows where the robots truly are.
+//!
+//! | what | where |
+//! | --- | --- |
+//! | Eq. (1): controller acceleration, a_max, outer noise, Euler–Maruyama | [`robot`] |
+//! | Appendix B: GPS inner noise | [`gps`] |
+//! | radio medium: range r_c, delay t_del, jitter, loss | [`radio`] |
+//! | initial conditions | [`init`] |
+//! | the step pipeline (sense, commit commands, integrate, collisions) | [`world`] |
+//!
+//! Not for: controllers (see `swarm-agent`), transport or files (see `swarm-tools`).
+
+pub mod gps;
+pub mod init;
+pub mod radio;
+pub mod robot;
+pub mod world;
+
+pub use world::{Rejection, World};

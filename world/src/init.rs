@@ -1,0 +1,218 @@
+//! Initial conditions of the three scenarios (DESIGN §4), drawn from the run's `Init`
+//! random stream.
+//!
+//! * `flocking`: uniform in a square (cube) of side `init.size` centred on the arena
+//!   centre, no pair closer than r_0/2, velocities of random direction and magnitude
+//!   v_flock.
+//! * `target`: the same square at rest, centred 100 m from the target along −x.
+//! * `hover`: uniform in a disc (ball) of radius r_trg around the target, at rest.
+//!
+//! Not for: anything after t = 0.
+
+use rand::RngExt;
+use rand_distr::StandardNormal;
+use std::collections::HashMap;
+use swarm_common::config::{Config, Scenario};
+use swarm_common::rng::{stream, SimRng, Stream};
+use swarm_common::vecmath::{unit_or_zero, v3};
+use swarm_common::Vec3;
+
+/// Why the agents could not be placed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum InitError {
+    #[error(
+        "cannot place {agents} agents at least {min_dist} m apart (r0/2) in a square of side init.size = {size} m; \
+         raise init.size (about {suggest:.0} m would do) or lower agents"
+    )]
+    TooDense {
+        agents: u32,
+        min_dist: f64,
+        size: f64,
+        suggest: f64,
+    },
+}
+
+/// Distance from the target to the centre of the `target` scenario's starting square.
+pub const TARGET_START_DISTANCE: f64 = 100.0;
+
+/// Initial true positions and velocities.
+pub fn initial_state(cfg: &Config) -> Result<(Vec<Vec3>, Vec<Vec3>), InitError> {
+    let mut rng = stream(cfg.seed, Stream::Init, 0);
+    let n = cfg.agents as usize;
+    let dims = cfg.dims();
+    let target = v3(cfg.target.position);
+    match cfg.scenario {
+        Scenario::Flocking => {
+            let pos = square(cfg, &mut rng, Vec3::zeros())?;
+            let vel = (0..n)
+                .map(|_| random_direction(&mut rng, dims) * cfg.flocking.v_flock)
+                .collect();
+            Ok((pos, vel))
+        }
+        Scenario::Target => {
+            let centre = target - Vec3::new(TARGET_START_DISTANCE, 0.0, 0.0);
+            Ok((square(cfg, &mut rng, centre)?, vec![Vec3::zeros(); n]))
+        }
+        Scenario::Hover => {
+            let r = cfg.target.r_trg;
+            let pos = (0..n)
+                .map(|_| {
+                    // Uniform in the ball: direction × r · u^(1/dims).
+                    let u: f64 = rng.random();
+                    target + random_direction(&mut rng, dims) * (r * u.powf(1.0 / dims as f64))
+                })
+                .collect();
+            Ok((pos, vec![Vec3::zeros(); n]))
+        }
+    }
+}
+
+/// A uniformly random unit vector in `dims` dimensions.
+fn random_direction(rng: &mut SimRng, dims: usize) -> Vec3 {
+    loop {
+        let mut v = Vec3::zeros();
+        for k in 0..dims {
+            v[k] = rng.sample(StandardNormal);
+        }
+        let u = unit_or_zero(&v);
+        if u != Vec3::zeros() {
+            return u;
+        }
+    }
+}
+
+/// Uniform in a square (cube) of side `init.size` around `centre`, no pair closer than
+/// r_0/2: random sequential placement with a grid of cells of side r_0/2.
+fn square(cfg: &Config, rng: &mut SimRng, centre: Vec3) -> Result<Vec<Vec3>, InitError> {
+    let n = cfg.agents as usize;
+    let dims = cfg.dims();
+    let size = cfg.init.size;
+    let min_dist = cfg.flocking.r0 / 2.0;
+    let mut pos: Vec<Vec3> = Vec::with_capacity(n);
+    let cell = min_dist.max(1e-9);
+    let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
+    let key = |p: &Vec3| {
+        let f = |x: f64| (x / cell).floor() as i64;
+        [f(p.x), f(p.y), if dims == 3 { f(p.z) } else { 0 }]
+    };
+    let budget = 1000 * n as u64 + 10_000;
+    let mut tries = 0u64;
+    while pos.len() < n {
+        tries += 1;
+        if tries > budget {
+            // Random sequential packing of discs jams near 55% coverage.
+            let area_per = std::f64::consts::PI * min_dist * min_dist / 4.0 / 0.4;
+            let suggest = if dims == 3 {
+                (n as f64 * min_dist.powi(3) / 0.3).cbrt()
+            } else {
+                (n as f64 * area_per).sqrt()
+            };
+            return Err(InitError::TooDense {
+                agents: cfg.agents,
+                min_dist,
+                size,
+                suggest,
+            });
+        }
+        let mut p = centre;
+        for k in 0..dims {
+            p[k] += (rng.random::<f64>() - 0.5) * size;
+        }
+        if min_dist > 0.0 {
+            let c = key(&p);
+            let zr = if dims == 3 { 1 } else { 0 };
+            let mut ok = true;
+            'scan: for dz in -zr..=zr {
+                for dy in -1..=1 {
+                    for dx in -1..=1 {
+                        if let Some(list) = grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) {
+                            if list
+                                .iter()
+                                .any(|&j| (pos[j as usize] - p).norm() < min_dist)
+                            {
+                                ok = false;
+                                break 'scan;
+                            }
+                        }
+                    }
+                }
+            }
+            if !ok {
+                continue;
+            }
+            grid.entry(c).or_default().push(pos.len() as u32);
+        }
+        pos.push(p);
+    }
+    Ok(pos)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn min_pair(p: &[Vec3]) -> f64 {
+        let mut m = f64::INFINITY;
+        for i in 0..p.len() {
+            for j in i + 1..p.len() {
+                m = m.min((p[i] - p[j]).norm());
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn flocking_start_respects_square_spacing_and_speed() {
+        let cfg = Config::default();
+        let (p, v) = initial_state(&cfg).unwrap();
+        assert_eq!(p.len(), 10);
+        assert!(p
+            .iter()
+            .all(|x| x.x.abs() <= 17.5 && x.y.abs() <= 17.5 && x.z == 0.0));
+        assert!(min_pair(&p) >= 4.0);
+        assert!(v
+            .iter()
+            .all(|v| (v.norm() - 2.0).abs() < 1e-12 && v.z == 0.0));
+    }
+
+    #[test]
+    fn target_start_is_100_m_from_target_at_rest() {
+        let mut cfg = Config::default();
+        cfg.scenario = Scenario::Target;
+        let (p, v) = initial_state(&cfg).unwrap();
+        let mean = p.iter().sum::<Vec3>() / p.len() as f64;
+        assert!((mean - Vec3::zeros()).norm() < 17.5);
+        assert!(p.iter().all(|x| x.x.abs() <= 17.5 && x.y.abs() <= 17.5));
+        assert!(v.iter().all(|v| *v == Vec3::zeros()));
+    }
+
+    #[test]
+    fn hover_start_is_inside_r_trg() {
+        let mut cfg = Config::default();
+        cfg.scenario = Scenario::Hover;
+        cfg.space.dims = 3;
+        let (p, _) = initial_state(&cfg).unwrap();
+        let t = v3(cfg.target.position);
+        assert!(p.iter().all(|x| (x - t).norm() <= 6.5));
+        assert!(p.iter().any(|x| x.z != 0.0));
+    }
+
+    #[test]
+    fn too_dense_is_a_clear_error() {
+        let mut cfg = Config::default();
+        cfg.agents = 1000;
+        let e = initial_state(&cfg).unwrap_err().to_string();
+        assert!(e.contains("1000 agents") && e.contains("init.size"), "{e}");
+    }
+
+    #[test]
+    fn seed_decides_the_start() {
+        let a = initial_state(&Config::default()).unwrap();
+        let b = initial_state(&Config::default()).unwrap();
+        let mut cfg = Config::default();
+        cfg.seed = 2;
+        let c = initial_state(&cfg).unwrap();
+        assert_eq!(a, b);
+        assert_ne!(a.0, c.0);
+    }
+}

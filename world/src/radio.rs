@@ -1,0 +1,325 @@
+//! The radio medium (DESIGN §3): who hears a broadcast, and when.
+//!
+//! A broadcast reaches every other agent whose **true** position is within `r_c` of
+//! the sender's at send time (a spatial grid, not all pairs), each copy is lost with
+//! probability `radio.loss`, and the rest arrive `t_del` (+ uniform jitter in
+//! `[0, radio.jitter]`) later, on the world's step grid. Deliveries wait in a timing
+//! wheel, then in the recipient's inbox until its next sensor tick.
+//! Not for: what an agent does with a message (see `swarm_agent::neighbours`).
+
+use rand::RngExt;
+use swarm_common::config::Config;
+use swarm_common::grid::SpatialHash;
+use swarm_common::protocol::RadioMsg;
+use swarm_common::rng::{stream, SimRng, Stream};
+use swarm_common::Vec3;
+
+/// Parameters of the medium.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RadioParams {
+    /// r_c (m).
+    pub range: f64,
+    /// t_del (s).
+    pub delay: f64,
+    /// Maximum extra delay (s).
+    pub jitter: f64,
+    /// Loss probability per copy.
+    pub loss: f64,
+    pub dt: f64,
+    pub dims: usize,
+}
+
+impl RadioParams {
+    pub fn from_config(cfg: &Config) -> Self {
+        RadioParams {
+            range: cfg.radio.range,
+            delay: cfg.radio.delay,
+            jitter: cfg.radio.jitter,
+            loss: cfg.radio.loss,
+            dt: cfg.clock.dt,
+            dims: cfg.dims(),
+        }
+    }
+}
+
+/// Message counts of the medium. `sent` counts copies addressed to agents in range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RadioStats {
+    pub sent: u64,
+    pub delivered: u64,
+    pub lost: u64,
+    /// Copies dropped because their recipient was down.
+    pub dropped_down: u64,
+}
+
+/// One broadcast on its way to a group of recipients that share a delivery step.
+#[derive(Debug, Clone)]
+struct Delivery {
+    msg: RadioMsg,
+    recipients: Vec<u32>,
+}
+
+/// The medium: a timing wheel of pending deliveries and one inbox per agent.
+#[derive(Debug, Clone)]
+pub struct RadioMedium {
+    p: RadioParams,
+    rng: SimRng,
+    wheel: Vec<Vec<Delivery>>,
+    inbox: Vec<Vec<RadioMsg>>,
+    listening: Vec<bool>,
+    grid: SpatialHash,
+    grid_step: Option<u64>,
+    scratch: Vec<usize>,
+    found: Vec<u32>,
+    recipients: Vec<(u64, u32)>,
+    pub stats: RadioStats,
+}
+
+impl RadioMedium {
+    pub fn new(p: RadioParams, seed: u64, agents: usize) -> Self {
+        let horizon = ((p.delay + p.jitter) / p.dt).ceil() as usize + 2;
+        RadioMedium {
+            p,
+            rng: stream(seed, Stream::Radio, 0),
+            wheel: vec![Vec::new(); horizon],
+            inbox: vec![Vec::new(); agents],
+            listening: vec![true; agents],
+            grid: SpatialHash::new(),
+            grid_step: None,
+            scratch: Vec::new(),
+            found: Vec::new(),
+            recipients: Vec::new(),
+            stats: RadioStats::default(),
+        }
+    }
+
+    /// Step at which a copy sent at `step` with extra delay `extra` arrives: the first
+    /// step at or after `send + t_del + extra`, and never before `step`.
+    fn delivery_step(&self, step: u64, extra: f64) -> u64 {
+        let t = step as f64 * self.p.dt + self.p.delay + extra;
+        let k = (t / self.p.dt - 1e-9).ceil().max(0.0) as u64;
+        k.max(step)
+    }
+
+    /// Sends `msg` from `sender` at world step `step`; `positions` are the true
+    /// positions at that step (the grid over them is built once per step).
+    pub fn broadcast(&mut self, step: u64, sender: u32, msg: RadioMsg, positions: &[Vec3]) {
+        if self.p.range <= 0.0 || positions.len() < 2 {
+            return;
+        }
+        if self.grid_step != Some(step) {
+            self.grid.rebuild(positions, self.p.range, self.p.dims);
+            self.grid_step = Some(step);
+        }
+        let origin = positions[sender as usize];
+        self.found.clear();
+        let found = &mut self.found;
+        self.grid.for_each_within(
+            positions,
+            &origin,
+            self.p.range,
+            &mut self.scratch,
+            |j, _| {
+                if j as u32 != sender {
+                    found.push(j as u32);
+                }
+            },
+        );
+        // Canonical order: loss and jitter draws are taken in recipient-id order.
+        self.found.sort_unstable();
+        self.recipients.clear();
+        for &j in &self.found {
+            self.stats.sent += 1;
+            if self.p.loss > 0.0 && self.rng.random::<f64>() < self.p.loss {
+                self.stats.lost += 1;
+                continue;
+            }
+            let extra = if self.p.jitter > 0.0 {
+                self.rng.random::<f64>() * self.p.jitter
+            } else {
+                0.0
+            };
+            self.recipients.push((self.delivery_step(step, extra), j));
+        }
+        // Group copies by delivery step (one group when there is no jitter).
+        self.recipients.sort_unstable();
+        let len = self.wheel.len() as u64;
+        let mut i = 0;
+        while i < self.recipients.len() {
+            let k = self.recipients[i].0;
+            let mut group = Vec::new();
+            while i < self.recipients.len() && self.recipients[i].0 == k {
+                group.push(self.recipients[i].1);
+                i += 1;
+            }
+            self.wheel[(k % len) as usize].push(Delivery {
+                msg,
+                recipients: group,
+            });
+        }
+    }
+
+    /// Moves every copy due at `step` into its recipient's inbox, stamped with its
+    /// arrival time. Called once per step, before the step's sensor ticks.
+    pub fn deliver(&mut self, step: u64) {
+        let len = self.wheel.len() as u64;
+        let slot = std::mem::take(&mut self.wheel[(step % len) as usize]);
+        let arrived_at = step as f64 * self.p.dt;
+        for d in &slot {
+            let mut m = d.msg;
+            m.arrived_at = arrived_at;
+            for &r in &d.recipients {
+                if self.listening[r as usize] {
+                    self.inbox[r as usize].push(m);
+                    self.stats.delivered += 1;
+                } else {
+                    self.stats.dropped_down += 1;
+                }
+            }
+        }
+        let mut slot = slot;
+        slot.clear();
+        self.wheel[(step % len) as usize] = slot;
+    }
+
+    /// Hands agent `id` everything delivered since its last tick: `buf` is cleared and
+    /// swapped with the inbox, so no message is copied twice.
+    pub fn take_inbox(&mut self, id: u32, buf: &mut Vec<RadioMsg>) {
+        buf.clear();
+        std::mem::swap(&mut self.inbox[id as usize], buf);
+    }
+
+    /// A recipient that is down neither queues nor receives messages (its inbox would
+    /// only grow); a restarted one listens again.
+    pub fn set_listening(&mut self, id: u32, on: bool) {
+        self.listening[id as usize] = on;
+        if !on {
+            self.inbox[id as usize].clear();
+        }
+    }
+
+    /// Copies waiting in inboxes (delivered, not yet read).
+    pub fn unread(&self) -> usize {
+        self.inbox.iter().map(|b| b.len()).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params(delay: f64, jitter: f64, loss: f64) -> RadioParams {
+        RadioParams {
+            range: 50.0,
+            delay,
+            jitter,
+            loss,
+            dt: 0.01,
+            dims: 2,
+        }
+    }
+
+    fn msg(sender: u32) -> RadioMsg {
+        RadioMsg {
+            sender,
+            sent_at: 0.0,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn delivers_in_range_after_delay_only() {
+        let mut r = RadioMedium::new(params(1.0, 0.0, 0.0), 1, 3);
+        let pos = vec![
+            Vec3::zeros(),
+            Vec3::new(50.0, 0.0, 0.0),
+            Vec3::new(50.1, 0.0, 0.0),
+        ];
+        r.broadcast(0, 0, msg(0), &pos);
+        assert_eq!(r.stats.sent, 1, "only agent 1 is within 50 m (inclusive)");
+        for k in 0..100 {
+            r.deliver(k);
+        }
+        let mut buf = Vec::new();
+        r.take_inbox(1, &mut buf);
+        assert!(buf.is_empty(), "not before t_del");
+        r.deliver(100);
+        r.take_inbox(1, &mut buf);
+        assert_eq!(buf.len(), 1);
+        assert_eq!(buf[0].arrived_at, 1.0);
+        r.take_inbox(2, &mut buf);
+        assert!(buf.is_empty());
+        assert_eq!(r.stats.delivered, 1);
+    }
+
+    #[test]
+    fn zero_delay_arrives_in_the_same_step() {
+        let mut r = RadioMedium::new(params(0.0, 0.0, 0.0), 1, 2);
+        let pos = vec![Vec3::zeros(), Vec3::new(1.0, 0.0, 0.0)];
+        r.broadcast(5, 1, msg(1), &pos);
+        r.deliver(5);
+        let mut buf = Vec::new();
+        r.take_inbox(0, &mut buf);
+        assert_eq!(buf.len(), 1);
+    }
+
+    #[test]
+    fn loss_rate_is_respected_and_counted() {
+        let n = 101;
+        let pos: Vec<Vec3> = (0..n)
+            .map(|i| Vec3::new(i as f64 * 0.1, 0.0, 0.0))
+            .collect();
+        let mut r = RadioMedium::new(params(0.0, 0.0, 0.3), 7, n);
+        for k in 0..100 {
+            r.broadcast(k, 0, msg(0), &pos);
+            r.deliver(k);
+        }
+        let s = r.stats;
+        assert_eq!(s.sent, 100 * 100);
+        assert_eq!(s.sent, s.lost + s.delivered);
+        let rate = s.lost as f64 / s.sent as f64;
+        assert!((rate - 0.3).abs() < 0.03, "loss rate {rate}");
+    }
+
+    #[test]
+    fn jitter_spreads_arrivals_within_bounds() {
+        let n = 200;
+        let pos: Vec<Vec3> = (0..n)
+            .map(|i| Vec3::new(i as f64 * 0.1, 0.0, 0.0))
+            .collect();
+        let mut r = RadioMedium::new(params(0.5, 0.2, 0.0), 3, n);
+        r.broadcast(0, 0, msg(0), &pos);
+        let mut arrivals = Vec::new();
+        let mut buf = Vec::new();
+        for k in 0..100 {
+            r.deliver(k);
+            for j in 1..n as u32 {
+                r.take_inbox(j, &mut buf);
+                arrivals.extend(buf.iter().map(|m| m.arrived_at));
+            }
+        }
+        assert_eq!(arrivals.len(), n - 1);
+        assert!(arrivals
+            .iter()
+            .all(|&t| (0.5 - 1e-9..=0.7 + 1e-9).contains(&t)));
+        let distinct: std::collections::BTreeSet<u64> = arrivals
+            .iter()
+            .map(|t| (t * 100.0).round() as u64)
+            .collect();
+        assert!(
+            distinct.len() > 10,
+            "jitter should spread arrivals: {distinct:?}"
+        );
+    }
+
+    #[test]
+    fn down_recipients_get_nothing() {
+        let mut r = RadioMedium::new(params(0.0, 0.0, 0.0), 1, 2);
+        let pos = vec![Vec3::zeros(), Vec3::new(1.0, 0.0, 0.0)];
+        r.set_listening(1, false);
+        r.broadcast(0, 0, msg(0), &pos);
+        r.deliver(0);
+        assert_eq!(r.unread(), 0);
+        assert_eq!(r.stats.dropped_down, 1);
+    }
+}

@@ -1,0 +1,165 @@
+//! The robot model of Section 2: Eq. (1) and its Euler / Euler–Maruyama integration.
+//! Pure functions over explicit parameters. Not for: the GPS noise process (see `gps`)
+//! or who decides the desired velocity (the agent).
+
+use swarm_common::vecmath::unit_or_zero;
+use swarm_common::Vec3;
+
+/// Parameters of one integration step (rapier's `IntegrationParameters`, in spirit).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IntegrationParameters {
+    /// Step (s).
+    pub dt: f64,
+    /// τ_CTRL (s).
+    pub tau_ctrl: f64,
+    /// a_max (m/s²).
+    pub a_max: f64,
+    /// σ (m²/s³): outer-noise diffusion coefficient.
+    pub outer_noise: f64,
+    /// 2 or 3: axes beyond `dims` are never touched.
+    pub dims: usize,
+}
+
+/// The deterministic part of Eq. (1):
+/// `a = (v^d − v − v^s)/|v^d − v − v^s| · min(|v^d − v − v^s| / τ_CTRL, a_max)`.
+///
+/// `v_measured = v + v^s` is what the low-level controller sees. The result relaxes the
+/// velocity error exponentially with time constant τ_CTRL, and its magnitude never
+/// exceeds a_max. Zero when the error is zero.
+#[inline]
+pub fn controller_acceleration(
+    v_desired: &Vec3,
+    v_measured: &Vec3,
+    tau_ctrl: f64,
+    a_max: f64,
+) -> Vec3 {
+    let e = v_desired - v_measured;
+    let n = e.norm();
+    unit_or_zero(&e) * (n / tau_ctrl).min(a_max)
+}
+
+/// Standard deviation of the outer-noise velocity kick per axis and step: the
+/// Euler–Maruyama increment of a diffusion coefficient σ is `sqrt(2 σ dt) ξ`.
+#[inline]
+pub fn outer_noise_std(outer_noise: f64, dt: f64) -> f64 {
+    (2.0 * outer_noise * dt).sqrt()
+}
+
+/// One Euler–Maruyama step of Eq. (1) for one robot: `x += v dt`,
+/// `v += a dt + sqrt(2 σ dt) ξ`, with `xi` the standard-normal draws per axis (only the
+/// first `dims` are used). Returns the deterministic acceleration it applied.
+#[inline]
+pub fn integrate(
+    x: &mut Vec3,
+    v: &mut Vec3,
+    v_desired: &Vec3,
+    v_gps_noise: &Vec3,
+    xi: &[f64; 3],
+    p: &IntegrationParameters,
+) -> Vec3 {
+    let a = controller_acceleration(v_desired, &(*v + v_gps_noise), p.tau_ctrl, p.a_max);
+    *x += *v * p.dt;
+    *v += a * p.dt;
+    if p.outer_noise > 0.0 {
+        let s = outer_noise_std(p.outer_noise, p.dt);
+        for k in 0..p.dims {
+            v[k] += s * xi[k];
+        }
+    }
+    a
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn small_error_is_relaxed_with_tau() {
+        // e = (2, 0) − (0.5, 0) = (1.5, 0); |e|/τ = 1.5 < 6: a = (1.5, 0).
+        let a = controller_acceleration(
+            &Vec3::new(2.0, 0.0, 0.0),
+            &Vec3::new(0.5, 0.0, 0.0),
+            1.0,
+            6.0,
+        );
+        assert_eq!(a, Vec3::new(1.5, 0.0, 0.0));
+        // τ = 2: a = (0.75, 0).
+        let a = controller_acceleration(
+            &Vec3::new(2.0, 0.0, 0.0),
+            &Vec3::new(0.5, 0.0, 0.0),
+            2.0,
+            6.0,
+        );
+        assert_eq!(a, Vec3::new(0.75, 0.0, 0.0));
+    }
+
+    #[test]
+    fn large_error_saturates_at_a_max() {
+        // e = (−6, 8), |e| = 10 → 10/1 > 6: a = 6 · (−0.6, 0.8) = (−3.6, 4.8).
+        let a = controller_acceleration(
+            &Vec3::new(-4.0, 4.0, 0.0),
+            &Vec3::new(2.0, -4.0, 0.0),
+            1.0,
+            6.0,
+        );
+        assert!((a - Vec3::new(-3.6, 4.8, 0.0)).norm() < 1e-14);
+        assert!((a.norm() - 6.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn zero_error_gives_zero_not_nan() {
+        let v = Vec3::new(1.0, 2.0, 0.0);
+        assert_eq!(controller_acceleration(&v, &v, 1.0, 6.0), Vec3::zeros());
+    }
+
+    #[test]
+    fn controller_sees_measured_velocity() {
+        // True v = 2 = desired, but GPS says 2.1: the controller brakes by 0.1/τ.
+        let p = IntegrationParameters {
+            dt: 0.01,
+            tau_ctrl: 1.0,
+            a_max: 6.0,
+            outer_noise: 0.0,
+            dims: 2,
+        };
+        let (mut x, mut v) = (Vec3::zeros(), Vec3::new(2.0, 0.0, 0.0));
+        let a = integrate(
+            &mut x,
+            &mut v,
+            &Vec3::new(2.0, 0.0, 0.0),
+            &Vec3::new(0.1, 0.0, 0.0),
+            &[0.0; 3],
+            &p,
+        );
+        assert!((a - Vec3::new(-0.1, 0.0, 0.0)).norm() < 1e-15);
+        assert_eq!(
+            x,
+            Vec3::new(0.02, 0.0, 0.0),
+            "explicit Euler: position moves with the old velocity"
+        );
+        assert!((v.x - 1.999).abs() < 1e-15);
+    }
+
+    #[test]
+    fn outer_noise_kick_by_hand() {
+        // σ = 0.2, dt = 0.01: sqrt(2 · 0.2 · 0.01) = 0.063246; ξ = (1, −2, 5), 2D ignores z.
+        let p = IntegrationParameters {
+            dt: 0.01,
+            tau_ctrl: 1.0,
+            a_max: 6.0,
+            outer_noise: 0.2,
+            dims: 2,
+        };
+        let (mut x, mut v) = (Vec3::zeros(), Vec3::zeros());
+        integrate(
+            &mut x,
+            &mut v,
+            &Vec3::zeros(),
+            &Vec3::zeros(),
+            &[1.0, -2.0, 5.0],
+            &p,
+        );
+        let s = 0.004f64.sqrt();
+        assert!((v - Vec3::new(s, -2.0 * s, 0.0)).norm() < 1e-15);
+    }
+}

@@ -1,0 +1,682 @@
+//! The world's step pipeline over explicit state, with no clocks and no I/O.
+//!
+//! One step `k` (time `t = k dt`) is:
+//! 1. [`World::due_agents`] / [`World::sense`]: every agent whose sensor tick falls in
+//!    this step gets its GPS fix and the radio messages delivered since its last tick;
+//! 2. [`World::submit`]: the answers are validated as they arrive (from any process, in
+//!    any order) and held;
+//! 3. [`World::advance`]: held commands are committed in agent-id order (desired
+//!    velocity, next tick, broadcast into the radio), Eq. (1) is integrated for every
+//!    robot, the GPS noise moves on, collisions are counted, and the radio delivers
+//!    what falls due in step `k + 1`.
+//!
+//! The lockstep and realtime transports and the in-process engine all drive this same
+//! pipeline; only when they call `advance` differs. Not for: waiting, clocks, files.
+
+use crate::gps::{gps_step, GpsError, GpsParams};
+use crate::init::{initial_state, InitError};
+use crate::radio::{RadioMedium, RadioParams, RadioStats};
+use crate::robot::{integrate, IntegrationParameters};
+use rand::RngExt;
+use rand_distr::StandardNormal;
+use swarm_common::config::Config;
+use swarm_common::order::CollisionTracker;
+use swarm_common::protocol::{Command, RadioMsg, SenseHeader, PROTOCOL_VERSION};
+use swarm_common::rng::{stream, SimRng, Stream};
+use swarm_common::vecmath::{arr, v3};
+use swarm_common::Vec3;
+
+/// Why a command was refused. The robot keeps its last valid command.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Rejection {
+    Version {
+        got: u32,
+    },
+    UnknownAgent {
+        slot: u32,
+    },
+    WrongAgent {
+        slot: u32,
+        claimed: u32,
+    },
+    /// No sense sample is awaiting an answer from this agent.
+    NotAwaiting {
+        got_seq: u64,
+    },
+    /// The command answers another sample than the one outstanding.
+    StaleSequence {
+        expected: u64,
+        got: u64,
+    },
+    NonFinite {
+        field: &'static str,
+    },
+    TooFast {
+        speed: f64,
+        v_max: f64,
+    },
+    /// A 2D run got a non-zero z component.
+    OutOfPlane {
+        field: &'static str,
+    },
+    /// `next_tick` is before 0 or absurdly far in the future.
+    BadNextTick {
+        next_tick: f64,
+    },
+}
+
+impl std::fmt::Display for Rejection {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Rejection::Version { got } => {
+                write!(f, "protocol version {got}, expected {PROTOCOL_VERSION}")
+            }
+            Rejection::UnknownAgent { slot } => write!(f, "no agent with id {slot}"),
+            Rejection::WrongAgent { slot, claimed } => {
+                write!(
+                    f,
+                    "command on agent {slot}'s service claims to be from agent {claimed}"
+                )
+            }
+            Rejection::NotAwaiting { got_seq } => {
+                write!(f, "seq {got_seq}: no sense sample is awaiting an answer")
+            }
+            Rejection::StaleSequence { expected, got } => {
+                write!(f, "seq {got}, expected {expected}")
+            }
+            Rejection::NonFinite { field } => write!(f, "{field} is not finite"),
+            Rejection::TooFast { speed, v_max } => {
+                write!(f, "desired speed {speed} m/s exceeds v_max = {v_max} m/s")
+            }
+            Rejection::OutOfPlane { field } => write!(f, "{field} has a non-zero z in a 2D run"),
+            Rejection::BadNextTick { next_tick } => {
+                write!(f, "next_tick {next_tick} s is out of range")
+            }
+        }
+    }
+}
+
+/// Where an agent slot stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SlotState {
+    /// Not joined yet: the robot holds its initial velocity.
+    Waiting,
+    Active,
+    /// Its process is gone: the robot hovers (desired velocity 0) and stays silent.
+    Down,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Slot {
+    state: SlotState,
+    next_step: u64,
+    seq: u64,
+    awaiting: bool,
+    sensed_step: u64,
+}
+
+/// Counters of the world.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct WorldStats {
+    /// Sense samples sent.
+    pub agent_ticks: u64,
+    /// Commands committed.
+    pub commands: u64,
+    pub rejected_commands: u64,
+    /// Commands committed after the agent's next tick was already due.
+    pub late_ticks: u64,
+}
+
+/// The world: true states, noise processes, radio, and agent slots.
+pub struct World {
+    cfg: Config,
+    ip: IntegrationParameters,
+    gps_p: GpsParams,
+    step: u64,
+    pos: Vec<Vec3>,
+    vel: Vec<Vec3>,
+    desired: Vec<Vec3>,
+    gps: Vec<GpsError>,
+    gps_rng: Vec<SimRng>,
+    outer_rng: Vec<SimRng>,
+    radio: RadioMedium,
+    slots: Vec<Slot>,
+    pending: Vec<Option<Command>>,
+    any_pending: bool,
+    collisions: CollisionTracker,
+    stats: WorldStats,
+}
+
+impl World {
+    /// The world at t = 0: initial conditions drawn, GPS errors drawn from their
+    /// stationary distribution, every robot holding its initial velocity.
+    pub fn new(cfg: &Config) -> Result<World, InitError> {
+        let n = cfg.agents as usize;
+        let dims = cfg.dims();
+        let (pos, vel) = initial_state(cfg)?;
+        let gps_p = GpsParams::from_sigma(cfg.robot.gps_sigma);
+        let (sx, sv) = gps_p.stationary_std();
+        let mut gps_rng: Vec<SimRng> = (0..n)
+            .map(|i| stream(cfg.seed, Stream::Gps, i as u64))
+            .collect();
+        let gps = gps_rng
+            .iter_mut()
+            .map(|r| {
+                let mut e = GpsError::default();
+                if !gps_p.is_off() {
+                    for k in 0..dims {
+                        e.pos[k] = sx * r.sample::<f64, _>(StandardNormal);
+                        e.vel[k] = sv * r.sample::<f64, _>(StandardNormal);
+                    }
+                }
+                e
+            })
+            .collect();
+        let collisions = CollisionTracker::new(cfg.metrics.collision_distance, dims, &pos);
+        let mut radio = RadioMedium::new(RadioParams::from_config(cfg), cfg.seed, n);
+        radio.deliver(0);
+        Ok(World {
+            ip: IntegrationParameters {
+                dt: cfg.clock.dt,
+                tau_ctrl: cfg.robot.tau_ctrl,
+                a_max: cfg.robot.a_max,
+                outer_noise: cfg.robot.outer_noise,
+                dims,
+            },
+            gps_p,
+            step: 0,
+            desired: vel.clone(),
+            pos,
+            vel,
+            gps,
+            gps_rng,
+            outer_rng: (0..n)
+                .map(|i| stream(cfg.seed, Stream::Outer, i as u64))
+                .collect(),
+            radio,
+            slots: vec![
+                Slot {
+                    state: SlotState::Waiting,
+                    next_step: u64::MAX,
+                    seq: 0,
+                    awaiting: false,
+                    sensed_step: 0,
+                };
+                n
+            ],
+            pending: vec![None; n],
+            any_pending: false,
+            collisions,
+            stats: WorldStats::default(),
+            cfg: cfg.clone(),
+        })
+    }
+
+    pub fn config(&self) -> &Config {
+        &self.cfg
+    }
+
+    pub fn agents(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// Current step index.
+    pub fn step(&self) -> u64 {
+        self.step
+    }
+
+    /// Current simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.cfg.time_of(self.step)
+    }
+
+    /// Whether the configured duration has been simulated.
+    pub fn finished(&self) -> bool {
+        self.step >= self.cfg.total_steps()
+    }
+
+    /// Agent `id` (re)joins; its sensor clock first fires at `first_tick` (s), or at the
+    /// next step if that has passed. Its robot listens to the radio again.
+    pub fn join(&mut self, id: u32, first_tick: f64) {
+        let Some(slot) = self.slots.get_mut(id as usize) else {
+            return;
+        };
+        let at = if first_tick.is_finite() {
+            self.cfg.step_at_or_after(first_tick)
+        } else {
+            self.step
+        };
+        slot.state = SlotState::Active;
+        slot.awaiting = false;
+        slot.next_step = at.max(self.step);
+        self.pending[id as usize] = None;
+        self.radio.set_listening(id, true);
+    }
+
+    /// Agent `id`'s process is gone: its robot hovers on failsafe (desired velocity 0),
+    /// stops broadcasting and stops receiving.
+    pub fn set_down(&mut self, id: u32) {
+        let Some(slot) = self.slots.get_mut(id as usize) else {
+            return;
+        };
+        slot.state = SlotState::Down;
+        slot.awaiting = false;
+        slot.next_step = u64::MAX;
+        self.pending[id as usize] = None;
+        self.desired[id as usize] = Vec3::zeros();
+        self.radio.set_listening(id, false);
+    }
+
+    pub fn slot_state(&self, id: u32) -> Option<SlotState> {
+        self.slots.get(id as usize).map(|s| s.state)
+    }
+
+    /// Whether agent `id` was sent a sample it has not answered yet.
+    pub fn is_awaiting(&self, id: u32) -> bool {
+        self.slots.get(id as usize).is_some_and(|s| s.awaiting)
+    }
+
+    /// Step at which agent `id` was last sensed.
+    pub fn sensed_step(&self, id: u32) -> Option<u64> {
+        self.slots.get(id as usize).map(|s| s.sensed_step)
+    }
+
+    /// Step of agent `id`'s next tick (`u64::MAX` if none is scheduled).
+    pub fn next_step_of(&self, id: u32) -> Option<u64> {
+        self.slots.get(id as usize).map(|s| s.next_step)
+    }
+
+    /// Fills `out` with the active agents whose tick falls in this step, by id.
+    pub fn due_agents(&self, out: &mut Vec<u32>) {
+        out.clear();
+        for (i, s) in self.slots.iter().enumerate() {
+            if s.state == SlotState::Active && !s.awaiting && s.next_step <= self.step {
+                out.push(i as u32);
+            }
+        }
+    }
+
+    /// The target position at the current time.
+    pub fn target_position(&self) -> Vec3 {
+        v3(self.cfg.target.position) + v3(self.cfg.target.velocity) * self.time()
+    }
+
+    /// Builds agent `id`'s sense sample for this step; `msgs` receives the delivered
+    /// radio messages. The agent now owes an answer with the returned `seq`.
+    pub fn sense(&mut self, id: u32, msgs: &mut Vec<RadioMsg>) -> SenseHeader {
+        let i = id as usize;
+        self.radio.take_inbox(id, msgs);
+        let slot = &mut self.slots[i];
+        slot.seq += 1;
+        slot.awaiting = true;
+        slot.sensed_step = self.step;
+        self.stats.agent_ticks += 1;
+        SenseHeader {
+            version: PROTOCOL_VERSION,
+            agent: id,
+            seq: slot.seq,
+            step: self.step,
+            t: self.time(),
+            pos: arr(&(self.pos[i] + self.gps[i].pos)),
+            vel: arr(&(self.vel[i] + self.gps[i].vel)),
+            target: arr(&self.target_position()),
+            n_msgs: msgs.len() as u32,
+            flags: 0,
+        }
+    }
+
+    fn check(&self, slot: u32, c: &Command) -> Result<(), Rejection> {
+        if c.version != PROTOCOL_VERSION {
+            return Err(Rejection::Version { got: c.version });
+        }
+        let Some(s) = self.slots.get(slot as usize) else {
+            return Err(Rejection::UnknownAgent { slot });
+        };
+        if c.agent != slot {
+            return Err(Rejection::WrongAgent {
+                slot,
+                claimed: c.agent,
+            });
+        }
+        if !s.awaiting || self.pending[slot as usize].is_some() {
+            return Err(Rejection::NotAwaiting { got_seq: c.seq });
+        }
+        if c.seq != s.seq {
+            return Err(Rejection::StaleSequence {
+                expected: s.seq,
+                got: c.seq,
+            });
+        }
+        let finite = |a: &[f64; 3]| a.iter().all(|x| x.is_finite());
+        if !finite(&c.desired_vel) {
+            return Err(Rejection::NonFinite {
+                field: "desired_vel",
+            });
+        }
+        if !c.next_tick.is_finite() {
+            return Err(Rejection::NonFinite { field: "next_tick" });
+        }
+        if c.broadcast.enabled != 0 && !(finite(&c.broadcast.pos) && finite(&c.broadcast.vel)) {
+            return Err(Rejection::NonFinite { field: "broadcast" });
+        }
+        let speed = v3(c.desired_vel).norm();
+        let v_max = self.cfg.robot.v_max;
+        if speed > v_max * (1.0 + 1e-9) {
+            return Err(Rejection::TooFast { speed, v_max });
+        }
+        if self.ip.dims == 2 {
+            if c.desired_vel[2] != 0.0 {
+                return Err(Rejection::OutOfPlane {
+                    field: "desired_vel",
+                });
+            }
+            if c.broadcast.enabled != 0 && (c.broadcast.pos[2] != 0.0 || c.broadcast.vel[2] != 0.0)
+            {
+                return Err(Rejection::OutOfPlane { field: "broadcast" });
+            }
+        }
+        if c.next_tick < 0.0 || c.next_tick > self.time() + 1e4 {
+            return Err(Rejection::BadNextTick {
+                next_tick: c.next_tick,
+            });
+        }
+        Ok(())
+    }
+
+    /// Takes agent `slot`'s answer; it is committed by the next [`advance`](Self::advance).
+    /// A bad command is refused and counted, and changes nothing.
+    pub fn submit(&mut self, slot: u32, c: &Command) -> Result<(), Rejection> {
+        match self.check(slot, c) {
+            Ok(()) => {
+                self.pending[slot as usize] = Some(*c);
+                self.any_pending = true;
+                Ok(())
+            }
+            Err(r) => {
+                self.stats.rejected_commands += 1;
+                Err(r)
+            }
+        }
+    }
+
+    /// Commits held commands in agent-id order, so arrival order never matters.
+    fn commit(&mut self) {
+        if !self.any_pending {
+            return;
+        }
+        self.any_pending = false;
+        let t = self.time();
+        for i in 0..self.pending.len() {
+            let Some(c) = self.pending[i].take() else {
+                continue;
+            };
+            let slot = &mut self.slots[i];
+            slot.awaiting = false;
+            let due = self.cfg.step_at_or_after(c.next_tick);
+            if self.step > slot.sensed_step && due <= self.step {
+                self.stats.late_ticks += 1;
+            }
+            slot.next_step = due.max(self.step + 1);
+            self.desired[i] = v3(c.desired_vel);
+            self.stats.commands += 1;
+            if c.broadcast.enabled != 0 {
+                let msg = RadioMsg {
+                    sender: i as u32,
+                    _reserved: 0,
+                    sent_at: self.cfg.time_of(slot.sensed_step),
+                    arrived_at: t,
+                    pos: c.broadcast.pos,
+                    vel: c.broadcast.vel,
+                };
+                self.radio.broadcast(self.step, i as u32, msg, &self.pos);
+            }
+        }
+    }
+
+    /// Ends the step: commits, integrates Eq. (1) and the GPS noise for every robot,
+    /// counts collisions, moves to the next step and delivers its radio messages.
+    pub fn advance(&mut self) {
+        self.commit();
+        let dims = self.ip.dims;
+        let outer = self.ip.outer_noise > 0.0;
+        let gps_on = !self.gps_p.is_off();
+        for i in 0..self.pos.len() {
+            let mut xi = [0.0; 3];
+            if outer {
+                for x in xi.iter_mut().take(dims) {
+                    *x = self.outer_rng[i].sample(StandardNormal);
+                }
+            }
+            integrate(
+                &mut self.pos[i],
+                &mut self.vel[i],
+                &self.desired[i],
+                &self.gps[i].vel,
+                &xi,
+                &self.ip,
+            );
+            if gps_on {
+                let mut z = [0.0; 3];
+                for x in z.iter_mut().take(dims) {
+                    *x = self.gps_rng[i].sample(StandardNormal);
+                }
+                gps_step(&mut self.gps[i], &self.gps_p, self.ip.dt, &z, dims);
+            }
+        }
+        self.collisions.update(&self.pos);
+        self.step += 1;
+        self.radio.deliver(self.step);
+    }
+
+    /// True positions.
+    pub fn positions(&self) -> &[Vec3] {
+        &self.pos
+    }
+
+    /// True velocities.
+    pub fn velocities(&self) -> &[Vec3] {
+        &self.vel
+    }
+
+    /// Desired velocities currently held.
+    pub fn desired(&self) -> &[Vec3] {
+        &self.desired
+    }
+
+    /// Collisions counted so far.
+    pub fn collisions(&self) -> u64 {
+        self.collisions.total()
+    }
+
+    pub fn stats(&self) -> WorldStats {
+        self.stats
+    }
+
+    pub fn radio_stats(&self) -> RadioStats {
+        self.radio.stats
+    }
+
+    /// Overwrites the true state (to restart from a snapshot, and for tests).
+    pub fn set_state(&mut self, id: u32, pos: Vec3, vel: Vec3) {
+        self.pos[id as usize] = pos;
+        self.vel[id as usize] = vel;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use swarm_common::config::Phase;
+    use swarm_common::protocol::Broadcast;
+
+    fn quiet(n: u32) -> Config {
+        let mut c = Config::default();
+        c.agents = n;
+        c.robot.gps_sigma = 0.0;
+        c.robot.outer_noise = 0.0;
+        c.clock.phase = Phase::Sync;
+        c
+    }
+
+    fn answer(h: &SenseHeader, v: [f64; 3], next: f64) -> Command {
+        Command {
+            version: PROTOCOL_VERSION,
+            agent: h.agent,
+            seq: h.seq,
+            desired_vel: v,
+            next_tick: next,
+            broadcast: Broadcast {
+                pos: h.pos,
+                vel: h.vel,
+                stamp: h.t,
+                enabled: 1,
+                _reserved: 0,
+            },
+        }
+    }
+
+    #[test]
+    fn ticks_follow_next_tick_on_the_step_grid() {
+        let mut w = World::new(&quiet(2)).unwrap();
+        w.join(0, 0.0);
+        w.join(1, 0.055);
+        let mut due = Vec::new();
+        let mut buf = Vec::new();
+        let mut seen = Vec::new();
+        for _ in 0..30 {
+            w.due_agents(&mut due);
+            for &id in &due.clone() {
+                let h = w.sense(id, &mut buf);
+                seen.push((id, h.step));
+                w.submit(id, &answer(&h, [0.0; 3], h.t + 0.2)).unwrap();
+            }
+            w.advance();
+        }
+        assert_eq!(seen, vec![(0, 0), (1, 6), (0, 20), (1, 26)]);
+    }
+
+    #[test]
+    fn bad_commands_are_rejected_counted_and_change_nothing() {
+        let mut w = World::new(&quiet(2)).unwrap();
+        w.join(0, 0.0);
+        w.join(1, 0.0);
+        let mut buf = Vec::new();
+        let h = w.sense(0, &mut buf);
+        let before = w.desired()[0];
+        let cases: Vec<(Command, fn(&Rejection) -> bool)> = vec![
+            (
+                {
+                    let mut c = answer(&h, [0.0; 3], 0.2);
+                    c.version = 9;
+                    c
+                },
+                |r| matches!(r, Rejection::Version { .. }),
+            ),
+            (
+                {
+                    let mut c = answer(&h, [0.0; 3], 0.2);
+                    c.agent = 1;
+                    c
+                },
+                |r| matches!(r, Rejection::WrongAgent { .. }),
+            ),
+            (
+                {
+                    let mut c = answer(&h, [0.0; 3], 0.2);
+                    c.seq = 0;
+                    c
+                },
+                |r| matches!(r, Rejection::StaleSequence { .. }),
+            ),
+            (answer(&h, [f64::NAN, 0.0, 0.0], 0.2), |r| {
+                matches!(r, Rejection::NonFinite { .. })
+            }),
+            (answer(&h, [f64::INFINITY, 0.0, 0.0], 0.2), |r| {
+                matches!(r, Rejection::NonFinite { .. })
+            }),
+            (answer(&h, [5.0, 0.0, 0.0], 0.2), |r| {
+                matches!(r, Rejection::TooFast { .. })
+            }),
+            (answer(&h, [0.0, 0.0, 1.0], 0.2), |r| {
+                matches!(r, Rejection::OutOfPlane { .. })
+            }),
+            (answer(&h, [0.0; 3], f64::NAN), |r| {
+                matches!(r, Rejection::NonFinite { .. })
+            }),
+            (answer(&h, [0.0; 3], 1e9), |r| {
+                matches!(r, Rejection::BadNextTick { .. })
+            }),
+            (
+                {
+                    let mut c = answer(&h, [0.0; 3], 0.2);
+                    c.broadcast.pos[0] = f64::NAN;
+                    c
+                },
+                |r| matches!(r, Rejection::NonFinite { .. }),
+            ),
+        ];
+        let n = cases.len() as u64;
+        for (c, ok) in cases {
+            let r = w.submit(0, &c).unwrap_err();
+            assert!(ok(&r), "unexpected rejection {r}");
+        }
+        assert!(matches!(
+            w.submit(7, &answer(&h, [0.0; 3], 0.2)),
+            Err(Rejection::UnknownAgent { .. })
+        ));
+        // Agent 1 was never sensed: nothing is awaited from it.
+        let mut c1 = answer(&h, [0.0; 3], 0.2);
+        c1.agent = 1;
+        assert!(matches!(
+            w.submit(1, &c1),
+            Err(Rejection::NotAwaiting { .. })
+        ));
+        assert_eq!(w.stats().rejected_commands, n + 2);
+        w.advance();
+        assert_eq!(
+            w.desired()[0],
+            before,
+            "the robot keeps its last valid command"
+        );
+        // The valid answer is still accepted, once.
+        w.submit(0, &answer(&h, [1.0, 0.0, 0.0], 0.2)).ok();
+        assert!(
+            w.submit(0, &answer(&h, [1.0, 0.0, 0.0], 0.2)).is_err(),
+            "a replay is refused"
+        );
+    }
+
+    #[test]
+    fn down_agent_hovers_and_is_not_due() {
+        let mut w = World::new(&quiet(2)).unwrap();
+        w.join(0, 0.0);
+        w.set_down(0);
+        let mut due = Vec::new();
+        w.due_agents(&mut due);
+        assert!(due.is_empty());
+        assert_eq!(w.desired()[0], Vec3::zeros());
+        for _ in 0..2000 {
+            w.advance();
+        }
+        assert!(
+            w.velocities()[0].norm() < 1e-6,
+            "failsafe hover brings the robot to rest"
+        );
+    }
+
+    #[test]
+    fn late_commands_are_counted() {
+        let mut w = World::new(&quiet(1)).unwrap();
+        w.join(0, 0.0);
+        let mut buf = Vec::new();
+        let h = w.sense(0, &mut buf);
+        for _ in 0..25 {
+            w.advance();
+        }
+        // The answer arrives at step 25, after its next tick (step 20) was due.
+        w.submit(0, &answer(&h, [0.0; 3], 0.2)).unwrap();
+        w.advance();
+        assert_eq!(w.stats().late_ticks, 1);
+        assert_eq!(w.next_step_of(0), Some(26));
+    }
+}
