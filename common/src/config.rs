@@ -712,7 +712,7 @@ fn keys_of(section: Option<&str>) -> String {
             .iter()
             .map(|s| s.key)
             .filter(|k| !k.contains('.'))
-            .chain(SECTIONS.iter().map(|s| *s))
+            .chain(SECTIONS.iter().copied())
             .collect(),
     };
     names.join(", ")
@@ -890,9 +890,15 @@ impl Config {
         }
     }
 
-    /// Simulated time of world step `k`.
+    /// Simulated time of world step `k`: `k / (1/dt)` when `1/dt` is a whole number
+    /// (so that step 6130 at dt = 0.01 is exactly the double nearest 61.3), else `k dt`.
     pub fn time_of(&self, step: u64) -> f64 {
-        step as f64 * self.clock.dt
+        let per_s = 1.0 / self.clock.dt;
+        if (per_s - per_s.round()).abs() < 1e-9 * per_s {
+            step as f64 / per_s.round()
+        } else {
+            step as f64 * self.clock.dt
+        }
     }
 
     /// The first world step at or after simulated time `t` (never before `after + 1` if
@@ -965,6 +971,14 @@ mod tests {
         let c = Config::from_toml("duration = 60\n[flocking]\nfriction = 100\n").unwrap();
         assert_eq!(c.duration, 60.0);
         assert_eq!(c.flocking.friction, 100.0);
+    }
+
+    #[test]
+    fn step_times_are_the_nearest_doubles() {
+        let c = Config::default();
+        assert_eq!(c.time_of(6130), 61.3);
+        assert_eq!(c.time_of(30), 0.3);
+        assert_eq!(c.time_of(60_000), 600.0);
     }
 
     #[test]

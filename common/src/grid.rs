@@ -103,7 +103,7 @@ impl SpatialHash {
         buckets: &mut Vec<usize>,
         mut f: impl FnMut(usize, f64),
     ) {
-        if points.is_empty() || !(radius >= 0.0) {
+        if points.is_empty() || radius.is_nan() || radius < 0.0 {
             return;
         }
         let reach = ((radius / self.cell).ceil() as i64).max(1);

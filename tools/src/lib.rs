@@ -1,1 +1,15 @@
-//! placeholder
+//! `swarm-tools`: the supervisor side of swarm, behind the thin `swarm` binary.
+//!
+//! Resolves configurations from the command line, runs the in-process engine, records
+//! run directories (DESIGN §7), and benchmarks. Not for: the model itself (see
+//! `swarm-world` and `swarm-agent`).
+
+pub mod bench;
+pub mod cli;
+pub mod engine;
+pub mod error;
+pub mod record;
+pub mod resolve;
+pub mod rundir;
+pub mod signals;
+pub mod summary;

@@ -60,10 +60,10 @@ pub struct GpsError {
 #[inline]
 pub fn gps_step(e: &mut GpsError, p: &GpsParams, dt: f64, xi: &[f64; 3], dims: usize) {
     let s = (2.0 * p.lambda * p.sigma * dt).sqrt();
-    for k in 0..dims {
+    for (k, z) in xi.iter().enumerate().take(dims) {
         let (x, v) = (e.pos[k], e.vel[k]);
         e.pos[k] = x + v * dt;
-        e.vel[k] = v + (-p.stiffness * x - p.lambda * v) * dt + s * xi[k];
+        e.vel[k] = v + (-p.stiffness * x - p.lambda * v) * dt + s * z;
     }
 }
 

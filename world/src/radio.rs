@@ -95,15 +95,22 @@ impl RadioMedium {
 
     /// Step at which a copy sent at `step` with extra delay `extra` arrives: the first
     /// step at or after `send + t_del + extra`, and never before `step`.
-    fn delivery_step(&self, step: u64, extra: f64) -> u64 {
-        let t = step as f64 * self.p.dt + self.p.delay + extra;
+    fn delivery_step(&self, step: u64, now: f64, extra: f64) -> u64 {
+        let t = now + self.p.delay + extra;
         let k = (t / self.p.dt - 1e-9).ceil().max(0.0) as u64;
         k.max(step)
     }
 
-    /// Sends `msg` from `sender` at world step `step`; `positions` are the true
-    /// positions at that step (the grid over them is built once per step).
-    pub fn broadcast(&mut self, step: u64, sender: u32, msg: RadioMsg, positions: &[Vec3]) {
+    /// Sends `msg` from `sender` at world step `step` (time `now`); `positions` are the
+    /// true positions at that step (the grid over them is built once per step).
+    pub fn broadcast(
+        &mut self,
+        step: u64,
+        now: f64,
+        sender: u32,
+        msg: RadioMsg,
+        positions: &[Vec3],
+    ) {
         if self.p.range <= 0.0 || positions.len() < 2 {
             return;
         }
@@ -139,7 +146,8 @@ impl RadioMedium {
             } else {
                 0.0
             };
-            self.recipients.push((self.delivery_step(step, extra), j));
+            self.recipients
+                .push((self.delivery_step(step, now, extra), j));
         }
         // Group copies by delivery step (one group when there is no jitter).
         self.recipients.sort_unstable();
@@ -160,11 +168,11 @@ impl RadioMedium {
     }
 
     /// Moves every copy due at `step` into its recipient's inbox, stamped with its
-    /// arrival time. Called once per step, before the step's sensor ticks.
-    pub fn deliver(&mut self, step: u64) {
+    /// arrival time `now`. Called once per step, before the step's sensor ticks.
+    pub fn deliver(&mut self, step: u64, now: f64) {
         let len = self.wheel.len() as u64;
         let slot = std::mem::take(&mut self.wheel[(step % len) as usize]);
-        let arrived_at = step as f64 * self.p.dt;
+        let arrived_at = now;
         for d in &slot {
             let mut m = d.msg;
             m.arrived_at = arrived_at;
@@ -235,15 +243,15 @@ mod tests {
             Vec3::new(50.0, 0.0, 0.0),
             Vec3::new(50.1, 0.0, 0.0),
         ];
-        r.broadcast(0, 0, msg(0), &pos);
+        r.broadcast(0, 0.0, 0, msg(0), &pos);
         assert_eq!(r.stats.sent, 1, "only agent 1 is within 50 m (inclusive)");
         for k in 0..100 {
-            r.deliver(k);
+            r.deliver(k, k as f64 * 0.01);
         }
         let mut buf = Vec::new();
         r.take_inbox(1, &mut buf);
         assert!(buf.is_empty(), "not before t_del");
-        r.deliver(100);
+        r.deliver(100, 1.0);
         r.take_inbox(1, &mut buf);
         assert_eq!(buf.len(), 1);
         assert_eq!(buf[0].arrived_at, 1.0);
@@ -256,8 +264,8 @@ mod tests {
     fn zero_delay_arrives_in_the_same_step() {
         let mut r = RadioMedium::new(params(0.0, 0.0, 0.0), 1, 2);
         let pos = vec![Vec3::zeros(), Vec3::new(1.0, 0.0, 0.0)];
-        r.broadcast(5, 1, msg(1), &pos);
-        r.deliver(5);
+        r.broadcast(5, 0.05, 1, msg(1), &pos);
+        r.deliver(5, 0.05);
         let mut buf = Vec::new();
         r.take_inbox(0, &mut buf);
         assert_eq!(buf.len(), 1);
@@ -271,8 +279,8 @@ mod tests {
             .collect();
         let mut r = RadioMedium::new(params(0.0, 0.0, 0.3), 7, n);
         for k in 0..100 {
-            r.broadcast(k, 0, msg(0), &pos);
-            r.deliver(k);
+            r.broadcast(k, k as f64 * 0.01, 0, msg(0), &pos);
+            r.deliver(k, k as f64 * 0.01);
         }
         let s = r.stats;
         assert_eq!(s.sent, 100 * 100);
@@ -288,11 +296,11 @@ mod tests {
             .map(|i| Vec3::new(i as f64 * 0.1, 0.0, 0.0))
             .collect();
         let mut r = RadioMedium::new(params(0.5, 0.2, 0.0), 3, n);
-        r.broadcast(0, 0, msg(0), &pos);
+        r.broadcast(0, 0.0, 0, msg(0), &pos);
         let mut arrivals = Vec::new();
         let mut buf = Vec::new();
         for k in 0..100 {
-            r.deliver(k);
+            r.deliver(k, k as f64 * 0.01);
             for j in 1..n as u32 {
                 r.take_inbox(j, &mut buf);
                 arrivals.extend(buf.iter().map(|m| m.arrived_at));
@@ -317,8 +325,8 @@ mod tests {
         let mut r = RadioMedium::new(params(0.0, 0.0, 0.0), 1, 2);
         let pos = vec![Vec3::zeros(), Vec3::new(1.0, 0.0, 0.0)];
         r.set_listening(1, false);
-        r.broadcast(0, 0, msg(0), &pos);
-        r.deliver(0);
+        r.broadcast(0, 0.0, 0, msg(0), &pos);
+        r.deliver(0, 0.0);
         assert_eq!(r.unread(), 0);
         assert_eq!(r.stats.dropped_down, 1);
     }

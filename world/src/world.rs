@@ -174,7 +174,7 @@ impl World {
             .collect();
         let collisions = CollisionTracker::new(cfg.metrics.collision_distance, dims, &pos);
         let mut radio = RadioMedium::new(RadioParams::from_config(cfg), cfg.seed, n);
-        radio.deliver(0);
+        radio.deliver(0, 0.0);
         Ok(World {
             ip: IntegrationParameters {
                 dt: cfg.clock.dt,
@@ -428,7 +428,7 @@ impl World {
                     pos: c.broadcast.pos,
                     vel: c.broadcast.vel,
                 };
-                self.radio.broadcast(self.step, i as u32, msg, &self.pos);
+                self.radio.broadcast(self.step, t, i as u32, msg, &self.pos);
             }
         }
     }
@@ -465,7 +465,7 @@ impl World {
         }
         self.collisions.update(&self.pos);
         self.step += 1;
-        self.radio.deliver(self.step);
+        self.radio.deliver(self.step, self.time());
     }
 
     /// True positions.
@@ -563,7 +563,8 @@ mod tests {
         let mut buf = Vec::new();
         let h = w.sense(0, &mut buf);
         let before = w.desired()[0];
-        let cases: Vec<(Command, fn(&Rejection) -> bool)> = vec![
+        type Case = (Command, fn(&Rejection) -> bool);
+        let cases: Vec<Case> = vec![
             (
                 {
                     let mut c = answer(&h, [0.0; 3], 0.2);

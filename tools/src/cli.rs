@@ -1,0 +1,77 @@
+//! The command line of DESIGN §6, as clap derive structs. Not for: what the commands
+//! do (see `main.rs` and the modules it calls).
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "swarm",
+    version,
+    about = "Emulator of a flock of autonomous flying robots (Virágh et al. 2014)"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run one experiment and write its run directory.
+    Run(RunArgs),
+    /// Measure the engine's speed (see docs/PERFORMANCE.md).
+    Bench(BenchArgs),
+}
+
+/// The configuration options shared by `run`, `sweep` and `soak`.
+#[derive(Debug, Args, Clone, Default)]
+pub struct ConfigArgs {
+    /// TOML configuration file; every key defaults to the paper's value.
+    pub config: Option<PathBuf>,
+    /// Override one key, e.g. --set radio.delay=0.5 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Number of agents (same as --set agents=N).
+    #[arg(long)]
+    pub agents: Option<String>,
+    /// Simulated seconds (same as --set duration=S).
+    #[arg(long)]
+    pub duration: Option<String>,
+    /// Random seed (same as --set seed=S).
+    #[arg(long)]
+    pub seed: Option<String>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Mode {
+    Lockstep,
+    Realtime,
+}
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    #[command(flatten)]
+    pub cfg: ConfigArgs,
+    /// Time model (same as --set clock.mode=...).
+    #[arg(long, value_enum)]
+    pub mode: Option<Mode>,
+    /// Run world and controllers in this one process (the reference engine).
+    #[arg(long)]
+    pub in_process: bool,
+    /// Run directory (default runs/<timestamp>-<scenario>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print nothing but errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Only the quick in-process figures (skip the 600 s reference run).
+    #[arg(long)]
+    pub quick: bool,
+    /// Write the report as JSON to this file as well.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}

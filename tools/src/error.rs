@@ -1,0 +1,42 @@
+//! The errors the `swarm` command ends with, and their exit codes (DESIGN §6):
+//! 2 bad input, 1 anything else, 130 interrupted. Not for: error text of the model
+//! crates (they bring their own).
+
+use std::process::ExitCode;
+
+#[derive(Debug, thiserror::Error)]
+pub enum SwarmError {
+    /// A configuration, argument or file the user gave is wrong.
+    #[error("{0}")]
+    BadInput(String),
+    /// Something failed while running.
+    #[error("{0:#}")]
+    Failed(#[from] anyhow::Error),
+    /// Stopped by SIGINT/SIGTERM.
+    #[error("interrupted")]
+    Interrupted,
+}
+
+impl SwarmError {
+    pub fn exit_code(&self) -> ExitCode {
+        ExitCode::from(match self {
+            SwarmError::BadInput(_) => 2,
+            SwarmError::Failed(_) => 1,
+            SwarmError::Interrupted => 130,
+        })
+    }
+}
+
+impl From<swarm_common::config::ConfigError> for SwarmError {
+    fn from(e: swarm_common::config::ConfigError) -> Self {
+        SwarmError::BadInput(e.to_string())
+    }
+}
+
+impl From<swarm_world::init::InitError> for SwarmError {
+    fn from(e: swarm_world::init::InitError) -> Self {
+        SwarmError::BadInput(e.to_string())
+    }
+}
+
+pub type Result<T> = std::result::Result<T, SwarmError>;

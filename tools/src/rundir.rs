@@ -1,0 +1,102 @@
+//! The run directory of DESIGN §7: where it goes, `config.toml`, and `events.log`.
+//! Not for: the trajectory and metrics files (see `record`) or the summary (see
+//! `summary`).
+
+use crate::error::{Result, SwarmError};
+use anyhow::Context;
+use std::fs::{File, OpenOptions};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::{SystemTime, UNIX_EPOCH};
+use swarm_common::Config;
+
+/// `YYYYMMDD-HHMMSS` in UTC.
+pub fn timestamp() -> String {
+    let secs = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0) as i64;
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}{m:02}{d:02}-{:02}{:02}{:02}",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60
+    )
+}
+
+/// Creates the run directory: `out` if given (it must not already hold a run), else
+/// `runs/<timestamp>-<scenario>` (with a numeric suffix if taken).
+pub fn create(out: Option<&Path>, cfg: &Config) -> Result<PathBuf> {
+    let dir = match out {
+        Some(p) => {
+            if p.join("summary.json").exists() || p.join("trajectory.csv").exists() {
+                return Err(SwarmError::BadInput(format!(
+                    "{} already holds a run; choose another --out or remove it",
+                    p.display()
+                )));
+            }
+            p.to_path_buf()
+        }
+        None => {
+            let base = format!("runs/{}-{}", timestamp(), cfg.scenario.name());
+            let mut dir = PathBuf::from(&base);
+            let mut k = 2;
+            while dir.exists() {
+                dir = PathBuf::from(format!("{base}-{k}"));
+                k += 1;
+            }
+            dir
+        }
+    };
+    std::fs::create_dir_all(&dir)
+        .with_context(|| format!("cannot create run directory {}", dir.display()))
+        .map_err(|e| SwarmError::BadInput(format!("{e:#}")))?;
+    std::fs::write(dir.join("config.toml"), cfg.to_toml())
+        .with_context(|| format!("cannot write {}/config.toml", dir.display()))?;
+    Ok(dir)
+}
+
+/// `events.log`: one line per event, flushed at once so that a crash loses nothing.
+pub struct EventLog {
+    file: File,
+}
+
+impl EventLog {
+    pub fn open(dir: &Path) -> Result<EventLog> {
+        let path = dir.join("events.log");
+        let file = OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&path)
+            .with_context(|| format!("cannot open {}", path.display()))?;
+        Ok(EventLog { file })
+    }
+
+    /// Writes `t=<sim time> <what>`.
+    pub fn log(&mut self, sim_t: f64, what: &str) {
+        // A full disk must not stop the run; the summary still says what happened.
+        let _ = writeln!(self.file, "t={sim_t:.3} {what}");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn timestamp_has_the_documented_shape() {
+        let t = super::timestamp();
+        assert_eq!(t.len(), 15);
+        assert_eq!(&t[8..9], "-");
+        assert!(t.starts_with("20"));
+    }
+}

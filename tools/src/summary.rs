@@ -1,0 +1,137 @@
+//! `summary.json` (DESIGN §7) and the short summary printed at the end of a run.
+//! Not for: computing the figures (the world and the recorder do).
+
+use crate::record::RecordStats;
+use anyhow::Context;
+use serde::Serialize;
+use std::path::Path;
+use swarm_common::Config;
+use swarm_world::radio::RadioStats;
+use swarm_world::world::WorldStats;
+
+/// Sense-to-command latency percentiles (µs, wall clock).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Latency {
+    pub p50: f64,
+    pub p99: f64,
+    pub max: f64,
+}
+
+/// Radio message counts: `sent` counts copies addressed to agents in range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Messages {
+    pub sent: u64,
+    pub delivered: u64,
+    pub lost: u64,
+}
+
+/// Everything `summary.json` holds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// "completed" or "interrupted".
+    pub status: String,
+    /// "in-process", "lockstep" or "realtime".
+    pub engine: String,
+    pub scenario: String,
+    pub agents: u32,
+    pub seed: u64,
+    pub psi_scal_mean: Option<f64>,
+    pub psi_vel_mean: Option<f64>,
+    pub mean_nn_dist_mean: Option<f64>,
+    pub min_dist_min: Option<f64>,
+    pub collisions: u64,
+    pub agent_ticks: u64,
+    pub late_ticks: u64,
+    pub latency_us: Option<Latency>,
+    pub messages: Messages,
+    pub rejected_commands: u64,
+    pub restarts: u64,
+    /// First recorded time at which every agent was within 2 r_CoM of the target.
+    pub target_reached_s: Option<f64>,
+    pub steady_after: f64,
+    pub records: u64,
+    pub sim_s: f64,
+    pub wall_s: f64,
+    pub speedup: f64,
+}
+
+/// The inputs of a [`Summary`] besides the configuration.
+pub struct SummaryParts<'a> {
+    pub status: &'a str,
+    pub engine: &'a str,
+    pub world: WorldStats,
+    pub radio: RadioStats,
+    pub collisions: u64,
+    pub record: &'a RecordStats,
+    pub latency: Option<Latency>,
+    pub restarts: u64,
+    pub sim_s: f64,
+    pub wall_s: f64,
+}
+
+impl Summary {
+    pub fn new(cfg: &Config, p: SummaryParts<'_>) -> Summary {
+        Summary {
+            status: p.status.to_string(),
+            engine: p.engine.to_string(),
+            scenario: cfg.scenario.name().to_string(),
+            agents: cfg.agents,
+            seed: cfg.seed,
+            psi_scal_mean: p.record.psi_scal_mean,
+            psi_vel_mean: p.record.psi_vel_mean,
+            mean_nn_dist_mean: p.record.mean_nn_dist_mean,
+            min_dist_min: p.record.min_dist_min,
+            collisions: p.collisions,
+            agent_ticks: p.world.agent_ticks,
+            late_ticks: p.world.late_ticks,
+            latency_us: p.latency,
+            messages: Messages {
+                sent: p.radio.sent,
+                delivered: p.radio.delivered,
+                lost: p.radio.lost,
+            },
+            rejected_commands: p.world.rejected_commands,
+            restarts: p.restarts,
+            target_reached_s: p.record.target_reached_s,
+            steady_after: cfg.record.steady_after,
+            records: p.record.rows,
+            sim_s: p.sim_s,
+            wall_s: p.wall_s,
+            speedup: if p.wall_s > 0.0 {
+                p.sim_s / p.wall_s
+            } else {
+                0.0
+            },
+        }
+    }
+
+    pub fn write(&self, dir: &Path) -> anyhow::Result<()> {
+        let text = serde_json::to_string_pretty(self)?;
+        std::fs::write(dir.join("summary.json"), text + "\n")
+            .with_context(|| format!("cannot write {}/summary.json", dir.display()))
+    }
+
+    /// The few lines printed at the end of a run.
+    pub fn print(&self, dir: &Path) {
+        let f = |x: Option<f64>| x.map(|v| format!("{v:.3}")).unwrap_or_else(|| "-".into());
+        println!(
+            "{} {} run of {} agents, {:.1} s simulated in {:.2} s wall ({:.0}x real time)",
+            self.status, self.engine, self.agents, self.sim_s, self.wall_s, self.speedup
+        );
+        println!(
+            "  psi_scal {}  psi_vel {} m/s  (means over t >= {} s)  min distance {} m  collisions {}",
+            f(self.psi_scal_mean),
+            f(self.psi_vel_mean),
+            self.steady_after,
+            f(self.min_dist_min),
+            self.collisions
+        );
+        if let Some(l) = self.latency_us {
+            println!(
+                "  sense-to-command latency p50 {:.1} us  p99 {:.1} us  max {:.1} us  late ticks {}",
+                l.p50, l.p99, l.max, self.late_ticks
+            );
+        }
+        println!("  run directory {}", dir.display());
+    }
+}
