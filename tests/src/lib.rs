@@ -1,1 +1,51 @@
-//! End-to-end tests live in tests/tests/*.rs; this crate has no library code.
+//! Helpers for the end-to-end tests in `tests/tests/`: find the release `swarm`
+//! executable, run it, and read what it left. Not for: anything the product uses.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The `swarm` executable under test: `$SWARM_BIN`, else `target/release/swarm` next to
+/// the test executable's profile directory.
+pub fn swarm_bin() -> PathBuf {
+    if let Ok(p) = std::env::var("SWARM_BIN") {
+        return PathBuf::from(p);
+    }
+    let exe = std::env::current_exe().expect("test executable path");
+    // target/<profile>/deps/<test> -> target/<profile>
+    let profile_dir = exe.parent().and_then(Path::parent).expect("target dir");
+    let target = profile_dir.parent().expect("target root");
+    let release = target.join("release").join("swarm");
+    assert!(
+        release.exists(),
+        "{} is missing: run `cargo build --release` before the end-to-end tests (the README's test command does)",
+        release.display()
+    );
+    release
+}
+
+/// Runs `swarm` with `args` in `cwd`, with its output captured.
+pub fn swarm(cwd: &Path, args: &[&str]) -> Output {
+    Command::new(swarm_bin())
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("spawn swarm")
+}
+
+/// Reads a file of a run directory.
+pub fn read(dir: &Path, name: &str) -> Vec<u8> {
+    std::fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{}/{name}: {e}", dir.display()))
+}
+
+/// `summary.json` as JSON.
+pub fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_slice(&read(dir, "summary.json")).expect("summary.json is JSON")
+}
+
+/// A fresh temporary directory, removed when dropped.
+pub fn scratch() -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix("swarm-e2e-")
+        .tempdir()
+        .expect("temp dir")
+}

@@ -32,13 +32,13 @@ pub struct ConfigArgs {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
     /// Number of agents (same as --set agents=N).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub agents: Option<String>,
     /// Simulated seconds (same as --set duration=S).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<String>,
     /// Random seed (same as --set seed=S).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub seed: Option<String>,
 }
 

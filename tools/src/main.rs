@@ -24,6 +24,8 @@ fn run(args: &RunArgs) -> Result<()> {
             "the multi-process emulator is not built yet; add --in-process to run the in-process engine".into(),
         ));
     }
+    // Pre-flight: an impossible start is bad input, found before any file is written.
+    swarm_world::init::initial_state(&cfg)?;
     signals::install();
     let dir = rundir::create(args.out.as_deref(), &cfg)?;
     let out = engine::run(&cfg, &dir)?;

@@ -1,0 +1,123 @@
+//! Scenario tests of the in-process engine: the paper's qualitative results that the
+//! model must reproduce (Section 5), each over several seeds.
+
+use swarm_common::config::{Config, Scenario};
+use swarm_tools::engine;
+
+fn run(cfg: &Config) -> swarm_tools::summary::Summary {
+    let dir = tempfile::tempdir().unwrap();
+    engine::run(cfg, dir.path()).expect("run completes").summary
+}
+
+fn no_noise(mut cfg: Config) -> Config {
+    cfg.robot.gps_sigma = 0.0;
+    cfg.robot.outer_noise = 0.0;
+    cfg
+}
+
+/// Strong viscous friction without noise or delay gives an ordered, collision-free flock.
+#[test]
+fn strong_friction_flocks_without_collisions() {
+    for seed in 1..=3 {
+        let mut cfg = no_noise(Config::default());
+        cfg.seed = seed;
+        cfg.radio.delay = 0.0;
+        cfg.flocking.friction = 100.0;
+        let s = run(&cfg);
+        let psi = s.psi_scal_mean.unwrap();
+        assert!(psi > 0.9, "seed {seed}: <psi_scal> = {psi}");
+        assert_eq!(s.collisions, 0, "seed {seed}");
+    }
+}
+
+/// Without friction, 1 s of delay and the paper's noise leave the flock disordered (Fig. 1).
+#[test]
+fn no_friction_with_delay_and_noise_stays_disordered() {
+    for seed in 1..=3 {
+        let mut cfg = Config::default();
+        cfg.seed = seed;
+        cfg.flocking.friction = 0.0;
+        assert_eq!(cfg.radio.delay, 1.0);
+        let s = run(&cfg);
+        let psi = s.psi_scal_mean.unwrap();
+        assert!(psi < 0.2, "seed {seed}: <psi_scal> = {psi}");
+    }
+}
+
+/// Started around the target at rest, without noise or delay, the flock settles there.
+#[test]
+fn hover_settles_around_the_target() {
+    for seed in 1..=3 {
+        let mut cfg = no_noise(Config::default());
+        cfg.seed = seed;
+        cfg.scenario = Scenario::Hover;
+        cfg.radio.delay = 0.0;
+        cfg.duration = 300.0;
+        cfg.record.steady_after = 120.0;
+        let s = run(&cfg);
+        let v = s.psi_vel_mean.unwrap();
+        assert!(v < 0.2, "seed {seed}: <psi_vel> after 120 s = {v} m/s");
+        assert_eq!(s.collisions, 0, "seed {seed}");
+        assert!(s.target_reached_s.is_some());
+    }
+}
+
+/// From 100 m away, target tracking brings every agent within 2 r_CoM of the target in 300 s.
+#[test]
+fn target_tracking_reaches_the_target() {
+    for seed in 1..=3 {
+        let mut cfg = Config::default();
+        cfg.seed = seed;
+        cfg.scenario = Scenario::Target;
+        cfg.duration = 300.0;
+        let s = run(&cfg);
+        let t = s.target_reached_s.expect("target reached");
+        assert!(
+            t <= 300.0 && t > 20.0,
+            "seed {seed}: reached at {t} s (100 m at <= 2 m/s takes > 20 s)"
+        );
+    }
+}
+
+/// A moving target is followed: after it starts, the flock keeps up with it.
+#[test]
+fn a_moving_target_is_followed() {
+    let mut cfg = no_noise(Config::default());
+    cfg.scenario = Scenario::Hover;
+    cfg.radio.delay = 0.0;
+    cfg.target.velocity = [0.5, 0.0, 0.0];
+    cfg.duration = 200.0;
+    let dir = tempfile::tempdir().unwrap();
+    engine::run(&cfg, dir.path()).unwrap();
+    let traj = std::fs::read_to_string(dir.path().join("trajectory.csv")).unwrap();
+    let last: Vec<Vec<f64>> = traj
+        .lines()
+        .skip(1)
+        .filter(|l| l.starts_with("200.00,"))
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(last.len(), 10);
+    let mean_x = last.iter().map(|r| r[2]).sum::<f64>() / 10.0;
+    // The target is at 100 + 0.5 * 200 = 200 m.
+    assert!(
+        (mean_x - 200.0).abs() < 2.0 * cfg.target.r_com,
+        "flock centre at x = {mean_x}"
+    );
+}
+
+/// 3D runs work end to end and leave the third axis in play.
+#[test]
+fn three_dimensional_flocking_runs() {
+    let mut cfg = Config::default();
+    cfg.space.dims = 3;
+    cfg.duration = 60.0;
+    let dir = tempfile::tempdir().unwrap();
+    let s = engine::run(&cfg, dir.path()).unwrap().summary;
+    assert!(s.psi_scal_mean.is_some_and(f64::is_finite));
+    let traj = std::fs::read_to_string(dir.path().join("trajectory.csv")).unwrap();
+    let z_moves = traj
+        .lines()
+        .skip(1)
+        .any(|l| l.split(',').nth(4).unwrap().parse::<f64>().unwrap() != 0.0);
+    assert!(z_moves);
+}
