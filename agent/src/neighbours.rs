@@ -26,6 +26,8 @@ pub struct Neighbour {
 #[derive(Debug, Clone, Default)]
 pub struct NeighbourTable {
     entries: Vec<Neighbour>,
+    incoming: Vec<Neighbour>,
+    merged: Vec<Neighbour>,
     /// Messages dropped as malformed (non-finite fields, own id).
     pub rejected: u64,
 }
@@ -38,7 +40,10 @@ impl NeighbourTable {
     /// Merges delivered messages: a message replaces the held one only if it was sent
     /// later (with jitter an older message may arrive after a newer one). Messages with
     /// non-finite fields or from `own_id` are dropped and counted.
+    ///
+    /// The messages are sorted by sender and merged with the sorted table in one pass.
     pub fn merge(&mut self, own_id: u32, msgs: &[RadioMsg]) {
+        self.incoming.clear();
         for m in msgs {
             let finite = m.sent_at.is_finite()
                 && m.arrived_at.is_finite()
@@ -47,22 +52,49 @@ impl NeighbourTable {
                 self.rejected += 1;
                 continue;
             }
-            let n = Neighbour {
+            self.incoming.push(Neighbour {
                 id: m.sender,
                 pos: v3(m.pos),
                 vel: v3(m.vel),
                 sent_at: m.sent_at,
                 arrived_at: m.arrived_at,
-            };
-            match self.entries.binary_search_by_key(&m.sender, |e| e.id) {
-                Ok(i) => {
-                    if n.sent_at > self.entries[i].sent_at {
-                        self.entries[i] = n;
-                    }
-                }
-                Err(i) => self.entries.insert(i, n),
-            }
+            });
         }
+        if self.incoming.is_empty() {
+            return;
+        }
+        // Stable: among equal (sender, sent_at) the first delivered stays first.
+        self.incoming
+            .sort_by(|a, b| a.id.cmp(&b.id).then(a.sent_at.total_cmp(&b.sent_at)));
+        self.merged.clear();
+        let (old, new) = (&self.entries, &self.incoming);
+        let (mut i, mut j) = (0, 0);
+        while i < old.len() || j < new.len() {
+            if j == new.len() || (i < old.len() && old[i].id < new[j].id) {
+                self.merged.push(old[i]);
+                i += 1;
+                continue;
+            }
+            // The newest incoming message of this sender: the first with the largest
+            // sent_at in its run.
+            let id = new[j].id;
+            let mut best = new[j];
+            j += 1;
+            while j < new.len() && new[j].id == id {
+                if new[j].sent_at > best.sent_at {
+                    best = new[j];
+                }
+                j += 1;
+            }
+            if i < old.len() && old[i].id == id {
+                if best.sent_at <= old[i].sent_at {
+                    best = old[i];
+                }
+                i += 1;
+            }
+            self.merged.push(best);
+        }
+        std::mem::swap(&mut self.entries, &mut self.merged);
     }
 
     /// Forgets neighbours whose last message arrived more than `timeout` before `now`.
@@ -119,6 +151,32 @@ mod tests {
         );
         t.merge(0, &[msg(5, 1.2, 2.2, 4.0)]);
         assert_eq!(t.iter().nth(1).unwrap().pos.x, 4.0);
+    }
+
+    #[test]
+    fn merge_equals_one_message_at_a_time() {
+        // A batch merge gives the same table as merging each message alone, in order.
+        let batch: Vec<RadioMsg> = (0..200)
+            .map(|k| {
+                msg(
+                    (k * 37 % 23) as u32 + 1,
+                    (k * 53 % 17) as f64 * 0.1,
+                    5.0,
+                    k as f64,
+                )
+            })
+            .collect();
+        let mut a = NeighbourTable::new();
+        a.merge(0, &batch[..50]);
+        a.merge(0, &batch[50..]);
+        let mut b = NeighbourTable::new();
+        for m in &batch {
+            b.merge(0, std::slice::from_ref(m));
+        }
+        let ta: Vec<Neighbour> = a.iter().copied().collect();
+        let tb: Vec<Neighbour> = b.iter().copied().collect();
+        assert_eq!(ta, tb);
+        assert_eq!(ta.len(), 23);
     }
 
     #[test]

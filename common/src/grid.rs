@@ -1,30 +1,28 @@
-//! A spatial hash grid over a set of points, rebuilt from scratch whenever the points
-//! move: radius queries and nearest-neighbour queries in O(1) expected per point at
-//! fixed density, instead of all pairs.
+//! A uniform grid over a set of points, stored as points sorted by cell: radius and
+//! nearest-neighbour queries in O(log N + k) at fixed density, instead of all pairs.
 //!
 //! Used by the radio medium (who is within `r_c`), the collision tracker and the
-//! nearest-neighbour order parameters. Cells are hashed into a table twice the number of
-//! points, so unbounded space costs nothing; hash collisions only add candidates that
-//! the exact distance check then discards. Not for: anything that needs stable ordering
-//! across rebuilds beyond what it documents (queries visit points in a deterministic
-//! order that depends only on the input).
+//! nearest-neighbour order parameters. Cells are keyed `(z, y, x)` and sorted, so the
+//! cells `x-k ..= x+k` of one row are contiguous and one binary search finds them;
+//! space is unbounded and no cell is visited twice. A grid may be queried with other
+//! positions than it was built over (see [`SpatialGrid::for_each_within`]'s `slack`),
+//! which lets callers rebuild only when points have moved far (a Verlet skin).
+//! Not for: anything that needs more than distances.
 
 use crate::vecmath::Vec3;
 
-/// Counting-sort spatial hash: `starts[b]..starts[b+1]` indexes `entries` of bucket `b`.
+type Key = [i64; 3];
+
+/// Points sorted by grid cell.
 #[derive(Debug, Default, Clone)]
-pub struct SpatialHash {
+pub struct SpatialGrid {
     cell: f64,
     dims: usize,
-    mask: usize,
-    starts: Vec<u32>,
-    entries: Vec<u32>,
-    scratch: Vec<usize>,
+    /// (cell key as (z, y, x), point index), sorted.
+    entries: Vec<(Key, u32)>,
 }
 
-type Cell = [i64; 3];
-
-impl SpatialHash {
+impl SpatialGrid {
     pub fn new() -> Self {
         Self::default()
     }
@@ -34,20 +32,13 @@ impl SpatialHash {
         self.cell
     }
 
-    fn cell_of(&self, p: &Vec3) -> Cell {
+    fn key(&self, p: &Vec3) -> Key {
         let f = |x: f64| (x / self.cell).floor() as i64;
         if self.dims == 3 {
-            [f(p.x), f(p.y), f(p.z)]
+            [f(p.z), f(p.y), f(p.x)]
         } else {
-            [f(p.x), f(p.y), 0]
+            [0, f(p.y), f(p.x)]
         }
-    }
-
-    fn bucket(&self, c: Cell) -> usize {
-        let h = (c[0] as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-            ^ (c[1] as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F)
-            ^ (c[2] as u64).wrapping_mul(0x1656_67B1_9E37_79F9);
-        ((h ^ (h >> 29)) as usize) & self.mask
     }
 
     /// Rebuilds the grid over `points` with cells of side `cell` (> 0) in `dims` (2 or 3)
@@ -56,104 +47,86 @@ impl SpatialHash {
         assert!(cell > 0.0 && cell.is_finite(), "grid cell must be positive");
         self.cell = cell;
         self.dims = dims;
-        let buckets = (points.len() * 2).next_power_of_two().max(16);
-        self.mask = buckets - 1;
-        self.starts.clear();
-        self.starts.resize(buckets + 1, 0);
-        self.scratch.clear();
-        for p in points {
-            let b = self.bucket(self.cell_of(p));
-            self.scratch.push(b);
-            self.starts[b + 1] += 1;
-        }
-        for b in 0..buckets {
-            self.starts[b + 1] += self.starts[b];
-        }
         self.entries.clear();
-        self.entries.resize(points.len(), 0);
-        let mut fill: Vec<u32> = self.starts[..buckets].to_vec();
-        for (i, &b) in self.scratch.iter().enumerate() {
-            self.entries[fill[b] as usize] = i as u32;
-            fill[b] += 1;
-        }
+        self.entries.extend(points.iter().enumerate().map(|(i, p)| {
+            let f = |x: f64| (x / cell).floor() as i64;
+            let k = if dims == 3 {
+                [f(p.z), f(p.y), f(p.x)]
+            } else {
+                [0, f(p.y), f(p.x)]
+            };
+            (k, i as u32)
+        }));
+        self.entries.sort_unstable();
     }
 
-    /// The distinct buckets covering every cell within `reach` cells of `c`, sorted.
-    fn buckets_around(&self, c: Cell, reach: i64, out: &mut Vec<usize>) {
-        out.clear();
+    /// Calls `f(j)` for every point in the cells within `reach` cells of `c`.
+    fn for_each_in_block(&self, c: Key, reach: i64, mut f: impl FnMut(usize)) {
         let zr = if self.dims == 3 { reach } else { 0 };
-        for dz in -zr..=zr {
-            for dy in -reach..=reach {
-                for dx in -reach..=reach {
-                    out.push(self.bucket([c[0] + dx, c[1] + dy, c[2] + dz]));
+        for z in c[0] - zr..=c[0] + zr {
+            for y in c[1] - reach..=c[1] + reach {
+                let lo = [z, y, c[2] - reach];
+                let hi = [z, y, c[2] + reach];
+                let start = self.entries.partition_point(|e| e.0 < lo);
+                for e in &self.entries[start..] {
+                    if e.0 > hi {
+                        break;
+                    }
+                    f(e.1 as usize);
                 }
             }
         }
-        out.sort_unstable();
-        out.dedup();
     }
 
     /// Calls `f(j, distance²)` once for every point `j` with `|points[j] - p| <= radius`.
-    /// `points` must be the slice the grid was built over.
+    ///
+    /// `points` are the positions to measure, index-aligned with those the grid was built
+    /// over; they may have moved since, by at most `slack` each, and the answer is still
+    /// exact. `radius < 0` or NaN finds nothing.
     pub fn for_each_within(
         &self,
         points: &[Vec3],
         p: &Vec3,
         radius: f64,
-        buckets: &mut Vec<usize>,
+        slack: f64,
         mut f: impl FnMut(usize, f64),
     ) {
-        if points.is_empty() || radius.is_nan() || radius < 0.0 {
+        if self.entries.is_empty() || radius.is_nan() || radius < 0.0 {
             return;
         }
-        let reach = ((radius / self.cell).ceil() as i64).max(1);
-        self.buckets_around(self.cell_of(p), reach, buckets);
+        let reach = (((radius + slack) / self.cell).ceil() as i64).max(1);
         let r2 = radius * radius;
-        for &b in buckets.iter() {
-            for &j in &self.entries[self.starts[b] as usize..self.starts[b + 1] as usize] {
-                let d2 = (points[j as usize] - p).norm_squared();
-                if d2 <= r2 {
-                    f(j as usize, d2);
-                }
+        self.for_each_in_block(self.key(p), reach, |j| {
+            let d2 = (points[j] - p).norm_squared();
+            if d2 <= r2 {
+                f(j, d2);
             }
-        }
+        });
     }
 
     /// Distance from `points[i]` to its nearest other point, or `None` if alone.
-    pub fn nearest_distance(
-        &self,
-        points: &[Vec3],
-        i: usize,
-        buckets: &mut Vec<usize>,
-    ) -> Option<f64> {
+    /// `points` must be the positions the grid was built over.
+    pub fn nearest_distance(&self, points: &[Vec3], i: usize) -> Option<f64> {
         if points.len() < 2 {
             return None;
         }
         let p = points[i];
-        let c = self.cell_of(&p);
+        let c = self.key(&p);
         let mut best = f64::INFINITY;
-        // Rings of cells at growing Chebyshev distance k. After ring k every unseen point
-        // is at least k cells away, so a candidate within k * cell is final.
-        let max_rings = 8;
-        for k in 1..=max_rings {
-            self.buckets_around(c, k, buckets);
-            for &b in buckets.iter() {
-                for &j in &self.entries[self.starts[b] as usize..self.starts[b + 1] as usize] {
-                    let j = j as usize;
-                    if j != i {
-                        let d2 = (points[j] - p).norm_squared();
-                        if d2 < best {
-                            best = d2;
-                        }
-                    }
+        // Blocks of growing reach k: afterwards every unseen point is more than k cells
+        // away along some axis, hence farther than k * cell, so a candidate within
+        // k * cell is final.
+        for k in 1..=4 {
+            self.for_each_in_block(c, k, |j| {
+                if j != i {
+                    best = best.min((points[j] - p).norm_squared());
                 }
-            }
-            let covered = k as f64 * self.cell;
-            if best.sqrt() <= covered {
+            });
+            if best.sqrt() <= k as f64 * self.cell {
                 return Some(best.sqrt());
             }
         }
-        // Isolated point: fall back to a scan, exact and rare.
+        // Isolated point: an exact scan, rare.
         for (j, q) in points.iter().enumerate() {
             if j != i {
                 best = best.min((q - p).norm_squared());
@@ -161,6 +134,18 @@ impl SpatialHash {
         }
         Some(best.sqrt())
     }
+}
+
+/// The largest distance any point moved between two index-aligned position sets.
+pub fn max_displacement(then: &[Vec3], now: &[Vec3]) -> f64 {
+    if then.len() != now.len() {
+        return f64::INFINITY;
+    }
+    then.iter()
+        .zip(now)
+        .map(|(a, b)| (a - b).norm_squared())
+        .fold(0.0, f64::max)
+        .sqrt()
 }
 
 #[cfg(test)]
@@ -173,7 +158,7 @@ mod tests {
             .collect()
     }
 
-    fn pseudo_points(n: usize, spread: f64, seed: u64) -> Vec<Vec3> {
+    fn pseudo_points(n: usize, spread: f64, seed: u64, dims: usize) -> Vec<Vec3> {
         let mut s = seed;
         let mut next = || {
             s = s
@@ -181,48 +166,66 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             ((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * spread
         };
-        (0..n).map(|_| Vec3::new(next(), next(), 0.0)).collect()
+        (0..n)
+            .map(|_| Vec3::new(next(), next(), if dims == 3 { next() } else { 0.0 }))
+            .collect()
     }
 
     #[test]
     fn within_matches_brute_force_each_point_once() {
-        let pts = pseudo_points(300, 200.0, 7);
-        let mut g = SpatialHash::new();
-        g.rebuild(&pts, 15.0, 2);
-        let mut scratch = Vec::new();
-        for p in &pts {
-            let mut got = Vec::new();
-            g.for_each_within(&pts, p, 15.0, &mut scratch, |j, _| got.push(j));
-            got.sort();
-            assert_eq!(got, brute_within(&pts, p, 15.0));
+        for dims in [2, 3] {
+            let pts = pseudo_points(300, 200.0, 7, dims);
+            let mut g = SpatialGrid::new();
+            g.rebuild(&pts, 15.0, dims);
+            for p in &pts {
+                let mut got = Vec::new();
+                g.for_each_within(&pts, p, 15.0, 0.0, |j, _| got.push(j));
+                got.sort();
+                assert_eq!(got, brute_within(&pts, p, 15.0));
+            }
         }
     }
 
     #[test]
     fn radius_larger_than_cell_still_exact() {
-        let pts = pseudo_points(100, 100.0, 3);
-        let mut g = SpatialHash::new();
+        let pts = pseudo_points(100, 100.0, 3, 2);
+        let mut g = SpatialGrid::new();
         g.rebuild(&pts, 5.0, 2);
-        let mut scratch = Vec::new();
         let mut got = Vec::new();
-        g.for_each_within(&pts, &pts[0], 23.0, &mut scratch, |j, _| got.push(j));
+        g.for_each_within(&pts, &pts[0], 23.0, 0.0, |j, _| got.push(j));
         got.sort();
         assert_eq!(got, brute_within(&pts, &pts[0], 23.0));
     }
 
     #[test]
+    fn moved_points_within_slack_are_still_found_exactly() {
+        let built = pseudo_points(400, 300.0, 5, 2);
+        let moved = pseudo_points(400, 4.0, 6, 2); // offsets of at most 2.83 m
+        let now: Vec<Vec3> = built.iter().zip(&moved).map(|(a, b)| a + b).collect();
+        let slack = max_displacement(&built, &now);
+        assert!(slack < 3.0);
+        let mut g = SpatialGrid::new();
+        g.rebuild(&built, 20.0, 2);
+        for p in &now {
+            let mut got = Vec::new();
+            g.for_each_within(&now, p, 20.0, slack, |j, _| got.push(j));
+            got.sort();
+            assert_eq!(got, brute_within(&now, p, 20.0));
+        }
+    }
+
+    #[test]
     fn nearest_matches_brute_force_including_outliers() {
-        let mut pts = pseudo_points(200, 50.0, 11);
+        let mut pts = pseudo_points(200, 50.0, 11, 2);
         pts.push(Vec3::new(5000.0, -3000.0, 0.0));
-        let mut g = SpatialHash::new();
+        let mut g = SpatialGrid::new();
         g.rebuild(&pts, 4.0, 2);
-        let mut scratch = Vec::new();
         for i in 0..pts.len() {
             let brute = (0..pts.len())
                 .filter(|&j| j != i)
                 .map(|j| (pts[j] - pts[i]).norm())
                 .fold(f64::INFINITY, f64::min);
-            assert_eq!(g.nearest_distance(&pts, i, &mut scratch), Some(brute));
+            assert_eq!(g.nearest_distance(&pts, i), Some(brute));
         }
     }
 
@@ -233,13 +236,23 @@ mod tests {
             Vec3::new(0.0, 0.0, 9.0),
             Vec3::new(0.0, 0.0, 11.0),
         ];
-        let mut g = SpatialHash::new();
+        let mut g = SpatialGrid::new();
         g.rebuild(&pts, 10.0, 3);
-        let mut scratch = Vec::new();
         let mut got = Vec::new();
-        g.for_each_within(&pts, &pts[0], 10.0, &mut scratch, |j, _| got.push(j));
+        g.for_each_within(&pts, &pts[0], 10.0, 0.0, |j, _| got.push(j));
         got.sort();
         assert_eq!(got, vec![0, 1]);
-        assert_eq!(g.nearest_distance(&pts, 2, &mut scratch), Some(2.0));
+        assert_eq!(g.nearest_distance(&pts, 2), Some(2.0));
+    }
+
+    #[test]
+    fn negative_or_nan_radius_finds_nothing() {
+        let pts = vec![Vec3::zeros(), Vec3::new(1.0, 0.0, 0.0)];
+        let mut g = SpatialGrid::new();
+        g.rebuild(&pts, 1.0, 2);
+        let mut n = 0;
+        g.for_each_within(&pts, &pts[0], -1.0, 0.0, |_, _| n += 1);
+        g.for_each_within(&pts, &pts[0], f64::NAN, 0.0, |_, _| n += 1);
+        assert_eq!(n, 0);
     }
 }

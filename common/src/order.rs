@@ -5,7 +5,7 @@
 //! `metrics.collision_distance`, DESIGN §4). Not for: time averaging or files (the
 //! recorder in `swarm-tools` does that).
 
-use crate::grid::SpatialHash;
+use crate::grid::{max_displacement, SpatialGrid};
 use crate::vecmath::{unit_or_zero, Vec3};
 
 /// Eq. (11): `ψ_scal = 1/(N(N-1)) Σ_i Σ_{j≠i} v_i·v_j / (|v_i||v_j|)`.
@@ -52,18 +52,17 @@ pub fn spacing(
     positions: &[Vec3],
     dims: usize,
     cell: f64,
-    grid: &mut SpatialHash,
+    grid: &mut SpatialGrid,
 ) -> Option<Spacing> {
     if positions.len() < 2 {
         return None;
     }
     grid.rebuild(positions, cell, dims);
-    let mut scratch = Vec::new();
     let mut min_dist = f64::INFINITY;
     let mut sum = 0.0;
     for i in 0..positions.len() {
         let d = grid
-            .nearest_distance(positions, i, &mut scratch)
+            .nearest_distance(positions, i)
             .expect("at least two points");
         min_dist = min_dist.min(d);
         sum += d;
@@ -76,14 +75,20 @@ pub fn spacing(
 
 /// Counts collisions: the onset of a pair's true distance falling below a threshold.
 /// A pair that stays close counts once; it counts again only after it has separated.
+///
+/// Checked at every world step, cheaply: a Verlet list holds the pairs that were within
+/// `threshold + skin` when it was built, and is rebuilt only once some agent has moved
+/// more than `skin / 2` since; every pair closer than the threshold now is in it.
 #[derive(Debug, Clone, Default)]
 pub struct CollisionTracker {
     threshold: f64,
+    skin: f64,
     dims: usize,
+    built_at: Vec<Vec3>,
+    candidates: Vec<(u32, u32)>,
     close: Vec<(u32, u32)>,
     next: Vec<(u32, u32)>,
-    grid: SpatialHash,
-    scratch: Vec<usize>,
+    grid: SpatialGrid,
     total: u64,
 }
 
@@ -93,6 +98,7 @@ impl CollisionTracker {
     pub fn new(threshold: f64, dims: usize, initial: &[Vec3]) -> Self {
         let mut t = CollisionTracker {
             threshold,
+            skin: threshold.max(1.0),
             dims,
             ..Default::default()
         };
@@ -101,21 +107,35 @@ impl CollisionTracker {
         t
     }
 
+    fn rebuild_candidates(&mut self, positions: &[Vec3]) {
+        let reach = self.threshold + self.skin;
+        self.grid.rebuild(positions, reach, self.dims);
+        self.candidates.clear();
+        for (i, p) in positions.iter().enumerate() {
+            let c = &mut self.candidates;
+            self.grid.for_each_within(positions, p, reach, 0.0, |j, _| {
+                if j > i {
+                    c.push((i as u32, j as u32));
+                }
+            });
+        }
+        self.built_at.clear();
+        self.built_at.extend_from_slice(positions);
+    }
+
     fn scan(&mut self, positions: &[Vec3]) {
         self.next.clear();
         if self.threshold <= 0.0 || positions.len() < 2 {
             return;
         }
-        self.grid.rebuild(positions, self.threshold, self.dims);
+        if max_displacement(&self.built_at, positions) > self.skin / 2.0 {
+            self.rebuild_candidates(positions);
+        }
         let t2 = self.threshold * self.threshold;
-        for (i, p) in positions.iter().enumerate() {
-            let next = &mut self.next;
-            self.grid
-                .for_each_within(positions, p, self.threshold, &mut self.scratch, |j, d2| {
-                    if j > i && d2 < t2 {
-                        next.push((i as u32, j as u32));
-                    }
-                });
+        for &(i, j) in &self.candidates {
+            if (positions[i as usize] - positions[j as usize]).norm_squared() < t2 {
+                self.next.push((i, j));
+            }
         }
         self.next.sort_unstable();
     }
@@ -191,7 +211,7 @@ mod tests {
     fn spacing_by_hand() {
         // Points at x = 0, 3, 10: nearest distances 3, 3, 7.
         let ps = vec![v(0.0, 0.0), v(3.0, 0.0), v(10.0, 0.0)];
-        let mut g = SpatialHash::new();
+        let mut g = SpatialGrid::new();
         let s = spacing(&ps, 2, 8.0, &mut g).unwrap();
         assert_eq!(s.min_dist, 3.0);
         assert!((s.mean_nn_dist - 13.0 / 3.0).abs() < 1e-15);
@@ -217,6 +237,35 @@ mod tests {
         let mut c = CollisionTracker::new(3.0, 2, &near);
         assert_eq!(c.update(&near), 0);
         assert_eq!(c.total(), 0);
+    }
+
+    #[test]
+    fn verlet_list_matches_brute_force_while_agents_move() {
+        // 60 agents on crossing straight lines: the tracker's close pairs equal an
+        // all-pairs check at every step, through many list rebuilds.
+        let n = 60;
+        let start: Vec<Vec3> = (0..n)
+            .map(|i| v((i % 8) as f64 * 4.0, (i / 8) as f64 * 4.0))
+            .collect();
+        let vel: Vec<Vec3> = (0..n)
+            .map(|i| v(((i * 7) % 5) as f64 - 2.0, ((i * 3) % 5) as f64 - 2.0))
+            .collect();
+        let mut c = CollisionTracker::new(3.0, 2, &start);
+        for k in 0..400 {
+            let t = k as f64 * 0.05;
+            let pos: Vec<Vec3> = start.iter().zip(&vel).map(|(p, u)| p + u * t).collect();
+            c.update(&pos);
+            let mut brute = Vec::new();
+            for i in 0..n {
+                for j in i + 1..n {
+                    if (pos[i] - pos[j]).norm() < 3.0 {
+                        brute.push((i as u32, j as u32));
+                    }
+                }
+            }
+            assert_eq!(c.close_pairs(), &brute[..], "step {k}");
+        }
+        assert!(c.total() > 0);
     }
 
     #[test]

@@ -13,7 +13,7 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
 use std::thread::JoinHandle;
-use swarm_common::grid::SpatialHash;
+use swarm_common::grid::SpatialGrid;
 use swarm_common::order::{psi_scal, psi_vel, spacing};
 use swarm_common::vecmath::v3;
 use swarm_common::{Config, Vec3};
@@ -47,7 +47,7 @@ pub struct MetricsRow {
 }
 
 /// Computes the order parameters of a snapshot from true states.
-pub fn metrics_of(s: &Snapshot, dims: usize, cell: f64, grid: &mut SpatialHash) -> MetricsRow {
+pub fn metrics_of(s: &Snapshot, dims: usize, cell: f64, grid: &mut SpatialGrid) -> MetricsRow {
     let sp = spacing(&s.pos, dims, cell, grid);
     MetricsRow {
         t: s.t,
@@ -102,7 +102,7 @@ struct Writer {
     steady_after: f64,
     target: (Vec3, Vec3, f64),
     cell: f64,
-    grid: SpatialHash,
+    grid: SpatialGrid,
     sums: [f64; 3],
     steady_rows: u64,
     nn_rows: u64,
@@ -224,7 +224,7 @@ impl Recorder {
                 2.0 * cfg.target.r_com,
             ),
             cell: cfg.flocking.r0.max(cfg.metrics.collision_distance).max(1.0),
-            grid: SpatialHash::new(),
+            grid: SpatialGrid::new(),
             sums: [0.0; 3],
             steady_rows: 0,
             nn_rows: 0,

@@ -9,7 +9,7 @@
 
 use rand::RngExt;
 use swarm_common::config::Config;
-use swarm_common::grid::SpatialHash;
+use swarm_common::grid::{max_displacement, SpatialGrid};
 use swarm_common::protocol::RadioMsg;
 use swarm_common::rng::{stream, SimRng, Stream};
 use swarm_common::Vec3;
@@ -67,9 +67,13 @@ pub struct RadioMedium {
     wheel: Vec<Vec<Delivery>>,
     inbox: Vec<Vec<RadioMsg>>,
     listening: Vec<bool>,
-    grid: SpatialHash,
-    grid_step: Option<u64>,
-    scratch: Vec<usize>,
+    /// Grid over the true positions at `grid_built`, reused while nobody has moved more
+    /// than `skin` since (queries pass the displacement as slack, so they stay exact).
+    grid: SpatialGrid,
+    grid_built: Vec<Vec3>,
+    skin: f64,
+    /// (step, displacement since the build) for the step of the last broadcast.
+    slack: Option<(u64, f64)>,
     found: Vec<u32>,
     recipients: Vec<(u64, u32)>,
     pub stats: RadioStats,
@@ -84,9 +88,10 @@ impl RadioMedium {
             wheel: vec![Vec::new(); horizon],
             inbox: vec![Vec::new(); agents],
             listening: vec![true; agents],
-            grid: SpatialHash::new(),
-            grid_step: None,
-            scratch: Vec::new(),
+            grid: SpatialGrid::new(),
+            grid_built: Vec::new(),
+            skin: (0.1 * p.range).max(1.0),
+            slack: None,
             found: Vec::new(),
             recipients: Vec::new(),
             stats: RadioStats::default(),
@@ -114,24 +119,29 @@ impl RadioMedium {
         if self.p.range <= 0.0 || positions.len() < 2 {
             return;
         }
-        if self.grid_step != Some(step) {
-            self.grid.rebuild(positions, self.p.range, self.p.dims);
-            self.grid_step = Some(step);
-        }
+        let slack = match self.slack {
+            Some((s, d)) if s == step => d,
+            _ => {
+                let mut d = max_displacement(&self.grid_built, positions);
+                if d > self.skin {
+                    self.grid.rebuild(positions, self.p.range, self.p.dims);
+                    self.grid_built.clear();
+                    self.grid_built.extend_from_slice(positions);
+                    d = 0.0;
+                }
+                self.slack = Some((step, d));
+                d
+            }
+        };
         let origin = positions[sender as usize];
         self.found.clear();
         let found = &mut self.found;
-        self.grid.for_each_within(
-            positions,
-            &origin,
-            self.p.range,
-            &mut self.scratch,
-            |j, _| {
+        self.grid
+            .for_each_within(positions, &origin, self.p.range, slack, |j, _| {
                 if j as u32 != sender {
                     found.push(j as u32);
                 }
-            },
-        );
+            });
         // Canonical order: loss and jitter draws are taken in recipient-id order.
         self.found.sort_unstable();
         self.recipients.clear();
