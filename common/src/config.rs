@@ -827,6 +827,18 @@ impl Config {
 
     /// Checks ranges of a `Config` built in code, and the cross-key constraints.
     pub fn validate(&self) -> Result<(), ConfigError> {
+        // TOML integers are i64: a larger seed cannot be written to config.toml.
+        if self.seed > i64::MAX as u64 {
+            return Err(ConfigError::OutOfRange {
+                key: "seed".into(),
+                value: self.seed.to_string(),
+                valid: Kind::Int {
+                    lo: 0,
+                    hi: i64::MAX,
+                }
+                .to_string(),
+            });
+        }
         // Ranges: round-trip through TOML and reuse the table-driven checks.
         let table: toml::Table =
             toml::Table::try_from(self).map_err(|e| ConfigError::Parse(e.to_string()))?;
@@ -1031,6 +1043,14 @@ mod tests {
         assert!(e.contains("space.dims"), "{e}");
         let e = err("agents = \n");
         assert!(e.contains("parse"), "{e}");
+    }
+
+    #[test]
+    fn validate_names_a_seed_too_large_for_toml() {
+        let mut c = Config::default();
+        c.seed = u64::MAX;
+        let e = c.validate().unwrap_err().to_string();
+        assert!(e.contains("seed") && e.contains("out of range"), "{e}");
     }
 
     #[test]
