@@ -9,6 +9,7 @@
 
 pub mod config;
 pub mod grid;
+pub mod ipc;
 pub mod order;
 pub mod protocol;
 pub mod rng;

@@ -106,12 +106,12 @@ fn reference_row(label: &str, cfg: &Config) -> Result<ReferenceRow> {
     ));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).context("cannot create a temporary run directory")?;
-    let out = engine::run(cfg, &dir)?;
+    let summary = engine::run(cfg, &dir)?;
     let _ = std::fs::remove_dir_all(&dir);
     Ok(ReferenceRow {
         label: label.to_string(),
-        wall_s: out.summary.wall_s,
-        speedup: out.summary.speedup,
+        wall_s: summary.wall_s,
+        speedup: summary.speedup,
     })
 }
 

@@ -4,150 +4,122 @@
 //! Not for: processes, shared memory or wall-clock pacing.
 
 use crate::error::{Result, SwarmError};
-use crate::record::{RecordStats, Recorder, Snapshot};
 use crate::rundir::EventLog;
 use crate::signals;
-use crate::summary::{Summary, SummaryParts};
+use crate::summary::Summary;
 use std::path::Path;
-use std::time::Instant;
 use swarm_agent::Agent;
 use swarm_common::protocol::RadioMsg;
 use swarm_common::Config;
+use swarm_world::driver::{self, Exchange, Status};
 use swarm_world::init::InitError;
+use swarm_world::record::Recorder;
+use swarm_world::report::WorldReport;
 use swarm_world::World;
 
-/// World + agents in one process.
-pub struct Engine {
-    world: World,
+/// The agents of an in-process run, answering by direct calls.
+pub struct InProcess {
     agents: Vec<Agent>,
-    due: Vec<u32>,
     buf: Vec<RadioMsg>,
     /// Internal inconsistencies (an agent refusing a sample or the world a command);
     /// always 0 unless there is a bug, and reported as such.
     pub faults: u64,
+    /// Whether SIGINT/SIGTERM end the run.
+    pub interruptible: bool,
 }
 
-impl Engine {
-    /// Builds the world at t = 0 and joins every agent at its first tick.
-    pub fn new(cfg: &Config) -> std::result::Result<Engine, InitError> {
-        let mut world = World::new(cfg)?;
+impl InProcess {
+    /// The agents of `cfg`, each joined to `world` at its first tick.
+    pub fn join_all(cfg: &Config, world: &mut World) -> InProcess {
         let mut agents: Vec<Agent> = (0..cfg.agents).map(|i| Agent::new(i, cfg)).collect();
         for a in agents.iter_mut() {
             let first = a.first_tick();
             world.join(a.id(), first);
         }
-        Ok(Engine {
-            world,
+        InProcess {
             agents,
-            due: Vec::new(),
             buf: Vec::new(),
             faults: 0,
-        })
+            interruptible: true,
+        }
     }
+}
 
-    pub fn world(&self) -> &World {
-        &self.world
-    }
-
-    /// One world step: every due agent senses and answers, then the world advances.
-    pub fn step(&mut self) {
-        self.world.due_agents(&mut self.due);
-        for &id in &self.due {
-            let h = self.world.sense(id, &mut self.buf);
+impl Exchange for InProcess {
+    fn exchange(&mut self, world: &mut World, due: &[u32]) -> std::result::Result<(), String> {
+        for &id in due {
+            let h = world.sense(id, &mut self.buf);
             match self.agents[id as usize].on_sense(&h, &self.buf) {
                 Ok(c) => {
-                    if self.world.submit(id, &c).is_err() {
+                    if world.submit(id, &c).is_err() {
                         self.faults += 1;
                     }
                 }
                 Err(_) => self.faults += 1,
             }
         }
+        Ok(())
+    }
+
+    fn should_stop(&mut self) -> bool {
+        self.interruptible && signals::interrupted()
+    }
+}
+
+/// World + agents in one process, stepped by hand (benchmarks, tests).
+pub struct Engine {
+    pub world: World,
+    pub agents: InProcess,
+    due: Vec<u32>,
+}
+
+impl Engine {
+    pub fn new(cfg: &Config) -> std::result::Result<Engine, InitError> {
+        let mut world = World::new(cfg)?;
+        let agents = InProcess::join_all(cfg, &mut world);
+        Ok(Engine {
+            world,
+            agents,
+            due: Vec::new(),
+        })
+    }
+
+    /// One world step: every due agent senses and answers, then the world advances.
+    pub fn step(&mut self) {
+        self.world.due_agents(&mut self.due);
+        let _ = self.agents.exchange(&mut self.world, &self.due);
         self.world.advance();
     }
-
-    /// The true state now, as the recorder takes it.
-    pub fn snapshot(&self) -> Snapshot {
-        snapshot_of(&self.world)
-    }
-}
-
-/// A world's true state as a [`Snapshot`].
-pub fn snapshot_of(w: &World) -> Snapshot {
-    Snapshot {
-        step: w.step(),
-        t: w.time(),
-        pos: w.positions().to_vec(),
-        vel: w.velocities().to_vec(),
-        collisions: w.collisions(),
-    }
-}
-
-/// What an in-process run produced.
-pub struct Outcome {
-    pub summary: Summary,
-    pub record: RecordStats,
 }
 
 /// Runs a whole experiment in-process, writing `trajectory.csv`, `metrics.csv`,
 /// `events.log` and `summary.json` into `dir` (which holds `config.toml` already).
 /// SIGINT/SIGTERM end it early with everything recorded so far.
-pub fn run(cfg: &Config, dir: &Path) -> Result<Outcome> {
-    let mut engine = Engine::new(cfg)?;
+pub fn run(cfg: &Config, dir: &Path) -> Result<Summary> {
+    let mut world = World::new(cfg)?;
+    let mut agents = InProcess::join_all(cfg, &mut world);
     let mut log = EventLog::open(dir)?;
-    let recorder = Recorder::start(dir, cfg)?;
-    log.log(
-        0.0,
-        &format!(
-            "engine start in-process agents={} seed={}",
-            cfg.agents, cfg.seed
-        ),
-    );
-    let total = cfg.total_steps();
-    let started = Instant::now();
-    let mut status = "completed";
-    loop {
-        let k = engine.world.step();
-        if recorder.is_due(k) {
-            recorder.record(engine.snapshot())?;
-        }
-        if k >= total {
-            break;
-        }
-        if signals::interrupted() {
-            status = "interrupted";
-            break;
-        }
-        engine.step();
+    let recorder = Recorder::start(dir, cfg).map_err(|e| SwarmError::Failed(anyhow::anyhow!(e)))?;
+    log.log(0.0, &format!("engine start in-process agents={} seed={}", cfg.agents, cfg.seed));
+    let out = driver::run(&mut world, &mut agents, recorder).map_err(|e| SwarmError::Failed(anyhow::anyhow!(e)))?;
+    if agents.faults > 0 {
+        log.log(world.time(), &format!("internal faults={} (a bug: please report)", agents.faults));
     }
-    let record = recorder.finish()?;
-    let wall_s = started.elapsed().as_secs_f64();
-    let w = &engine.world;
-    if engine.faults > 0 {
-        log.log(
-            w.time(),
-            &format!("internal faults={} (a bug: please report)", engine.faults),
-        );
-    }
-    log.log(w.time(), &format!("engine exit {status}"));
-    let summary = Summary::new(
-        cfg,
-        SummaryParts {
-            status,
-            engine: "in-process",
-            world: w.stats(),
-            radio: w.radio_stats(),
-            collisions: w.collisions(),
-            record: &record,
-            latency: None,
-            restarts: 0,
-            sim_s: w.time(),
-            wall_s,
-        },
-    );
+    log.log(world.time(), &format!("engine exit {}", out.status.name()));
+    let report = WorldReport {
+        status: out.status.name().to_string(),
+        world: world.stats(),
+        radio: world.radio_stats(),
+        collisions: world.collisions(),
+        record: out.record,
+        latency_us: None,
+        sim_s: world.time(),
+        wall_s: out.wall_s,
+    };
+    let summary = Summary::new(cfg, "in-process", &report, 0);
     summary.write(dir)?;
-    if status == "interrupted" {
+    if out.status == Status::Interrupted {
         return Err(SwarmError::Interrupted);
     }
-    Ok(Outcome { summary, record })
+    Ok(summary)
 }

@@ -8,7 +8,6 @@ pub mod bench;
 pub mod cli;
 pub mod engine;
 pub mod error;
-pub mod record;
 pub mod resolve;
 pub mod rundir;
 pub mod signals;

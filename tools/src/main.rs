@@ -28,9 +28,9 @@ fn run(args: &RunArgs) -> Result<()> {
     swarm_world::init::initial_state(&cfg)?;
     signals::install();
     let dir = rundir::create(args.out.as_deref(), &cfg)?;
-    let out = engine::run(&cfg, &dir)?;
+    let summary = engine::run(&cfg, &dir)?;
     if !args.quiet {
-        out.summary.print(&dir);
+        summary.print(&dir);
     }
     Ok(())
 }

@@ -1,21 +1,11 @@
 //! `summary.json` (DESIGN §7) and the short summary printed at the end of a run.
 //! Not for: computing the figures (the world and the recorder do).
 
-use crate::record::RecordStats;
 use anyhow::Context;
 use serde::Serialize;
 use std::path::Path;
 use swarm_common::Config;
-use swarm_world::radio::RadioStats;
-use swarm_world::world::WorldStats;
-
-/// Sense-to-command latency percentiles (µs, wall clock).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Latency {
-    pub p50: f64,
-    pub p99: f64,
-    pub max: f64,
-}
+use swarm_world::report::{Latency, WorldReport};
 
 /// Radio message counts: `sent` counts copies addressed to agents in range.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -55,53 +45,37 @@ pub struct Summary {
     pub speedup: f64,
 }
 
-/// The inputs of a [`Summary`] besides the configuration.
-pub struct SummaryParts<'a> {
-    pub status: &'a str,
-    pub engine: &'a str,
-    pub world: WorldStats,
-    pub radio: RadioStats,
-    pub collisions: u64,
-    pub record: &'a RecordStats,
-    pub latency: Option<Latency>,
-    pub restarts: u64,
-    pub sim_s: f64,
-    pub wall_s: f64,
-}
-
 impl Summary {
-    pub fn new(cfg: &Config, p: SummaryParts<'_>) -> Summary {
+    /// The summary of a run of `cfg` by `engine` ("in-process", "lockstep",
+    /// "realtime"), from the world's report and the supervisor's restart count.
+    pub fn new(cfg: &Config, engine: &str, r: &WorldReport, restarts: u64) -> Summary {
         Summary {
-            status: p.status.to_string(),
-            engine: p.engine.to_string(),
+            status: r.status.clone(),
+            engine: engine.to_string(),
             scenario: cfg.scenario.name().to_string(),
             agents: cfg.agents,
             seed: cfg.seed,
-            psi_scal_mean: p.record.psi_scal_mean,
-            psi_vel_mean: p.record.psi_vel_mean,
-            mean_nn_dist_mean: p.record.mean_nn_dist_mean,
-            min_dist_min: p.record.min_dist_min,
-            collisions: p.collisions,
-            agent_ticks: p.world.agent_ticks,
-            late_ticks: p.world.late_ticks,
-            latency_us: p.latency,
+            psi_scal_mean: r.record.psi_scal_mean,
+            psi_vel_mean: r.record.psi_vel_mean,
+            mean_nn_dist_mean: r.record.mean_nn_dist_mean,
+            min_dist_min: r.record.min_dist_min,
+            collisions: r.collisions,
+            agent_ticks: r.world.agent_ticks,
+            late_ticks: r.world.late_ticks,
+            latency_us: r.latency_us,
             messages: Messages {
-                sent: p.radio.sent,
-                delivered: p.radio.delivered,
-                lost: p.radio.lost,
+                sent: r.radio.sent,
+                delivered: r.radio.delivered,
+                lost: r.radio.lost,
             },
-            rejected_commands: p.world.rejected_commands,
-            restarts: p.restarts,
-            target_reached_s: p.record.target_reached_s,
+            rejected_commands: r.world.rejected_commands,
+            restarts,
+            target_reached_s: r.record.target_reached_s,
             steady_after: cfg.record.steady_after,
-            records: p.record.rows,
-            sim_s: p.sim_s,
-            wall_s: p.wall_s,
-            speedup: if p.wall_s > 0.0 {
-                p.sim_s / p.wall_s
-            } else {
-                0.0
-            },
+            records: r.record.rows,
+            sim_s: r.sim_s,
+            wall_s: r.wall_s,
+            speedup: if r.wall_s > 0.0 { r.sim_s / r.wall_s } else { 0.0 },
         }
     }
 

@@ -6,7 +6,7 @@ use swarm_tools::engine;
 
 fn run(cfg: &Config) -> swarm_tools::summary::Summary {
     let dir = tempfile::tempdir().unwrap();
-    engine::run(cfg, dir.path()).expect("run completes").summary
+    engine::run(cfg, dir.path()).expect("run completes")
 }
 
 fn no_noise(mut cfg: Config) -> Config {
@@ -112,7 +112,7 @@ fn three_dimensional_flocking_runs() {
     cfg.space.dims = 3;
     cfg.duration = 60.0;
     let dir = tempfile::tempdir().unwrap();
-    let s = engine::run(&cfg, dir.path()).unwrap().summary;
+    let s = engine::run(&cfg, dir.path()).unwrap();
     assert!(s.psi_scal_mean.is_some_and(f64::is_finite));
     let traj = std::fs::read_to_string(dir.path().join("trajectory.csv")).unwrap();
     let z_moves = traj

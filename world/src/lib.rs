@@ -7,12 +7,17 @@
 //! | radio medium: range r_c, delay t_del, jitter, loss | [`radio`] |
 //! | initial conditions | [`init`] |
 //! | the step pipeline (sense, commit commands, integrate, collisions) | [`world`] |
+//! | the step loop shared by the in-process engine and the world process | [`driver`] |
+//! | trajectory.csv, metrics.csv and the time averages | [`record`] |
 //!
 //! Not for: controllers (see `swarm-agent`), transport or files (see `swarm-tools`).
 
+pub mod driver;
 pub mod gps;
 pub mod init;
 pub mod radio;
+pub mod record;
+pub mod report;
 pub mod robot;
 pub mod world;
 

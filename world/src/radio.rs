@@ -43,7 +43,7 @@ impl RadioParams {
 }
 
 /// Message counts of the medium. `sent` counts copies addressed to agents in range.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub struct RadioStats {
     pub sent: u64,
     pub delivered: u64,

@@ -116,7 +116,7 @@ struct Slot {
 }
 
 /// Counters of the world.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub struct WorldStats {
     /// Sense samples sent.
     pub agent_ticks: u64,
@@ -494,6 +494,17 @@ impl World {
 
     pub fn radio_stats(&self) -> RadioStats {
         self.radio.stats
+    }
+
+    /// The true state now, as the recorder takes it.
+    pub fn snapshot(&self) -> crate::record::Snapshot {
+        crate::record::Snapshot {
+            step: self.step,
+            t: self.time(),
+            pos: self.pos.clone(),
+            vel: self.vel.clone(),
+            collisions: self.collisions(),
+        }
     }
 
     /// Overwrites the true state (to restart from a snapshot, and for tests).

@@ -6,8 +6,6 @@
 //! round-trip form, so equal runs give byte-identical files. Not for: computing
 //! anything the world has not already decided (collisions come with the snapshot).
 
-use crate::error::Result;
-use anyhow::Context;
 use crossbeam_channel::{bounded, Sender};
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -16,6 +14,7 @@ use std::thread::JoinHandle;
 use swarm_common::grid::SpatialGrid;
 use swarm_common::order::{psi_scal, psi_vel, spacing};
 use swarm_common::vecmath::v3;
+use serde::{Deserialize, Serialize};
 use swarm_common::{Config, Vec3};
 
 /// The true state of the flock at one recorded instant.
@@ -60,7 +59,7 @@ pub fn metrics_of(s: &Snapshot, dims: usize, cell: f64, grid: &mut SpatialGrid) 
 }
 
 /// What the recorder accumulated for `summary.json`.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct RecordStats {
     pub rows: u64,
     /// Time averages over `t >= record.steady_after`.
@@ -75,7 +74,7 @@ pub struct RecordStats {
 }
 
 /// The last metrics row, kept for the end-of-run print.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct MetricsRowOwned {
     pub t: f64,
     pub psi_scal: f64,
@@ -191,11 +190,10 @@ impl Recorder {
     /// Starts recording into `dir`. Rows are taken every `record.interval`; with
     /// `record.interval = 0` there is no trajectory and metrics rows come every
     /// `robot.sensor_period`.
-    pub fn start(dir: &Path, cfg: &Config) -> Result<Recorder> {
-        let create = |name: &str| -> Result<BufWriter<File>> {
+    pub fn start(dir: &Path, cfg: &Config) -> Result<Recorder, String> {
+        let create = |name: &str| -> Result<BufWriter<File>, String> {
             let path = dir.join(name);
-            let f =
-                File::create(&path).with_context(|| format!("cannot create {}", path.display()))?;
+            let f = File::create(&path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
             Ok(BufWriter::with_capacity(1 << 20, f))
         };
         let mut traj = if cfg.record_every().is_some() {
@@ -204,7 +202,7 @@ impl Recorder {
             None
         };
         let mut metrics = create("metrics.csv")?;
-        let io = |e: std::io::Error| anyhow::anyhow!("cannot write the run directory: {e}");
+        let io = |e: std::io::Error| format!("cannot write the run directory: {e}");
         if let Some(w) = traj.as_mut() {
             writeln!(w, "{TRAJECTORY_HEADER}").map_err(io)?;
         }
@@ -239,7 +237,7 @@ impl Recorder {
                 }
                 w.finish()
             })
-            .context("cannot start the recorder thread")?;
+            .map_err(|e| format!("cannot start the recorder thread: {e}"))?;
         Ok(Recorder {
             tx: Some(tx),
             handle: Some(handle),
@@ -258,21 +256,18 @@ impl Recorder {
     }
 
     /// Hands one snapshot to the recorder thread (blocks while it is behind).
-    pub fn record(&self, s: Snapshot) -> Result<()> {
+    pub fn record(&self, s: Snapshot) -> Result<(), String> {
         let tx = self.tx.as_ref().expect("recorder still open");
-        tx.send(s)
-            .map_err(|_| anyhow::anyhow!("the recorder thread stopped (disk full?)").into())
+        tx.send(s).map_err(|_| "the recorder thread stopped (disk full?)".to_string())
     }
 
     /// Flushes everything and returns the accumulated statistics.
-    pub fn finish(mut self) -> Result<RecordStats> {
+    pub fn finish(mut self) -> Result<RecordStats, String> {
         drop(self.tx.take());
         let h = self.handle.take().expect("recorder not finished twice");
-        let stats = h
-            .join()
-            .map_err(|_| anyhow::anyhow!("the recorder thread panicked"))?
-            .context("cannot write the run directory")?;
-        Ok(stats)
+        h.join()
+            .map_err(|_| "the recorder thread panicked".to_string())?
+            .map_err(|e| format!("cannot write the run directory: {e}"))
     }
 }
 

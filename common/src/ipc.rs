@@ -1,0 +1,278 @@
+//! What the world and agent processes must agree on to find each other over iceoryx2:
+//! the per-run iceoryx2 configuration (prefix and root path), the service names, the
+//! service limits, and how a dead run's files are found and removed.
+//!
+//! Every limit is spelled out here once and used on both sides of every service, since
+//! iceoryx2 refuses to open a service whose requested limits exceed the created ones.
+//! Not for: the loops that use the services (see `swarm_world::process` and
+//! `swarm_agent::process`).
+
+use iceoryx2::prelude::*;
+use std::path::PathBuf;
+
+/// Where every run keeps its iceoryx2 files besides `/dev/shm`.
+pub const ROOT_BASE: &str = "/tmp/swarm-iox2";
+
+/// The default namespace of run ids; tests set `SWARM_NAMESPACE` to keep to their own.
+pub const DEFAULT_NAMESPACE: &str = "sw";
+
+/// A run's identity: `<namespace><supervisor pid>x<nonce>`, e.g. `sw4242x1a2b`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RunId(pub String);
+
+/// The namespace from `SWARM_NAMESPACE`, if it is 1–8 lowercase letters.
+pub fn namespace() -> Result<String, String> {
+    match std::env::var("SWARM_NAMESPACE") {
+        Err(_) => Ok(DEFAULT_NAMESPACE.to_string()),
+        Ok(ns) if !ns.is_empty() && ns.len() <= 8 && ns.bytes().all(|b| b.is_ascii_lowercase()) => Ok(ns),
+        Ok(ns) => Err(format!(
+            "SWARM_NAMESPACE = {ns:?}: must be 1 to 8 lowercase letters"
+        )),
+    }
+}
+
+impl RunId {
+    /// A fresh id for a run supervised by this process.
+    pub fn new(namespace: &str) -> RunId {
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.subsec_nanos())
+            .unwrap_or(0);
+        RunId(format!("{namespace}{}x{:x}", std::process::id(), nanos & 0xffff))
+    }
+
+    /// Parses and checks an id given on the command line.
+    pub fn parse(s: &str) -> Result<RunId, String> {
+        let ok = !s.is_empty() && s.len() <= 40 && s.bytes().all(|b| b.is_ascii_lowercase() || b.is_ascii_digit());
+        if ok && split_run_id(s).is_some() {
+            Ok(RunId(s.to_string()))
+        } else {
+            Err(format!("run id {s:?} is not of the form <namespace><pid>x<hex>"))
+        }
+    }
+
+    /// The iceoryx2 file prefix of this run.
+    pub fn prefix(&self) -> String {
+        format!("{}_", self.0)
+    }
+
+    /// The iceoryx2 root path of this run.
+    pub fn root(&self) -> PathBuf {
+        PathBuf::from(ROOT_BASE).join(&self.0)
+    }
+
+    /// The supervisor's pid, encoded in the id.
+    pub fn supervisor_pid(&self) -> Option<u32> {
+        split_run_id(&self.0).map(|(_, pid)| pid)
+    }
+}
+
+/// `(namespace, pid)` of a run id.
+fn split_run_id(s: &str) -> Option<(&str, u32)> {
+    let x = s.rfind('x')?;
+    let head = &s[..x];
+    if s[x + 1..].is_empty() || !s[x + 1..].bytes().all(|b| b.is_ascii_hexdigit()) {
+        return None;
+    }
+    let digits = head.bytes().rev().take_while(u8::is_ascii_digit).count();
+    if digits == 0 || digits == head.len() {
+        return None;
+    }
+    let (ns, pid) = head.split_at(head.len() - digits);
+    Some((ns, pid.parse().ok()?))
+}
+
+/// The iceoryx2 configuration of a run, built in code (no config file is read): its own
+/// prefix and root, no dead-node scans on creation, destruction or open (they cost
+/// O(nodes) each; the world cleans dead agents itself), small expired-connection buffers.
+pub fn iceoryx_config(run: &RunId) -> Result<Config, String> {
+    let mut cfg = Config::default();
+    cfg.global.prefix = FileName::new(run.prefix().as_bytes()).map_err(|e| format!("bad prefix: {e:?}"))?;
+    let root = format!("{}/", run.root().display());
+    cfg.global
+        .set_root_path(&Path::new(root.as_bytes()).map_err(|e| format!("bad root path: {e:?}"))?);
+    cfg.global.node.cleanup_dead_nodes_on_creation = false;
+    cfg.global.node.cleanup_dead_nodes_on_destruction = false;
+    cfg.global.service.cleanup_dead_nodes_on_open = false;
+    cfg.defaults.publish_subscribe.subscriber_expired_connection_buffer = 2;
+    Ok(cfg)
+}
+
+/// Service names of a run. Names are relative to the run's prefix.
+pub fn sense_service(agent: u32) -> String {
+    format!("swarm/agent/{agent}/sense")
+}
+pub fn command_service(agent: u32) -> String {
+    format!("swarm/agent/{agent}/command")
+}
+pub fn wake_service(agent: u32) -> String {
+    format!("swarm/agent/{agent}/wake")
+}
+/// The shared event on which agent `i` tells the world it answered, with event id `i`.
+pub const ANSWERED_SERVICE: &str = "swarm/answered";
+
+/// Limits of the per-agent services, identical on both sides.
+pub mod limits {
+    /// One world; one agent process (a restart happens only after the world removed the
+    /// dead one's ports, so a second publisher is always refused).
+    pub const SENSE_PUBLISHERS: usize = 1;
+    pub const SENSE_SUBSCRIBERS: usize = 2;
+    pub const SENSE_BUFFER: usize = 2;
+    pub const COMMAND_PUBLISHERS: usize = 1;
+    pub const COMMAND_SUBSCRIBERS: usize = 1;
+    /// Room for a burst of bad commands before the valid answer.
+    pub const COMMAND_BUFFER: usize = 16;
+    /// World + agent + a dead predecessor still being cleaned + a viewer.
+    pub const PER_AGENT_NODES: usize = 4;
+    pub const WAKE_NOTIFIERS: usize = 1;
+    pub const WAKE_LISTENERS: usize = 2;
+    /// Initial room for radio messages in one sense sample; grows by powers of two.
+    pub const SENSE_INITIAL_SLICE: usize = 64;
+    /// Notifiers on the shared answered event: every agent, plus headroom for restarts.
+    pub fn answered_notifiers(agents: usize) -> usize {
+        agents + agents / 4 + 8
+    }
+}
+
+/// A leftover run found on this machine.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct StaleRun {
+    pub id: String,
+    pub shm_files: Vec<PathBuf>,
+    pub root: Option<PathBuf>,
+}
+
+fn pid_alive(pid: u32) -> bool {
+    // SAFETY: signal 0 only checks for existence and permission.
+    let r = unsafe { libc::kill(pid as libc::pid_t, 0) };
+    r == 0 || std::io::Error::last_os_error().raw_os_error() == Some(libc::EPERM)
+}
+
+/// Runs of `namespace` whose supervisor is no longer alive, with their files.
+/// With `include_live`, every run of the namespace (for removing one's own run).
+pub fn find_runs(namespace: &str, include_live: bool) -> Vec<StaleRun> {
+    use std::collections::BTreeMap;
+    let mut runs: BTreeMap<String, StaleRun> = BTreeMap::new();
+    let keep = |id: &str| -> bool {
+        match split_run_id(id) {
+            Some((ns, pid)) => ns == namespace && (include_live || !pid_alive(pid)),
+            None => false,
+        }
+    };
+    if let Ok(dir) = std::fs::read_dir("/dev/shm") {
+        for e in dir.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if let Some((id, _)) = name.split_once('_') {
+                if keep(id) {
+                    runs.entry(id.to_string())
+                        .or_insert_with(|| StaleRun { id: id.to_string(), shm_files: vec![], root: None })
+                        .shm_files
+                        .push(e.path());
+                }
+            }
+        }
+    }
+    if let Ok(dir) = std::fs::read_dir(ROOT_BASE) {
+        for e in dir.flatten() {
+            let id = e.file_name().to_string_lossy().into_owned();
+            if keep(&id) {
+                runs.entry(id.clone())
+                    .or_insert_with(|| StaleRun { id: id.clone(), shm_files: vec![], root: None })
+                    .root = Some(e.path());
+            }
+        }
+    }
+    runs.into_values().collect()
+}
+
+/// Removes every file of a run. Only call it when no process of the run is alive.
+pub fn remove_run_files(run: &StaleRun) -> std::io::Result<usize> {
+    let mut n = 0;
+    for f in &run.shm_files {
+        match std::fs::remove_file(f) {
+            Ok(()) => n += 1,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(e),
+        }
+    }
+    if let Some(r) = &run.root {
+        if r.exists() {
+            std::fs::remove_dir_all(r)?;
+            n += 1;
+        }
+    }
+    Ok(n)
+}
+
+/// All files of one run id (alive or not), for the supervisor's own final cleanup.
+pub fn files_of(run: &RunId) -> StaleRun {
+    let prefix = run.prefix();
+    let shm_files = std::fs::read_dir("/dev/shm")
+        .map(|d| {
+            d.flatten()
+                .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix))
+                .map(|e| e.path())
+                .collect()
+        })
+        .unwrap_or_default();
+    let root = run.root();
+    StaleRun {
+        id: run.0.clone(),
+        shm_files,
+        root: root.exists().then_some(root),
+    }
+}
+
+/// Raises the soft `RLIMIT_NOFILE` to the hard limit; returns the new soft limit.
+pub fn raise_fd_limit() -> std::io::Result<u64> {
+    let mut rl = libc::rlimit {
+        rlim_cur: 0,
+        rlim_max: 0,
+    };
+    // SAFETY: plain syscalls on a local struct.
+    unsafe {
+        if libc::getrlimit(libc::RLIMIT_NOFILE, &mut rl) != 0 {
+            return Err(std::io::Error::last_os_error());
+        }
+        rl.rlim_cur = rl.rlim_max;
+        if libc::setrlimit(libc::RLIMIT_NOFILE, &rl) != 0 {
+            return Err(std::io::Error::last_os_error());
+        }
+    }
+    Ok(rl.rlim_cur as u64)
+}
+
+/// Asks the kernel to send `SIGTERM` to this process when its parent dies, and exits if
+/// the parent is already gone: no orphan outlives its supervisor.
+pub fn die_with_parent() {
+    // SAFETY: prctl with PR_SET_PDEATHSIG only sets a flag of this process.
+    unsafe {
+        libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM);
+        if libc::getppid() == 1 {
+            libc::_exit(1);
+        }
+    }
+}
+
+/// Whether process `pid` exists.
+pub fn process_alive(pid: u32) -> bool {
+    pid_alive(pid)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn run_ids_round_trip() {
+        let id = RunId::new("sw");
+        let parsed = RunId::parse(&id.0).unwrap();
+        assert_eq!(parsed.supervisor_pid(), Some(std::process::id()));
+        assert_eq!(split_run_id("test12x0f"), Some(("test", 12)));
+        assert_eq!(split_run_id("sw12x"), None);
+        assert_eq!(split_run_id("12x3"), None);
+        assert!(RunId::parse("SW12x3").is_err());
+        assert!(id.prefix().ends_with('_'));
+        assert!(id.root().starts_with(ROOT_BASE));
+    }
+}
