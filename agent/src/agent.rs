@@ -114,6 +114,18 @@ impl Agent {
         self.clock.first_tick()
     }
 
+    /// The hello an agent process sends first: `seq = 0`, its first tick, no broadcast.
+    pub fn hello(&mut self) -> Command {
+        Command {
+            version: PROTOCOL_VERSION,
+            agent: self.id,
+            seq: swarm_common::protocol::HELLO_SEQ,
+            desired_vel: [0.0; 3],
+            next_tick: self.first_tick(),
+            broadcast: Broadcast::default(),
+        }
+    }
+
     /// Sense samples answered so far.
     pub fn ticks(&self) -> u64 {
         self.ticks
@@ -165,7 +177,7 @@ impl Agent {
             agent: self.id,
             seq: s.seq,
             desired_vel: arr(&v_d),
-            next_tick: self.clock.next_tick(),
+            next_tick: self.clock.next_tick(s.t),
             broadcast: Broadcast {
                 pos: s.pos,
                 vel: s.vel,

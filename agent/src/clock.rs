@@ -58,10 +58,21 @@ impl SensorClock {
         self.tick_time(0)
     }
 
-    /// The time of the next tick. Jitter never accumulates: tick k is at
-    /// `phase + k · period + jitter_k`.
-    pub fn next_tick(&mut self) -> f64 {
+    /// The time of the next tick after `now` (the tick being served). Jitter never
+    /// accumulates: tick k is at `phase + k · period + jitter_k`. Ticks whose nominal
+    /// instant has already passed are skipped, as a sensor that fires on its own
+    /// schedule would have delivered them while the computer was busy (a late answer in
+    /// realtime, or a process that rejoins mid-run).
+    pub fn next_tick(&mut self, now: f64) -> f64 {
         self.k += 1;
+        let nominal = |k: u64| self.phase + k as f64 * self.period;
+        if nominal(self.k) <= now {
+            let behind = ((now - self.phase) / self.period).floor().max(0.0) as u64;
+            self.k = self.k.max(behind);
+            while nominal(self.k) <= now {
+                self.k += 1;
+            }
+        }
         self.tick_time(self.k)
     }
 
@@ -86,8 +97,21 @@ mod tests {
         cfg.clock.phase = Phase::Sync;
         let mut c = SensorClock::new(&cfg, 3);
         assert_eq!(c.first_tick(), 0.0);
-        assert_eq!(c.next_tick(), 0.2);
-        assert_eq!(c.next_tick(), 0.4);
+        assert_eq!(c.next_tick(0.0), 0.2);
+        assert_eq!(c.next_tick(0.2), 0.4);
+    }
+
+    #[test]
+    fn missed_ticks_are_skipped() {
+        let mut cfg = Config::default();
+        cfg.clock.phase = Phase::Sync;
+        let mut c = SensorClock::new(&cfg, 3);
+        c.first_tick();
+        // Served at 0.0 but the answer came 0.5 s later: ticks 0.2 and 0.4 are gone.
+        assert_eq!(c.next_tick(0.5), 0.6000000000000001);
+        // A process rejoining at t = 100.05 resumes on its own schedule.
+        let t = c.next_tick(100.05);
+        assert!(t > 100.05 && t <= 100.25, "{t}");
     }
 
     #[test]
@@ -121,7 +145,7 @@ mod tests {
         c.first_tick();
         let mut last = 0.0;
         for _ in 0..999 {
-            last = c.next_tick();
+            last = c.next_tick(0.0);
         }
         assert!((last - 999.0 * 0.2).abs() < 0.1, "tick 999 at {last}");
     }

@@ -24,6 +24,7 @@ pub mod clock;
 pub mod flocking;
 pub mod neighbours;
 pub mod pair;
+pub mod process;
 pub mod sigmoid;
 pub mod tracking;
 

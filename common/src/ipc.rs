@@ -24,7 +24,9 @@ pub struct RunId(pub String);
 pub fn namespace() -> Result<String, String> {
     match std::env::var("SWARM_NAMESPACE") {
         Err(_) => Ok(DEFAULT_NAMESPACE.to_string()),
-        Ok(ns) if !ns.is_empty() && ns.len() <= 8 && ns.bytes().all(|b| b.is_ascii_lowercase()) => Ok(ns),
+        Ok(ns) if !ns.is_empty() && ns.len() <= 8 && ns.bytes().all(|b| b.is_ascii_lowercase()) => {
+            Ok(ns)
+        }
         Ok(ns) => Err(format!(
             "SWARM_NAMESPACE = {ns:?}: must be 1 to 8 lowercase letters"
         )),
@@ -38,16 +40,25 @@ impl RunId {
             .duration_since(std::time::UNIX_EPOCH)
             .map(|d| d.subsec_nanos())
             .unwrap_or(0);
-        RunId(format!("{namespace}{}x{:x}", std::process::id(), nanos & 0xffff))
+        RunId(format!(
+            "{namespace}{}x{:x}",
+            std::process::id(),
+            nanos & 0xffff
+        ))
     }
 
     /// Parses and checks an id given on the command line.
     pub fn parse(s: &str) -> Result<RunId, String> {
-        let ok = !s.is_empty() && s.len() <= 40 && s.bytes().all(|b| b.is_ascii_lowercase() || b.is_ascii_digit());
+        let ok = !s.is_empty()
+            && s.len() <= 40
+            && s.bytes()
+                .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit());
         if ok && split_run_id(s).is_some() {
             Ok(RunId(s.to_string()))
         } else {
-            Err(format!("run id {s:?} is not of the form <namespace><pid>x<hex>"))
+            Err(format!(
+                "run id {s:?} is not of the form <namespace><pid>x<hex>"
+            ))
         }
     }
 
@@ -87,14 +98,17 @@ fn split_run_id(s: &str) -> Option<(&str, u32)> {
 /// O(nodes) each; the world cleans dead agents itself), small expired-connection buffers.
 pub fn iceoryx_config(run: &RunId) -> Result<Config, String> {
     let mut cfg = Config::default();
-    cfg.global.prefix = FileName::new(run.prefix().as_bytes()).map_err(|e| format!("bad prefix: {e:?}"))?;
+    cfg.global.prefix =
+        FileName::new(run.prefix().as_bytes()).map_err(|e| format!("bad prefix: {e:?}"))?;
     let root = format!("{}/", run.root().display());
     cfg.global
         .set_root_path(&Path::new(root.as_bytes()).map_err(|e| format!("bad root path: {e:?}"))?);
     cfg.global.node.cleanup_dead_nodes_on_creation = false;
     cfg.global.node.cleanup_dead_nodes_on_destruction = false;
     cfg.global.service.cleanup_dead_nodes_on_open = false;
-    cfg.defaults.publish_subscribe.subscriber_expired_connection_buffer = 2;
+    cfg.defaults
+        .publish_subscribe
+        .subscriber_expired_connection_buffer = 2;
     Ok(cfg)
 }
 
@@ -165,7 +179,11 @@ pub fn find_runs(namespace: &str, include_live: bool) -> Vec<StaleRun> {
             if let Some((id, _)) = name.split_once('_') {
                 if keep(id) {
                     runs.entry(id.to_string())
-                        .or_insert_with(|| StaleRun { id: id.to_string(), shm_files: vec![], root: None })
+                        .or_insert_with(|| StaleRun {
+                            id: id.to_string(),
+                            shm_files: vec![],
+                            root: None,
+                        })
                         .shm_files
                         .push(e.path());
                 }
@@ -177,7 +195,11 @@ pub fn find_runs(namespace: &str, include_live: bool) -> Vec<StaleRun> {
             let id = e.file_name().to_string_lossy().into_owned();
             if keep(&id) {
                 runs.entry(id.clone())
-                    .or_insert_with(|| StaleRun { id: id.clone(), shm_files: vec![], root: None })
+                    .or_insert_with(|| StaleRun {
+                        id: id.clone(),
+                        shm_files: vec![],
+                        root: None,
+                    })
                     .root = Some(e.path());
             }
         }

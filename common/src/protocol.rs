@@ -60,8 +60,15 @@ pub struct SenseHeader {
     pub flags: u32,
 }
 
-/// The world asks the agent to stop after answering this sample.
+/// The run is over: the agent exits without answering.
 pub const SENSE_FLAG_SHUTDOWN: u32 = 1;
+/// The world gave up waiting for this agent and put its robot on failsafe: the agent
+/// must say hello again (a `Command` with `seq = 0`) to get its robot back.
+pub const SENSE_FLAG_REJOIN: u32 = 2;
+
+/// The `seq` of a hello: the first command of an agent process, whose `next_tick` is
+/// its first tick.
+pub const HELLO_SEQ: u64 = 0;
 
 /// What an agent answers to a [`SenseHeader`].
 #[repr(C)]

@@ -21,6 +21,26 @@ pub enum Command {
     Run(RunArgs),
     /// Measure the engine's speed (see docs/PERFORMANCE.md).
     Bench(BenchArgs),
+    /// Remove the iceoryx2 files of runs whose supervisor is gone.
+    Clean,
+    /// (internal) Take the world role of a run.
+    #[command(hide = true)]
+    World {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
+    /// (internal) Take an agent role of a run.
+    #[command(hide = true)]
+    Agent {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum OnOff {
+    On,
+    Off,
 }
 
 /// The configuration options shared by `run`, `sweep` and `soak`.
@@ -61,6 +81,12 @@ pub struct RunArgs {
     /// Run directory (default runs/<timestamp>-<scenario>).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Restart agent processes that die (multi-process runs).
+    #[arg(long, value_enum, default_value = "on")]
+    pub restart: OnOff,
+    /// (testing) Start this agent as a hostile process that also sends malformed commands.
+    #[arg(long, hide = true)]
+    pub hostile: Vec<u32>,
     /// Print nothing but errors.
     #[arg(long, short)]
     pub quiet: bool,

@@ -100,10 +100,20 @@ pub fn run(cfg: &Config, dir: &Path) -> Result<Summary> {
     let mut agents = InProcess::join_all(cfg, &mut world);
     let mut log = EventLog::open(dir)?;
     let recorder = Recorder::start(dir, cfg).map_err(|e| SwarmError::Failed(anyhow::anyhow!(e)))?;
-    log.log(0.0, &format!("engine start in-process agents={} seed={}", cfg.agents, cfg.seed));
-    let out = driver::run(&mut world, &mut agents, recorder).map_err(|e| SwarmError::Failed(anyhow::anyhow!(e)))?;
+    log.log(
+        0.0,
+        &format!(
+            "engine start in-process agents={} seed={}",
+            cfg.agents, cfg.seed
+        ),
+    );
+    let out = driver::run(&mut world, &mut agents, recorder)
+        .map_err(|e| SwarmError::Failed(anyhow::anyhow!(e)))?;
     if agents.faults > 0 {
-        log.log(world.time(), &format!("internal faults={} (a bug: please report)", agents.faults));
+        log.log(
+            world.time(),
+            &format!("internal faults={} (a bug: please report)", agents.faults),
+        );
     }
     log.log(world.time(), &format!("engine exit {}", out.status.name()));
     let report = WorldReport {

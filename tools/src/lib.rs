@@ -12,3 +12,4 @@ pub mod resolve;
 pub mod rundir;
 pub mod signals;
 pub mod summary;
+pub mod supervisor;

@@ -2,9 +2,9 @@
 
 use clap::Parser;
 use std::process::ExitCode;
-use swarm_tools::cli::{Cli, Command, Mode, RunArgs};
-use swarm_tools::error::Result;
-use swarm_tools::{bench, engine, resolve, rundir, signals};
+use swarm_tools::cli::{Cli, Command, Mode, OnOff, RunArgs};
+use swarm_tools::error::{Result, SwarmError};
+use swarm_tools::{bench, engine, resolve, rundir, signals, supervisor};
 
 fn run(args: &RunArgs) -> Result<()> {
     let mut extra = Vec::new();
@@ -19,19 +19,37 @@ fn run(args: &RunArgs) -> Result<()> {
         ));
     }
     let cfg = resolve::resolve(&args.cfg, &extra)?;
-    if !args.in_process {
-        return Err(swarm_tools::error::SwarmError::BadInput(
-            "the multi-process emulator is not built yet; add --in-process to run the in-process engine".into(),
-        ));
+    if let Some(&bad) = args.hostile.iter().find(|&&h| h >= cfg.agents) {
+        return Err(SwarmError::BadInput(format!(
+            "--hostile {bad}: no such agent (agents are 0..{})",
+            cfg.agents
+        )));
     }
     // Pre-flight: an impossible start is bad input, found before any file is written.
     swarm_world::init::initial_state(&cfg)?;
     signals::install();
     let dir = rundir::create(args.out.as_deref(), &cfg)?;
-    let summary = engine::run(&cfg, &dir)?;
+    let summary = if args.in_process {
+        engine::run(&cfg, &dir)?
+    } else {
+        let opts = supervisor::Options {
+            restart: args.restart == OnOff::On,
+            hostile: args.hostile.clone(),
+            quiet: args.quiet,
+        };
+        supervisor::run(&cfg, &dir, &opts)?
+    };
     if !args.quiet {
         summary.print(&dir);
     }
+    Ok(())
+}
+
+fn clean() -> Result<()> {
+    let ns = swarm_common::ipc::namespace().map_err(SwarmError::BadInput)?;
+    let (runs, files) = supervisor::clean_stale(&ns)
+        .map_err(|e| anyhow::anyhow!("cannot remove stale iceoryx2 files: {e}"))?;
+    println!("removed {files} stale iceoryx2 file(s) of {runs} dead run(s) in namespace {ns:?}");
     Ok(())
 }
 
@@ -40,6 +58,15 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Run(a) => run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Clean => clean(),
+        Command::World { args } => match swarm_world::process::WorldArgs::parse(args) {
+            Ok(a) => return ExitCode::from(swarm_world::process::main(a) as u8),
+            Err(e) => Err(SwarmError::BadInput(e)),
+        },
+        Command::Agent { args } => match swarm_agent::process::AgentArgs::parse(args) {
+            Ok(a) => return ExitCode::from(swarm_agent::process::main(a) as u8),
+            Err(e) => Err(SwarmError::BadInput(e)),
+        },
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

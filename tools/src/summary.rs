@@ -75,7 +75,11 @@ impl Summary {
             records: r.record.rows,
             sim_s: r.sim_s,
             wall_s: r.wall_s,
-            speedup: if r.wall_s > 0.0 { r.sim_s / r.wall_s } else { 0.0 },
+            speedup: if r.wall_s > 0.0 {
+                r.sim_s / r.wall_s
+            } else {
+                0.0
+            },
         }
     }
 

@@ -47,7 +47,11 @@ pub struct LoopResult {
 
 /// Runs `world` to its configured duration (or until the exchange says stop),
 /// recording every `record.interval`.
-pub fn run(world: &mut World, exchange: &mut impl Exchange, recorder: Recorder) -> Result<LoopResult, String> {
+pub fn run(
+    world: &mut World,
+    exchange: &mut impl Exchange,
+    recorder: Recorder,
+) -> Result<LoopResult, String> {
     let total = world.config().total_steps();
     let started = Instant::now();
     let mut due = Vec::new();

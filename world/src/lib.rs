@@ -12,9 +12,11 @@
 //!
 //! Not for: controllers (see `swarm-agent`), transport or files (see `swarm-tools`).
 
+pub mod control;
 pub mod driver;
 pub mod gps;
 pub mod init;
+pub mod process;
 pub mod radio;
 pub mod record;
 pub mod report;

@@ -7,6 +7,7 @@
 //! anything the world has not already decided (collisions come with the snapshot).
 
 use crossbeam_channel::{bounded, Sender};
+use serde::{Deserialize, Serialize};
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -14,7 +15,6 @@ use std::thread::JoinHandle;
 use swarm_common::grid::SpatialGrid;
 use swarm_common::order::{psi_scal, psi_vel, spacing};
 use swarm_common::vecmath::v3;
-use serde::{Deserialize, Serialize};
 use swarm_common::{Config, Vec3};
 
 /// The true state of the flock at one recorded instant.
@@ -193,7 +193,8 @@ impl Recorder {
     pub fn start(dir: &Path, cfg: &Config) -> Result<Recorder, String> {
         let create = |name: &str| -> Result<BufWriter<File>, String> {
             let path = dir.join(name);
-            let f = File::create(&path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+            let f = File::create(&path)
+                .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
             Ok(BufWriter::with_capacity(1 << 20, f))
         };
         let mut traj = if cfg.record_every().is_some() {
@@ -258,7 +259,8 @@ impl Recorder {
     /// Hands one snapshot to the recorder thread (blocks while it is behind).
     pub fn record(&self, s: Snapshot) -> Result<(), String> {
         let tx = self.tx.as_ref().expect("recorder still open");
-        tx.send(s).map_err(|_| "the recorder thread stopped (disk full?)".to_string())
+        tx.send(s)
+            .map_err(|_| "the recorder thread stopped (disk full?)".to_string())
     }
 
     /// Flushes everything and returns the accumulated statistics.

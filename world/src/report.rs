@@ -23,14 +23,16 @@ impl Latency {
             return None;
         }
         samples_us.sort_by(f32::total_cmp);
+        // Samples are f32 µs: report them to 0.1 µs, not as f32 noise.
+        let tenth = |x: f32| (x as f64 * 10.0).round() / 10.0;
         let at = |q: f64| {
             let i = ((q * samples_us.len() as f64).ceil() as usize).clamp(1, samples_us.len()) - 1;
-            samples_us[i] as f64
+            tenth(samples_us[i])
         };
         Some(Latency {
             p50: at(0.50),
             p99: at(0.99),
-            max: samples_us[samples_us.len() - 1] as f64,
+            max: tenth(samples_us[samples_us.len() - 1]),
         })
     }
 }

@@ -1,0 +1,283 @@
+//! The agent as an OS process (`swarm agent` / `swarm-agent`): the robot's on-board
+//! computer, talking to the world only through iceoryx2. It says hello with its first
+//! tick, then answers every `Sense` sample with a `Command` and notifies the world.
+//!
+//! It exits on the world's shutdown flag, on SIGINT/SIGTERM, when its parent dies, or
+//! when the world process is gone. A `--hostile` agent sends a burst of malformed
+//! commands before each valid one: it exists to test that the world refuses them.
+//! Not for: anything the world decides (range, delay, physics).
+
+use crate::agent::Agent;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+use swarm_common::config::Config;
+use swarm_common::ipc::{self as run_ipc, limits, RunId};
+use swarm_common::protocol::{
+    Command, RadioMsg, SenseHeader, SENSE_FLAG_REJOIN, SENSE_FLAG_SHUTDOWN,
+};
+
+/// Arguments of the agent role.
+#[derive(Debug, Clone)]
+pub struct AgentArgs {
+    /// The run directory, for `config.toml`.
+    pub run_dir: PathBuf,
+    pub run_id: RunId,
+    pub id: u32,
+    /// The world process: the agent exits when it is gone.
+    pub world_pid: u32,
+    /// Send malformed commands too (tests of the world's input checks).
+    pub hostile: bool,
+}
+
+impl AgentArgs {
+    /// Parses `--run-dir DIR --run-id ID --id N --world-pid PID [--hostile]`.
+    pub fn parse(args: &[String]) -> Result<AgentArgs, String> {
+        let (mut run_dir, mut run_id, mut id, mut world_pid, mut hostile) =
+            (None, None, None, None, false);
+        let mut it = args.iter();
+        while let Some(a) = it.next() {
+            let mut value = || {
+                it.next()
+                    .cloned()
+                    .ok_or_else(|| format!("{a} needs a value"))
+            };
+            match a.as_str() {
+                "--run-dir" => run_dir = Some(PathBuf::from(value()?)),
+                "--run-id" => run_id = Some(RunId::parse(&value()?)?),
+                "--id" => id = Some(value()?.parse::<u32>().map_err(|e| format!("--id: {e}"))?),
+                "--world-pid" => world_pid = Some(value()?.parse::<u32>().map_err(|e| format!("--world-pid: {e}"))?),
+                "--hostile" => hostile = true,
+                other => {
+                    return Err(format!(
+                        "unknown argument {other:?}; expected --run-dir DIR --run-id ID --id N --world-pid PID [--hostile]"
+                    ))
+                }
+            }
+        }
+        Ok(AgentArgs {
+            run_dir: run_dir.ok_or("missing --run-dir DIR")?,
+            run_id: run_id.ok_or("missing --run-id ID")?,
+            id: id.ok_or("missing --id N")?,
+            world_pid: world_pid.ok_or("missing --world-pid PID")?,
+            hostile,
+        })
+    }
+}
+
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn on_signal(_: libc::c_int) {
+    INTERRUPTED.store(true, Ordering::SeqCst);
+}
+
+/// Entry point of the agent role; returns the process exit code.
+pub fn main(args: AgentArgs) -> i32 {
+    run_ipc::die_with_parent();
+    // SAFETY: the handler only stores to an atomic.
+    unsafe {
+        libc::signal(libc::SIGINT, on_signal as *const () as libc::sighandler_t);
+        libc::signal(libc::SIGTERM, on_signal as *const () as libc::sighandler_t);
+    }
+    match run(&args) {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("swarm agent {}: {e}", args.id);
+            1
+        }
+    }
+}
+
+fn err<E: std::fmt::Debug>(what: &str) -> impl FnOnce(E) -> String + '_ {
+    move |e| format!("{what}: {e:?}")
+}
+
+fn service_name(s: &str) -> Result<ServiceName, String> {
+    ServiceName::new(s).map_err(err("bad service name"))
+}
+
+struct Ports {
+    sense: Subscriber<ipc::Service, [RadioMsg], SenseHeader>,
+    command: Publisher<ipc::Service, Command, ()>,
+    wake: Listener<ipc::Service>,
+    answered: Notifier<ipc::Service>,
+}
+
+impl Ports {
+    fn open(node: &Node<ipc::Service>, id: u32, agents: usize) -> Result<Ports, String> {
+        let sense = node
+            .service_builder(&service_name(&run_ipc::sense_service(id))?)
+            .publish_subscribe::<[RadioMsg]>()
+            .user_header::<SenseHeader>()
+            .max_publishers(limits::SENSE_PUBLISHERS)
+            .max_subscribers(limits::SENSE_SUBSCRIBERS)
+            .max_nodes(limits::PER_AGENT_NODES)
+            .subscriber_max_buffer_size(limits::SENSE_BUFFER)
+            .history_size(0)
+            .enable_safe_overflow(true)
+            .open()
+            .map_err(err("cannot open my sense service (is the world running?)"))?
+            .subscriber_builder()
+            .buffer_size(limits::SENSE_BUFFER)
+            .create()
+            .map_err(err("cannot subscribe to my sense service"))?;
+        let command = node
+            .service_builder(&service_name(&run_ipc::command_service(id))?)
+            .publish_subscribe::<Command>()
+            .max_publishers(limits::COMMAND_PUBLISHERS)
+            .max_subscribers(limits::COMMAND_SUBSCRIBERS)
+            .max_nodes(limits::PER_AGENT_NODES)
+            .subscriber_max_buffer_size(limits::COMMAND_BUFFER)
+            .history_size(0)
+            .enable_safe_overflow(true)
+            .open()
+            .map_err(err("cannot open my command service"))?
+            .publisher_builder()
+            .backpressure_strategy(BackpressureStrategy::DiscardData)
+            .create()
+            .map_err(err(
+                "cannot publish on my command service (another process holds it?)",
+            ))?;
+        let wake = node
+            .service_builder(&service_name(&run_ipc::wake_service(id))?)
+            .event()
+            .max_notifiers(limits::WAKE_NOTIFIERS)
+            .max_listeners(limits::WAKE_LISTENERS)
+            .max_nodes(limits::PER_AGENT_NODES)
+            .open()
+            .map_err(err("cannot open my wake event"))?
+            .listener_builder()
+            .create()
+            .map_err(err("cannot listen on my wake event"))?;
+        let answered = node
+            .service_builder(&service_name(run_ipc::ANSWERED_SERVICE)?)
+            .event()
+            .max_notifiers(limits::answered_notifiers(agents))
+            .max_listeners(1)
+            .max_nodes(limits::answered_notifiers(agents) + 2)
+            .event_id_max_value(agents)
+            .open()
+            .map_err(err("cannot open the answered event"))?
+            .notifier_builder()
+            .default_event_id(EventId::new(id as usize))
+            .create()
+            .map_err(err("cannot notify on the answered event"))?;
+        Ok(Ports {
+            sense,
+            command,
+            wake,
+            answered,
+        })
+    }
+
+    fn send(&self, c: &Command) -> Result<(), String> {
+        self.command
+            .send_copy(*c)
+            .map_err(err("cannot send a command"))?;
+        self.answered
+            .notify()
+            .map_err(err("cannot notify the world"))?;
+        Ok(())
+    }
+}
+
+/// The malformed commands a hostile agent sends before each valid answer.
+fn garbage(valid: &Command, v_max: f64) -> Vec<Command> {
+    let mut out = Vec::new();
+    let mut c = *valid;
+    c.desired_vel[0] = f64::NAN;
+    out.push(c);
+    let mut c = *valid;
+    c.desired_vel[1] = f64::INFINITY;
+    out.push(c);
+    let mut c = *valid;
+    c.desired_vel = [v_max * 1e6, 0.0, 0.0];
+    out.push(c);
+    let mut c = *valid;
+    c.agent = valid.agent.wrapping_add(1);
+    out.push(c);
+    let mut c = *valid;
+    c.seq = valid.seq.saturating_sub(1).max(1);
+    if c.seq == valid.seq {
+        c.seq += 7;
+    }
+    out.push(c);
+    let mut c = *valid;
+    c.version = 0xdead;
+    out.push(c);
+    let mut c = *valid;
+    c.next_tick = f64::NAN;
+    out.push(c);
+    let mut c = *valid;
+    c.broadcast.pos = [f64::NEG_INFINITY, 0.0, 0.0];
+    out.push(c);
+    out
+}
+
+fn run(args: &AgentArgs) -> Result<(), String> {
+    let path = args.run_dir.join("config.toml");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let cfg = Config::from_toml(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    if args.id >= cfg.agents {
+        return Err(format!(
+            "agent id {} is out of range: the run has {} agents (0..{})",
+            args.id, cfg.agents, cfg.agents
+        ));
+    }
+    let iox = run_ipc::iceoryx_config(&args.run_id)?;
+    iceoryx2::prelude::set_log_level(LogLevel::Error);
+    let node = NodeBuilder::new()
+        .name(&NodeName::new(&format!("agent-{}", args.id)).map_err(err("bad node name"))?)
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .config(&iox)
+        .create::<ipc::Service>()
+        .map_err(err("cannot create my iceoryx2 node"))?;
+    let ports = Ports::open(&node, args.id, cfg.agents as usize)?;
+    let mut agent = Agent::new(args.id, &cfg);
+    ports.send(&agent.hello())?;
+    loop {
+        if INTERRUPTED.load(Ordering::SeqCst) {
+            return Ok(());
+        }
+        let woken = ports.wake.timed_wait(|_| {}, Duration::from_millis(500));
+        let mut got = false;
+        while let Some(sample) = ports
+            .sense
+            .receive()
+            .map_err(err("cannot receive a sense sample"))?
+        {
+            got = true;
+            let h = *sample.user_header();
+            if h.flags & SENSE_FLAG_SHUTDOWN != 0 {
+                return Ok(());
+            }
+            if h.flags & SENSE_FLAG_REJOIN != 0 {
+                // The world put this robot on failsafe: start over on a clean slate.
+                agent = Agent::new(args.id, &cfg);
+                ports.send(&agent.hello())?;
+                continue;
+            }
+            match agent.on_sense(&h, sample.payload()) {
+                Ok(c) => {
+                    if args.hostile {
+                        for g in garbage(&c, cfg.robot.v_max) {
+                            ports.send(&g)?;
+                        }
+                    }
+                    ports.send(&c)?;
+                }
+                Err(e) => eprintln!("swarm agent {}: ignoring a sense sample: {e}", args.id),
+            }
+        }
+        let _ = woken;
+        if !got && !run_ipc::process_alive(args.world_pid) {
+            return Err(format!("the world (pid {}) is gone", args.world_pid));
+        }
+    }
+}

@@ -1,0 +1,448 @@
+//! The supervisor of a multi-process run: spawns the world and N agent processes,
+//! relays agent deaths to the world and restarts agents, writes `events.log` and
+//! `summary.json`, stops everything on Ctrl-C, and removes the run's shared memory.
+//!
+//! It holds no iceoryx2 resource itself, so no iceoryx2 file descriptor leaks into the
+//! processes it spawns (every child also closes inherited descriptors before exec).
+//! Not for: the robots' traffic, which never passes through here.
+
+use crate::error::{Result, SwarmError};
+use crate::rundir::EventLog;
+use crate::signals;
+use crate::summary::Summary;
+use anyhow::anyhow;
+use crossbeam_channel::{unbounded, Receiver, RecvTimeoutError};
+use std::io::{BufRead, BufReader, Write};
+use std::os::unix::process::{CommandExt, ExitStatusExt};
+use std::path::Path;
+use std::process::{Child, ChildStdin, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+use swarm_common::config::{ClockMode, Config};
+use swarm_common::ipc::{self, RunId};
+use swarm_world::control::{ToSupervisor, ToWorld};
+use swarm_world::report::WorldReport;
+
+/// Options of a multi-process run beyond the configuration.
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    /// Restart agents that die.
+    pub restart: bool,
+    /// Agent ids started with `--hostile` (they send malformed commands too).
+    pub hostile: Vec<u32>,
+    /// Print progress and the summary.
+    pub quiet: bool,
+}
+
+/// Removes the files of this namespace's runs whose supervisor is dead; returns how
+/// many runs were removed.
+pub fn clean_stale(namespace: &str) -> std::io::Result<(usize, usize)> {
+    let mut runs = 0;
+    let mut files = 0;
+    for r in ipc::find_runs(namespace, false) {
+        files += ipc::remove_run_files(&r)?;
+        runs += 1;
+    }
+    Ok((runs, files))
+}
+
+/// A command that re-executes this executable in a role, with every inherited file
+/// descriptor above stderr closed in the child and the child in its own process group
+/// (a terminal's Ctrl-C reaches the supervisor, which stops the children in order).
+fn role(args: &[String]) -> Result<Command> {
+    let exe = std::env::current_exe().map_err(|e| anyhow!("cannot find my own executable: {e}"))?;
+    let mut c = Command::new(exe);
+    c.args(args);
+    // SAFETY: close_range and setpgid are async-signal-safe syscalls.
+    unsafe {
+        c.pre_exec(|| {
+            libc::syscall(libc::SYS_close_range, 3u32, u32::MAX, 0u32);
+            libc::setpgid(0, 0);
+            Ok(())
+        });
+    }
+    Ok(c)
+}
+
+struct AgentProc {
+    child: Option<Child>,
+    /// Waiting for the world to clean the dead one's resources before a restart.
+    awaiting_clean: bool,
+}
+
+fn describe(status: ExitStatus) -> String {
+    match (status.code(), status.signal()) {
+        (Some(c), _) => format!("exit code {c}"),
+        (None, Some(s)) => format!("signal {s}"),
+        _ => "unknown status".into(),
+    }
+}
+
+struct Run<'a> {
+    cfg: &'a Config,
+    dir: &'a Path,
+    run_id: RunId,
+    opts: &'a Options,
+    log: EventLog,
+    started: Instant,
+    sim_t: f64,
+    restarts: u64,
+    world_pid: u32,
+    world_in: Option<ChildStdin>,
+    agents: Vec<AgentProc>,
+    stopping: bool,
+}
+
+impl Run<'_> {
+    fn event(&mut self, what: &str) {
+        let wall = self.started.elapsed().as_secs_f64();
+        self.log.log(self.sim_t, &format!("wall={wall:.3} {what}"));
+    }
+
+    fn tell_world(&mut self, m: &ToWorld) {
+        if let Some(w) = self.world_in.as_mut() {
+            if writeln!(w, "{}", m.to_line())
+                .and_then(|_| w.flush())
+                .is_err()
+            {
+                self.world_in = None;
+            }
+        }
+    }
+
+    fn spawn_agent(&mut self, id: u32) -> Result<()> {
+        let mut args = vec![
+            "agent".to_string(),
+            "--run-dir".into(),
+            self.dir.display().to_string(),
+            "--run-id".into(),
+            self.run_id.0.clone(),
+            "--id".into(),
+            id.to_string(),
+            "--world-pid".into(),
+            self.world_pid.to_string(),
+        ];
+        if self.opts.hostile.contains(&id) {
+            args.push("--hostile".into());
+        }
+        let child = role(&args)?
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .map_err(|e| {
+                anyhow!("cannot start agent {id}: {e} (process or file-descriptor limit?)")
+            })?;
+        let pid = child.id();
+        let a = &mut self.agents[id as usize];
+        a.child = Some(child);
+        a.awaiting_clean = false;
+        self.event(&format!("process start agent {id} pid={pid}"));
+        Ok(())
+    }
+
+    /// Reaps agents that exited: logs them and asks the world to put them down.
+    fn reap_agents(&mut self) {
+        for id in 0..self.agents.len() as u32 {
+            let status = match self.agents[id as usize]
+                .child
+                .as_mut()
+                .map(|c| c.try_wait())
+            {
+                Some(Ok(Some(s))) => s,
+                _ => continue,
+            };
+            self.agents[id as usize].child = None;
+            if self.stopping {
+                continue;
+            }
+            self.event(&format!("process exit agent {id} {}", describe(status)));
+            self.agents[id as usize].awaiting_clean = true;
+            self.tell_world(&ToWorld::Down { agent: id });
+        }
+    }
+
+    fn on_world(&mut self, m: ToSupervisor) -> Result<Option<WorldReport>> {
+        match m {
+            ToSupervisor::Progress { t } => self.sim_t = t,
+            ToSupervisor::AgentTimeout { agent, t } => {
+                self.sim_t = t;
+                self.event(&format!("agent {agent} timed out: robot on failsafe hover"));
+            }
+            ToSupervisor::Cleaned {
+                agent,
+                t,
+                removed_nodes,
+            } => {
+                self.sim_t = t;
+                self.event(&format!("world put agent {agent} down (failsafe hover), removed {removed_nodes} dead node(s)"));
+                let a = &self.agents[agent as usize];
+                if a.awaiting_clean && a.child.is_none() && self.opts.restart && !self.stopping {
+                    self.restarts += 1;
+                    self.event(&format!("restart agent {agent}"));
+                    self.spawn_agent(agent)?;
+                }
+            }
+            ToSupervisor::Rejoined { agent, t } => {
+                self.sim_t = t;
+                self.event(&format!("agent {agent} rejoined: robot flies on"));
+            }
+            ToSupervisor::Rejected { agent, t, reason } => {
+                self.sim_t = t;
+                self.event(&format!("rejected command from agent {agent}: {reason}"));
+            }
+            ToSupervisor::Done { report } => {
+                self.sim_t = report.sim_s;
+                return Ok(Some(report));
+            }
+            ToSupervisor::Failed { message } => {
+                return Err(SwarmError::Failed(anyhow!("the world failed: {message}")));
+            }
+            ToSupervisor::JoinTimeout { missing, waited_s } => {
+                let list: Vec<String> = missing.iter().take(20).map(|i| i.to_string()).collect();
+                let more = if missing.len() > 20 {
+                    format!(" and {} more", missing.len() - 20)
+                } else {
+                    String::new()
+                };
+                self.event(&format!(
+                    "join timeout after {waited_s:.1} s; missing agents {}{more}",
+                    list.join(",")
+                ));
+                return Err(SwarmError::Failed(anyhow!(
+                    "{} of {} agents did not join within {waited_s:.0} s: agents {}{more}; see their errors above",
+                    missing.len(),
+                    self.cfg.agents,
+                    list.join(", ")
+                )));
+            }
+            ToSupervisor::Ready | ToSupervisor::Joined { .. } => {}
+        }
+        Ok(None)
+    }
+
+    /// Stops every agent still running: SIGTERM, then SIGKILL after `grace`.
+    fn stop_agents(&mut self, grace: Duration) {
+        self.stopping = true;
+        for a in &mut self.agents {
+            if let Some(c) = a.child.as_mut() {
+                // SAFETY: signalling our own child.
+                unsafe { libc::kill(c.id() as libc::pid_t, libc::SIGTERM) };
+            }
+        }
+        let until = Instant::now() + grace;
+        loop {
+            let mut left = 0;
+            for a in &mut self.agents {
+                if let Some(c) = a.child.as_mut() {
+                    match c.try_wait() {
+                        Ok(Some(_)) | Err(_) => a.child = None,
+                        Ok(None) => left += 1,
+                    }
+                }
+            }
+            if left == 0 {
+                return;
+            }
+            if Instant::now() >= until {
+                for a in &mut self.agents {
+                    if let Some(mut c) = a.child.take() {
+                        let _ = c.kill();
+                        let _ = c.wait();
+                    }
+                }
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+}
+
+fn reader(stdout: std::process::ChildStdout) -> Receiver<Option<ToSupervisor>> {
+    let (tx, rx) = unbounded();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines() {
+            let Ok(line) = line else { break };
+            match serde_json::from_str::<ToSupervisor>(&line) {
+                Ok(m) => {
+                    if tx.send(Some(m)).is_err() {
+                        return;
+                    }
+                }
+                Err(e) => eprintln!("swarm: ignoring a bad line from the world {line:?}: {e}"),
+            }
+        }
+        let _ = tx.send(None);
+    });
+    rx
+}
+
+/// Runs an experiment as processes. `dir` holds `config.toml` already.
+pub fn run(cfg: &Config, dir: &Path, opts: &Options) -> Result<Summary> {
+    let ns = ipc::namespace().map_err(SwarmError::BadInput)?;
+    let mut log = EventLog::open(dir)?;
+    match clean_stale(&ns) {
+        Ok((0, _)) => {}
+        Ok((runs, files)) => log.log(
+            0.0,
+            &format!("removed {files} stale iceoryx2 file(s) of {runs} dead run(s)"),
+        ),
+        Err(e) => eprintln!("swarm: could not remove stale iceoryx2 files: {e}"),
+    }
+    let _ = ipc::raise_fd_limit();
+    let run_id = RunId::new(&ns);
+    let mut world = role(&[
+        "world".into(),
+        "--run-dir".into(),
+        dir.display().to_string(),
+        "--run-id".into(),
+        run_id.0.clone(),
+    ])?
+    .stdin(Stdio::piped())
+    .stdout(Stdio::piped())
+    .stderr(Stdio::inherit())
+    .spawn()
+    .map_err(|e| anyhow!("cannot start the world process: {e}"))?;
+    let from_world = reader(world.stdout.take().expect("piped stdout"));
+    let mut run = Run {
+        cfg,
+        dir,
+        world_pid: world.id(),
+        world_in: world.stdin.take(),
+        run_id: run_id.clone(),
+        opts,
+        log,
+        started: Instant::now(),
+        sim_t: 0.0,
+        restarts: 0,
+        agents: (0..cfg.agents)
+            .map(|_| AgentProc {
+                child: None,
+                awaiting_clean: false,
+            })
+            .collect(),
+        stopping: false,
+    };
+    run.event(&format!(
+        "process start world pid={} run_id={}",
+        run.world_pid, run_id.0
+    ));
+    let result = supervise(&mut run, &mut world, &from_world);
+    // Whatever happened: every child stops, the run's shared memory goes.
+    run.stopping = true;
+    run.world_in = None;
+    let world_grace = Instant::now() + Duration::from_millis(1500);
+    loop {
+        match world.try_wait() {
+            Ok(Some(s)) => {
+                run.event(&format!("process exit world {}", describe(s)));
+                break;
+            }
+            Ok(None) if Instant::now() < world_grace => {
+                std::thread::sleep(Duration::from_millis(10))
+            }
+            _ => {
+                let _ = world.kill();
+                let _ = world.wait();
+                run.event("process exit world (killed)");
+                break;
+            }
+        }
+    }
+    run.stop_agents(Duration::from_millis(300));
+    match ipc::remove_run_files(&ipc::files_of(&run_id)) {
+        Ok(_) => {}
+        Err(e) => {
+            eprintln!("swarm: could not remove the run's iceoryx2 files: {e} (run `swarm clean`)")
+        }
+    }
+    let (report, interrupted) = result?;
+    let engine = match cfg.clock.mode {
+        ClockMode::Lockstep => "lockstep",
+        ClockMode::Realtime => "realtime",
+    };
+    let summary = Summary::new(cfg, engine, &report, run.restarts);
+    summary.write(dir)?;
+    run.event(&format!("run {}", report.status));
+    if interrupted {
+        return Err(SwarmError::Interrupted);
+    }
+    Ok(summary)
+}
+
+/// The supervision loop; returns the world's report and whether the run was interrupted.
+fn supervise(
+    run: &mut Run<'_>,
+    world: &mut Child,
+    from_world: &Receiver<Option<ToSupervisor>>,
+) -> Result<(WorldReport, bool)> {
+    // 1. The world creates the services.
+    let ready_by = Instant::now() + Duration::from_secs(60);
+    loop {
+        match from_world.recv_timeout(Duration::from_millis(50)) {
+            Ok(Some(ToSupervisor::Ready)) => break,
+            Ok(Some(m)) => {
+                run.on_world(m)?;
+            }
+            Ok(None) | Err(RecvTimeoutError::Disconnected) => {
+                let s = world.wait().map(describe).unwrap_or_default();
+                return Err(SwarmError::Failed(anyhow!(
+                    "the world process ended before it was ready ({s})"
+                )));
+            }
+            Err(RecvTimeoutError::Timeout) => {
+                if Instant::now() > ready_by {
+                    return Err(SwarmError::Failed(anyhow!(
+                        "the world did not create its services within 60 s"
+                    )));
+                }
+                if signals::interrupted() {
+                    return Err(SwarmError::Interrupted);
+                }
+            }
+        }
+    }
+    // 2. The agents.
+    for id in 0..run.cfg.agents {
+        run.spawn_agent(id)?;
+    }
+    // 3. Watch.
+    let mut interrupted = false;
+    let mut stop_sent_at: Option<Instant> = None;
+    loop {
+        if signals::interrupted() && stop_sent_at.is_none() {
+            interrupted = true;
+            run.event("interrupted: stopping the run");
+            run.tell_world(&ToWorld::Stop);
+            stop_sent_at = Some(Instant::now());
+        }
+        if let Some(at) = stop_sent_at {
+            if at.elapsed() > Duration::from_millis(1200) {
+                return Err(SwarmError::Interrupted);
+            }
+        }
+        run.reap_agents();
+        match from_world.recv_timeout(Duration::from_millis(20)) {
+            Ok(Some(ToSupervisor::Joined { wall_s })) => {
+                run.event(&format!(
+                    "all {} agents joined in {wall_s:.2} s",
+                    run.cfg.agents
+                ));
+            }
+            Ok(Some(m)) => {
+                if let Some(report) = run.on_world(m)? {
+                    let stopped = interrupted || report.status == "interrupted";
+                    return Ok((report, stopped));
+                }
+            }
+            Ok(None) | Err(RecvTimeoutError::Disconnected) => {
+                let s = world.wait().map(describe).unwrap_or_default();
+                run.event(&format!("process exit world {s} before the end of the run"));
+                return Err(SwarmError::Failed(anyhow!(
+                    "the world process died ({s}); what it recorded so far is in {}",
+                    run.dir.display()
+                )));
+            }
+            Err(RecvTimeoutError::Timeout) => {}
+        }
+    }
+}

@@ -1,0 +1,60 @@
+//! The control line between the supervisor and the world process: one JSON object per
+//! line on the world's stdin and stdout. It carries only lifecycle facts (ready,
+//! joined, an agent is down, done); all robot traffic goes through iceoryx2.
+//! Not for: anything per step (the world sends progress at most a few times a second).
+
+use crate::report::WorldReport;
+use serde::{Deserialize, Serialize};
+
+/// World → supervisor.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "event", rename_all = "snake_case")]
+pub enum ToSupervisor {
+    /// Services exist; agents may be started.
+    Ready,
+    /// Every agent said hello; the run starts.
+    Joined { wall_s: f64 },
+    /// Not every agent said hello in time.
+    JoinTimeout { missing: Vec<u32>, waited_s: f64 },
+    /// Simulated time reached, for progress and event times.
+    Progress { t: f64 },
+    /// An agent did not answer within `clock.agent_timeout`: its robot hovers on failsafe.
+    AgentTimeout { agent: u32, t: f64 },
+    /// The world took the supervisor's word that an agent is down and removed its stale
+    /// iceoryx2 resources: a new process may take its place.
+    Cleaned {
+        agent: u32,
+        t: f64,
+        removed_nodes: u32,
+    },
+    /// An agent (re)joined after a failure.
+    Rejoined { agent: u32, t: f64 },
+    /// A command was refused.
+    Rejected { agent: u32, t: f64, reason: String },
+    /// The run ended; the world exits next.
+    Done { report: WorldReport },
+    /// The world cannot go on.
+    Failed { message: String },
+}
+
+/// Supervisor → world.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "command", rename_all = "snake_case")]
+pub enum ToWorld {
+    /// The agent's process exited.
+    Down { agent: u32 },
+    /// End the run now (Ctrl-C); record what there is.
+    Stop,
+}
+
+impl ToSupervisor {
+    pub fn to_line(&self) -> String {
+        serde_json::to_string(self).expect("control messages serialise")
+    }
+}
+
+impl ToWorld {
+    pub fn to_line(&self) -> String {
+        serde_json::to_string(self).expect("control messages serialise")
+    }
+}
