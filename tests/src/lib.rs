@@ -49,3 +49,53 @@ pub fn scratch() -> tempfile::TempDir {
         .tempdir()
         .expect("temp dir")
 }
+
+/// The iceoryx2 namespace of the end-to-end tests: their runs never touch a user's.
+pub const NAMESPACE: &str = "etoe";
+
+/// A `swarm` command in `cwd` with the tests' namespace.
+pub fn swarm_cmd(cwd: &Path, args: &[&str]) -> Command {
+    let mut c = Command::new(swarm_bin());
+    c.args(args)
+        .current_dir(cwd)
+        .env("SWARM_NAMESPACE", NAMESPACE);
+    c
+}
+
+/// Pids of the processes whose command line contains every one of `needles`.
+pub fn pids_with(needles: &[&str]) -> Vec<u32> {
+    let mut out = Vec::new();
+    let Ok(dir) = std::fs::read_dir("/proc") else {
+        return out;
+    };
+    for e in dir.flatten() {
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        let Ok(raw) = std::fs::read(e.path().join("cmdline")) else {
+            continue;
+        };
+        let cmd = String::from_utf8_lossy(&raw).replace('\0', " ");
+        if needles.iter().all(|n| cmd.contains(n)) {
+            out.push(pid);
+        }
+    }
+    out
+}
+
+/// iceoryx2 files left by the runs of supervisor `pid` in the tests' namespace.
+pub fn leftovers_of(pid: u32) -> Vec<String> {
+    let prefix = format!("{NAMESPACE}{pid}x");
+    let mut out = Vec::new();
+    for dir in ["/dev/shm", "/tmp/swarm-iox2"] {
+        if let Ok(d) = std::fs::read_dir(dir) {
+            for e in d.flatten() {
+                let name = e.file_name().to_string_lossy().into_owned();
+                if name.starts_with(&prefix) {
+                    out.push(format!("{dir}/{name}"));
+                }
+            }
+        }
+    }
+    out
+}

@@ -279,6 +279,10 @@ fn reader(stdout: std::process::ChildStdout) -> Receiver<Option<ToSupervisor>> {
 /// Runs an experiment as processes. `dir` holds `config.toml` already.
 pub fn run(cfg: &Config, dir: &Path, opts: &Options) -> Result<Summary> {
     let ns = ipc::namespace().map_err(SwarmError::BadInput)?;
+    // Children get an absolute path: they may resolve it from elsewhere.
+    let abs =
+        std::fs::canonicalize(dir).map_err(|e| anyhow!("cannot resolve {}: {e}", dir.display()))?;
+    let dir = abs.as_path();
     let mut log = EventLog::open(dir)?;
     match clean_stale(&ns) {
         Ok((0, _)) => {}

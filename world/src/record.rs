@@ -162,11 +162,15 @@ impl Writer {
         Ok(())
     }
 
-    fn finish(mut self) -> std::io::Result<RecordStats> {
+    fn flush(&mut self) -> std::io::Result<()> {
         if let Some(w) = self.traj.as_mut() {
             w.flush()?;
         }
-        self.metrics.flush()?;
+        self.metrics.flush()
+    }
+
+    fn finish(mut self) -> std::io::Result<RecordStats> {
+        self.flush()?;
         if self.steady_rows > 0 {
             let n = self.steady_rows as f64;
             self.stats.psi_scal_mean = Some(self.sums[0] / n);
@@ -233,8 +237,15 @@ impl Recorder {
         let handle = std::thread::Builder::new()
             .name("recorder".into())
             .spawn(move || {
-                for s in rx {
+                // Flush whenever the world pauses (realtime runs, the end of a lockstep
+                // burst), at most 5 times a second: a killed world loses little.
+                let mut flushed = std::time::Instant::now();
+                for s in rx.iter() {
                     w.write(&s)?;
+                    if rx.is_empty() && flushed.elapsed() >= std::time::Duration::from_millis(200) {
+                        w.flush()?;
+                        flushed = std::time::Instant::now();
+                    }
                 }
                 w.finish()
             })

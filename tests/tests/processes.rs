@@ -1,0 +1,461 @@
+//! End-to-end tests of the multi-process emulator: real world and agent processes over
+//! iceoryx2, started by the real `swarm` executable.
+
+use std::path::Path;
+use std::process::Stdio;
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+use swarm_e2e::{leftovers_of, pids_with, read, scratch, summary, swarm_cmd};
+
+/// These tests start many processes and some measure wall time: one at a time.
+static SERIAL: Mutex<()> = Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn run_ok(cwd: &Path, args: &[&str]) {
+    let out = swarm_cmd(cwd, args).output().expect("spawn swarm");
+    assert!(
+        out.status.success(),
+        "swarm {args:?} failed ({:?}): {}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// The asynchrony and noise settings of the determinism tests: random phases, clock
+/// jitter and drift, radio delay, jitter and loss, inner and outer noise.
+const EVERYTHING_ON: &[&str] = &[
+    "--set",
+    "clock.phase=random",
+    "--set",
+    "clock.jitter=0.02",
+    "--set",
+    "clock.drift_ppm=500",
+    "--set",
+    "radio.delay=0.7",
+    "--set",
+    "radio.jitter=0.2",
+    "--set",
+    "radio.loss=0.15",
+    "--set",
+    "robot.gps_sigma=0.005",
+    "--set",
+    "robot.outer_noise=0.2",
+];
+
+fn assert_processes_match_in_process(tmp: &Path, name: &str, extra: &[&str]) {
+    let mp = format!("{name}-processes");
+    let ip = format!("{name}-in-process");
+    let mut a: Vec<&str> = vec!["run", "-q", "--out", &mp];
+    a.extend_from_slice(EVERYTHING_ON);
+    a.extend_from_slice(extra);
+    run_ok(tmp, &a);
+    let mut b: Vec<&str> = vec!["run", "-q", "--in-process", "--out", &ip];
+    b.extend_from_slice(EVERYTHING_ON);
+    b.extend_from_slice(extra);
+    run_ok(tmp, &b);
+    let (mp, ip) = (tmp.join(mp), tmp.join(ip));
+    for f in ["trajectory.csv", "metrics.csv"] {
+        assert!(
+            read(&mp, f) == read(&ip, f),
+            "{name}: {f} of the multi-process run differs from in-process"
+        );
+    }
+    let s = summary(&mp);
+    assert_eq!(s["engine"], "lockstep");
+    assert!(s["messages"]["lost"].as_u64().unwrap() > 0, "loss was on");
+    assert!(s["latency_us"]["p50"].as_f64().unwrap() > 0.0);
+    assert_eq!(s["agent_ticks"], summary(&ip)["agent_ticks"]);
+}
+
+#[test]
+fn lockstep_processes_reproduce_in_process_bit_for_bit() {
+    let _g = serial();
+    let tmp = scratch();
+    let t = tmp.path();
+    assert_processes_match_in_process(t, "flock10", &["--agents", "10", "--duration", "40"]);
+    assert_processes_match_in_process(
+        t,
+        "flock50",
+        &[
+            "--agents",
+            "50",
+            "--duration",
+            "30",
+            "--set",
+            "init.size=80",
+        ],
+    );
+    assert_processes_match_in_process(
+        t,
+        "target10",
+        &[
+            "--agents",
+            "10",
+            "--duration",
+            "40",
+            "--set",
+            "scenario=target",
+        ],
+    );
+    assert_processes_match_in_process(
+        t,
+        "target50",
+        &[
+            "--agents",
+            "50",
+            "--duration",
+            "30",
+            "--set",
+            "scenario=target",
+            "--set",
+            "init.size=80",
+        ],
+    );
+}
+
+#[test]
+fn ctrl_c_stops_everything_within_2_s_with_exit_130() {
+    let _g = serial();
+    let tmp = scratch();
+    let mut child = swarm_cmd(
+        tmp.path(),
+        &[
+            "run",
+            "-q",
+            "--mode",
+            "realtime",
+            "--duration",
+            "120",
+            "--out",
+            "r",
+        ],
+    )
+    .stderr(Stdio::null())
+    .spawn()
+    .unwrap();
+    let pid = child.id();
+    let dir = tmp.path().join("r");
+    // Wait until the run is under way (metrics rows are being written).
+    let until = Instant::now() + Duration::from_secs(20);
+    while std::fs::read_to_string(dir.join("metrics.csv")).map_or(0, |s| s.lines().count()) < 10 {
+        assert!(Instant::now() < until, "the run did not start");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let dir_s = dir.display().to_string();
+    assert_eq!(
+        pids_with(&["--run-dir", &dir_s]).len(),
+        11,
+        "world + 10 agents"
+    );
+    // SAFETY: signalling our own child.
+    unsafe { libc_kill(pid, 2) };
+    let t0 = Instant::now();
+    let status = child.wait().unwrap();
+    let took = t0.elapsed();
+    assert_eq!(status.code(), Some(130));
+    assert!(took < Duration::from_secs(2), "took {took:?}");
+    assert!(
+        pids_with(&["--run-dir", &dir_s]).is_empty(),
+        "processes left behind"
+    );
+    assert!(
+        leftovers_of(pid).is_empty(),
+        "shared memory left: {:?}",
+        leftovers_of(pid)
+    );
+    let s = summary(&dir);
+    assert_eq!(s["status"], "interrupted");
+    let metrics = String::from_utf8(read(&dir, "metrics.csv")).unwrap();
+    assert!(metrics.lines().count() >= 10, "what was recorded is kept");
+    assert!(String::from_utf8(read(&dir, "events.log"))
+        .unwrap()
+        .contains("interrupted"));
+}
+
+extern "C" {
+    fn kill(pid: i32, sig: i32) -> i32;
+}
+
+/// # Safety
+/// Sends a signal to a process of this test.
+unsafe fn libc_kill(pid: u32, sig: i32) {
+    kill(pid as i32, sig);
+}
+
+#[test]
+fn a_killed_agent_is_restarted_and_rejoins() {
+    let _g = serial();
+    let tmp = scratch();
+    let mut child = swarm_cmd(
+        tmp.path(),
+        &[
+            "run",
+            "-q",
+            "--mode",
+            "realtime",
+            "--set",
+            "clock.speed=2",
+            "--duration",
+            "12",
+            "--out",
+            "r",
+        ],
+    )
+    .spawn()
+    .unwrap();
+    let dir = tmp.path().join("r");
+    let dir_s = dir.display().to_string();
+    let until = Instant::now() + Duration::from_secs(20);
+    let victim = loop {
+        if let Some(&p) = pids_with(&["agent", "--run-dir", &dir_s, "--id 3 "]).first() {
+            if std::fs::read_to_string(dir.join("events.log")).is_ok_and(|s| s.contains("joined")) {
+                break p;
+            }
+        }
+        assert!(Instant::now() < until, "agent 3 never started");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    std::thread::sleep(Duration::from_millis(1500));
+    unsafe { libc_kill(victim, 9) };
+    let status = child.wait().unwrap();
+    assert!(status.success(), "run failed: {status:?}");
+    let s = summary(&dir);
+    assert_eq!(s["status"], "completed");
+    assert_eq!(s["restarts"], 1);
+    let events = String::from_utf8(read(&dir, "events.log")).unwrap();
+    for needle in [
+        "process exit agent 3 signal 9",
+        "agent 3 down",
+        "restart agent 3",
+        "agent 3 rejoined",
+    ] {
+        assert!(
+            events.contains(needle),
+            "events.log lacks {needle:?}:\n{events}"
+        );
+    }
+    // The new process is a different one, and it flew on: agent 3 ticked after the kill.
+    assert!(s["agent_ticks"].as_u64().unwrap() > 10 * 5 * 11, "{s}");
+    assert!(leftovers_of(child.id()).is_empty());
+}
+
+#[test]
+fn killed_supervisor_leaves_nothing_after_swarm_clean() {
+    let _g = serial();
+    let tmp = scratch();
+    let mut child = swarm_cmd(
+        tmp.path(),
+        &[
+            "run",
+            "-q",
+            "--mode",
+            "realtime",
+            "--duration",
+            "120",
+            "--out",
+            "r",
+        ],
+    )
+    .stderr(Stdio::null())
+    .spawn()
+    .unwrap();
+    let pid = child.id();
+    let dir = tmp.path().join("r");
+    let dir_s = dir.display().to_string();
+    let until = Instant::now() + Duration::from_secs(20);
+    while !std::fs::read_to_string(dir.join("events.log")).is_ok_and(|s| s.contains("joined")) {
+        assert!(Instant::now() < until, "the run did not start");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    unsafe { libc_kill(pid, 9) };
+    child.wait().unwrap();
+    // The world notices its supervisor's death, the agents their parent's.
+    let until = Instant::now() + Duration::from_secs(3);
+    while !pids_with(&["--run-dir", &dir_s]).is_empty() {
+        assert!(
+            Instant::now() < until,
+            "orphans: {:?}",
+            pids_with(&["--run-dir", &dir_s])
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let out = swarm_cmd(tmp.path(), &["clean"]).output().unwrap();
+    assert!(out.status.success());
+    assert!(
+        leftovers_of(pid).is_empty(),
+        "left after swarm clean: {:?}",
+        leftovers_of(pid)
+    );
+}
+
+#[test]
+fn two_runs_at_once_do_not_see_each_other() {
+    let _g = serial();
+    let tmp = scratch();
+    let args = |out: &'static str, seed: &'static str| -> Vec<&'static str> {
+        vec![
+            "run",
+            "-q",
+            "--duration",
+            "60",
+            "--seed",
+            seed,
+            "--out",
+            out,
+        ]
+    };
+    let a = swarm_cmd(tmp.path(), &args("a", "1")).spawn().unwrap();
+    let b = swarm_cmd(tmp.path(), &args("b", "2")).spawn().unwrap();
+    for (mut c, name) in [(a, "a"), (b, "b")] {
+        assert!(c.wait().unwrap().success(), "run {name} failed");
+    }
+    run_ok(
+        tmp.path(),
+        &[
+            "run",
+            "-q",
+            "--in-process",
+            "--duration",
+            "60",
+            "--seed",
+            "1",
+            "--out",
+            "a-alone",
+        ],
+    );
+    run_ok(
+        tmp.path(),
+        &[
+            "run",
+            "-q",
+            "--in-process",
+            "--duration",
+            "60",
+            "--seed",
+            "2",
+            "--out",
+            "b-alone",
+        ],
+    );
+    for (x, y) in [("a", "a-alone"), ("b", "b-alone")] {
+        assert!(
+            read(&tmp.path().join(x), "trajectory.csv")
+                == read(&tmp.path().join(y), "trajectory.csv"),
+            "run {x} differs from the same run alone"
+        );
+    }
+}
+
+#[test]
+fn a_hostile_agent_is_refused_and_harms_nothing() {
+    let _g = serial();
+    let tmp = scratch();
+    run_ok(
+        tmp.path(),
+        &[
+            "run",
+            "-q",
+            "--duration",
+            "30",
+            "--hostile",
+            "2",
+            "--out",
+            "hostile",
+        ],
+    );
+    run_ok(
+        tmp.path(),
+        &[
+            "run",
+            "-q",
+            "--duration",
+            "30",
+            "--in-process",
+            "--out",
+            "clean",
+        ],
+    );
+    let h = tmp.path().join("hostile");
+    let s = summary(&h);
+    // 8 malformed commands before each of the hostile agent's 150 valid answers.
+    let rejected = s["rejected_commands"].as_u64().unwrap();
+    assert!(
+        (8 * 149..=8 * 150).contains(&rejected),
+        "rejected {rejected}"
+    );
+    let events = String::from_utf8(read(&h, "events.log")).unwrap();
+    for reason in [
+        "not finite",
+        "exceeds v_max",
+        "claims to be from agent 3",
+        "expected 1",
+        "protocol version",
+    ] {
+        assert!(
+            events.contains(reason),
+            "events.log lacks a rejection for {reason:?}"
+        );
+    }
+    assert!(
+        read(&h, "trajectory.csv") == read(&tmp.path().join("clean"), "trajectory.csv"),
+        "the rejected commands changed the run"
+    );
+}
+
+#[test]
+fn a_stalled_agent_times_out_and_the_lockstep_run_goes_on() {
+    let _g = serial();
+    let tmp = scratch();
+    let mut child = swarm_cmd(
+        tmp.path(),
+        &[
+            "run",
+            "-q",
+            "--duration",
+            "100000",
+            "--set",
+            "record.interval=0",
+            "--set",
+            "clock.agent_timeout=0.5",
+            "--out",
+            "r",
+        ],
+    )
+    .spawn()
+    .unwrap();
+    let dir = tmp.path().join("r");
+    let dir_s = dir.display().to_string();
+    let until = Instant::now() + Duration::from_secs(20);
+    let victim = loop {
+        if let Some(&p) = pids_with(&["agent", "--run-dir", &dir_s, "--id 5 "]).first() {
+            if std::fs::read_to_string(dir.join("events.log")).is_ok_and(|s| s.contains("joined")) {
+                break p;
+            }
+        }
+        assert!(Instant::now() < until, "agent 5 never started");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    unsafe { libc_kill(victim, 19) }; // SIGSTOP
+    std::thread::sleep(Duration::from_millis(1500));
+    unsafe { libc_kill(victim, 18) }; // SIGCONT
+    let until = Instant::now() + Duration::from_secs(10);
+    loop {
+        let ev = std::fs::read_to_string(dir.join("events.log")).unwrap_or_default();
+        if ev.contains("agent 5 rejoined") {
+            assert!(ev.contains("agent 5 timed out"), "{ev}");
+            break;
+        }
+        assert!(Instant::now() < until, "agent 5 did not rejoin:\n{ev}");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    unsafe { libc_kill(child.id(), 2) };
+    assert_eq!(child.wait().unwrap().code(), Some(130));
+    assert_eq!(
+        summary(&dir)["restarts"],
+        0,
+        "stalled, not dead: no restart"
+    );
+}
