@@ -261,7 +261,7 @@ pub fn raise_fd_limit() -> std::io::Result<u64> {
             return Err(std::io::Error::last_os_error());
         }
     }
-    Ok(rl.rlim_cur as u64)
+    Ok(rl.rlim_cur)
 }
 
 /// Asks the kernel to send `SIGTERM` to this process when its parent dies, and exits if

@@ -33,11 +33,30 @@ pub struct ReferenceRow {
     pub speedup: f64,
 }
 
+/// A lockstep multi-process run at one N.
+#[derive(Debug, Clone, Serialize)]
+pub struct ProcessRow {
+    pub agents: u32,
+    pub sim_s: f64,
+    pub agent_ticks: u64,
+    /// Wall time of the stepping loop (start-up excluded).
+    pub wall_s: f64,
+    pub us_per_agent_tick: f64,
+    pub speedup: f64,
+    /// Wall time from the supervisor's start to every agent joined.
+    pub join_s: Option<f64>,
+    /// Per-agent tick cost over the raw ping-pong round trip of the same bench run.
+    pub ratio_to_pingpong: Option<f64>,
+}
+
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
     pub machine: String,
     pub scale: Vec<ScaleRow>,
     pub reference: Vec<ReferenceRow>,
+    /// Raw iceoryx2 event ping-pong, round trip p50 (µs), from `swarm-pingpong`.
+    pub pingpong_p50_us: Option<f64>,
+    pub processes: Vec<ProcessRow>,
 }
 
 /// A configuration at the paper's density, scaled to `n` agents: the start square and
@@ -115,11 +134,83 @@ fn reference_row(label: &str, cfg: &Config) -> Result<ReferenceRow> {
     })
 }
 
+/// Runs `swarm-pingpong` (built next to this executable) and returns its p50 (µs).
+fn pingpong(iterations: u32) -> Option<f64> {
+    let exe = std::env::current_exe()
+        .ok()?
+        .with_file_name("swarm-pingpong");
+    let out = std::process::Command::new(&exe)
+        .args(["--iterations", &iterations.to_string()])
+        .output()
+        .ok()?;
+    if !out.status.success() {
+        eprintln!(
+            "swarm bench: {} failed: {}",
+            exe.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        return None;
+    }
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).ok()?;
+    v["round_trip_us"]["p50"].as_f64()
+}
+
+/// A lockstep multi-process run of `n` agents (random phases, no trajectory).
+fn process_row(n: u32, sim_s: f64, pingpong_us: Option<f64>) -> Result<ProcessRow> {
+    let dir =
+        std::env::temp_dir().join(format!("swarm-bench-{}-processes-{n}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let cfg = scaled_config(n);
+    let exe = std::env::current_exe().context("cannot find my own executable")?;
+    let status = std::process::Command::new(exe)
+        .args(["run", "-q", "--out"])
+        .arg(&dir)
+        .args(["--agents", &n.to_string(), "--duration", &sim_s.to_string()])
+        .args(["--set", &format!("init.size={}", cfg.init.size)])
+        .args([
+            "--set",
+            &format!("flocking.arena_size={}", cfg.flocking.arena_size),
+        ])
+        .args(["--set", "record.interval=0", "--set", "clock.phase=random"])
+        .status()
+        .context("cannot start a multi-process run")?;
+    if !status.success() {
+        return Err(
+            anyhow::anyhow!("the multi-process run of {n} agents failed ({status})").into(),
+        );
+    }
+    let text = std::fs::read_to_string(dir.join("summary.json")).context("no summary.json")?;
+    let s: serde_json::Value = serde_json::from_str(&text).context("bad summary.json")?;
+    let events = std::fs::read_to_string(dir.join("events.log")).unwrap_or_default();
+    let join_s = events
+        .lines()
+        .find(|l| l.contains("agents joined"))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|w| w.strip_prefix("wall="))
+        .and_then(|w| w.parse().ok());
+    let _ = std::fs::remove_dir_all(&dir);
+    let wall_s = s["wall_s"].as_f64().unwrap_or(f64::NAN);
+    let ticks = s["agent_ticks"].as_u64().unwrap_or(0);
+    let us = wall_s * 1e6 / ticks.max(1) as f64;
+    Ok(ProcessRow {
+        agents: n,
+        sim_s,
+        agent_ticks: ticks,
+        wall_s,
+        us_per_agent_tick: us,
+        speedup: s["speedup"].as_f64().unwrap_or(0.0),
+        join_s,
+        ratio_to_pingpong: pingpong_us.map(|p| us / p),
+    })
+}
+
 pub fn run(args: &BenchArgs) -> Result<()> {
     let mut report = Report {
         machine: machine(),
         scale: Vec::new(),
         reference: Vec::new(),
+        pingpong_p50_us: None,
+        processes: Vec::new(),
     };
     println!("machine: {}", report.machine);
     println!("in-process engine, flocking at the paper's density (start square and arena scaled with sqrt(N/10)):");
@@ -165,6 +256,44 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             light.label, light.wall_s, light.speedup
         );
         report.reference.push(light);
+    }
+    report.pingpong_p50_us = pingpong(if args.quick { 3000 } else { 20_000 });
+    match report.pingpong_p50_us {
+        Some(p) => {
+            println!("raw iceoryx2 event ping-pong (swarm-pingpong), round trip p50: {p:.1} us")
+        }
+        None => println!(
+            "raw iceoryx2 event ping-pong: swarm-pingpong not found next to this executable"
+        ),
+    }
+    println!(
+        "multi-process lockstep, random phases (wall time of the stepping loop / agent ticks):"
+    );
+    println!(
+        "{:>7} {:>8} {:>12} {:>9} {:>14} {:>10} {:>9} {:>10}",
+        "N", "sim s", "agent ticks", "wall s", "us/agent-tick", "speed-up", "join s", "/pingpong"
+    );
+    let plan: &[(u32, f64)] = if args.quick {
+        &[(10, 30.0), (100, 10.0)]
+    } else {
+        &[(10, 120.0), (100, 60.0), (1000, 20.0)]
+    };
+    for &(n, s) in plan {
+        let r = process_row(n, s, report.pingpong_p50_us)?;
+        let f =
+            |x: Option<f64>, p: usize| x.map(|v| format!("{v:.p$}")).unwrap_or_else(|| "-".into());
+        println!(
+            "{:>7} {:>8} {:>12} {:>9.2} {:>14.1} {:>10.1} {:>9} {:>10}",
+            r.agents,
+            r.sim_s,
+            r.agent_ticks,
+            r.wall_s,
+            r.us_per_agent_tick,
+            r.speedup,
+            f(r.join_s, 2),
+            f(r.ratio_to_pingpong, 2)
+        );
+        report.processes.push(r);
     }
     if let Some(path) = &args.json {
         std::fs::write(

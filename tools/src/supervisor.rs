@@ -192,7 +192,7 @@ impl Run<'_> {
             }
             ToSupervisor::Done { report } => {
                 self.sim_t = report.sim_s;
-                return Ok(Some(report));
+                return Ok(Some(*report));
             }
             ToSupervisor::Failed { message } => {
                 return Err(SwarmError::Failed(anyhow!("the world failed: {message}")));

@@ -32,7 +32,7 @@ pub enum ToSupervisor {
     /// A command was refused.
     Rejected { agent: u32, t: f64, reason: String },
     /// The run ended; the world exits next.
-    Done { report: WorldReport },
+    Done { report: Box<WorldReport> },
     /// The world cannot go on.
     Failed { message: String },
 }

@@ -243,6 +243,18 @@ struct IpcExchange {
     last_stall_scan: Instant,
 }
 
+/// How long a lockstep world polls (yielding) for answers before it blocks.
+fn spin() -> Duration {
+    static SPIN: std::sync::OnceLock<Duration> = std::sync::OnceLock::new();
+    *SPIN.get_or_init(|| {
+        let us = std::env::var("SWARM_SPIN_US")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(300);
+        Duration::from_micros(us)
+    })
+}
+
 /// Rejections logged per agent before the world only counts them.
 const REJECTIONS_LOGGED_PER_AGENT: u32 = 20;
 
@@ -362,10 +374,30 @@ impl IpcExchange {
             let slice = (until - now).min(Duration::from_millis(50));
             self.notified.clear();
             let notified = &mut self.notified;
-            let r = self
-                .ports
-                .answered
-                .timed_wait(|e| notified.push(e.id.as_value() as u32), slice);
+            // Lockstep: poll and yield the core for a short while before blocking. The
+            // answers usually come within tens of microseconds, and a blocked world lets
+            // its vCPU halt, which costs a hypervisor wake-up per step on this kind of VM
+            // (see docs/PERFORMANCE.md). Yielding keeps the core for the agents.
+            let mut r = Ok(0);
+            if lockstep {
+                let spin_until = Instant::now() + spin();
+                while notified.is_empty() && Instant::now() < spin_until {
+                    r = self
+                        .ports
+                        .answered
+                        .try_wait(|e| notified.push(e.id.as_value() as u32));
+                    if r.is_err() || !notified.is_empty() {
+                        break;
+                    }
+                    std::thread::yield_now();
+                }
+            }
+            if notified.is_empty() && r.is_ok() {
+                r = self
+                    .ports
+                    .answered
+                    .timed_wait(|e| notified.push(e.id.as_value() as u32), slice);
+            }
             if r.is_err() {
                 // Interrupted wait (a signal): loop to the checks.
                 continue;
@@ -591,6 +623,8 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         sim_s: world.time(),
         wall_s: out.wall_s,
     };
-    emit(&ToSupervisor::Done { report });
+    emit(&ToSupervisor::Done {
+        report: Box::new(report),
+    });
     Ok(out.status)
 }
