@@ -10,8 +10,11 @@
 use iceoryx2::prelude::*;
 use std::path::PathBuf;
 
-/// Where every run keeps its iceoryx2 files besides `/dev/shm`.
-pub const ROOT_BASE: &str = "/tmp/swarm-iox2";
+/// Where every run keeps its iceoryx2 files: shared-memory segments as
+/// `/dev/shm/<prefix>*`, everything else in the directory `/dev/shm/<prefix>root/`.
+/// The root is on tmpfs on purpose: on ext4 (`/tmp`) creating the thousands of small
+/// files of a 1000-agent run took 9 s, mostly inode allocation in the kernel.
+pub const SHM_DIR: &str = "/dev/shm";
 
 /// The default namespace of run ids; tests set `SWARM_NAMESPACE` to keep to their own.
 pub const DEFAULT_NAMESPACE: &str = "sw";
@@ -67,9 +70,9 @@ impl RunId {
         format!("{}_", self.0)
     }
 
-    /// The iceoryx2 root path of this run.
+    /// The iceoryx2 root path of this run (it starts with the run's prefix too).
     pub fn root(&self) -> PathBuf {
-        PathBuf::from(ROOT_BASE).join(&self.0)
+        PathBuf::from(SHM_DIR).join(format!("{}root", self.prefix()))
     }
 
     /// The supervisor's pid, encoded in the id.
@@ -148,12 +151,11 @@ pub mod limits {
     }
 }
 
-/// A leftover run found on this machine.
+/// A leftover run found on this machine: its files and directories in `/dev/shm`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct StaleRun {
     pub id: String,
-    pub shm_files: Vec<PathBuf>,
-    pub root: Option<PathBuf>,
+    pub entries: Vec<PathBuf>,
 }
 
 fn pid_alive(pid: u32) -> bool {
@@ -163,73 +165,54 @@ fn pid_alive(pid: u32) -> bool {
 }
 
 /// Runs of `namespace` whose supervisor is no longer alive, with their files.
-/// With `include_live`, every run of the namespace (for removing one's own run).
-pub fn find_runs(namespace: &str, include_live: bool) -> Vec<StaleRun> {
+pub fn find_runs(namespace: &str) -> Vec<StaleRun> {
     use std::collections::BTreeMap;
     let mut runs: BTreeMap<String, StaleRun> = BTreeMap::new();
-    let keep = |id: &str| -> bool {
-        match split_run_id(id) {
-            Some((ns, pid)) => ns == namespace && (include_live || !pid_alive(pid)),
-            None => false,
-        }
-    };
-    if let Ok(dir) = std::fs::read_dir("/dev/shm") {
+    if let Ok(dir) = std::fs::read_dir(SHM_DIR) {
         for e in dir.flatten() {
             let name = e.file_name().to_string_lossy().into_owned();
-            if let Some((id, _)) = name.split_once('_') {
-                if keep(id) {
-                    runs.entry(id.to_string())
-                        .or_insert_with(|| StaleRun {
-                            id: id.to_string(),
-                            shm_files: vec![],
-                            root: None,
-                        })
-                        .shm_files
-                        .push(e.path());
-                }
+            let Some((id, _)) = name.split_once('_') else {
+                continue;
+            };
+            match split_run_id(id) {
+                Some((ns, pid)) if ns == namespace && !pid_alive(pid) => {}
+                _ => continue,
             }
-        }
-    }
-    if let Ok(dir) = std::fs::read_dir(ROOT_BASE) {
-        for e in dir.flatten() {
-            let id = e.file_name().to_string_lossy().into_owned();
-            if keep(&id) {
-                runs.entry(id.clone())
-                    .or_insert_with(|| StaleRun {
-                        id: id.clone(),
-                        shm_files: vec![],
-                        root: None,
-                    })
-                    .root = Some(e.path());
-            }
+            runs.entry(id.to_string())
+                .or_insert_with(|| StaleRun {
+                    id: id.to_string(),
+                    entries: vec![],
+                })
+                .entries
+                .push(e.path());
         }
     }
     runs.into_values().collect()
 }
 
-/// Removes every file of a run. Only call it when no process of the run is alive.
+/// Removes every file and directory of a run; returns how many entries went. Only call
+/// it when no process of the run is alive.
 pub fn remove_run_files(run: &StaleRun) -> std::io::Result<usize> {
     let mut n = 0;
-    for f in &run.shm_files {
-        match std::fs::remove_file(f) {
+    for p in &run.entries {
+        let r = if p.is_dir() {
+            std::fs::remove_dir_all(p)
+        } else {
+            std::fs::remove_file(p)
+        };
+        match r {
             Ok(()) => n += 1,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
             Err(e) => return Err(e),
         }
     }
-    if let Some(r) = &run.root {
-        if r.exists() {
-            std::fs::remove_dir_all(r)?;
-            n += 1;
-        }
-    }
     Ok(n)
 }
 
-/// All files of one run id (alive or not), for the supervisor's own final cleanup.
+/// All entries of one run id (alive or not), for the supervisor's own final cleanup.
 pub fn files_of(run: &RunId) -> StaleRun {
     let prefix = run.prefix();
-    let shm_files = std::fs::read_dir("/dev/shm")
+    let entries = std::fs::read_dir(SHM_DIR)
         .map(|d| {
             d.flatten()
                 .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix))
@@ -237,11 +220,9 @@ pub fn files_of(run: &RunId) -> StaleRun {
                 .collect()
         })
         .unwrap_or_default();
-    let root = run.root();
     StaleRun {
         id: run.0.clone(),
-        shm_files,
-        root: root.exists().then_some(root),
+        entries,
     }
 }
 
@@ -295,6 +276,12 @@ mod tests {
         assert_eq!(split_run_id("12x3"), None);
         assert!(RunId::parse("SW12x3").is_err());
         assert!(id.prefix().ends_with('_'));
-        assert!(id.root().starts_with(ROOT_BASE));
+        assert!(id.root().starts_with(SHM_DIR));
+        assert!(id
+            .root()
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .starts_with(&id.prefix()));
     }
 }

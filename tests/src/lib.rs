@@ -87,7 +87,7 @@ pub fn pids_with(needles: &[&str]) -> Vec<u32> {
 pub fn leftovers_of(pid: u32) -> Vec<String> {
     let prefix = format!("{NAMESPACE}{pid}x");
     let mut out = Vec::new();
-    for dir in ["/dev/shm", "/tmp/swarm-iox2"] {
+    for dir in ["/dev/shm"] {
         if let Ok(d) = std::fs::read_dir(dir) {
             for e in d.flatten() {
                 let name = e.file_name().to_string_lossy().into_owned();

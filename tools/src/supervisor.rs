@@ -38,7 +38,7 @@ pub struct Options {
 pub fn clean_stale(namespace: &str) -> std::io::Result<(usize, usize)> {
     let mut runs = 0;
     let mut files = 0;
-    for r in ipc::find_runs(namespace, false) {
+    for r in ipc::find_runs(namespace) {
         files += ipc::remove_run_files(&r)?;
         runs += 1;
     }
