@@ -459,3 +459,43 @@ fn a_stalled_agent_times_out_and_the_lockstep_run_goes_on() {
         "stalled, not dead: no restart"
     );
 }
+
+#[test]
+fn a_thousand_agent_processes_run_60_simulated_seconds() {
+    let _g = serial();
+    let tmp = scratch();
+    run_ok(
+        tmp.path(),
+        &[
+            "run",
+            "-q",
+            "--agents",
+            "1000",
+            "--duration",
+            "60",
+            "--set",
+            "init.size=350",
+            "--set",
+            "flocking.arena_size=1000",
+            "--set",
+            "record.interval=1",
+            "--out",
+            "r",
+        ],
+    );
+    let dir = tmp.path().join("r");
+    let s = summary(&dir);
+    assert_eq!(s["status"], "completed");
+    assert_eq!(s["restarts"], 0);
+    assert_eq!(s["rejected_commands"], 0);
+    // Every agent ticks 300 times in 60 s at 5 Hz (its first tick is in [0, 0.2)).
+    let ticks = s["agent_ticks"].as_u64().unwrap();
+    assert!(
+        (1000 * 299..=1000 * 300).contains(&ticks),
+        "agent ticks {ticks}"
+    );
+    let events = String::from_utf8(read(&dir, "events.log")).unwrap();
+    assert!(events.contains("all 1000 agents joined"), "{events}");
+    assert_eq!(events.matches("process start agent").count(), 1000);
+    assert!(!events.contains("timed out"), "no agent may time out");
+}

@@ -67,7 +67,14 @@ struct AgentProc {
     child: Option<Child>,
     /// Waiting for the world to clean the dead one's resources before a restart.
     awaiting_clean: bool,
+    /// Wall times of this agent's recent restarts.
+    recent_restarts: Vec<Instant>,
 }
+
+/// An agent restarted this often within [`RESTART_WINDOW`] is left on failsafe: it keeps
+/// dying at start-up (a limit hit, a broken binary) and restarting it would only spin.
+const MAX_RESTARTS_IN_WINDOW: usize = 5;
+const RESTART_WINDOW: Duration = Duration::from_secs(10);
 
 fn describe(status: ExitStatus) -> String {
     match (status.code(), status.signal()) {
@@ -175,11 +182,21 @@ impl Run<'_> {
             } => {
                 self.sim_t = t;
                 self.event(&format!("world put agent {agent} down (failsafe hover), removed {removed_nodes} dead node(s)"));
-                let a = &self.agents[agent as usize];
+                let a = &mut self.agents[agent as usize];
                 if a.awaiting_clean && a.child.is_none() && self.opts.restart && !self.stopping {
-                    self.restarts += 1;
-                    self.event(&format!("restart agent {agent}"));
-                    self.spawn_agent(agent)?;
+                    a.recent_restarts.retain(|t| t.elapsed() < RESTART_WINDOW);
+                    if a.recent_restarts.len() >= MAX_RESTARTS_IN_WINDOW {
+                        a.awaiting_clean = false;
+                        self.event(&format!(
+                            "agent {agent} died {MAX_RESTARTS_IN_WINDOW} times within {} s: not restarted again, robot stays on failsafe",
+                            RESTART_WINDOW.as_secs()
+                        ));
+                    } else {
+                        a.recent_restarts.push(Instant::now());
+                        self.restarts += 1;
+                        self.event(&format!("restart agent {agent}"));
+                        self.spawn_agent(agent)?;
+                    }
                 }
             }
             ToSupervisor::Rejoined { agent, t } => {
@@ -322,6 +339,7 @@ pub fn run(cfg: &Config, dir: &Path, opts: &Options) -> Result<Summary> {
             .map(|_| AgentProc {
                 child: None,
                 awaiting_clean: false,
+                recent_restarts: Vec::new(),
             })
             .collect(),
         stopping: false,
