@@ -499,3 +499,41 @@ fn a_thousand_agent_processes_run_60_simulated_seconds() {
     assert_eq!(events.matches("process start agent").count(), 1000);
     assert!(!events.contains("timed out"), "no agent may time out");
 }
+
+#[test]
+fn a_realtime_run_reports_latency_and_late_ticks() {
+    let _g = serial();
+    let tmp = scratch();
+    run_ok(
+        tmp.path(),
+        &[
+            "run",
+            "-q",
+            "--mode",
+            "realtime",
+            "--set",
+            "clock.speed=4",
+            "--duration",
+            "12",
+            "--out",
+            "r",
+        ],
+    );
+    let s = summary(&tmp.path().join("r"));
+    assert_eq!(s["engine"], "realtime");
+    let l = &s["latency_us"];
+    let (p50, p99, max) = (
+        l["p50"].as_f64().unwrap(),
+        l["p99"].as_f64().unwrap(),
+        l["max"].as_f64().unwrap(),
+    );
+    assert!(0.0 < p50 && p50 <= p99 && p99 <= max, "{l}");
+    assert!(s["late_ticks"].is_u64());
+    // Paced: 12 simulated seconds at speed 4 take about 3 wall seconds.
+    let wall = s["wall_s"].as_f64().unwrap();
+    assert!(
+        wall >= 2.9,
+        "a realtime run may not outrun its clock: {wall} s"
+    );
+    assert!(s["messages"]["delivered"].as_u64().unwrap() > 0);
+}

@@ -97,6 +97,8 @@ struct Run<'a> {
     world_in: Option<ChildStdin>,
     agents: Vec<AgentProc>,
     stopping: bool,
+    /// Every agent has said hello and the run is under way.
+    joined: bool,
 }
 
 impl Run<'_> {
@@ -187,6 +189,12 @@ impl Run<'_> {
                     a.recent_restarts.retain(|t| t.elapsed() < RESTART_WINDOW);
                     if a.recent_restarts.len() >= MAX_RESTARTS_IN_WINDOW {
                         a.awaiting_clean = false;
+                        if !self.joined {
+                            self.event(&format!("agent {agent} died {MAX_RESTARTS_IN_WINDOW} times before the run started"));
+                            return Err(SwarmError::Failed(anyhow!(
+                                "agent {agent} died {MAX_RESTARTS_IN_WINDOW} times before the run started; see its errors above"
+                            )));
+                        }
                         self.event(&format!(
                             "agent {agent} died {MAX_RESTARTS_IN_WINDOW} times within {} s: not restarted again, robot stays on failsafe",
                             RESTART_WINDOW.as_secs()
@@ -343,6 +351,7 @@ pub fn run(cfg: &Config, dir: &Path, opts: &Options) -> Result<Summary> {
             })
             .collect(),
         stopping: false,
+        joined: false,
     };
     run.event(&format!(
         "process start world pid={} run_id={}",
@@ -445,6 +454,7 @@ fn supervise(
         run.reap_agents();
         match from_world.recv_timeout(Duration::from_millis(20)) {
             Ok(Some(ToSupervisor::Joined { wall_s })) => {
+                run.joined = true;
                 run.event(&format!(
                     "all {} agents joined in {wall_s:.2} s",
                     run.cfg.agents

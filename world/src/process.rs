@@ -194,6 +194,21 @@ impl Ports {
         Ok(())
     }
 
+    /// Tells every agent the run is over.
+    fn shutdown_all(&self, world: &World) {
+        for i in 0..self.sense.len() as u32 {
+            let h = SenseHeader {
+                version: PROTOCOL_VERSION,
+                agent: i,
+                t: world.time(),
+                step: world.step(),
+                flags: SENSE_FLAG_SHUTDOWN,
+                ..Default::default()
+            };
+            let _ = self.send(i, &h, &[]);
+        }
+    }
+
     /// Takes every command waiting from agent `id`.
     fn receive(&self, id: u32, out: &mut Vec<Command>) {
         out.clear();
@@ -242,6 +257,10 @@ struct IpcExchange {
     last_progress: Instant,
     last_stall_scan: Instant,
 }
+
+/// Shorter waits are polled: iceoryx2's timed wait turns a timeout that rounds to
+/// zero into "block forever".
+const MIN_BLOCKING_WAIT: Duration = Duration::from_millis(1);
 
 /// How long a lockstep world polls (yielding) for answers before it blocks.
 fn spin() -> Duration {
@@ -393,10 +412,20 @@ impl IpcExchange {
                 }
             }
             if notified.is_empty() && r.is_ok() {
-                r = self
-                    .ports
-                    .answered
-                    .timed_wait(|e| notified.push(e.id.as_value() as u32), slice);
+                if slice < MIN_BLOCKING_WAIT {
+                    // A timeout that rounds to zero would make the wait block forever
+                    // (SO_RCVTIMEO = 0): poll out the last moments instead.
+                    r = self
+                        .ports
+                        .answered
+                        .try_wait(|e| notified.push(e.id.as_value() as u32));
+                    std::thread::yield_now();
+                } else {
+                    r = self
+                        .ports
+                        .answered
+                        .timed_wait(|e| notified.push(e.id.as_value() as u32), slice);
+                }
             }
             if r.is_err() {
                 // Interrupted wait (a signal): loop to the checks.
@@ -569,8 +598,9 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
     let started = Instant::now();
     let deadline = started + join_timeout(cfg.agents);
     loop {
+        // An agent that died before its hello is down, not joined: still missing.
         let missing: Vec<u32> = (0..n as u32)
-            .filter(|&i| world.slot_state(i) == Some(SlotState::Waiting))
+            .filter(|&i| world.slot_state(i) != Some(SlotState::Active))
             .collect();
         if missing.is_empty() {
             break;
@@ -580,6 +610,7 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
                 missing,
                 waited_s: started.elapsed().as_secs_f64(),
             });
+            ex.ports.shutdown_all(&world);
             return Err("not every agent joined in time".into());
         }
         ex.collect(
@@ -601,18 +632,7 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
     let recorder = Recorder::start(&args.run_dir, &cfg)?;
     let out = driver::run(&mut world, &mut ex, recorder)?;
 
-    // Tell every agent the run is over.
-    for i in 0..n as u32 {
-        let h = SenseHeader {
-            version: PROTOCOL_VERSION,
-            agent: i,
-            t: world.time(),
-            step: world.step(),
-            flags: SENSE_FLAG_SHUTDOWN,
-            ..Default::default()
-        };
-        let _ = ex.ports.send(i, &h, &[]);
-    }
+    ex.ports.shutdown_all(&world);
     let report = WorldReport {
         status: out.status.name().to_string(),
         world: world.stats(),
