@@ -182,16 +182,19 @@ impl Ports {
     }
 
     /// Publishes a sense sample to agent `id` and wakes it.
-    fn send(&self, id: u32, h: &SenseHeader, msgs: &[RadioMsg]) -> Result<(), String> {
+    /// Returns whether the sample reached a subscriber and the wake-up a listener:
+    /// iceoryx2 reports a connection it could not establish (for instance when file
+    /// descriptors ran out) only as zero deliveries.
+    fn send(&self, id: u32, h: &SenseHeader, msgs: &[RadioMsg]) -> Result<bool, String> {
         let i = id as usize;
         let mut sample = self.sense[i]
             .loan_slice_uninit(msgs.len())
             .map_err(err("cannot loan a sense sample"))?;
         *sample.user_header_mut() = *h;
         let sample = sample.write_from_fn(|k| msgs[k]);
-        sample.send().map_err(err("cannot send a sense sample"))?;
-        self.wake[i].notify().map_err(err("cannot wake an agent"))?;
-        Ok(())
+        let delivered = sample.send().map_err(err("cannot send a sense sample"))?;
+        let woken = self.wake[i].notify().map_err(err("cannot wake an agent"))?;
+        Ok(delivered > 0 && woken > 0)
     }
 
     /// Tells every agent the run is over.
@@ -453,7 +456,15 @@ impl Exchange for IpcExchange {
         let now = Instant::now();
         for &id in due {
             let h = world.sense(id, &mut self.buf);
-            self.ports.send(id, &h, &self.buf)?;
+            if !self.ports.send(id, &h, &self.buf)? {
+                // Unreachable: put it on failsafe now rather than wait for a timeout.
+                eprintln!(
+                    "swarm world: agent {id} is unreachable (its sense sample reached no subscriber: \
+                     process gone, or a file-descriptor limit hit); robot on failsafe"
+                );
+                self.time_out(world, id);
+                continue;
+            }
             self.sent_at[id as usize] = Some(now);
             if !self.waiting[id as usize] {
                 self.waiting[id as usize] = true;
