@@ -159,8 +159,10 @@ pub struct Target {
     pub transition: f64,
     /// x_trg at t = 0 (m).
     pub position: [f64; 3],
-    /// Velocity of the target (m/s).
+    /// Velocity of the target (m/s), from `moves_after` on.
     pub velocity: [f64; 3],
+    /// Simulated time at which the target starts to move (s), like the car of Fig. 5.
+    pub moves_after: f64,
 }
 
 impl Default for Target {
@@ -172,6 +174,7 @@ impl Default for Target {
             transition: 2.0,
             position: [100.0, 0.0, 0.0],
             velocity: [0.0, 0.0, 0.0],
+            moves_after: 0.0,
         }
     }
 }
@@ -533,6 +536,11 @@ pub const KEYS: &[KeySpec] = &[
         meaning: "target velocity",
     },
     KeySpec {
+        key: "target.moves_after",
+        kind: closed(0.0, 1e7),
+        meaning: "time the target starts moving",
+    },
+    KeySpec {
         key: "clock.mode",
         kind: Kind::Choice(&["lockstep", "realtime"]),
         meaning: "time model",
@@ -883,6 +891,14 @@ impl Config {
         Ok(())
     }
 
+    /// The target position at simulated time `t`: it rests at `target.position` until
+    /// `target.moves_after`, then moves at `target.velocity`.
+    pub fn target_at(&self, t: f64) -> crate::Vec3 {
+        let p = crate::vecmath::v3(self.target.position);
+        let moving = (t - self.target.moves_after).max(0.0);
+        p + crate::vecmath::v3(self.target.velocity) * moving
+    }
+
     /// Number of dimensions as a usize (2 or 3).
     pub fn dims(&self) -> usize {
         self.space.dims as usize
@@ -983,6 +999,16 @@ mod tests {
         let c = Config::from_toml("duration = 60\n[flocking]\nfriction = 100\n").unwrap();
         assert_eq!(c.duration, 60.0);
         assert_eq!(c.flocking.friction, 100.0);
+    }
+
+    #[test]
+    fn target_rests_then_moves() {
+        let mut c = Config::default();
+        c.target.velocity = [2.0, 0.0, 0.0];
+        c.target.moves_after = 10.0;
+        assert_eq!(c.target_at(5.0).x, 100.0);
+        assert_eq!(c.target_at(10.0).x, 100.0);
+        assert_eq!(c.target_at(15.0).x, 110.0);
     }
 
     #[test]

@@ -14,7 +14,6 @@ use std::path::Path;
 use std::thread::JoinHandle;
 use swarm_common::grid::SpatialGrid;
 use swarm_common::order::{psi_scal, psi_vel, spacing};
-use swarm_common::vecmath::v3;
 use swarm_common::{Config, Vec3};
 
 /// The true state of the flock at one recorded instant.
@@ -99,7 +98,9 @@ struct Writer {
     dims: usize,
     decimals: usize,
     steady_after: f64,
-    target: (Vec3, Vec3, f64),
+    cfg: Config,
+    /// 2 r_CoM: the end of the flocking state (Section 5.2).
+    reach_radius: f64,
     cell: f64,
     grid: SpatialGrid,
     sums: [f64; 3],
@@ -147,8 +148,7 @@ impl Writer {
             }
         }
         if st.target_reached_s.is_none() {
-            let (x0, v, r) = self.target;
-            let trg = x0 + v * s.t;
+            let (trg, r) = (self.cfg.target_at(s.t), self.reach_radius);
             if !s.pos.is_empty() && s.pos.iter().all(|p| (p - trg).norm() <= r) {
                 st.target_reached_s = Some(s.t);
             }
@@ -221,11 +221,8 @@ impl Recorder {
             dims: cfg.dims(),
             decimals: time_decimals(cfg.clock.dt),
             steady_after: cfg.record.steady_after,
-            target: (
-                v3(cfg.target.position),
-                v3(cfg.target.velocity),
-                2.0 * cfg.target.r_com,
-            ),
+            cfg: cfg.clone(),
+            reach_radius: 2.0 * cfg.target.r_com,
             cell: cfg.flocking.r0.max(cfg.metrics.collision_distance).max(1.0),
             grid: SpatialGrid::new(),
             sums: [0.0; 3],

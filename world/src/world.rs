@@ -298,7 +298,7 @@ impl World {
 
     /// The target position at the current time.
     pub fn target_position(&self) -> Vec3 {
-        v3(self.cfg.target.position) + v3(self.cfg.target.velocity) * self.time()
+        self.cfg.target_at(self.time())
     }
 
     /// Builds agent `id`'s sense sample for this step; `msgs` receives the delivered
