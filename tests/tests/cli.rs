@@ -289,3 +289,19 @@ fn default_run_directory_is_under_runs() {
         "{name}"
     );
 }
+
+#[test]
+fn every_scenario_preset_is_a_valid_configuration() {
+    let presets = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
+    let mut n = 0;
+    for e in std::fs::read_dir(&presets).expect("scenarios/ exists") {
+        let path = e.unwrap().path();
+        if path.extension().is_some_and(|x| x == "toml") {
+            let tmp = scratch();
+            let p = path.display().to_string();
+            run_ok(tmp.path(), &["run", &p, "--in-process", "--duration", "2", "--out", "r", "-q"]);
+            n += 1;
+        }
+    }
+    assert!(n >= 9, "expected a preset per figure, found {n}");
+}
