@@ -17,7 +17,7 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 use swarm_common::config::Config;
-use swarm_common::ipc::{self as run_ipc, limits, RunId};
+use swarm_common::ipc::{self as run_ipc, limits, RunId, Side};
 use swarm_common::protocol::{
     Command, RadioMsg, SenseHeader, SENSE_FLAG_REJOIN, SENSE_FLAG_SHUTDOWN,
 };
@@ -97,10 +97,6 @@ fn err<E: std::fmt::Debug>(what: &str) -> impl FnOnce(E) -> String + '_ {
     move |e| format!("{what}: {e:?}")
 }
 
-fn service_name(s: &str) -> Result<ServiceName, String> {
-    ServiceName::new(s).map_err(err("bad service name"))
-}
-
 struct Ports {
     sense: Subscriber<ipc::Service, [RadioMsg], SenseHeader>,
     command: Publisher<ipc::Service, Command, ()>,
@@ -110,59 +106,23 @@ struct Ports {
 
 impl Ports {
     fn open(node: &Node<ipc::Service>, id: u32, agents: usize) -> Result<Ports, String> {
-        let sense = node
-            .service_builder(&service_name(&run_ipc::sense_service(id))?)
-            .publish_subscribe::<[RadioMsg]>()
-            .user_header::<SenseHeader>()
-            .max_publishers(limits::SENSE_PUBLISHERS)
-            .max_subscribers(limits::SENSE_SUBSCRIBERS)
-            .max_nodes(limits::PER_AGENT_NODES)
-            .subscriber_max_buffer_size(limits::SENSE_BUFFER)
-            .history_size(0)
-            .enable_safe_overflow(true)
-            .open()
-            .map_err(err("cannot open my sense service (is the world running?)"))?
+        let sense = run_ipc::sense_service(node, id, Side::Agent)?
             .subscriber_builder()
             .buffer_size(limits::SENSE_BUFFER)
             .create()
             .map_err(err("cannot subscribe to my sense service"))?;
-        let command = node
-            .service_builder(&service_name(&run_ipc::command_service(id))?)
-            .publish_subscribe::<Command>()
-            .max_publishers(limits::COMMAND_PUBLISHERS)
-            .max_subscribers(limits::COMMAND_SUBSCRIBERS)
-            .max_nodes(limits::PER_AGENT_NODES)
-            .subscriber_max_buffer_size(limits::COMMAND_BUFFER)
-            .history_size(0)
-            .enable_safe_overflow(true)
-            .open()
-            .map_err(err("cannot open my command service"))?
+        let command = run_ipc::command_service(node, id, Side::Agent)?
             .publisher_builder()
             .backpressure_strategy(BackpressureStrategy::DiscardData)
             .create()
             .map_err(err(
                 "cannot publish on my command service (another process holds it?)",
             ))?;
-        let wake = node
-            .service_builder(&service_name(&run_ipc::wake_service(id))?)
-            .event()
-            .max_notifiers(limits::WAKE_NOTIFIERS)
-            .max_listeners(limits::WAKE_LISTENERS)
-            .max_nodes(limits::PER_AGENT_NODES)
-            .open()
-            .map_err(err("cannot open my wake event"))?
+        let wake = run_ipc::wake_service(node, id, Side::Agent)?
             .listener_builder()
             .create()
             .map_err(err("cannot listen on my wake event"))?;
-        let answered = node
-            .service_builder(&service_name(run_ipc::ANSWERED_SERVICE)?)
-            .event()
-            .max_notifiers(limits::answered_notifiers(agents))
-            .max_listeners(1)
-            .max_nodes(limits::answered_notifiers(agents) + 2)
-            .event_id_max_value(agents)
-            .open()
-            .map_err(err("cannot open the answered event"))?
+        let answered = run_ipc::answered_service(node, agents, Side::Agent)?
             .notifier_builder()
             .default_event_id(EventId::new(id as usize))
             .create()

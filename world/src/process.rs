@@ -24,7 +24,7 @@ use std::io::{BufRead, Write};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 use swarm_common::config::{ClockMode, Config};
-use swarm_common::ipc::{self as run_ipc, limits, RunId};
+use swarm_common::ipc::{self as run_ipc, limits, RunId, Side};
 use swarm_common::protocol::{
     Command, RadioMsg, SenseHeader, HELLO_SEQ, PROTOCOL_VERSION, SENSE_FLAG_REJOIN,
     SENSE_FLAG_SHUTDOWN,
@@ -104,22 +104,9 @@ fn err<E: std::fmt::Debug>(what: &str) -> impl FnOnce(E) -> String + '_ {
     move |e| format!("{what}: {e:?}")
 }
 
-fn service_name(s: &str) -> Result<ServiceName, String> {
-    ServiceName::new(s).map_err(err("bad service name"))
-}
-
 impl Ports {
     fn create(node: &Node<ipc::Service>, n: usize) -> Result<Ports, String> {
-        let answered = node
-            .service_builder(&service_name(run_ipc::ANSWERED_SERVICE)?)
-            .event()
-            .max_notifiers(limits::answered_notifiers(n))
-            .max_listeners(1)
-            .max_nodes(limits::answered_notifiers(n) + 2)
-            .event_id_max_value(n)
-            .notifier_dead_event(EventId::new(n))
-            .open_or_create()
-            .map_err(err("cannot create the answered event"))?
+        let answered = run_ipc::answered_service(node, n, Side::World)?
             .listener_builder()
             .create()
             .map_err(err("cannot create the answered listener"))?;
@@ -130,47 +117,19 @@ impl Ports {
             answered,
         };
         for i in 0..n as u32 {
-            let sense = node
-                .service_builder(&service_name(&run_ipc::sense_service(i))?)
-                .publish_subscribe::<[RadioMsg]>()
-                .user_header::<SenseHeader>()
-                .max_publishers(limits::SENSE_PUBLISHERS)
-                .max_subscribers(limits::SENSE_SUBSCRIBERS)
-                .max_nodes(limits::PER_AGENT_NODES)
-                .subscriber_max_buffer_size(limits::SENSE_BUFFER)
-                .history_size(0)
-                .enable_safe_overflow(true)
-                .open_or_create()
-                .map_err(err("cannot create a sense service"))?
+            let sense = run_ipc::sense_service(node, i, Side::World)?
                 .publisher_builder()
                 .initial_max_slice_len(limits::SENSE_INITIAL_SLICE)
                 .allocation_strategy(AllocationStrategy::PowerOfTwo)
                 .backpressure_strategy(BackpressureStrategy::DiscardData)
                 .create()
                 .map_err(err("cannot create a sense publisher"))?;
-            let command = node
-                .service_builder(&service_name(&run_ipc::command_service(i))?)
-                .publish_subscribe::<Command>()
-                .max_publishers(limits::COMMAND_PUBLISHERS)
-                .max_subscribers(limits::COMMAND_SUBSCRIBERS)
-                .max_nodes(limits::PER_AGENT_NODES)
-                .subscriber_max_buffer_size(limits::COMMAND_BUFFER)
-                .history_size(0)
-                .enable_safe_overflow(true)
-                .open_or_create()
-                .map_err(err("cannot create a command service"))?
+            let command = run_ipc::command_service(node, i, Side::World)?
                 .subscriber_builder()
                 .buffer_size(limits::COMMAND_BUFFER)
                 .create()
                 .map_err(err("cannot create a command subscriber"))?;
-            let wake = node
-                .service_builder(&service_name(&run_ipc::wake_service(i))?)
-                .event()
-                .max_notifiers(limits::WAKE_NOTIFIERS)
-                .max_listeners(limits::WAKE_LISTENERS)
-                .max_nodes(limits::PER_AGENT_NODES)
-                .open_or_create()
-                .map_err(err("cannot create a wake event"))?
+            let wake = run_ipc::wake_service(node, i, Side::World)?
                 .notifier_builder()
                 .create()
                 .map_err(err("cannot create a wake notifier"))?;
