@@ -99,3 +99,26 @@ pub fn leftovers_of(pid: u32) -> Vec<String> {
     }
     out
 }
+
+/// Waits (up to 20 s) until the run in `dir` has every agent joined; panics otherwise.
+pub fn wait_until_joined(dir: &Path) {
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(20);
+    while !std::fs::read_to_string(dir.join("events.log")).is_ok_and(|s| s.contains("joined")) {
+        assert!(
+            std::time::Instant::now() < until,
+            "the run in {} did not start",
+            dir.display()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+}
+
+/// The pid of agent `id` of the joined run in `dir`.
+pub fn agent_pid(dir: &Path, id: u32) -> u32 {
+    wait_until_joined(dir);
+    let dir_s = dir.display().to_string();
+    let needle = format!("--id {id} ");
+    let pids = pids_with(&["agent", "--run-dir", &dir_s, &needle]);
+    assert_eq!(pids.len(), 1, "agent {id} of {dir_s}: pids {pids:?}");
+    pids[0]
+}

@@ -299,7 +299,19 @@ fn every_scenario_preset_is_a_valid_configuration() {
         if path.extension().is_some_and(|x| x == "toml") {
             let tmp = scratch();
             let p = path.display().to_string();
-            run_ok(tmp.path(), &["run", &p, "--in-process", "--duration", "2", "--out", "r", "-q"]);
+            run_ok(
+                tmp.path(),
+                &[
+                    "run",
+                    &p,
+                    "--in-process",
+                    "--duration",
+                    "2",
+                    "--out",
+                    "r",
+                    "-q",
+                ],
+            );
             n += 1;
         }
     }

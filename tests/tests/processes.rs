@@ -5,7 +5,9 @@ use std::path::Path;
 use std::process::Stdio;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
-use swarm_e2e::{leftovers_of, pids_with, read, scratch, summary, swarm_cmd};
+use swarm_e2e::{
+    agent_pid, leftovers_of, pids_with, read, scratch, summary, swarm_cmd, wait_until_joined,
+};
 
 /// These tests start many processes and some measure wall time: one at a time.
 static SERIAL: Mutex<()> = Mutex::new(());
@@ -207,17 +209,7 @@ fn a_killed_agent_is_restarted_and_rejoins() {
     .spawn()
     .unwrap();
     let dir = tmp.path().join("r");
-    let dir_s = dir.display().to_string();
-    let until = Instant::now() + Duration::from_secs(20);
-    let victim = loop {
-        if let Some(&p) = pids_with(&["agent", "--run-dir", &dir_s, "--id 3 "]).first() {
-            if std::fs::read_to_string(dir.join("events.log")).is_ok_and(|s| s.contains("joined")) {
-                break p;
-            }
-        }
-        assert!(Instant::now() < until, "agent 3 never started");
-        std::thread::sleep(Duration::from_millis(50));
-    };
+    let victim = agent_pid(&dir, 3);
     std::thread::sleep(Duration::from_millis(1500));
     unsafe { libc_kill(victim, 9) };
     let status = child.wait().unwrap();
@@ -265,11 +257,7 @@ fn killed_supervisor_leaves_nothing_after_swarm_clean() {
     let pid = child.id();
     let dir = tmp.path().join("r");
     let dir_s = dir.display().to_string();
-    let until = Instant::now() + Duration::from_secs(20);
-    while !std::fs::read_to_string(dir.join("events.log")).is_ok_and(|s| s.contains("joined")) {
-        assert!(Instant::now() < until, "the run did not start");
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    wait_until_joined(&dir);
     unsafe { libc_kill(pid, 9) };
     child.wait().unwrap();
     // The world notices its supervisor's death, the agents their parent's.
@@ -427,17 +415,7 @@ fn a_stalled_agent_times_out_and_the_lockstep_run_goes_on() {
     .spawn()
     .unwrap();
     let dir = tmp.path().join("r");
-    let dir_s = dir.display().to_string();
-    let until = Instant::now() + Duration::from_secs(20);
-    let victim = loop {
-        if let Some(&p) = pids_with(&["agent", "--run-dir", &dir_s, "--id 5 "]).first() {
-            if std::fs::read_to_string(dir.join("events.log")).is_ok_and(|s| s.contains("joined")) {
-                break p;
-            }
-        }
-        assert!(Instant::now() < until, "agent 5 never started");
-        std::thread::sleep(Duration::from_millis(50));
-    };
+    let victim = agent_pid(&dir, 5);
     unsafe { libc_kill(victim, 19) }; // SIGSTOP
     std::thread::sleep(Duration::from_millis(1500));
     unsafe { libc_kill(victim, 18) }; // SIGCONT
