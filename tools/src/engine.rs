@@ -123,6 +123,7 @@ pub fn run(cfg: &Config, dir: &Path) -> Result<Summary> {
         collisions: world.collisions(),
         record: out.record,
         latency_us: None,
+        pacing: None,
         sim_s: world.time(),
         wall_s: out.wall_s,
     };

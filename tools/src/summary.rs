@@ -5,7 +5,7 @@ use anyhow::Context;
 use serde::Serialize;
 use std::path::Path;
 use swarm_common::Config;
-use swarm_world::report::{Latency, WorldReport};
+use swarm_world::report::{Latency, Pacing, WorldReport};
 
 /// Radio message counts: `sent` counts copies addressed to agents in range.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -33,6 +33,8 @@ pub struct Summary {
     pub agent_ticks: u64,
     pub late_ticks: u64,
     pub latency_us: Option<Latency>,
+    /// Realtime only: steps that began after their wall-clock deadline, and the worst lag.
+    pub pacing: Option<Pacing>,
     pub messages: Messages,
     pub rejected_commands: u64,
     pub restarts: u64,
@@ -63,6 +65,7 @@ impl Summary {
             agent_ticks: r.world.agent_ticks,
             late_ticks: r.world.late_ticks,
             latency_us: r.latency_us,
+            pacing: r.pacing,
             messages: Messages {
                 sent: r.radio.sent,
                 delivered: r.radio.delivered,
@@ -108,6 +111,13 @@ impl Summary {
             println!(
                 "  sense-to-command latency p50 {:.1} us  p99 {:.1} us  max {:.1} us  late ticks {}",
                 l.p50, l.p99, l.max, self.late_ticks
+            );
+        }
+        if let Some(p) = self.pacing {
+            println!(
+                "  realtime pacing: {} step(s) began more than a step late, worst lag {:.1} ms",
+                p.behind_steps,
+                p.max_lag_s * 1e3
             );
         }
         println!("  run directory {}", dir.display());

@@ -12,7 +12,7 @@
 use crate::control::{ToSupervisor, ToWorld};
 use crate::driver::{self, Exchange, Status};
 use crate::record::Recorder;
-use crate::report::{Latency, WorldReport};
+use crate::report::{Latency, Pacing, WorldReport};
 use crate::world::{Rejection, SlotState, World};
 use crossbeam_channel::{unbounded, Receiver};
 use iceoryx2::port::listener::Listener;
@@ -211,6 +211,7 @@ struct IpcExchange {
     waiting: Vec<bool>,
     n_waiting: usize,
     latencies_us: Vec<f32>,
+    pacing: Pacing,
     rejected_reported: Vec<u32>,
     stop: bool,
     buf: Vec<RadioMsg>,
@@ -452,6 +453,15 @@ impl Exchange for IpcExchange {
                     p
                 };
                 let end = t0 + Duration::from_secs_f64((world.step() + 1 - k0) as f64 * per_step);
+                // Behind the clock by more than a whole step (the previous steps took too
+                // long): count it. The lag is measured against the end of this step.
+                let lag = Instant::now()
+                    .saturating_duration_since(end - Duration::from_secs_f64(per_step));
+                let lag = lag.as_secs_f64() - per_step;
+                self.pacing.max_lag_s = self.pacing.max_lag_s.max(lag.max(0.0));
+                if lag > per_step {
+                    self.pacing.behind_steps += 1;
+                }
                 self.collect(world, end, false);
                 if self.last_stall_scan.elapsed() >= Duration::from_millis(100) {
                     self.last_stall_scan = Instant::now();
@@ -555,6 +565,7 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         waiting: vec![false; n],
         n_waiting: 0,
         latencies_us: Vec::new(),
+        pacing: Pacing::default(),
         rejected_reported: vec![0; n],
         stop: false,
         buf: Vec::new(),
@@ -610,6 +621,7 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         collisions: world.collisions(),
         record: out.record,
         latency_us: Latency::of(&mut ex.latencies_us),
+        pacing: (cfg.clock.mode == ClockMode::Realtime).then_some(ex.pacing),
         sim_s: world.time(),
         wall_s: out.wall_s,
     };

@@ -37,6 +37,15 @@ impl Latency {
     }
 }
 
+/// How well a realtime world kept to its clock.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Pacing {
+    /// Steps that began more than one step duration after their wall-clock start.
+    pub behind_steps: u64,
+    /// The largest delay of a step's start behind the wall clock (s).
+    pub max_lag_s: f64,
+}
+
 /// The world's account of a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WorldReport {
@@ -46,6 +55,8 @@ pub struct WorldReport {
     pub collisions: u64,
     pub record: RecordStats,
     pub latency_us: Option<Latency>,
+    /// Realtime runs only.
+    pub pacing: Option<Pacing>,
     pub sim_s: f64,
     pub wall_s: f64,
 }
