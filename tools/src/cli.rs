@@ -19,6 +19,10 @@ pub struct Cli {
 pub enum Command {
     /// Run one experiment and write its run directory.
     Run(RunArgs),
+    /// Run a grid of experiments over config keys and seeds.
+    Sweep(crate::sweep::SweepArgs),
+    /// Plot a run or a sweep directory (PNG and SVG).
+    Plot(crate::plot::PlotArgs),
     /// Measure the engine's speed (see docs/PERFORMANCE.md).
     Bench(BenchArgs),
     /// Remove the iceoryx2 files of runs whose supervisor is gone.

@@ -57,6 +57,11 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Run(a) => run(a),
+        Command::Sweep(a) => {
+            signals::install();
+            swarm_tools::sweep::run(a)
+        }
+        Command::Plot(a) => swarm_tools::plot::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Clean => clean(),
         Command::World { args } => match swarm_world::process::WorldArgs::parse(args) {
