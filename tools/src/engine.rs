@@ -92,6 +92,18 @@ impl Engine {
     }
 }
 
+/// Refuses what the in-process engine cannot do: it has no wall clock, so
+/// `clock.mode = "realtime"` (which measures the processes' own latency) needs processes.
+pub fn check_in_process(cfg: &Config) -> std::result::Result<(), String> {
+    if cfg.clock.mode == swarm_common::config::ClockMode::Realtime {
+        return Err(
+            "clock.mode = \"realtime\" needs the multi-process emulator: the in-process engine runs in simulated time only"
+                .into(),
+        );
+    }
+    Ok(())
+}
+
 /// Runs a whole experiment in-process, writing `trajectory.csv`, `metrics.csv`,
 /// `events.log` and `summary.json` into `dir` (which holds `config.toml` already).
 /// SIGINT/SIGTERM end it early with everything recorded so far.

@@ -25,6 +25,10 @@ fn run(args: &RunArgs) -> Result<()> {
             cfg.agents
         )));
     }
+    if args.in_process {
+        engine::check_in_process(&cfg)
+            .map_err(|e| SwarmError::BadInput(format!("{e}; drop --in-process")))?;
+    }
     // Pre-flight: an impossible start is bad input, found before any file is written.
     swarm_world::init::initial_state(&cfg)?;
     signals::install();

@@ -35,6 +35,18 @@ pub fn timestamp() -> String {
     )
 }
 
+/// `runs/<name>`, or `runs/<name>-2`, `-3`, ... if taken.
+pub fn fresh(name: &str) -> PathBuf {
+    let base = format!("runs/{name}");
+    let mut dir = PathBuf::from(&base);
+    let mut k = 2;
+    while dir.exists() {
+        dir = PathBuf::from(format!("{base}-{k}"));
+        k += 1;
+    }
+    dir
+}
+
 /// Creates the run directory: `out` if given (it must not already hold a run), else
 /// `runs/<timestamp>-<scenario>` (with a numeric suffix if taken).
 pub fn create(out: Option<&Path>, cfg: &Config) -> Result<PathBuf> {
@@ -48,16 +60,7 @@ pub fn create(out: Option<&Path>, cfg: &Config) -> Result<PathBuf> {
             }
             p.to_path_buf()
         }
-        None => {
-            let base = format!("runs/{}-{}", timestamp(), cfg.scenario.name());
-            let mut dir = PathBuf::from(&base);
-            let mut k = 2;
-            while dir.exists() {
-                dir = PathBuf::from(format!("{base}-{k}"));
-                k += 1;
-            }
-            dir
-        }
+        None => fresh(&format!("{}-{}", timestamp(), cfg.scenario.name())),
     };
     std::fs::create_dir_all(&dir)
         .with_context(|| format!("cannot create run directory {}", dir.display()))

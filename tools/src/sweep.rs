@@ -660,16 +660,7 @@ fn write_results(
 fn sweep_dir(out: Option<&Path>) -> PathBuf {
     match out {
         Some(p) => p.to_path_buf(),
-        None => {
-            let base = format!("runs/{}-sweep", rundir::timestamp());
-            let mut dir = PathBuf::from(&base);
-            let mut k = 2;
-            while dir.exists() {
-                dir = PathBuf::from(format!("{base}-{k}"));
-                k += 1;
-            }
-            dir
-        }
+        None => rundir::fresh(&format!("{}-sweep", rundir::timestamp())),
     }
 }
 
@@ -773,6 +764,14 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         let overrides: Vec<String> = p.iter().map(|(k, v)| format!("{k}={v}")).collect();
         let cfg = resolve::resolve(&args.cfg, &overrides)
             .map_err(|e| bad(format!("grid point {}: {e}", overrides.join(", "))))?;
+        if !args.processes {
+            crate::engine::check_in_process(&cfg).map_err(|e| {
+                bad(format!(
+                    "grid point {}: {e}; add --processes",
+                    overrides.join(", ")
+                ))
+            })?;
+        }
         for s in 0..args.seeds {
             let mut c = cfg.clone();
             c.seed = base.seed.saturating_add(u64::from(s));
