@@ -14,13 +14,13 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 use swarm_common::config::Config;
 use swarm_common::ipc::{self as run_ipc, limits, RunId, Side};
 use swarm_common::protocol::{
     Command, RadioMsg, SenseHeader, SENSE_FLAG_REJOIN, SENSE_FLAG_SHUTDOWN,
 };
+use swarm_common::signals;
 
 /// Arguments of the agent role.
 #[derive(Debug, Clone)]
@@ -70,20 +70,10 @@ impl AgentArgs {
     }
 }
 
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
-
-extern "C" fn on_signal(_: libc::c_int) {
-    INTERRUPTED.store(true, Ordering::SeqCst);
-}
-
 /// Entry point of the agent role; returns the process exit code.
 pub fn main(args: AgentArgs) -> i32 {
     run_ipc::die_with_parent();
-    // SAFETY: the handler only stores to an atomic.
-    unsafe {
-        libc::signal(libc::SIGINT, on_signal as *const () as libc::sighandler_t);
-        libc::signal(libc::SIGTERM, on_signal as *const () as libc::sighandler_t);
-    }
+    signals::install();
     match run(&args) {
         Ok(()) => 0,
         Err(e) => {
@@ -202,7 +192,7 @@ fn run(args: &AgentArgs) -> Result<(), String> {
     let mut agent = Agent::new(args.id, &cfg);
     ports.send(&agent.hello())?;
     loop {
-        if INTERRUPTED.load(Ordering::SeqCst) {
+        if signals::interrupted() {
             return Ok(());
         }
         let woken = ports.wake.timed_wait(|_| {}, Duration::from_millis(500));

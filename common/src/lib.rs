@@ -13,6 +13,7 @@ pub mod ipc;
 pub mod order;
 pub mod protocol;
 pub mod rng;
+pub mod signals;
 pub mod vecmath;
 
 pub use config::Config;

@@ -11,7 +11,8 @@ pub mod error;
 pub mod plot;
 pub mod resolve;
 pub mod rundir;
-pub mod signals;
+/// Re-exported so that the tools' modules keep their short path.
+pub use swarm_common::signals;
 pub mod summary;
 pub mod supervisor;
 pub mod sweep;

@@ -29,6 +29,7 @@ use swarm_common::protocol::{
     Command, RadioMsg, SenseHeader, HELLO_SEQ, PROTOCOL_VERSION, SENSE_FLAG_REJOIN,
     SENSE_FLAG_SHUTDOWN,
 };
+use swarm_common::signals;
 
 /// Arguments of the world role.
 #[derive(Debug, Clone)]
@@ -482,25 +483,7 @@ impl Exchange for IpcExchange {
     }
 
     fn should_stop(&mut self) -> bool {
-        self.stop || crate::process::interrupted()
-    }
-}
-
-static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-
-extern "C" fn on_signal(_: libc::c_int) {
-    INTERRUPTED.store(true, std::sync::atomic::Ordering::SeqCst);
-}
-
-fn interrupted() -> bool {
-    INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
-}
-
-fn install_signal_flag() {
-    // SAFETY: the handler only stores to an atomic.
-    unsafe {
-        libc::signal(libc::SIGINT, on_signal as *const () as libc::sighandler_t);
-        libc::signal(libc::SIGTERM, on_signal as *const () as libc::sighandler_t);
+        self.stop || signals::interrupted()
     }
 }
 
@@ -534,7 +517,7 @@ fn join_timeout(agents: u32) -> Duration {
 }
 
 fn run(args: &WorldArgs) -> Result<Status, String> {
-    install_signal_flag();
+    signals::install();
     let _ = run_ipc::raise_fd_limit();
     let path = args.run_dir.join("config.toml");
     let text = std::fs::read_to_string(&path)
@@ -602,7 +585,7 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         for &i in &missing {
             ex.handle(&mut world, i);
         }
-        if ex.stop || interrupted() {
+        if ex.stop || signals::interrupted() {
             return Ok(Status::Interrupted);
         }
     }

@@ -1,5 +1,6 @@
 //! SIGINT/SIGTERM as a flag that long loops poll, so that an interrupted run still
-//! flushes what it recorded. Not for: child-process signalling.
+//! flushes what it recorded; used by the supervisor, the world and the agents alike.
+//! Not for: child-process signalling.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
