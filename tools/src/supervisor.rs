@@ -443,6 +443,8 @@ fn supervise(
         if signals::interrupted() && stop_sent_at.is_none() {
             interrupted = true;
             run.event("interrupted: stopping the run");
+            // From now on exits are expected: neither reported to the world nor restarted.
+            run.stopping = true;
             run.tell_world(&ToWorld::Stop);
             stop_sent_at = Some(Instant::now());
         }
@@ -468,6 +470,10 @@ fn supervise(
             }
             Ok(None) | Err(RecvTimeoutError::Disconnected) => {
                 let s = world.wait().map(describe).unwrap_or_default();
+                if stop_sent_at.is_some() {
+                    // Stopped before the run began (Ctrl-C while agents were joining).
+                    return Err(SwarmError::Interrupted);
+                }
                 run.event(&format!("process exit world {s} before the end of the run"));
                 return Err(SwarmError::Failed(anyhow!(
                     "the world process died ({s}); what it recorded so far is in {}",

@@ -586,6 +586,7 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
             ex.handle(&mut world, i);
         }
         if ex.stop || signals::interrupted() {
+            ex.ports.shutdown_all(&world);
             return Ok(Status::Interrupted);
         }
     }
