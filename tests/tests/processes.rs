@@ -515,3 +515,61 @@ fn a_realtime_run_reports_latency_and_late_ticks() {
     );
     assert!(s["messages"]["delivered"].as_u64().unwrap() > 0);
 }
+
+#[test]
+fn a_killed_world_stops_the_run_and_keeps_what_was_recorded() {
+    let _g = serial();
+    let tmp = scratch();
+    let mut child = swarm_cmd(
+        tmp.path(),
+        &[
+            "run",
+            "-q",
+            "--mode",
+            "realtime",
+            "--duration",
+            "120",
+            "--out",
+            "r",
+        ],
+    )
+    .stderr(Stdio::piped())
+    .spawn()
+    .unwrap();
+    let pid = child.id();
+    let dir = tmp.path().join("r");
+    let dir_s = dir.display().to_string();
+    wait_until_joined(&dir);
+    std::thread::sleep(Duration::from_millis(1500));
+    let world = pids_with(&[" world --run-dir", &dir_s]);
+    assert_eq!(world.len(), 1);
+    unsafe { libc_kill(world[0], 9) };
+    let t0 = Instant::now();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(1), "a dead world is a failure");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("world process died"), "{err}");
+    // Every agent noticed and is gone, well within 2 s.
+    let until = t0 + Duration::from_secs(2);
+    while !pids_with(&["--run-dir", &dir_s]).is_empty() {
+        assert!(
+            Instant::now() < until,
+            "orphans: {:?}",
+            pids_with(&["--run-dir", &dir_s])
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(
+        leftovers_of(pid).is_empty(),
+        "shared memory left: {:?}",
+        leftovers_of(pid)
+    );
+    let metrics = String::from_utf8(read(&dir, "metrics.csv")).unwrap();
+    assert!(
+        metrics.lines().count() > 5,
+        "what the world recorded before it died is kept"
+    );
+    assert!(String::from_utf8(read(&dir, "events.log"))
+        .unwrap()
+        .contains("process exit world signal 9"));
+}
