@@ -520,7 +520,7 @@ fn a_realtime_run_reports_latency_and_late_ticks() {
 fn a_killed_world_stops_the_run_and_keeps_what_was_recorded() {
     let _g = serial();
     let tmp = scratch();
-    let mut child = swarm_cmd(
+    let child = swarm_cmd(
         tmp.path(),
         &[
             "run",
