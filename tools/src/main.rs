@@ -59,6 +59,13 @@ fn clean() -> Result<()> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if !matches!(cli.command, Command::World { .. } | Command::Agent { .. }) {
+        // A user's command piped into `head` ends quietly, as Unix tools do, instead of
+        // panicking on a closed stdout. (The world keeps Rust's default: a write to a
+        // closed control line fails, and it notices its supervisor's end on stdin.)
+        // SAFETY: restoring the default disposition of a signal.
+        unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
+    }
     let result = match &cli.command {
         Command::Run(a) => run(a),
         Command::Sweep(a) => {

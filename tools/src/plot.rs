@@ -1031,33 +1031,25 @@ impl Figure for TrajectoryFigure {
         let mut avoid: Vec<(f64, f64)> = Vec::new();
         for f in &self.features {
             match f {
-                Feature::Square(c, side, col, dashed, label) => {
-                    let style = col.stroke_width(2);
-                    let pts = square_pts(*c, *side);
-                    avoid.extend(along(&pts, 40));
-                    if *dashed {
-                        chart
-                            .draw_series(DashedLineSeries::new(pts, 10, 6, style))
-                            .map_err(s)?
-                            .label(label)
-                            .legend(move |(x, y)| {
-                                DashedPathElement::new(vec![(x, y), (x + 24, y)], 8, 4, style)
-                            });
+                Feature::Square(c, _, col, dashed, label)
+                | Feature::Circle(c, _, col, dashed, label) => {
+                    // A square outline is sampled along its edges for the legend placement,
+                    // a circle by its own points; both are drawn the same way.
+                    let (pts, dash, sampled) = if let Feature::Square(_, side, ..) = f {
+                        let pts = square_pts(*c, *side);
+                        let sampled = along(&pts, 40);
+                        (pts, 10, sampled)
+                    } else if let Feature::Circle(_, r, ..) = f {
+                        let pts = circle_pts(*c, *r);
+                        (pts.clone(), 8, pts)
                     } else {
-                        chart
-                            .draw_series(LineSeries::new(pts, style))
-                            .map_err(s)?
-                            .label(label)
-                            .legend(legend_line(style));
-                    }
-                }
-                Feature::Circle(c, r, col, dashed, label) => {
+                        continue;
+                    };
+                    avoid.extend(sampled);
                     let style = col.stroke_width(2);
-                    let pts = circle_pts(*c, *r);
-                    avoid.extend(pts.iter().copied());
                     if *dashed {
                         chart
-                            .draw_series(DashedLineSeries::new(pts, 8, 6, style))
+                            .draw_series(DashedLineSeries::new(pts, dash, 6, style))
                             .map_err(s)?
                             .label(label)
                             .legend(move |(x, y)| {
