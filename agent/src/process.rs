@@ -16,7 +16,7 @@ use iceoryx2::prelude::*;
 use std::path::PathBuf;
 use std::time::Duration;
 use swarm_common::config::Config;
-use swarm_common::ipc::{self as run_ipc, limits, RunId, Side};
+use swarm_common::ipc::{self as run_ipc, err, limits, RunId, Side};
 use swarm_common::protocol::{
     Command, RadioMsg, SenseHeader, SENSE_FLAG_REJOIN, SENSE_FLAG_SHUTDOWN,
 };
@@ -81,10 +81,6 @@ pub fn main(args: AgentArgs) -> i32 {
             1
         }
     }
-}
-
-fn err<E: std::fmt::Debug>(what: &str) -> impl FnOnce(E) -> String + '_ {
-    move |e| format!("{what}: {e:?}")
 }
 
 struct Ports {

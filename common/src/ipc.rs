@@ -146,6 +146,12 @@ pub type CommandService =
     iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, Command, ()>;
 pub type EventService = iceoryx2::service::port_factory::event::PortFactory<ipc::Service>;
 
+/// Maps an iceoryx2 error to a message that says what was being done:
+/// `.map_err(err("cannot create the answered listener"))`.
+pub fn err<E: std::fmt::Debug>(what: &str) -> impl FnOnce(E) -> String + '_ {
+    move |e| format!("{what}: {e:?}")
+}
+
 fn name(s: &str) -> Result<ServiceName, String> {
     ServiceName::new(s).map_err(|e| format!("bad service name {s:?}: {e:?}"))
 }

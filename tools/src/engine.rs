@@ -24,8 +24,6 @@ pub struct InProcess {
     /// Internal inconsistencies (an agent refusing a sample or the world a command);
     /// always 0 unless there is a bug, and reported as such.
     pub faults: u64,
-    /// Whether SIGINT/SIGTERM end the run.
-    pub interruptible: bool,
 }
 
 impl InProcess {
@@ -40,7 +38,6 @@ impl InProcess {
             agents,
             buf: Vec::new(),
             faults: 0,
-            interruptible: true,
         }
     }
 }
@@ -62,7 +59,7 @@ impl Exchange for InProcess {
     }
 
     fn should_stop(&mut self) -> bool {
-        self.interruptible && signals::interrupted()
+        signals::interrupted()
     }
 }
 

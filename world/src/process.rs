@@ -24,7 +24,7 @@ use std::io::{BufRead, Write};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 use swarm_common::config::{ClockMode, Config};
-use swarm_common::ipc::{self as run_ipc, limits, RunId, Side};
+use swarm_common::ipc::{self as run_ipc, err, limits, RunId, Side};
 use swarm_common::protocol::{
     Command, RadioMsg, SenseHeader, HELLO_SEQ, PROTOCOL_VERSION, SENSE_FLAG_REJOIN,
     SENSE_FLAG_SHUTDOWN,
@@ -99,10 +99,6 @@ struct Ports {
     command: Vec<CommandSub>,
     wake: Vec<Notifier<ipc::Service>>,
     answered: Listener<ipc::Service>,
-}
-
-fn err<E: std::fmt::Debug>(what: &str) -> impl FnOnce(E) -> String + '_ {
-    move |e| format!("{what}: {e:?}")
 }
 
 impl Ports {

@@ -69,16 +69,6 @@ pub struct RecordStats {
     pub min_dist_min: Option<f64>,
     /// First recorded time at which every agent was within 2 r_CoM of the target.
     pub target_reached_s: Option<f64>,
-    pub last: Option<MetricsRowOwned>,
-}
-
-/// The last metrics row, kept for the end-of-run print.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct MetricsRowOwned {
-    pub t: f64,
-    pub psi_scal: f64,
-    pub psi_vel: f64,
-    pub collisions: u64,
 }
 
 /// Decimal places that print every multiple of `dt` exactly (e.g. 2 for 0.01).
@@ -153,12 +143,6 @@ impl Writer {
                 st.target_reached_s = Some(s.t);
             }
         }
-        st.last = Some(MetricsRowOwned {
-            t: m.t,
-            psi_scal: m.psi_scal,
-            psi_vel: m.psi_vel,
-            collisions: m.collisions,
-        });
         Ok(())
     }
 
