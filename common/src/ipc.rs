@@ -7,7 +7,7 @@
 //! Not for: the loops that use the services (see `swarm_world::process` and
 //! `swarm_agent::process`).
 
-use crate::protocol::{Command, RadioMsg, SenseHeader};
+use crate::protocol::{Command, RadioMsg, SenseHeader, TelemetryAgent, TelemetryHeader};
 use iceoryx2::prelude::*;
 use std::path::PathBuf;
 
@@ -128,6 +128,11 @@ pub fn wake_name(agent: u32) -> String {
 }
 /// The shared event on which agent `i` tells the world it answered, with event id `i`.
 pub const ANSWERED_NAME: &str = "swarm/answered";
+/// The world's true state for viewers (`swarm view`), see [`telemetry_service`].
+pub const TELEMETRY_NAME: &str = "swarm/telemetry";
+/// The node name every viewer takes, so that a viewer can tell dead viewers' nodes
+/// (which it may clean) from the run's own.
+pub const VIEWER_NODE_NAME: &str = "viewer";
 
 /// Which end of the services a process is: the world creates them, agents open them
 /// (an agent never creates a service a dead world left behind).
@@ -145,6 +150,11 @@ pub type SenseService = iceoryx2::service::port_factory::publish_subscribe::Port
 pub type CommandService =
     iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, Command, ()>;
 pub type EventService = iceoryx2::service::port_factory::event::PortFactory<ipc::Service>;
+pub type TelemetryService = iceoryx2::service::port_factory::publish_subscribe::PortFactory<
+    ipc::Service,
+    [TelemetryAgent],
+    TelemetryHeader,
+>;
 
 /// Maps an iceoryx2 error to a message that says what was being done:
 /// `.map_err(err("cannot create the answered listener"))`.
@@ -251,6 +261,33 @@ pub fn answered_service(
     }
 }
 
+/// The run's telemetry: the world publishes its true state as a `[TelemetryAgent]` slice
+/// with a `TelemetryHeader`, any number of viewers up to
+/// [`limits::TELEMETRY_SUBSCRIBERS`] subscribe. The world creates it (`Side::World`); a
+/// viewer only opens it (`Side::Agent`), so a viewer never creates a service in a run
+/// that does not exist. Safe overflow: a slow or stopped viewer loses old frames, the
+/// world never waits; history 1: a new viewer gets the last frame at once.
+pub fn telemetry_service(
+    node: &Node<ipc::Service>,
+    side: Side,
+) -> Result<TelemetryService, String> {
+    let b = node
+        .service_builder(&name(TELEMETRY_NAME)?)
+        .publish_subscribe::<[TelemetryAgent]>()
+        .user_header::<TelemetryHeader>()
+        .max_publishers(limits::TELEMETRY_PUBLISHERS)
+        .max_subscribers(limits::TELEMETRY_SUBSCRIBERS)
+        .max_nodes(limits::TELEMETRY_NODES)
+        .subscriber_max_buffer_size(limits::TELEMETRY_BUFFER)
+        .subscriber_max_borrowed_samples(limits::TELEMETRY_BORROWED)
+        .history_size(limits::TELEMETRY_HISTORY)
+        .enable_safe_overflow(true);
+    match side {
+        Side::World => opened(b.open_or_create(), side, "the telemetry service"),
+        Side::Agent => opened(b.open(), side, "the telemetry service"),
+    }
+}
+
 /// Limits of the per-agent services, identical on both sides.
 pub mod limits {
     /// One world; one agent process (a restart happens only after the world removed the
@@ -272,6 +309,15 @@ pub mod limits {
     pub fn answered_notifiers(agents: usize) -> usize {
         agents + agents / 4 + 8
     }
+    /// Telemetry: the world publishes; up to 8 viewers at once.
+    pub const TELEMETRY_PUBLISHERS: usize = 1;
+    pub const TELEMETRY_SUBSCRIBERS: usize = 8;
+    /// World + viewers + room for two dead viewers not yet cleaned.
+    pub const TELEMETRY_NODES: usize = 1 + TELEMETRY_SUBSCRIBERS + 2;
+    /// A viewer only wants the newest frame.
+    pub const TELEMETRY_BUFFER: usize = 2;
+    pub const TELEMETRY_BORROWED: usize = 2;
+    pub const TELEMETRY_HISTORY: usize = 1;
 }
 
 /// A leftover run found on this machine: its files and directories in `/dev/shm`.
@@ -383,6 +429,30 @@ pub fn die_with_parent() {
 /// Whether process `pid` exists.
 pub fn process_alive(pid: u32) -> bool {
     pid_alive(pid)
+}
+
+/// Runs of `namespace` whose supervisor is alive, by id (sorted). A run is listed once it
+/// has a file in `/dev/shm`, that is from the moment its world created its services.
+pub fn active_runs(namespace: &str) -> Vec<RunId> {
+    let mut ids: Vec<String> = std::fs::read_dir(SHM_DIR)
+        .map(|d| {
+            d.flatten()
+                .filter_map(|e| {
+                    let name = e.file_name().to_string_lossy().into_owned();
+                    let (id, _) = name.split_once('_')?;
+                    match split_run_id(id) {
+                        Some((ns, pid)) if ns == namespace && pid_alive(pid) => {
+                            Some(id.to_string())
+                        }
+                        _ => None,
+                    }
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    ids.sort();
+    ids.dedup();
+    ids.into_iter().map(RunId).collect()
 }
 
 #[cfg(test)]

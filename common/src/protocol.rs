@@ -101,3 +101,87 @@ pub struct Broadcast {
     pub enabled: u32,
     pub _reserved: u32,
 }
+
+/// One robot's true state in a telemetry frame (the world → viewers service).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("swarm::TelemetryAgent::v1")]
+pub struct TelemetryAgent {
+    pub pos: [f64; 3],
+    pub vel: [f64; 3],
+    /// One of `AGENT_*`.
+    pub state: u32,
+    pub _reserved: u32,
+}
+
+/// Flying under its own controller.
+pub const AGENT_ACTIVE: u32 = 0;
+/// Not joined yet (start-up): holds its initial velocity.
+pub const AGENT_WAITING: u32 = 1;
+/// Its process is gone: the robot hovers on failsafe until a restart rejoins.
+pub const AGENT_DOWN: u32 = 2;
+/// Its process is alive but stopped answering (timed out or unreachable): the robot
+/// hovers on failsafe until the agent says hello again.
+pub const AGENT_FAILSAFE: u32 = 3;
+
+/// The user header of a telemetry frame: a `[TelemetryAgent]` slice, one per agent in
+/// id order, that the world publishes every `record.interval` of simulated time (at most
+/// about 30 times a wall-clock second) and once more with [`TELEMETRY_FLAG_ENDED`].
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("swarm::TelemetryHeader::v1")]
+pub struct TelemetryHeader {
+    pub version: u32,
+    /// Bit flags, see `TELEMETRY_FLAG_*`.
+    pub flags: u32,
+    /// Frames published so far by this world (1 for the first).
+    pub seq: u64,
+    pub step: u64,
+    /// Simulated time (s).
+    pub t: f64,
+    /// Configured duration (s).
+    pub duration: f64,
+    pub agents: u32,
+    /// Agents whose robot flies under its own controller (`AGENT_ACTIVE`).
+    pub alive: u32,
+    /// Agent processes reported dead by the supervisor so far.
+    pub downs: u32,
+    /// Agents that said hello again after being down or on failsafe (restarts and
+    /// recoveries from a stall).
+    pub rejoins: u32,
+    pub late_ticks: u64,
+    pub collisions: u64,
+    /// Eq. (11), Eq. (12) and the minimum pair distance of true states (NaN with fewer
+    /// than two agents).
+    pub psi_scal: f64,
+    pub psi_vel: f64,
+    pub min_dist: f64,
+    /// Wall seconds since the world started stepping (0 while agents join).
+    pub wall_s: f64,
+    /// The world's process id, so a viewer can tell a dead run from a paused one.
+    pub world_pid: u32,
+    /// 2 or 3.
+    pub dims: u32,
+    /// One of `SCENARIO_*`.
+    pub scenario: u32,
+    /// 0 lockstep, 1 realtime.
+    pub mode: u32,
+    /// Side R of the square (cube) arena centred on the origin (flocking).
+    pub arena_size: f64,
+    /// The target's position now and its radius r_trg (target and hover scenarios).
+    pub target: [f64; 3],
+    pub r_trg: f64,
+    /// `metrics.collision_distance` (m).
+    pub collision_distance: f64,
+}
+
+/// The run is over: this is the world's last frame.
+pub const TELEMETRY_FLAG_ENDED: u32 = 1;
+/// With `ENDED`: the run was stopped early (Ctrl-C, SIGTERM, the supervisor's end).
+pub const TELEMETRY_FLAG_INTERRUPTED: u32 = 2;
+/// Agents are still joining; the run has not started stepping.
+pub const TELEMETRY_FLAG_JOINING: u32 = 4;
+
+pub const SCENARIO_FLOCKING: u32 = 0;
+pub const SCENARIO_TARGET: u32 = 1;
+pub const SCENARIO_HOVER: u32 = 2;

@@ -9,6 +9,7 @@
 //! | the step pipeline (sense, commit commands, integrate, collisions) | [`world`] |
 //! | the step loop shared by the in-process engine and the world process | [`driver`] |
 //! | trajectory.csv, metrics.csv and the time averages | [`record`] |
+//! | the true state for viewers (`swarm view`) over iceoryx2 | [`telemetry`] |
 //!
 //! Not for: controllers (see `swarm-agent`), transport or files (see `swarm-tools`).
 
@@ -21,6 +22,7 @@ pub mod radio;
 pub mod record;
 pub mod report;
 pub mod robot;
+pub mod telemetry;
 pub mod world;
 
 pub use world::{Rejection, World};

@@ -13,6 +13,7 @@ use crate::control::{ToSupervisor, ToWorld};
 use crate::driver::{self, Exchange, Status};
 use crate::record::Recorder;
 use crate::report::{Latency, Pacing, WorldReport};
+use crate::telemetry::Telemetry;
 use crate::world::{Rejection, SlotState, World};
 use crossbeam_channel::{unbounded, Receiver};
 use iceoryx2::port::listener::Listener;
@@ -216,6 +217,7 @@ struct IpcExchange {
     notified: Vec<u32>,
     last_progress: Instant,
     last_stall_scan: Instant,
+    telemetry: Telemetry,
 }
 
 /// Shorter waits are polled: iceoryx2's timed wait turns a timeout that rounds to
@@ -271,6 +273,7 @@ impl IpcExchange {
                 world.join(id, c.next_tick);
                 self.stop_waiting_for(id);
                 if was != Some(SlotState::Waiting) {
+                    self.telemetry.rejoined();
                     emit(&ToSupervisor::Rejoined {
                         agent: id,
                         t: world.time(),
@@ -315,6 +318,7 @@ impl IpcExchange {
                 ToWorld::Down { agent } => {
                     if (agent as usize) < world.agents() {
                         world.set_down(agent);
+                        self.telemetry.down(agent);
                         self.stop_waiting_for(agent);
                         let removed_nodes = clean_dead_nodes(&self.iox);
                         emit(&ToSupervisor::Cleaned {
@@ -331,6 +335,7 @@ impl IpcExchange {
     /// An agent that has not answered for `clock.agent_timeout` goes on failsafe.
     fn time_out(&mut self, world: &mut World, id: u32) {
         world.set_down(id);
+        self.telemetry.stalled(id);
         self.stop_waiting_for(id);
         self.rejoin_request(world, id);
         emit(&ToSupervisor::AgentTimeout {
@@ -410,6 +415,7 @@ impl IpcExchange {
 
 impl Exchange for IpcExchange {
     fn exchange(&mut self, world: &mut World, due: &[u32]) -> Result<(), String> {
+        self.telemetry.step(world);
         let now = Instant::now();
         for &id in due {
             let h = world.sense(id, &mut self.buf);
@@ -531,6 +537,7 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
     let ports = Ports::create(&node, n)?;
     let mut world = World::new(&cfg).map_err(|e| e.to_string())?;
     let control = control_reader();
+    let telemetry = Telemetry::create(&node, &world)?;
     emit(&ToSupervisor::Ready);
 
     let mut ex = IpcExchange {
@@ -552,6 +559,7 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         notified: Vec::new(),
         last_progress: Instant::now(),
         last_stall_scan: Instant::now(),
+        telemetry,
     };
 
     // Join: every agent says hello with its first tick before step 0.
@@ -573,6 +581,7 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
             ex.ports.shutdown_all(&world);
             return Err("not every agent joined in time".into());
         }
+        ex.telemetry.joining(&world);
         ex.collect(
             &mut world,
             (Instant::now() + Duration::from_millis(200)).min(deadline),
@@ -583,6 +592,7 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         }
         if ex.stop || signals::interrupted() {
             ex.ports.shutdown_all(&world);
+            ex.telemetry.ended(&world, true);
             return Ok(Status::Interrupted);
         }
     }
@@ -592,6 +602,8 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
 
     let recorder = Recorder::start(&args.run_dir, &cfg)?;
     let out = driver::run(&mut world, &mut ex, recorder)?;
+    ex.telemetry
+        .ended(&world, out.status == Status::Interrupted);
 
     ex.ports.shutdown_all(&world);
     let report = WorldReport {
