@@ -25,6 +25,8 @@ pub enum Stream {
     Radio = 4,
     /// Per-agent sensor clock: phase, drift, jitter.
     Clock = 5,
+    /// `swarm soak`'s choice of which agent a fault hits.
+    Faults = 6,
 }
 
 /// SplitMix64 finaliser: a bijective mix of 64 bits.

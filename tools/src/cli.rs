@@ -25,8 +25,13 @@ pub enum Command {
     Plot(crate::plot::PlotArgs),
     /// Measure the engine's speed (see docs/PERFORMANCE.md).
     Bench(BenchArgs),
+    /// A realtime run that samples its health, injects faults and gives a verdict.
+    Soak(crate::soak::SoakArgs),
     /// Remove the iceoryx2 files of runs whose supervisor is gone.
     Clean,
+    /// (internal) A busy process competing for a core (`swarm soak --hog`).
+    #[command(hide = true)]
+    Hog,
     /// (internal) Take the world role of a run.
     #[command(hide = true)]
     World {

@@ -13,6 +13,7 @@ pub mod resolve;
 pub mod rundir;
 /// Re-exported so that the tools' modules keep their short path.
 pub use swarm_common::signals;
+pub mod soak;
 pub mod summary;
 pub mod supervisor;
 pub mod sweep;

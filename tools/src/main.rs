@@ -59,7 +59,10 @@ fn clean() -> Result<()> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    if !matches!(cli.command, Command::World { .. } | Command::Agent { .. }) {
+    if !matches!(
+        cli.command,
+        Command::World { .. } | Command::Agent { .. } | Command::Hog
+    ) {
         // A user's command piped into `head` ends quietly, as Unix tools do, instead of
         // panicking on a closed stdout. (The world keeps Rust's default: a write to a
         // closed control line fails, and it notices its supervisor's end on stdin.)
@@ -74,7 +77,9 @@ fn main() -> ExitCode {
         }
         Command::Plot(a) => swarm_tools::plot::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Soak(a) => swarm_tools::soak::run(a),
         Command::Clean => clean(),
+        Command::Hog => swarm_tools::soak::hog(),
         Command::World { args } => match swarm_world::process::WorldArgs::parse(args) {
             Ok(a) => return ExitCode::from(swarm_world::process::main(a) as u8),
             Err(e) => Err(SwarmError::BadInput(e)),

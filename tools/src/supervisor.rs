@@ -33,6 +33,16 @@ pub struct Options {
     pub quiet: bool,
 }
 
+/// Something that watches a run as it goes and may act on it: `swarm soak` samples the
+/// run's health and injects faults through this. Called from the supervision loop, so
+/// it must not block.
+pub trait Watch {
+    /// Called about every 20 ms once every agent has joined.
+    fn tick(&mut self, run: &mut Run<'_>);
+    /// Every message of the world, after the supervisor has handled it.
+    fn on_world(&mut self, run: &mut Run<'_>, m: &ToSupervisor);
+}
+
 /// Removes the files of this namespace's runs whose supervisor is dead; returns how
 /// many runs were removed.
 pub fn clean_stale(namespace: &str) -> std::io::Result<(usize, usize)> {
@@ -48,7 +58,7 @@ pub fn clean_stale(namespace: &str) -> std::io::Result<(usize, usize)> {
 /// A command that re-executes this executable in a role, with every inherited file
 /// descriptor above stderr closed in the child and the child in its own process group
 /// (a terminal's Ctrl-C reaches the supervisor, which stops the children in order).
-fn role(args: &[String]) -> Result<Command> {
+pub(crate) fn role(args: &[String]) -> Result<Command> {
     let exe = std::env::current_exe().map_err(|e| anyhow!("cannot find my own executable: {e}"))?;
     let mut c = Command::new(exe);
     c.args(args);
@@ -84,7 +94,8 @@ fn describe(status: ExitStatus) -> String {
     }
 }
 
-struct Run<'a> {
+/// A multi-process run as the supervisor sees it.
+pub struct Run<'a> {
     cfg: &'a Config,
     dir: &'a Path,
     run_id: RunId,
@@ -102,9 +113,44 @@ struct Run<'a> {
 }
 
 impl Run<'_> {
-    fn event(&mut self, what: &str) {
+    /// Writes `what` to `events.log` with the simulated and the wall time.
+    pub fn event(&mut self, what: &str) {
         let wall = self.started.elapsed().as_secs_f64();
         self.log.log(self.sim_t, &format!("wall={wall:.3} {what}"));
+    }
+
+    /// The pid of agent `id`'s process, if it is running.
+    pub fn agent_pid(&self, id: u32) -> Option<u32> {
+        self.agents
+            .get(id as usize)
+            .and_then(|a| a.child.as_ref())
+            .map(|c| c.id())
+    }
+
+    pub fn world_pid(&self) -> u32 {
+        self.world_pid
+    }
+
+    pub fn agents(&self) -> u32 {
+        self.cfg.agents
+    }
+
+    pub fn run_id(&self) -> &RunId {
+        &self.run_id
+    }
+
+    pub fn restarts(&self) -> u64 {
+        self.restarts
+    }
+
+    /// Wall time since the supervisor started the run.
+    pub fn elapsed(&self) -> Duration {
+        self.started.elapsed()
+    }
+
+    /// Asks the world for a `Health` message.
+    pub fn request_health(&mut self) {
+        self.tell_world(&ToWorld::Sample);
     }
 
     fn tell_world(&mut self, m: &ToWorld) {
@@ -240,9 +286,45 @@ impl Run<'_> {
                     list.join(", ")
                 )));
             }
-            ToSupervisor::Ready | ToSupervisor::Joined { .. } => {}
+            ToSupervisor::Ready | ToSupervisor::Joined { .. } | ToSupervisor::Health { .. } => {}
         }
         Ok(None)
+    }
+
+    /// After the world died: the agents notice by themselves (they watch its pid) and
+    /// exit. Waits up to `limit` for that and logs how long it took, or who was left.
+    fn await_orphans(&mut self, limit: Duration) {
+        self.stopping = true;
+        let since = Instant::now();
+        loop {
+            let mut left = Vec::new();
+            for (id, a) in self.agents.iter_mut().enumerate() {
+                if let Some(c) = a.child.as_mut() {
+                    match c.try_wait() {
+                        Ok(Some(_)) | Err(_) => a.child = None,
+                        Ok(None) => left.push(id),
+                    }
+                }
+            }
+            if left.is_empty() {
+                let s = since.elapsed().as_secs_f64();
+                self.event(&format!(
+                    "every agent exited by itself {s:.2} s after the world died"
+                ));
+                return;
+            }
+            if since.elapsed() >= limit {
+                let ids: Vec<String> = left.iter().take(20).map(|i| i.to_string()).collect();
+                self.event(&format!(
+                    "{} agent(s) still running {:.1} s after the world died (agents {}): stopping them",
+                    left.len(),
+                    limit.as_secs_f64(),
+                    ids.join(",")
+                ));
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
     }
 
     /// Stops every agent still running: SIGTERM, then SIGKILL after `grace`.
@@ -303,6 +385,16 @@ fn reader(stdout: std::process::ChildStdout) -> Receiver<Option<ToSupervisor>> {
 
 /// Runs an experiment as processes. `dir` holds `config.toml` already.
 pub fn run(cfg: &Config, dir: &Path, opts: &Options) -> Result<Summary> {
+    run_watched(cfg, dir, opts, None)
+}
+
+/// [`run`] with a [`Watch`] that sees the run as it goes.
+pub fn run_watched(
+    cfg: &Config,
+    dir: &Path,
+    opts: &Options,
+    mut watch: Option<&mut dyn Watch>,
+) -> Result<Summary> {
     let ns = ipc::namespace().map_err(SwarmError::BadInput)?;
     // Children get an absolute path: they may resolve it from elsewhere.
     let abs =
@@ -357,7 +449,7 @@ pub fn run(cfg: &Config, dir: &Path, opts: &Options) -> Result<Summary> {
         "process start world pid={} run_id={}",
         run.world_pid, run_id.0
     ));
-    let result = supervise(&mut run, &mut world, &from_world);
+    let result = supervise(&mut run, &mut world, &from_world, &mut watch);
     // Whatever happened: every child stops, the run's shared memory goes.
     run.stopping = true;
     run.world_in = None;
@@ -405,6 +497,7 @@ fn supervise(
     run: &mut Run<'_>,
     world: &mut Child,
     from_world: &Receiver<Option<ToSupervisor>>,
+    watch: &mut Option<&mut dyn Watch>,
 ) -> Result<(WorldReport, bool)> {
     // 1. The world creates the services.
     let ready_by = Instant::now() + Duration::from_secs(60);
@@ -454,6 +547,11 @@ fn supervise(
             }
         }
         run.reap_agents();
+        if run.joined && stop_sent_at.is_none() {
+            if let Some(w) = watch.as_deref_mut() {
+                w.tick(run);
+            }
+        }
         match from_world.recv_timeout(Duration::from_millis(20)) {
             Ok(Some(ToSupervisor::Joined { wall_s })) => {
                 run.joined = true;
@@ -463,7 +561,12 @@ fn supervise(
                 ));
             }
             Ok(Some(m)) => {
-                if let Some(report) = run.on_world(m)? {
+                let seen = watch.is_some().then(|| m.clone());
+                let done = run.on_world(m)?;
+                if let (Some(w), Some(m)) = (watch.as_deref_mut(), seen) {
+                    w.on_world(run, &m);
+                }
+                if let Some(report) = done {
                     let stopped = interrupted || report.status == "interrupted";
                     return Ok((report, stopped));
                 }
@@ -475,6 +578,7 @@ fn supervise(
                     return Err(SwarmError::Interrupted);
                 }
                 run.event(&format!("process exit world {s} before the end of the run"));
+                run.await_orphans(Duration::from_millis(2500));
                 return Err(SwarmError::Failed(anyhow!(
                     "the world process died ({s}); what it recorded so far is in {}",
                     run.dir.display()

@@ -3,7 +3,7 @@
 //! joined, an agent is down, done); all robot traffic goes through iceoryx2.
 //! Not for: anything per step (the world sends progress at most a few times a second).
 
-use crate::report::WorldReport;
+use crate::report::{Health, WorldReport};
 use serde::{Deserialize, Serialize};
 
 /// World → supervisor.
@@ -31,6 +31,8 @@ pub enum ToSupervisor {
     Rejoined { agent: u32, t: f64 },
     /// A command was refused.
     Rejected { agent: u32, t: f64, reason: String },
+    /// The answer to `ToWorld::Sample`.
+    Health { health: Box<Health> },
     /// The run ended; the world exits next.
     Done { report: Box<WorldReport> },
     /// The world cannot go on.
@@ -43,6 +45,8 @@ pub enum ToSupervisor {
 pub enum ToWorld {
     /// The agent's process exited.
     Down { agent: u32 },
+    /// Report the world's health now (`swarm soak` samples it).
+    Sample,
     /// End the run now (Ctrl-C); record what there is.
     Stop,
 }

@@ -12,7 +12,7 @@
 use crate::control::{ToSupervisor, ToWorld};
 use crate::driver::{self, Exchange, Status};
 use crate::record::Recorder;
-use crate::report::{Latency, Pacing, WorldReport};
+use crate::report::{Health, LatencyHistogram, Pacing, WorldReport};
 use crate::telemetry::Telemetry;
 use crate::world::{Rejection, SlotState, World};
 use crossbeam_channel::{unbounded, Receiver};
@@ -208,7 +208,9 @@ struct IpcExchange {
     sent_at: Vec<Option<Instant>>,
     waiting: Vec<bool>,
     n_waiting: usize,
-    latencies_us: Vec<f32>,
+    /// Sense-to-command latency of the whole run, and since the last health sample.
+    latency: LatencyHistogram,
+    latency_window: LatencyHistogram,
     pacing: Pacing,
     rejected_reported: Vec<u32>,
     stop: bool,
@@ -284,8 +286,9 @@ impl IpcExchange {
             match world.submit(id, c) {
                 Ok(()) => {
                     if let Some(at) = self.sent_at[id as usize] {
-                        self.latencies_us
-                            .push(at.elapsed().as_secs_f64() as f32 * 1e6);
+                        let us = at.elapsed().as_secs_f64() * 1e6;
+                        self.latency.add(us);
+                        self.latency_window.add(us);
                     }
                     self.stop_waiting_for(id);
                 }
@@ -315,6 +318,23 @@ impl IpcExchange {
         while let Ok(m) = self.control.try_recv() {
             match m {
                 ToWorld::Stop => self.stop = true,
+                ToWorld::Sample => {
+                    let health = Health {
+                        t: world.time(),
+                        world: world.stats(),
+                        radio: world.radio_stats(),
+                        collisions: world.collisions(),
+                        latency_us: self.latency_window.latency(),
+                        pacing: self.pacing,
+                        active: (0..world.agents() as u32)
+                            .filter(|&i| world.slot_state(i) == Some(SlotState::Active))
+                            .count() as u32,
+                    };
+                    self.latency_window.clear();
+                    emit(&ToSupervisor::Health {
+                        health: Box::new(health),
+                    });
+                }
                 ToWorld::Down { agent } => {
                     if (agent as usize) < world.agents() {
                         world.set_down(agent);
@@ -550,7 +570,8 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         sent_at: vec![None; n],
         waiting: vec![false; n],
         n_waiting: 0,
-        latencies_us: Vec::new(),
+        latency: LatencyHistogram::default(),
+        latency_window: LatencyHistogram::default(),
         pacing: Pacing::default(),
         rejected_reported: vec![0; n],
         stop: false,
@@ -612,7 +633,7 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         radio: world.radio_stats(),
         collisions: world.collisions(),
         record: out.record,
-        latency_us: Latency::of(&mut ex.latencies_us),
+        latency_us: ex.latency.latency(),
         pacing: (cfg.clock.mode == ClockMode::Realtime).then_some(ex.pacing),
         sim_s: world.time(),
         wall_s: out.wall_s,

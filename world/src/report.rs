@@ -16,23 +16,81 @@ pub struct Latency {
     pub max: f64,
 }
 
-impl Latency {
-    /// Percentiles of `samples_us` (nearest rank), or `None` if there are none.
-    pub fn of(samples_us: &mut [f32]) -> Option<Latency> {
-        if samples_us.is_empty() {
+/// A latency distribution in constant memory: log-spaced bins 1 % wide from 1 µs to
+/// about 100 s, plus the exact maximum. A soak of hours keeps one of these instead of
+/// every sample (which grew the world by megabytes per hour).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LatencyHistogram {
+    counts: Vec<u64>,
+    total: u64,
+    max_us: f64,
+}
+
+/// Bin `k` holds samples in [1.01^k, 1.01^(k+1)) µs; bin 0 also holds everything below.
+const LATENCY_BINS: usize = 1852;
+const LATENCY_BASE: f64 = 1.01;
+
+impl Default for LatencyHistogram {
+    fn default() -> Self {
+        LatencyHistogram {
+            counts: vec![0; LATENCY_BINS],
+            total: 0,
+            max_us: 0.0,
+        }
+    }
+}
+
+impl LatencyHistogram {
+    /// Adds one sample (µs). Non-finite or negative samples count as 0 µs.
+    pub fn add(&mut self, us: f64) {
+        let us = if us.is_finite() { us.max(0.0) } else { 0.0 };
+        let k = if us <= 1.0 {
+            0
+        } else {
+            ((us.ln() / LATENCY_BASE.ln()) as usize).min(LATENCY_BINS - 1)
+        };
+        self.counts[k] += 1;
+        self.total += 1;
+        self.max_us = self.max_us.max(us);
+    }
+
+    pub fn count(&self) -> u64 {
+        self.total
+    }
+
+    /// Forgets every sample (the soak's sampling window starts again).
+    pub fn clear(&mut self) {
+        self.counts.iter_mut().for_each(|c| *c = 0);
+        self.total = 0;
+        self.max_us = 0.0;
+    }
+
+    /// Nearest-rank percentile `q` in (0, 1]: the geometric middle of its bin (within
+    /// 0.5 % of the true sample), never above the maximum.
+    fn percentile(&self, q: f64) -> f64 {
+        let rank = ((q * self.total as f64).ceil() as u64).clamp(1, self.total);
+        let mut seen = 0;
+        for (k, &c) in self.counts.iter().enumerate() {
+            seen += c;
+            if seen >= rank {
+                let mid = LATENCY_BASE.powf(k as f64 + 0.5);
+                let v = if k == 0 { mid.min(1.0) } else { mid };
+                return v.min(self.max_us);
+            }
+        }
+        self.max_us
+    }
+
+    /// p50, p99 and max to 0.1 µs, or `None` without samples.
+    pub fn latency(&self) -> Option<Latency> {
+        if self.total == 0 {
             return None;
         }
-        samples_us.sort_by(f32::total_cmp);
-        // Samples are f32 µs: report them to 0.1 µs, not as f32 noise.
-        let tenth = |x: f32| (x as f64 * 10.0).round() / 10.0;
-        let at = |q: f64| {
-            let i = ((q * samples_us.len() as f64).ceil() as usize).clamp(1, samples_us.len()) - 1;
-            tenth(samples_us[i])
-        };
+        let tenth = |x: f64| (x * 10.0).round() / 10.0;
         Some(Latency {
-            p50: at(0.50),
-            p99: at(0.99),
-            max: tenth(samples_us[samples_us.len() - 1]),
+            p50: tenth(self.percentile(0.50)),
+            p99: tenth(self.percentile(0.99)),
+            max: tenth(self.max_us),
         })
     }
 }
@@ -44,6 +102,21 @@ pub struct Pacing {
     pub behind_steps: u64,
     /// The largest delay of a step's start behind the wall clock (s).
     pub max_lag_s: f64,
+}
+
+/// The world's health at one instant of a soak (`ToWorld::Sample`): counters since the
+/// start, and the latency of the commands since the previous sample.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Health {
+    pub t: f64,
+    pub world: WorldStats,
+    pub radio: RadioStats,
+    pub collisions: u64,
+    /// Sense-to-command latency since the previous sample; `None` if no command came.
+    pub latency_us: Option<Latency>,
+    pub pacing: Pacing,
+    /// Agents flying under their own controller now (not down, not on failsafe).
+    pub active: u32,
 }
 
 /// The world's account of a run.
@@ -66,10 +139,28 @@ mod tests {
     use super::*;
 
     #[test]
-    fn percentiles_by_hand() {
-        let mut v: Vec<f32> = (1..=100).rev().map(|x| x as f32).collect();
-        let l = Latency::of(&mut v).unwrap();
-        assert_eq!((l.p50, l.p99, l.max), (50.0, 99.0, 100.0));
-        assert!(Latency::of(&mut []).is_none());
+    fn histogram_percentiles_are_within_a_bin_of_the_samples() {
+        let mut h = LatencyHistogram::default();
+        assert!(h.latency().is_none());
+        // 1..=1000 µs: p50 = 500, p99 = 990, max = 1000 exactly.
+        for x in 1..=1000 {
+            h.add(x as f64);
+        }
+        let l = h.latency().unwrap();
+        assert!((l.p50 - 500.0).abs() <= 5.0, "{l:?}");
+        assert!((l.p99 - 990.0).abs() <= 10.0, "{l:?}");
+        assert_eq!(l.max, 1000.0);
+        assert_eq!(h.count(), 1000);
+        // Bad samples are counted as 0 µs, not lost and not NaN.
+        h.add(f64::NAN);
+        h.add(-3.0);
+        assert_eq!(h.count(), 1002);
+        assert!(h.latency().unwrap().p50.is_finite());
+        h.clear();
+        assert!(h.latency().is_none());
+        // Huge samples land in the last bin; p99 never exceeds the maximum.
+        h.add(1e12);
+        assert_eq!(h.latency().unwrap().max, 1e12);
+        assert!(h.latency().unwrap().p99 <= 1e12);
     }
 }
