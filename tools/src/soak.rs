@@ -41,25 +41,25 @@ pub struct SoakArgs {
     #[command(flatten)]
     pub cfg: ConfigArgs,
     /// Seconds of wall time between two health samples (rows of soak.csv).
-    #[arg(long, default_value = "10", value_parser = seconds)]
+    #[arg(long, default_value = "10", value_parser = seconds, allow_negative_numbers = true)]
     pub sample: f64,
     /// SIGKILL a random agent every S seconds (it must be flying again within 2 s).
-    #[arg(long, value_name = "S", value_parser = seconds)]
+    #[arg(long, value_name = "S", value_parser = seconds, allow_negative_numbers = true)]
     pub kill_every: Option<f64>,
     /// SIGSTOP a random agent every S seconds, for --stall-for seconds, then SIGCONT.
-    #[arg(long, value_name = "S", value_parser = seconds)]
+    #[arg(long, value_name = "S", value_parser = seconds, allow_negative_numbers = true)]
     pub stall_every: Option<f64>,
     /// How long a stalled agent stays stopped.
-    #[arg(long, value_name = "S", default_value = "3", value_parser = seconds)]
+    #[arg(long, value_name = "S", default_value = "3", value_parser = seconds, allow_negative_numbers = true)]
     pub stall_for: f64,
     /// Run one busy competing process per core for the whole soak.
     #[arg(long)]
     pub hog: bool,
     /// SIGKILL the world once, S seconds into the run.
-    #[arg(long, value_name = "S", value_parser = seconds)]
+    #[arg(long, value_name = "S", value_parser = seconds, allow_negative_numbers = true)]
     pub world_kill_at: Option<f64>,
     /// Seconds after which memory growth is judged (default: 20 % of the run).
-    #[arg(long, value_name = "S", value_parser = seconds)]
+    #[arg(long, value_name = "S", value_parser = seconds, allow_negative_numbers = true)]
     pub warmup: Option<f64>,
     /// Run directory (default runs/<timestamp>-<scenario>).
     #[arg(long)]

@@ -1,0 +1,224 @@
+//! End-to-end tests of `swarm soak`: a short realtime soak with faults ends with a
+//! passing verdict that matches what happened, and a world killed on purpose stops the
+//! soak cleanly. They start real processes and take about 70 s together.
+
+use std::path::Path;
+use std::sync::Mutex;
+use swarm_e2e::{leftovers_of, scratch, swarm_cmd};
+
+static SERIAL: Mutex<()> = Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn json(dir: &Path, name: &str) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join(name))
+        .unwrap_or_else(|e| panic!("{}/{name}: {e}", dir.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+fn threshold<'a>(v: &'a serde_json::Value, name: &str) -> &'a serde_json::Value {
+    v["thresholds"]
+        .as_array()
+        .expect("thresholds")
+        .iter()
+        .find(|t| t["name"] == name)
+        .unwrap_or_else(|| panic!("threshold {name} missing in {v}"))
+}
+
+#[test]
+fn a_short_soak_with_kills_and_stalls_passes_and_says_what_happened() {
+    let _g = serial();
+    let tmp = scratch();
+    let out = tmp.path().join("soak");
+    let o = swarm_cmd(
+        tmp.path(),
+        &[
+            "soak",
+            "--agents",
+            "50",
+            "--duration",
+            "60",
+            "--sample",
+            "5",
+            "--kill-every",
+            "5",
+            "--stall-every",
+            "10",
+            "--stall-for",
+            "2",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    )
+    .output()
+    .expect("spawn swarm soak");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{stdout}\n{stderr}");
+    assert!(stdout.contains("soak PASSED"), "{stdout}");
+
+    let v = json(&out, "soak.json");
+    assert_eq!(v["pass"], true, "{v}");
+    assert_eq!(v["status"], "completed");
+    for t in v["thresholds"].as_array().unwrap() {
+        assert_eq!(t["pass"], true, "{t}");
+    }
+    // A kill every 5 s and a stall every 10 s over 60 s, none in the last 3 s.
+    let kills = v["kills"].as_array().unwrap();
+    let stalls = v["stalls"].as_array().unwrap();
+    assert!((10..=12).contains(&kills.len()), "{} kills", kills.len());
+    assert!((4..=6).contains(&stalls.len()), "{} stalls", stalls.len());
+    for k in kills {
+        let r = k["recovered_after_s"]
+            .as_f64()
+            .expect("every kill recovered");
+        assert!(r > 0.0 && r <= 2.0, "{k}");
+    }
+    // A 2 s stall outlasts the 1 s agent timeout: every stalled agent went on failsafe.
+    for s in stalls {
+        assert_eq!(s["timed_out"], true, "{s}");
+        assert!(s["recovered_after_s"].as_f64().unwrap() <= 2.0, "{s}");
+    }
+
+    // events.log has every fault with its recovery beside it.
+    let events = std::fs::read_to_string(out.join("events.log")).unwrap();
+    let n = |needle: &str| events.lines().filter(|l| l.contains(needle)).count();
+    assert_eq!(n("fault: SIGKILL agent"), kills.len());
+    assert_eq!(n("after its SIGKILL"), kills.len());
+    assert_eq!(n("fault: SIGSTOP agent"), stalls.len());
+    assert_eq!(n("fault end: SIGCONT agent"), stalls.len());
+    assert_eq!(n("after its SIGCONT"), stalls.len());
+
+    // soak.csv: one row per sample with the documented columns, sane figures.
+    let csv = std::fs::read_to_string(out.join("soak.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for col in [
+        "wall_s",
+        "rss_world_kb",
+        "rss_agents_sum_kb",
+        "rss_agents_max_kb",
+        "fds",
+        "shm_bytes",
+        "shm_files",
+        "late_tick_rate",
+        "latency_p99_us",
+        "radio_lost",
+        "collisions",
+        "restarts",
+        "rejected_commands",
+    ] {
+        assert!(header.contains(&col), "soak.csv lacks {col}: {header:?}");
+    }
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    assert!((11..=14).contains(&rows.len()), "{} samples", rows.len());
+    assert_eq!(v["samples"].as_u64().unwrap() as usize, rows.len());
+    let last = &rows[rows.len() - 2];
+    let num = |r: &Vec<String>, c: &str| r[col(c)].parse::<f64>().unwrap();
+    assert!(num(last, "rss_world_kb") > 1000.0);
+    assert!(num(last, "rss_agents_max_kb") > 1000.0);
+    assert!(num(last, "rss_agents_sum_kb") > 40.0 * num(last, "rss_agents_max_kb") * 0.5);
+    assert!(num(last, "fds") > 50.0 * 3.0);
+    assert!(num(last, "shm_files") > 50.0 && num(last, "shm_bytes") > 0.0);
+    assert!(num(last, "latency_p99_us") > 0.0);
+    assert!(num(last, "restarts") >= 8.0);
+
+    // The summary agrees, and nothing of the run is left.
+    let summary = json(&out, "summary.json");
+    assert_eq!(summary["engine"], "realtime");
+    assert_eq!(summary["restarts"].as_u64().unwrap() as usize, kills.len());
+    assert!(v["leftover_shm_entries"].as_array().unwrap().is_empty());
+    assert!(v["leftover_processes"].as_array().unwrap().is_empty());
+    // The supervisor was this test's child: its pid prefixes the run's files.
+    let run_id = events_run_id(&events);
+    let pid: u32 = run_id
+        .trim_start_matches(swarm_e2e::NAMESPACE)
+        .split('x')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(leftovers_of(pid).is_empty(), "{:?}", leftovers_of(pid));
+}
+
+/// The run id the supervisor logged at the world's start.
+fn events_run_id(events: &str) -> String {
+    events
+        .split_whitespace()
+        .find_map(|w| w.strip_prefix("run_id="))
+        .expect("events.log names the run id")
+        .to_string()
+}
+
+#[test]
+fn a_soak_whose_world_is_killed_stops_cleanly_and_says_so() {
+    let _g = serial();
+    let tmp = scratch();
+    let out = tmp.path().join("soak");
+    let o = swarm_cmd(
+        tmp.path(),
+        &[
+            "soak",
+            "--agents",
+            "20",
+            "--duration",
+            "20",
+            "--sample",
+            "1",
+            "--world-kill-at",
+            "3",
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ],
+    )
+    .output()
+    .expect("spawn swarm soak");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{stdout}");
+    let v = json(&out, "soak.json");
+    assert_eq!(v["status"], "world killed: stopped");
+    let w = threshold(&v, "world_never_crashed");
+    assert_eq!(w["pass"], true, "{w}");
+    assert!(w["detail"]
+        .as_str()
+        .unwrap()
+        .contains("every agent exited by itself"));
+    assert!((2.9..4.0).contains(&v["world_killed_at_s"].as_f64().unwrap()));
+    // The run stopped soon after the kill, and what was recorded is kept.
+    assert!(v["wall_s"].as_f64().unwrap() < 8.0, "{v}");
+    let metrics = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
+    assert!(metrics.lines().count() > 10, "{metrics}");
+    let events = std::fs::read_to_string(out.join("events.log")).unwrap();
+    assert!(events.contains("fault: SIGKILL world"), "{events}");
+    assert!(events.contains("every agent exited by itself"), "{events}");
+    assert!(v["leftover_processes"].as_array().unwrap().is_empty());
+}
+
+#[test]
+fn soak_refuses_bad_fault_options_with_exit_2() {
+    let tmp = scratch();
+    for (args, needle) in [
+        (vec!["soak", "--kill-every", "0"], "--kill-every"),
+        (vec!["soak", "--stall-every", "-3"], "--stall-every"),
+        (vec!["soak", "--sample", "nan"], "--sample"),
+        (vec!["soak", "--stall-for", "soon"], "--stall-for"),
+        (
+            vec!["soak", "--duration", "10", "--world-kill-at", "30"],
+            "--world-kill-at",
+        ),
+        (vec!["soak", "--set", "agents=0"], "agents"),
+    ] {
+        let o = swarm_cmd(tmp.path(), &args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        // Nothing was started: no run directory was created.
+        assert!(!tmp.path().join("runs").exists(), "{args:?}");
+    }
+}
