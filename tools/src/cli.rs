@@ -25,6 +25,8 @@ pub enum Command {
     Plot(crate::plot::PlotArgs),
     /// Measure the engine's speed (see docs/PERFORMANCE.md).
     Bench(BenchArgs),
+    /// Watch a running flock (read-only), or replay a recorded run directory, in the terminal.
+    View(crate::view::ViewArgs),
     /// A realtime run that samples its health, injects faults and gives a verdict.
     Soak(crate::soak::SoakArgs),
     /// Remove the iceoryx2 files of runs whose supervisor is gone.

@@ -17,3 +17,4 @@ pub mod soak;
 pub mod summary;
 pub mod supervisor;
 pub mod sweep;
+pub mod view;

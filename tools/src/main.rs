@@ -77,6 +77,7 @@ fn main() -> ExitCode {
         }
         Command::Plot(a) => swarm_tools::plot::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::View(a) => swarm_tools::view::run(a),
         Command::Soak(a) => swarm_tools::soak::run(a),
         Command::Clean => clean(),
         Command::Hog => swarm_tools::soak::hog(),
