@@ -154,6 +154,13 @@ impl CollisionTracker {
         onsets
     }
 
+    /// The same tracker with `total` collisions already counted (a world restarted from
+    /// a snapshot counts on).
+    pub fn with_total(mut self, total: u64) -> Self {
+        self.total = total;
+        self
+    }
+
     /// Collisions counted so far.
     pub fn total(&self) -> u64 {
         self.total

@@ -222,3 +222,62 @@ fn soak_refuses_bad_fault_options_with_exit_2() {
         assert!(!tmp.path().join("runs").exists(), "{args:?}");
     }
 }
+
+#[test]
+fn a_killed_world_is_restarted_from_its_resume_point_and_the_files_go_on() {
+    let _g = serial();
+    let tmp = scratch();
+    let out = tmp.path().join("soak");
+    let o = swarm_cmd(
+        tmp.path(),
+        &[
+            "soak",
+            "--agents",
+            "20",
+            "--duration",
+            "12",
+            "--sample",
+            "1",
+            "--world-kill-at",
+            "4",
+            "--world-restart",
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ],
+    )
+    .output()
+    .expect("spawn swarm soak");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{stdout}");
+    let v = json(&out, "soak.json");
+    assert_eq!(v["status"], "completed", "{v}");
+    let w = threshold(&v, "world_never_crashed");
+    assert_eq!(w["pass"], true, "{w}");
+    let back = v["world_recovered_after_s"].as_f64().expect("recovered");
+    assert!(back > 0.0 && back < 2.0, "{back}");
+    let events = std::fs::read_to_string(out.join("events.log")).unwrap();
+    assert!(events.contains("restart world pid="), "{events}");
+    assert_eq!(
+        events.matches("all 20 agents joined").count(),
+        2,
+        "{events}"
+    );
+    // metrics.csv goes on from the resume point: one row per 0.1 s, none twice, none
+    // missing, and the summary counts each once.
+    let metrics = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
+    let ts: Vec<f64> = metrics
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(ts.len(), 121, "{} rows", ts.len());
+    for (k, t) in ts.iter().enumerate() {
+        assert!((t - k as f64 * 0.1).abs() < 1e-9, "row {k} at t = {t}");
+    }
+    let summary = json(&out, "summary.json");
+    assert_eq!(summary["records"], 121);
+    assert_eq!(summary["status"], "completed");
+    assert!(v["leftover_shm_entries"].as_array().unwrap().is_empty());
+    assert!(v["leftover_processes"].as_array().unwrap().is_empty());
+}

@@ -95,6 +95,10 @@ pub struct RunArgs {
     /// Restart agent processes that die (multi-process runs).
     #[arg(long, value_enum, default_value = "on")]
     pub restart: OnOff,
+    /// When the world process dies, restart it and every agent from the last resume
+    /// point (`resume.json`) instead of stopping the run (multi-process runs).
+    #[arg(long)]
+    pub world_restart: bool,
     /// (testing) Start this agent as a hostile process that also sends malformed commands.
     #[arg(long, hide = true)]
     pub hostile: Vec<u32>,

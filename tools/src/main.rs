@@ -40,6 +40,7 @@ fn run(args: &RunArgs) -> Result<()> {
             restart: args.restart == OnOff::On,
             hostile: args.hostile.clone(),
             quiet: args.quiet,
+            world_restart: args.world_restart,
         };
         supervisor::run(&cfg, &dir, &opts)?
     };

@@ -58,6 +58,10 @@ pub struct SoakArgs {
     /// SIGKILL the world once, S seconds into the run.
     #[arg(long, value_name = "S", value_parser = seconds, allow_negative_numbers = true)]
     pub world_kill_at: Option<f64>,
+    /// When the world dies, restart it and every agent from the last resume point
+    /// (otherwise the soak stops, keeping what was recorded).
+    #[arg(long)]
+    pub world_restart: bool,
     /// Seconds after which memory growth is judged (default: 20 % of the run).
     #[arg(long, value_name = "S", value_parser = seconds, allow_negative_numbers = true)]
     pub warmup: Option<f64>,
@@ -226,6 +230,9 @@ pub struct Soaker {
     pub stalls: Vec<Stall>,
     kill_started: Vec<Option<Instant>>,
     pub world_killed_at: Option<f64>,
+    /// When the world was killed, and how long until a restarted world flew again.
+    world_killed: Option<Instant>,
+    pub world_recovered_after_s: Option<f64>,
     /// Every pid of the run seen while sampling, checked for survivors at the end.
     pub pids: std::collections::BTreeSet<u32>,
     pub run_id: Option<RunId>,
@@ -260,6 +267,8 @@ impl Soaker {
             stalls: Vec::new(),
             kill_started: vec![None; cfg.agents as usize],
             world_killed_at: None,
+            world_killed: None,
+            world_recovered_after_s: None,
             pids: Default::default(),
             run_id: None,
             last_counts: (0, 0),
@@ -291,7 +300,11 @@ impl Soaker {
     }
 
     fn inject(&mut self, run: &mut Run<'_>, now: Duration) {
-        let quiet_end = now + QUIET_END >= self.wall;
+        // No agent fault close before the end or the world's death: each is judged alone.
+        let world_kill_near = self
+            .world_kill_at
+            .is_some_and(|at| now + self.stall_for + QUIET_END >= at && now <= at + QUIET_END);
+        let quiet_end = now + QUIET_END >= self.wall || world_kill_near;
         if now >= self.next_kill {
             self.next_kill += self.kill_every.unwrap_or(Duration::MAX);
             if !quiet_end {
@@ -310,7 +323,7 @@ impl Soaker {
         }
         if now >= self.next_stall {
             self.next_stall += self.stall_every.unwrap_or(Duration::MAX);
-            if now + self.stall_for + QUIET_END < self.wall {
+            if now + self.stall_for + QUIET_END < self.wall && !world_kill_near {
                 if let Some((id, pid)) = self.victim(run) {
                     // SAFETY: signalling a child of this process.
                     unsafe { libc::kill(pid as libc::pid_t, libc::SIGSTOP) };
@@ -359,6 +372,7 @@ impl Soaker {
                 // SAFETY: signalling a child of this process.
                 unsafe { libc::kill(pid as libc::pid_t, libc::SIGKILL) };
                 self.world_killed_at = Some(now.as_secs_f64());
+                self.world_killed = Some(Instant::now());
                 run.event(&format!("fault: SIGKILL world pid={pid}"));
             }
         }
@@ -461,6 +475,18 @@ impl Watch for Soaker {
             self.run_id = Some(run.run_id().clone());
         }
         self.pids.insert(run.world_pid());
+        if let (Some(at), None, true) = (
+            self.world_killed,
+            self.world_recovered_after_s,
+            run.world_restarts > 0,
+        ) {
+            let after = at.elapsed().as_secs_f64();
+            self.world_recovered_after_s = Some(after);
+            run.event(&format!(
+                "recovery: a restarted world and all {} agents flying again {after:.3} s after the world's SIGKILL",
+                run.agents()
+            ));
+        }
         for id in 0..run.agents() {
             if let Some(pid) = run.agent_pid(id) {
                 self.pids.insert(pid);
@@ -570,6 +596,7 @@ pub struct Verdict {
     pub kills: Vec<Kill>,
     pub stalls: Vec<Stall>,
     pub world_killed_at_s: Option<f64>,
+    pub world_recovered_after_s: Option<f64>,
     pub leftover_shm_entries: Vec<String>,
     pub leftover_processes: Vec<u32>,
 }
@@ -587,6 +614,18 @@ pub fn judge(
     let world_detail = match (&soaker.world_killed_at, outcome) {
         (None, Ok(())) => (true, "the world ran to the end".to_string()),
         (None, Err(e)) => (false, format!("the run failed: {e}")),
+        (Some(at), Ok(())) => match soaker.world_recovered_after_s {
+            Some(after) => (
+                true,
+                format!(
+                    "the world was killed on purpose at {at:.1} s and restarted from its resume point; flying again after {after:.2} s"
+                ),
+            ),
+            None => (
+                false,
+                format!("the world was killed on purpose at {at:.1} s, yet the run went on without a restart"),
+            ),
+        },
         (Some(at), r) => {
             let alone = agents_exited_alone.unwrap_or(false);
             (
@@ -729,6 +768,7 @@ pub fn run(args: &SoakArgs) -> Result<()> {
         restart: true,
         hostile: Vec::new(),
         quiet: args.quiet,
+        world_restart: args.world_restart,
     };
     let result = supervisor::run_watched(&cfg, &abs, &opts, Some(&mut soaker));
     soaker.resume_all();
@@ -800,6 +840,7 @@ pub fn run(args: &SoakArgs) -> Result<()> {
         kills: soaker.kills.clone(),
         stalls: soaker.stalls.clone(),
         world_killed_at_s: soaker.world_killed_at,
+        world_recovered_after_s: soaker.world_recovered_after_s,
         leftover_shm_entries: leftover_shm,
         leftover_processes: leftover_procs,
     };

@@ -31,7 +31,13 @@ pub struct Options {
     pub hostile: Vec<u32>,
     /// Print progress and the summary.
     pub quiet: bool,
+    /// When the world dies, restart it (and every agent) from the last resume point
+    /// instead of stopping the run.
+    pub world_restart: bool,
 }
+
+/// A world restarted this often in one run is not restarted again.
+const MAX_WORLD_RESTARTS: u32 = 3;
 
 /// Something that watches a run as it goes and may act on it: `swarm soak` samples the
 /// run's health and injects faults through this. Called from the supervision loop, so
@@ -110,6 +116,9 @@ pub struct Run<'a> {
     stopping: bool,
     /// Every agent has said hello and the run is under way.
     joined: bool,
+    /// The world process died before the end of the run.
+    world_died: bool,
+    pub world_restarts: u32,
 }
 
 impl Run<'_> {
@@ -129,6 +138,11 @@ impl Run<'_> {
 
     pub fn world_pid(&self) -> u32 {
         self.world_pid
+    }
+
+    /// Whether every agent has joined (again, after a world restart).
+    pub fn joined(&self) -> bool {
+        self.joined
     }
 
     pub fn agents(&self) -> u32 {
@@ -411,19 +425,7 @@ pub fn run_watched(
     }
     let _ = ipc::raise_fd_limit();
     let run_id = RunId::new(&ns);
-    let mut world = role(&[
-        "world".into(),
-        "--run-dir".into(),
-        dir.display().to_string(),
-        "--run-id".into(),
-        run_id.0.clone(),
-    ])?
-    .stdin(Stdio::piped())
-    .stdout(Stdio::piped())
-    .stderr(Stdio::inherit())
-    .spawn()
-    .map_err(|e| anyhow!("cannot start the world process: {e}"))?;
-    let from_world = reader(world.stdout.take().expect("piped stdout"));
+    let (mut world, mut from_world) = spawn_world(dir, &run_id, opts.world_restart, false)?;
     let mut run = Run {
         cfg,
         dir,
@@ -444,12 +446,63 @@ pub fn run_watched(
             .collect(),
         stopping: false,
         joined: false,
+        world_died: false,
+        world_restarts: 0,
     };
     run.event(&format!(
         "process start world pid={} run_id={}",
         run.world_pid, run_id.0
     ));
-    let result = supervise(&mut run, &mut world, &from_world, &mut watch);
+    let result = loop {
+        let r = supervise(&mut run, &mut world, &from_world, &mut watch);
+        if !(r.is_err() && run.world_died && opts.world_restart) {
+            break r;
+        }
+        if run.world_restarts >= MAX_WORLD_RESTARTS {
+            run.event(&format!(
+                "the world died {} times: not restarted again",
+                MAX_WORLD_RESTARTS + 1
+            ));
+            break r;
+        }
+        let point = match swarm_world::resume::ResumePoint::read(dir) {
+            Ok(p) => p,
+            Err(e) => {
+                run.event(&format!("cannot restart the world: {e}"));
+                break r;
+            }
+        };
+        // Every process of the run is gone (the agents exited by themselves, stragglers
+        // are stopped now): its shared memory is stale and goes before the new world.
+        run.stop_agents(Duration::from_millis(300));
+        if let Err(e) = ipc::remove_run_files(&ipc::files_of(&run_id)) {
+            run.event(&format!(
+                "cannot remove the dead world's shared memory: {e}"
+            ));
+            break r;
+        }
+        let (w, rx) = match spawn_world(dir, &run_id, true, true) {
+            Ok(x) => x,
+            Err(e) => break Err(e),
+        };
+        world = w;
+        from_world = rx;
+        run.world_restarts += 1;
+        run.world_pid = world.id();
+        run.world_in = world.stdin.take();
+        run.world_died = false;
+        run.stopping = false;
+        run.joined = false;
+        run.sim_t = point.t;
+        for a in &mut run.agents {
+            a.awaiting_clean = false;
+            a.recent_restarts.clear();
+        }
+        run.event(&format!(
+            "restart world pid={} from the resume point at t={:.3} (restart {} of at most {MAX_WORLD_RESTARTS})",
+            run.world_pid, point.t, run.world_restarts
+        ));
+    };
     // Whatever happened: every child stops, the run's shared memory goes.
     run.stopping = true;
     run.world_in = None;
@@ -490,6 +543,36 @@ pub fn run_watched(
         return Err(SwarmError::Interrupted);
     }
     Ok(summary)
+}
+
+/// Starts the world role of run `run_id` in `dir`, with its control line.
+fn spawn_world(
+    dir: &Path,
+    run_id: &RunId,
+    write_resume: bool,
+    resume: bool,
+) -> Result<(Child, Receiver<Option<ToSupervisor>>)> {
+    let mut args = vec![
+        "world".to_string(),
+        "--run-dir".into(),
+        dir.display().to_string(),
+        "--run-id".into(),
+        run_id.0.clone(),
+    ];
+    if write_resume {
+        args.push("--write-resume".into());
+    }
+    if resume {
+        args.push("--resume".into());
+    }
+    let mut world = role(&args)?
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .map_err(|e| anyhow!("cannot start the world process: {e}"))?;
+    let from_world = reader(world.stdout.take().expect("piped stdout"));
+    Ok((world, from_world))
 }
 
 /// The supervision loop; returns the world's report and whether the run was interrupted.
@@ -578,6 +661,7 @@ fn supervise(
                     return Err(SwarmError::Interrupted);
                 }
                 run.event(&format!("process exit world {s} before the end of the run"));
+                run.world_died = true;
                 run.await_orphans(Duration::from_millis(2500));
                 return Err(SwarmError::Failed(anyhow!(
                     "the world process died ({s}); what it recorded so far is in {}",

@@ -21,6 +21,7 @@ pub mod process;
 pub mod radio;
 pub mod record;
 pub mod report;
+pub mod resume;
 pub mod robot;
 pub mod telemetry;
 pub mod world;

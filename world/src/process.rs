@@ -13,6 +13,7 @@ use crate::control::{ToSupervisor, ToWorld};
 use crate::driver::{self, Exchange, Status};
 use crate::record::Recorder;
 use crate::report::{Health, LatencyHistogram, Pacing, WorldReport};
+use crate::resume::ResumePoint;
 use crate::telemetry::Telemetry;
 use crate::world::{Rejection, SlotState, World};
 use crossbeam_channel::{unbounded, Receiver};
@@ -38,13 +39,18 @@ pub struct WorldArgs {
     /// The run directory: `config.toml` is read from it, the recorder writes into it.
     pub run_dir: PathBuf,
     pub run_id: RunId,
+    /// Write resume points (`resume.json`) as the recorder flushes.
+    pub write_resume: bool,
+    /// Continue the run from the run directory's resume point.
+    pub resume: bool,
 }
 
 impl WorldArgs {
-    /// Parses `--run-dir DIR --run-id ID`.
+    /// Parses `--run-dir DIR --run-id ID [--write-resume] [--resume]`.
     pub fn parse(args: &[String]) -> Result<WorldArgs, String> {
         let mut run_dir = None;
         let mut run_id = None;
+        let (mut write_resume, mut resume) = (false, false);
         let mut it = args.iter();
         while let Some(a) = it.next() {
             let mut value = || {
@@ -55,9 +61,11 @@ impl WorldArgs {
             match a.as_str() {
                 "--run-dir" => run_dir = Some(PathBuf::from(value()?)),
                 "--run-id" => run_id = Some(RunId::parse(&value()?)?),
+                "--write-resume" => write_resume = true,
+                "--resume" => resume = true,
                 other => {
                     return Err(format!(
-                        "unknown argument {other:?}; expected --run-dir DIR --run-id ID"
+                        "unknown argument {other:?}; expected --run-dir DIR --run-id ID [--write-resume] [--resume]"
                     ))
                 }
             }
@@ -65,6 +73,8 @@ impl WorldArgs {
         Ok(WorldArgs {
             run_dir: run_dir.ok_or("missing --run-dir DIR")?,
             run_id: run_id.ok_or("missing --run-id ID")?,
+            write_resume,
+            resume,
         })
     }
 }
@@ -556,6 +566,13 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
     let n = cfg.agents as usize;
     let ports = Ports::create(&node, n)?;
     let mut world = World::new(&cfg).map_err(|e| e.to_string())?;
+    let resume = if args.resume {
+        let p = ResumePoint::read(&args.run_dir)?;
+        world.restore(&p)?;
+        Some(p)
+    } else {
+        None
+    };
     let control = control_reader();
     let telemetry = Telemetry::create(&node, &world)?;
     emit(&ToSupervisor::Ready);
@@ -621,7 +638,7 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         wall_s: started.elapsed().as_secs_f64(),
     });
 
-    let recorder = Recorder::start(&args.run_dir, &cfg)?;
+    let recorder = Recorder::start_with(&args.run_dir, &cfg, args.write_resume, resume.as_ref())?;
     let out = driver::run(&mut world, &mut ex, recorder)?;
     ex.telemetry
         .ended(&world, out.status == Status::Interrupted);

@@ -11,11 +11,14 @@
 //!    what falls due in step `k + 1`.
 //!
 //! The lockstep and realtime transports and the in-process engine all drive this same
-//! pipeline; only when they call `advance` differs. Not for: waiting, clocks, files.
+//! pipeline; only when they call `advance` differs. The world also measures the age of
+//! the information each committed command was computed from ([`AgeHistogram`]).
+//! Not for: waiting, clocks, files.
 
 use crate::gps::{gps_step, GpsError, GpsParams};
 use crate::init::{initial_state, InitError};
 use crate::radio::{RadioMedium, RadioParams, RadioStats};
+use crate::record::AgeHistogram;
 use crate::robot::{integrate, IntegrationParameters};
 use rand::RngExt;
 use rand_distr::StandardNormal;
@@ -145,6 +148,10 @@ pub struct World {
     any_pending: bool,
     collisions: CollisionTracker,
     stats: WorldStats,
+    /// Per agent: (sender, emission step) of the newest message per sender in the sample
+    /// awaiting an answer.
+    aoi_sent: Vec<Vec<(u32, u64)>>,
+    aoi: AgeHistogram,
 }
 
 impl World {
@@ -208,6 +215,8 @@ impl World {
             any_pending: false,
             collisions,
             stats: WorldStats::default(),
+            aoi_sent: vec![Vec::new(); n],
+            aoi: AgeHistogram::default(),
             cfg: cfg.clone(),
         })
     }
@@ -306,6 +315,16 @@ impl World {
     pub fn sense(&mut self, id: u32, msgs: &mut Vec<RadioMsg>) -> SenseHeader {
         let i = id as usize;
         self.radio.take_inbox(id, msgs);
+        let sent = &mut self.aoi_sent[i];
+        sent.clear();
+        sent.extend(
+            msgs.iter()
+                .map(|m| (m.sender, self.cfg.step_at_or_after(m.sent_at))),
+        );
+        sent.sort_unstable();
+        // Keep the newest message of each sender: the one the agent's table keeps.
+        sent.reverse();
+        sent.dedup_by_key(|m| m.0);
         let slot = &mut self.slots[i];
         slot.seq += 1;
         slot.awaiting = true;
@@ -419,6 +438,10 @@ impl World {
             slot.next_step = due.max(self.step + 1);
             self.desired[i] = v3(c.desired_vel);
             self.stats.commands += 1;
+            for &(_, sent) in &self.aoi_sent[i] {
+                self.aoi.add(self.step.saturating_sub(sent));
+            }
+            self.aoi_sent[i].clear();
             if c.broadcast.enabled != 0 {
                 let msg = RadioMsg {
                     sender: i as u32,
@@ -504,13 +527,69 @@ impl World {
             pos: self.pos.clone(),
             vel: self.vel.clone(),
             collisions: self.collisions(),
+            aoi: self.aoi.clone(),
+            world: self.stats,
+            radio: self.radio.stats,
         }
+    }
+
+    /// Ages of information of every command committed so far.
+    pub fn age_histogram(&self) -> &AgeHistogram {
+        &self.aoi
     }
 
     /// Overwrites the true state (to restart from a snapshot, and for tests).
     pub fn set_state(&mut self, id: u32, pos: Vec3, vel: Vec3) {
         self.pos[id as usize] = pos;
         self.vel[id as usize] = vel;
+    }
+
+    /// Continues from a resume point of a world of the same configuration that died: the
+    /// true state, the step and every counter are restored; every agent must join again.
+    /// What a snapshot does not hold starts afresh: radio messages in flight are lost (as
+    /// in a radio outage), GPS errors are drawn again from their stationary law, and the
+    /// noise streams are reseeded from the seed and the step (so a restarted run is
+    /// reproducible from its resume point, but not equal to an uninterrupted one).
+    pub fn restore(&mut self, p: &crate::resume::ResumePoint) -> Result<(), String> {
+        let n = self.agents();
+        if p.pos.len() != n || p.vel.len() != n {
+            return Err(format!(
+                "the resume point holds {} robots, the configuration {n}",
+                p.pos.len()
+            ));
+        }
+        if p.pos.iter().chain(&p.vel).flatten().any(|x| !x.is_finite()) {
+            return Err("the resume point holds a non-finite position or velocity".into());
+        }
+        let seed = self.cfg.seed ^ p.step.rotate_left(32);
+        for i in 0..n {
+            self.gps_rng[i] = stream(seed, Stream::Gps, i as u64);
+            self.outer_rng[i] = stream(seed, Stream::Outer, i as u64);
+        }
+        let (sx, sv) = self.gps_p.stationary_std();
+        for (e, r) in self.gps.iter_mut().zip(&mut self.gps_rng) {
+            *e = GpsError::default();
+            if !self.gps_p.is_off() {
+                for k in 0..self.ip.dims {
+                    e.pos[k] = sx * r.sample::<f64, _>(StandardNormal);
+                    e.vel[k] = sv * r.sample::<f64, _>(StandardNormal);
+                }
+            }
+        }
+        self.step = p.step;
+        self.pos = p.pos.iter().map(|&a| v3(a)).collect();
+        self.vel = p.vel.iter().map(|&a| v3(a)).collect();
+        self.desired.clone_from(&self.vel);
+        self.stats = p.world;
+        let mut radio = RadioMedium::new(RadioParams::from_config(&self.cfg), seed, n);
+        radio.stats = p.radio;
+        radio.deliver(p.step, self.time());
+        self.radio = radio;
+        self.collisions =
+            CollisionTracker::new(self.cfg.metrics.collision_distance, self.ip.dims, &self.pos)
+                .with_total(p.collisions);
+        self.aoi.clone_from(&p.aoi);
+        Ok(())
     }
 }
 
@@ -674,6 +753,82 @@ mod tests {
             w.velocities()[0].norm() < 1e-6,
             "failsafe hover brings the robot to rest"
         );
+    }
+
+    #[test]
+    fn age_of_information_by_hand_in_a_sync_case() {
+        // Two sync agents, t_s = 0.2 s (20 steps), t_del = 0.3 s (30 steps): a message
+        // sent at tick k arrives at k + 30 and is read at the next tick, k + 40. The
+        // command takes effect in the step of its tick: every age is 40 steps (0.4 s).
+        let mut cfg = quiet(2);
+        cfg.radio.delay = 0.3;
+        cfg.radio.range = 100.0;
+        let mut w = World::new(&cfg).unwrap();
+        w.join(0, 0.0);
+        w.join(1, 0.0);
+        let mut due = Vec::new();
+        let mut buf = Vec::new();
+        while w.step() < 100 {
+            w.due_agents(&mut due);
+            for &id in &due.clone() {
+                let h = w.sense(id, &mut buf);
+                w.submit(id, &answer(&h, [0.0; 3], h.t + 0.2)).unwrap();
+            }
+            w.advance();
+        }
+        // Ticks 40, 60, 80 each read one message per agent (ticks 0 and 20 read none).
+        let h = w.age_histogram().clone();
+        assert_eq!((h.total, h.max_steps, h.sum_steps), (6, 40, 240));
+        assert_eq!(h.counts[40], 6);
+        // Tick 100: agent 1 answers at once (age 100 - 60), agent 0 five steps late, as
+        // a realtime command takes effect at the step it arrives in (age 105 - 60).
+        w.due_agents(&mut due);
+        assert_eq!(due, vec![0, 1]);
+        let h0 = w.sense(0, &mut buf);
+        assert_eq!(buf.len(), 1);
+        assert_eq!(buf[0].sent_at, 0.6);
+        let h1 = w.sense(1, &mut buf);
+        w.submit(1, &answer(&h1, [0.0; 3], h1.t + 0.2)).unwrap();
+        for _ in 0..5 {
+            w.advance();
+        }
+        w.submit(0, &answer(&h0, [0.0; 3], h0.t + 0.2)).unwrap();
+        w.advance();
+        let h = w.age_histogram();
+        assert_eq!((h.total, h.max_steps), (8, 45));
+        assert_eq!((h.counts[40], h.counts[45]), (7, 1));
+        let s = h.stats(|k| cfg.time_of(k)).unwrap();
+        assert_eq!((s.p50, s.p99, s.max), (0.4, 0.45, 0.45));
+        assert_eq!(w.snapshot().aoi, *h);
+    }
+
+    #[test]
+    fn age_of_information_keeps_the_newest_message_per_sender() {
+        // Agent 1 ticks every step, agent 0 every 20 steps; t_del = 5 steps. At step 20
+        // agent 0 reads agent 1's messages sent at steps 0..=15: only the newest (age 5)
+        // is what the agent's table keeps, so only it counts. Agent 1 reads agent 0's
+        // tick-0 message at step 5 (age 5).
+        let mut cfg = quiet(2);
+        cfg.radio.delay = 0.05;
+        let mut w = World::new(&cfg).unwrap();
+        w.join(0, 0.0);
+        w.join(1, 0.0);
+        let mut buf = Vec::new();
+        let mut due = Vec::new();
+        while w.step() <= 20 {
+            w.due_agents(&mut due);
+            for &id in &due.clone() {
+                let h = w.sense(id, &mut buf);
+                if id == 0 && h.step == 20 {
+                    assert_eq!(buf.len(), 16);
+                }
+                let next = if id == 1 { h.t + 0.01 } else { h.t + 0.2 };
+                w.submit(id, &answer(&h, [0.0; 3], next)).unwrap();
+            }
+            w.advance();
+        }
+        let h = w.age_histogram();
+        assert_eq!((h.total, h.counts[5], h.max_steps), (2, 2, 5));
     }
 
     #[test]

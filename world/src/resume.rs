@@ -1,0 +1,65 @@
+//! Resume points: what a world needs to continue a run after its process died
+//! (`swarm run --world-restart`, `swarm soak --world-restart`). The recorder writes one,
+//! `resume.json` in the run directory, each time it has flushed its files, so a resume
+//! point never runs ahead of what is on disk: the restarted world truncates
+//! `trajectory.csv` and `metrics.csv` to the lengths it names and records on from there.
+//! Not for: reproducing an uninterrupted run (see [`crate::world::World::restore`] for
+//! what a restart loses).
+
+use crate::radio::RadioStats;
+use crate::record::{AgeHistogram, RecordStats};
+use crate::world::WorldStats;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// File name of the resume point in a run directory.
+pub const RESUME_FILE: &str = "resume.json";
+
+/// The running sums of the recorder's time averages (see `record`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct AverageSums {
+    pub steady: [f64; 2],
+    pub steady_rows: u64,
+    pub nn: f64,
+    pub nn_rows: u64,
+    pub flocking: [f64; 2],
+    pub flocking_rows: u64,
+}
+
+/// The state of a run at one recorded instant, with the recorder's files and sums.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ResumePoint {
+    pub step: u64,
+    pub t: f64,
+    pub pos: Vec<[f64; 3]>,
+    pub vel: Vec<[f64; 3]>,
+    pub collisions: u64,
+    pub aoi: AgeHistogram,
+    pub world: WorldStats,
+    pub radio: RadioStats,
+    pub sums: AverageSums,
+    pub stats: RecordStats,
+    /// Bytes of `trajectory.csv` (if recorded) and `metrics.csv` up to this instant.
+    pub trajectory_bytes: Option<u64>,
+    pub metrics_bytes: u64,
+}
+
+impl ResumePoint {
+    /// Writes `dir/resume.json` atomically (a temporary file renamed over it), so a
+    /// crash mid-write leaves the previous point intact.
+    pub fn write(&self, dir: &Path) -> std::io::Result<()> {
+        let tmp = dir.join(format!("{RESUME_FILE}.tmp"));
+        let text = serde_json::to_vec(self).map_err(std::io::Error::other)?;
+        std::fs::write(&tmp, text)?;
+        std::fs::rename(&tmp, dir.join(RESUME_FILE))
+    }
+
+    /// Reads `dir/resume.json`.
+    pub fn read(dir: &Path) -> Result<ResumePoint, String> {
+        let path = dir.join(RESUME_FILE);
+        let text = std::fs::read(&path)
+            .map_err(|e| format!("cannot read the resume point {}: {e}", path.display()))?;
+        serde_json::from_slice(&text)
+            .map_err(|e| format!("{} is not a resume point: {e}", path.display()))
+    }
+}
