@@ -1,0 +1,177 @@
+//! Bad input at every user-facing door gets exit code 2 and a message that names what
+//! was wrong, never a panic, and starts nothing: configuration files (a table of cases,
+//! one per key and kind of mistake), the same files through `soak` and `sweep`, and
+//! command-line arguments.
+
+use swarm_e2e::{scratch, swarm_cmd};
+
+/// (file contents, what the message must name).
+const BAD_CONFIGS: &[(&str, &str)] = &[
+    ("agents = 0", "agents"),
+    ("agents = -3", "agents"),
+    ("agents = 1.5", "agents"),
+    ("duration = 0", "duration"),
+    ("duration = nan", "duration"),
+    ("seed = \"abc\"", "seed"),
+    ("scenario = \"swim\"", "scenario"),
+    ("[robot]\ntau_ctrl = 0", "robot.tau_ctrl"),
+    ("[robot]\na_max = -1", "robot.a_max"),
+    ("[robot]\nv_max = inf", "robot.v_max"),
+    ("[robot]\nsensor_period = 0", "robot.sensor_period"),
+    ("[robot]\ngps_sigma = -0.1", "robot.gps_sigma"),
+    ("[robot]\nouter_noise = -1", "robot.outer_noise"),
+    ("[radio]\nrange = -5", "radio.range"),
+    ("[radio]\ndelay = -1", "radio.delay"),
+    ("[radio]\njitter = -0.5", "radio.jitter"),
+    ("[radio]\nloss = 2", "radio.loss"),
+    ("[radio]\nneighbour_timeout = 0", "radio.neighbour_timeout"),
+    ("[flocking]\nv_flock = -1", "flocking.v_flock"),
+    ("[flocking]\nfriction = -5", "flocking.friction"),
+    ("[flocking]\narena_size = 0", "flocking.arena_size"),
+    ("[flocking]\nshill = nan", "flocking.shill"),
+    ("[target]\nposition = [1, 2, 3, 4]", "target.position"),
+    ("[target]\nposition = \"here\"", "target.position"),
+    ("[target]\nr_com = -1", "target.r_com"),
+    ("[clock]\nmode = \"fast\"", "clock.mode"),
+    ("[clock]\ndt = 0", "clock.dt"),
+    ("[clock]\nspeed = 0", "clock.speed"),
+    ("[clock]\nphase = \"random-ish\"", "clock.phase"),
+    ("[clock]\ndrift_ppm = 1e9", "clock.drift_ppm"),
+    ("[clock]\nagent_timeout = 0", "clock.agent_timeout"),
+    ("[clock]\ndt = 0.03", "clock.dt"),
+    ("[record]\ninterval = -1", "record.interval"),
+    ("[record]\nsteady_after = -1", "record.steady_after"),
+    ("[space]\ndims = 4", "space.dims"),
+    ("[init]\nsize = -10", "init.size"),
+    (
+        "[metrics]\ncollision_distance = -1",
+        "metrics.collision_distance",
+    ),
+    ("[robot]\ntau = 1", "robot.tau"),
+    ("[robott]\ntau_ctrl = 1", "robott"),
+    ("robot = 5", "robot"),
+    ("agents = 3\nagents = 4", "duplicate key"),
+    ("[radio]\ndelay = \"\"", "radio.delay"),
+];
+
+fn assert_refused(args: &[&str], cwd: &std::path::Path, needle: &str) {
+    let o = swarm_cmd(cwd, args).output().expect("spawn swarm");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{args:?}: exit {:?}: {err}",
+        o.status
+    );
+    assert!(
+        err.contains(needle),
+        "{args:?}: the message does not name {needle:?}: {err}"
+    );
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    assert!(
+        !cwd.join("runs").exists(),
+        "{args:?} created a run directory"
+    );
+}
+
+#[test]
+fn every_bad_config_file_exits_2_and_names_the_key() {
+    assert!(BAD_CONFIGS.len() >= 25);
+    let tmp = scratch();
+    for (i, (text, key)) in BAD_CONFIGS.iter().enumerate() {
+        let name = format!("bad{i}.toml");
+        std::fs::write(tmp.path().join(&name), format!("{text}\n")).unwrap();
+        assert_refused(&["run", "--in-process", &name], tmp.path(), key);
+        // The message says what is valid, not only what is wrong.
+        let o = swarm_cmd(tmp.path(), &["run", "--in-process", &name])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            ["valid", "expected", "must", "duplicate"]
+                .iter()
+                .any(|w| err.contains(w)),
+            "{text:?}: {err}"
+        );
+        assert!(
+            err.contains(&name),
+            "{text:?}: the message names no file: {err}"
+        );
+    }
+}
+
+#[test]
+fn the_same_bad_files_are_refused_by_soak_sweep_and_multi_process_runs() {
+    let tmp = scratch();
+    for (i, (text, key)) in BAD_CONFIGS.iter().enumerate().step_by(4) {
+        let name = format!("bad{i}.toml");
+        std::fs::write(tmp.path().join(&name), format!("{text}\n")).unwrap();
+        assert_refused(&["run", &name], tmp.path(), key);
+        assert_refused(&["soak", &name, "--duration", "5"], tmp.path(), key);
+        let out = tmp.path().join(format!("sweep{i}"));
+        assert_refused(
+            &[
+                "sweep",
+                &name,
+                "--vary",
+                "seed=1,2",
+                "--seeds",
+                "1",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            tmp.path(),
+            key,
+        );
+    }
+}
+
+#[test]
+fn unreadable_and_non_utf8_config_files_are_named() {
+    let tmp = scratch();
+    std::fs::write(tmp.path().join("binary.toml"), [0xffu8, 0xfe, 0x00, 0x41]).unwrap();
+    assert_refused(
+        &["run", "--in-process", "binary.toml"],
+        tmp.path(),
+        "binary.toml",
+    );
+    std::fs::create_dir(tmp.path().join("dir.toml")).unwrap();
+    assert_refused(&["run", "--in-process", "dir.toml"], tmp.path(), "dir.toml");
+    assert_refused(
+        &["run", "--in-process", "absent.toml"],
+        tmp.path(),
+        "absent.toml",
+    );
+}
+
+#[test]
+fn bad_command_line_arguments_exit_2_and_say_what_is_valid() {
+    let tmp = scratch();
+    let cases: &[(&[&str], &str)] = &[
+        (&["fly"], "fly"),
+        (&["run", "--agnets", "3"], "--agnets"),
+        (&["run", "--mode", "fast"], "lockstep"),
+        (&["run", "--restart", "maybe"], "on"),
+        (&["run", "--set", "agents"], "key=value"),
+        (&["run", "--set", "=3"], "key"),
+        (&["run", "--agents", "1e3"], "agents"),
+        (&["run", "--seed", "1.5"], "seed"),
+        (&["run", "--hostile", "99"], "--hostile 99"),
+        (&["run", "--mode", "realtime", "--in-process"], "in-process"),
+        (&["soak", "--sample", "0"], "--sample"),
+        (&["soak", "--kill-every", "often"], "--kill-every"),
+        (
+            &["sweep", "--vary", "radio.delay", "--seeds", "1"],
+            "radio.delay",
+        ),
+        (
+            &["sweep", "--vary", "radio.dealy=1,2", "--seeds", "1"],
+            "radio.dealy",
+        ),
+        (&["sweep", "--vary", "seed=1", "--seeds", "0"], "seeds"),
+        (&["plot", "no-such-dir"], "no-such-dir"),
+    ];
+    for (args, needle) in cases {
+        assert_refused(args, tmp.path(), needle);
+    }
+}
