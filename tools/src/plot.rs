@@ -28,6 +28,8 @@ use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+mod soak;
+
 /// Pixel size (width, height) of `trajectories.png`.
 pub const TRAJECTORIES_SIZE: (u32, u32) = (1000, 1000);
 /// Pixel size of `timeseries.png`.
@@ -648,6 +650,9 @@ fn run_figures(dir: &Path) -> Res<Vec<PathBuf>> {
             "swarm plot: {}: no trajectory.csv (record.interval = 0?): no trajectories figure",
             dir.display()
         );
+    }
+    if dir.join("soak.csv").is_file() {
+        out.extend(soak::soak_figures(dir)?);
     }
     let metrics = dir.join("metrics.csv");
     if metrics.is_file() {

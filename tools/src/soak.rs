@@ -74,7 +74,8 @@ pub struct SoakArgs {
 }
 
 /// Header of `soak.csv`.
-pub const SOAK_HEADER: &str = "wall_s,t,rss_world_kb,rss_supervisor_kb,rss_agents_sum_kb,\
+pub const SOAK_HEADER: &str = "wall_s,t,rss_world_kb,rss_world_anon_kb,rss_world_shmem_kb,\
+rss_supervisor_kb,rss_agents_sum_kb,\
 rss_agents_max_kb,rss_total_kb,fds,shm_bytes,shm_files,agents_running,agents_active,\
 agent_ticks,late_ticks,late_tick_rate,latency_p50_us,latency_p99_us,latency_max_us,\
 radio_lost,collisions,restarts,rejected_commands,behind_steps";
@@ -91,6 +92,11 @@ const QUIET_END: Duration = Duration::from_secs(3);
 pub struct Sample {
     pub wall_s: f64,
     pub rss_world_kb: u64,
+    /// The world's private memory (heap, stacks), where a leak would show.
+    pub rss_world_anon_kb: u64,
+    /// The world's resident shared memory: grows as it touches more of the run's
+    /// segments (bounded by their size, see `shm_bytes`).
+    pub rss_world_shmem_kb: u64,
     pub rss_supervisor_kb: u64,
     pub rss_agents_sum_kb: u64,
     pub rss_agents_max_kb: u64,
@@ -117,10 +123,12 @@ impl Sample {
                 .unwrap_or_default()
         };
         format!(
-            "{:.3},{:.3},{},{},{},{},{},{},{},{},{},{},{},{},{:.6},{},{},{},{},{},{},{},{}",
+            "{:.3},{:.3},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.6},{},{},{},{},{},{},{},{}",
             self.wall_s,
             h.t,
             self.rss_world_kb,
+            self.rss_world_anon_kb,
+            self.rss_world_shmem_kb,
             self.rss_supervisor_kb,
             self.rss_agents_sum_kb,
             self.rss_agents_max_kb,
@@ -152,6 +160,13 @@ pub fn rss_kb(pid: u32) -> Option<u64> {
     // SAFETY: sysconf has no preconditions.
     let page = unsafe { libc::sysconf(libc::_SC_PAGESIZE) }.max(1) as u64;
     Some(pages * page / 1024)
+}
+
+/// A `kB` field of `/proc/<pid>/status`, e.g. `RssAnon:`.
+pub fn status_kb(pid: u32, field: &str) -> Option<u64> {
+    let s = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let line = s.lines().find(|l| l.starts_with(field))?;
+    line[field.len()..].split_whitespace().next()?.parse().ok()
 }
 
 /// Open file descriptors of a process.
@@ -415,6 +430,8 @@ impl Soaker {
         let s = Sample {
             wall_s,
             rss_world_kb: rss_kb(world_pid).unwrap_or(0),
+            rss_world_anon_kb: status_kb(world_pid, "RssAnon:").unwrap_or(0),
+            rss_world_shmem_kb: status_kb(world_pid, "RssShmem:").unwrap_or(0),
             rss_supervisor_kb: rss_kb(me).unwrap_or(0),
             rss_agents_sum_kb: agents_sum,
             rss_agents_max_kb: agents_max,
@@ -553,13 +570,20 @@ pub struct Threshold {
     pub detail: String,
 }
 
-/// Growth of total RSS from just after warm-up to the end (%): the medians of the first
-/// and of the last three samples after `warmup_s`. `None` with fewer than two samples.
-pub fn rss_growth_pct(samples: &[Sample], warmup_s: f64) -> Option<(f64, u64, u64)> {
+/// Growth (%) of a memory figure `of` from just after warm-up to the end: the medians
+/// of the first and of the last three samples after `warmup_s`, taken only from samples
+/// with every agent running (a killed agent's successor starts small). Returns the
+/// growth, the baseline and the final value; `None` with fewer than two samples.
+pub fn growth_pct(
+    samples: &[Sample],
+    warmup_s: f64,
+    of: fn(&Sample) -> u64,
+) -> Option<(f64, u64, u64)> {
+    let full = samples.iter().map(|s| s.agents_running).max().unwrap_or(0);
     let after: Vec<u64> = samples
         .iter()
-        .filter(|s| s.wall_s >= warmup_s)
-        .map(Sample::rss_total_kb)
+        .filter(|s| s.wall_s >= warmup_s && s.agents_running == full)
+        .map(of)
         .collect();
     if after.len() < 2 {
         return None;
@@ -670,29 +694,43 @@ pub fn judge(
         "stalled agents",
         soaker.stalls.iter().map(|s| s.recovered_after_s).collect(),
     ));
-    t.push(match rss_growth_pct(&soaker.samples, warmup_s) {
-        Some((pct, base, last)) => Threshold {
-            name: "rss_growth_after_warmup_below_5pct",
-            pass: pct < RSS_GROWTH_LIMIT_PCT,
-            detail: format!(
-                "total RSS {:.1} MB after warm-up, {:.1} MB at the end: {pct:+.2} % (limit {RSS_GROWTH_LIMIT_PCT} %)",
-                base as f64 / 1024.0,
-                last as f64 / 1024.0
-            ),
-        },
-        None => Threshold {
-            name: "rss_growth_after_warmup_below_5pct",
-            pass: soaker.world_killed_at.is_some(),
-            detail: format!(
-                "fewer than two samples after the warm-up of {warmup_s:.0} s: not judged{}",
-                if soaker.world_killed_at.is_some() {
-                    " (the run was stopped early on purpose)"
-                } else {
-                    "; use a longer --duration or a shorter --sample"
-                }
-            ),
-        },
-    });
+    let memory = [
+        (
+            "rss_growth_after_warmup_below_5pct",
+            "total RSS (world, supervisor, agents)",
+            Sample::rss_total_kb as fn(&Sample) -> u64,
+        ),
+        (
+            "world_private_rss_growth_after_warmup_below_5pct",
+            "the world's private RSS",
+            |s: &Sample| s.rss_world_anon_kb,
+        ),
+    ];
+    for (name, what, of) in memory {
+        t.push(match growth_pct(&soaker.samples, warmup_s, of) {
+            Some((pct, base, last)) => Threshold {
+                name,
+                pass: pct < RSS_GROWTH_LIMIT_PCT,
+                detail: format!(
+                    "{what}: {:.1} MB after warm-up, {:.1} MB at the end: {pct:+.2} % (limit {RSS_GROWTH_LIMIT_PCT} %)",
+                    base as f64 / 1024.0,
+                    last as f64 / 1024.0
+                ),
+            },
+            None => Threshold {
+                name,
+                pass: soaker.world_killed_at.is_some(),
+                detail: format!(
+                    "fewer than two samples after the warm-up of {warmup_s:.0} s: not judged{}",
+                    if soaker.world_killed_at.is_some() {
+                        " (the run was stopped early on purpose)"
+                    } else {
+                        "; use a longer --duration or a shorter --sample"
+                    }
+                ),
+            },
+        });
+    }
     t.push(Threshold {
         name: "nothing_left_after_the_end",
         pass: leftover_shm.is_empty() && leftover_procs.is_empty(),
@@ -898,6 +936,8 @@ mod tests {
         Sample {
             wall_s,
             rss_world_kb: rss,
+            rss_world_anon_kb: rss / 2,
+            rss_world_shmem_kb: 0,
             rss_supervisor_kb: 0,
             rss_agents_sum_kb: 0,
             rss_agents_max_kb: 0,
@@ -927,13 +967,27 @@ mod tests {
             .chain([(60.0, 104), (70.0, 106), (80.0, 105)])
             .map(|(t, r)| sample(t, r))
             .collect();
-        let (pct, base, last) = rss_growth_pct(&s, 25.0).unwrap();
+        let (pct, base, last) = growth_pct(&s, 25.0, Sample::rss_total_kb).unwrap();
         assert_eq!((base, last), (100, 105));
         assert!((pct - 5.0).abs() < 1e-12);
-        assert!(rss_growth_pct(&s[..3], 25.0).is_none());
+        assert!(growth_pct(&s[..3], 25.0, Sample::rss_total_kb).is_none());
+        // The world's private memory is judged on its own (half of rss_world here).
+        let (pct, base, _) = growth_pct(&s, 25.0, |s| s.rss_world_anon_kb).unwrap();
+        assert_eq!(base, 50);
+        assert!((pct - 4.0).abs() < 1e-12, "{pct}");
         // Shrinking memory is negative growth.
         let s: Vec<Sample> = [(1.0, 200), (2.0, 100)].map(|(t, r)| sample(t, r)).to_vec();
-        assert_eq!(rss_growth_pct(&s, 0.0).unwrap().0, -50.0);
+        assert_eq!(growth_pct(&s, 0.0, Sample::rss_total_kb).unwrap().0, -50.0);
+        // Samples with an agent missing (just killed) are left out.
+        let mut s: Vec<Sample> = [(1.0, 100), (2.0, 80), (3.0, 100)]
+            .map(|(t, r)| sample(t, r))
+            .to_vec();
+        for x in &mut s {
+            x.agents_running = 10;
+        }
+        s[1].agents_running = 9;
+        s[1].rss_world_kb = 1;
+        assert_eq!(growth_pct(&s, 0.0, Sample::rss_total_kb).unwrap().0, 0.0);
     }
 
     #[test]
