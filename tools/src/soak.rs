@@ -84,6 +84,11 @@ radio_lost,collisions,restarts,rejected_commands,behind_steps";
 pub const RECOVERY_LIMIT_S: f64 = 2.0;
 /// The limit of the memory threshold (%).
 pub const RSS_GROWTH_LIMIT_PCT: f64 = 5.0;
+/// Growth of the world's private memory below this (kB) passes whatever its percentage:
+/// after its first few dozen agent restarts the world's heap takes one step of about
+/// 1 MB and stays flat after (docs/RELIABILITY.md), which is more than 5 % of a small
+/// world's heap but no leak. A leak shows as growth beyond this within a soak.
+pub const WORLD_PRIVATE_SLACK_KB: u64 = 2048;
 /// No fault is injected this close to the end, so every recovery can be judged.
 const QUIET_END: Duration = Duration::from_secs(3);
 
@@ -701,20 +706,26 @@ pub fn judge(
             Sample::rss_total_kb as fn(&Sample) -> u64,
         ),
         (
-            "world_private_rss_growth_after_warmup_below_5pct",
+            "world_private_rss_growth_after_warmup_below_5pct_or_2mb",
             "the world's private RSS",
             |s: &Sample| s.rss_world_anon_kb,
         ),
     ];
-    for (name, what, of) in memory {
+    for (k, (name, what, of)) in memory.into_iter().enumerate() {
+        let slack = if k == 1 { WORLD_PRIVATE_SLACK_KB } else { 0 };
         t.push(match growth_pct(&soaker.samples, warmup_s, of) {
             Some((pct, base, last)) => Threshold {
                 name,
-                pass: pct < RSS_GROWTH_LIMIT_PCT,
+                pass: pct < RSS_GROWTH_LIMIT_PCT || last < base + slack,
                 detail: format!(
-                    "{what}: {:.1} MB after warm-up, {:.1} MB at the end: {pct:+.2} % (limit {RSS_GROWTH_LIMIT_PCT} %)",
+                    "{what}: {:.1} MB after warm-up, {:.1} MB at the end: {pct:+.2} % (limit {RSS_GROWTH_LIMIT_PCT} %{})",
                     base as f64 / 1024.0,
-                    last as f64 / 1024.0
+                    last as f64 / 1024.0,
+                    if slack > 0 {
+                        format!(" or {} MB", slack / 1024)
+                    } else {
+                        String::new()
+                    }
                 ),
             },
             None => Threshold {
@@ -988,6 +999,93 @@ mod tests {
         s[1].agents_running = 9;
         s[1].rss_world_kb = 1;
         assert_eq!(growth_pct(&s, 0.0, Sample::rss_total_kb).unwrap().0, 0.0);
+    }
+
+    fn soaker(dir: &Path) -> Soaker {
+        let args = SoakArgs {
+            cfg: ConfigArgs::default(),
+            sample: 1.0,
+            kill_every: Some(5.0),
+            stall_every: None,
+            stall_for: 3.0,
+            hog: false,
+            world_kill_at: None,
+            world_restart: false,
+            warmup: None,
+            out: None,
+            quiet: true,
+        };
+        Soaker::new(&args, &Config::default(), dir).unwrap()
+    }
+
+    fn verdict(s: &Soaker, name: &str) -> Threshold {
+        judge(s, &Ok(()), 0.0, None, vec![], vec![])
+            .into_iter()
+            .find(|t| t.name == name)
+            .unwrap()
+    }
+
+    #[test]
+    fn the_verdict_judges_each_threshold() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut s = soaker(dir.path());
+        let kill = |r: Option<f64>| Kill {
+            agent: 1,
+            at_s: 5.0,
+            recovered_after_s: r,
+        };
+        s.kills = vec![kill(Some(0.3)), kill(Some(1.9))];
+        assert!(verdict(&s, "killed_agents_flying_within_2s").pass);
+        s.kills.push(kill(Some(2.1)));
+        let t = verdict(&s, "killed_agents_flying_within_2s");
+        assert!(
+            !t.pass && t.detail.contains("1 later than 2 s"),
+            "{}",
+            t.detail
+        );
+        s.kills = vec![kill(None)];
+        assert!(!verdict(&s, "killed_agents_flying_within_2s").pass);
+        // The world's private heap: a 1 MB step on 8 MB passes, 3 MB does not.
+        let private = "world_private_rss_growth_after_warmup_below_5pct_or_2mb";
+        let mut at = |anon: [u64; 4]| {
+            s.samples = anon
+                .iter()
+                .enumerate()
+                .map(|(k, &a)| {
+                    let mut x = sample(k as f64, 100_000);
+                    x.rss_world_anon_kb = a;
+                    x
+                })
+                .collect();
+            verdict(&s, private).pass
+        };
+        assert!(at([8192, 8192, 9216, 9216]));
+        assert!(!at([8192, 8192, 11264, 11264]));
+        // A large world: 5 % counts, not the slack.
+        assert!(at([100_000, 100_000, 104_000, 104_000]));
+        assert!(!at([100_000, 100_000, 106_000, 106_000]));
+        // Leftovers fail the last threshold.
+        let t = judge(&s, &Ok(()), 0.0, None, vec!["/dev/shm/x".into()], vec![]);
+        assert!(
+            !t.iter()
+                .find(|t| t.name == "nothing_left_after_the_end")
+                .unwrap()
+                .pass
+        );
+        // An unplanned world death fails the first.
+        let t = judge(
+            &s,
+            &Err("the world process died".into()),
+            0.0,
+            None,
+            vec![],
+            vec![],
+        );
+        assert!(
+            !t[0].pass && t[0].detail.contains("died"),
+            "{}",
+            t[0].detail
+        );
     }
 
     #[test]
