@@ -84,6 +84,9 @@ pub fn read_soak(path: &Path) -> Res<SoakSeries> {
     Ok(out)
 }
 
+/// One panel: its y-axis description and its (label, series) lines.
+type Panel<'a> = (&'a str, Vec<(&'a str, &'a Vec<(f64, f64)>)>);
+
 struct SoakFigure {
     series: SoakSeries,
     subtitle: String,
@@ -104,7 +107,7 @@ impl Figure for SoakFigure {
             RGBColor(255, 127, 14),
             RGBColor(44, 160, 44),
         ];
-        let groups: [(&str, Vec<(&str, &Vec<(f64, f64)>)>); 4] = [
+        let groups: [Panel; 4] = [
             (
                 "total RSS (MB)",
                 vec![("world + supervisor + agents", &d.total_mb)],
