@@ -281,3 +281,47 @@ fn a_killed_world_is_restarted_from_its_resume_point_and_the_files_go_on() {
     assert!(v["leftover_shm_entries"].as_array().unwrap().is_empty());
     assert!(v["leftover_processes"].as_array().unwrap().is_empty());
 }
+
+#[test]
+fn hog_processes_compete_for_every_core_and_are_gone_after_the_soak() {
+    let _g = serial();
+    let tmp = scratch();
+    let out = tmp.path().join("soak");
+    let o = swarm_cmd(
+        tmp.path(),
+        &[
+            "soak",
+            "--agents",
+            "10",
+            "--duration",
+            "8",
+            "--sample",
+            "1",
+            "--hog",
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ],
+    )
+    .output()
+    .expect("spawn swarm soak");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{stdout}");
+    let v = json(&out, "soak.json");
+    assert_eq!(v["hog"], true);
+    let events = std::fs::read_to_string(out.join("events.log")).unwrap();
+    let cores = std::thread::available_parallelism().unwrap().get();
+    let hogs: Vec<u32> = events
+        .lines()
+        .filter_map(|l| l.split("fault: hog process pid=").nth(1))
+        .map(|p| p.split_whitespace().next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(hogs.len(), cores, "{events}");
+    for pid in hogs {
+        assert!(
+            !std::path::Path::new(&format!("/proc/{pid}")).exists(),
+            "hog {pid} outlived the soak"
+        );
+    }
+    assert!(v["leftover_processes"].as_array().unwrap().is_empty());
+}
