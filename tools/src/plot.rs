@@ -38,7 +38,7 @@ pub const TIMESERIES_SIZE: (u32, u32) = (1200, 1400);
 pub const SWEEP_SIZE: (u32, u32) = (1100, 750);
 
 /// The metrics of `sweep-summary.csv` that get a figure, with their axis label.
-pub const SWEEP_METRICS: [(&str, &str); 6] = [
+pub const SWEEP_METRICS: [(&str, &str); 10] = [
     ("psi_scal_mean", "ψ_scal, time average"),
     ("psi_vel_mean", "ψ_vel, time average (m/s)"),
     (
@@ -48,6 +48,16 @@ pub const SWEEP_METRICS: [(&str, &str); 6] = [
     ("min_dist_min", "minimum distance over the run (m)"),
     ("collisions", "collisions (count)"),
     ("target_reached_s", "time to reach the target (s)"),
+    (
+        "psi_scal_flocking_mean",
+        "ψ_scal, average over the flocking state",
+    ),
+    (
+        "psi_vel_flocking_mean",
+        "ψ_vel, average over the flocking state (m/s)",
+    ),
+    ("aoi_mean_s", "age of information, mean (s)"),
+    ("aoi_p99_s", "age of information, 99th percentile (s)"),
 ];
 
 /// The DejaVu Sans font every text of the figures is drawn with (see the module comment).
@@ -1746,7 +1756,7 @@ fn sweep_figures(dir: &Path, x: Option<&str>, lines: Option<&str>) -> Res<Vec<Pa
                 } else {
                     Some(distinct[xk].clone())
                 },
-                unit_range: metric == "psi_scal_mean",
+                unit_range: metric == "psi_scal_mean" || metric == "psi_scal_flocking_mean",
                 series,
             };
             out.extend(write_figure(&fig, dir, &stem, SWEEP_SIZE)?);

@@ -5,6 +5,7 @@ use anyhow::Context;
 use serde::Serialize;
 use std::path::Path;
 use swarm_common::Config;
+use swarm_world::record::AgeStats;
 use swarm_world::report::{Latency, Pacing, WorldReport};
 
 /// Radio message counts: `sent` counts copies addressed to agents in range.
@@ -40,6 +41,15 @@ pub struct Summary {
     pub restarts: u64,
     /// First recorded time at which every agent was within 2 r_CoM of the target.
     pub target_reached_s: Option<f64>,
+    /// Means over the flocking state of target tracking: `steady_after <= t <
+    /// target_reached_s` (to the end if the target is never reached; null if the flock
+    /// starts there, as in the hover scenario).
+    pub psi_scal_flocking_mean: Option<f64>,
+    pub psi_vel_flocking_mean: Option<f64>,
+    /// Age of the radio information the committed commands were computed from: effect
+    /// time minus emission time, per sender the newest message of each sense sample
+    /// (`aoi.csv` holds the histogram). Null if no message was heard.
+    pub age_of_information_s: Option<AgeStats>,
     pub steady_after: f64,
     pub records: u64,
     pub sim_s: f64,
@@ -74,6 +84,9 @@ impl Summary {
             rejected_commands: r.world.rejected_commands,
             restarts,
             target_reached_s: r.record.target_reached_s,
+            psi_scal_flocking_mean: r.record.psi_scal_flocking_mean,
+            psi_vel_flocking_mean: r.record.psi_vel_flocking_mean,
+            age_of_information_s: r.record.age_of_information_s,
             steady_after: cfg.record.steady_after,
             records: r.record.rows,
             sim_s: r.sim_s,
@@ -107,6 +120,12 @@ impl Summary {
             f(self.min_dist_min),
             self.collisions
         );
+        if let Some(a) = self.age_of_information_s {
+            println!(
+                "  age of information p50 {} s  p99 {} s  max {} s",
+                a.p50, a.p99, a.max
+            );
+        }
         if let Some(l) = self.latency_us {
             println!(
                 "  sense-to-command latency p50 {:.1} us  p99 {:.1} us  max {:.1} us  late ticks {}",

@@ -59,14 +59,19 @@ pub struct SweepArgs {
     pub quiet: bool,
 }
 
-/// The metrics of `sweep.csv` that are averaged in `sweep-summary.csv`.
-const METRICS: [&str; 6] = [
+/// The metrics of `sweep.csv` that are averaged in `sweep-summary.csv` (new ones are
+/// appended, so that readers of the older columns keep working).
+const METRICS: [&str; 10] = [
     "psi_scal_mean",
     "psi_vel_mean",
     "mean_nn_dist_mean",
     "min_dist_min",
     "collisions",
     "target_reached_s",
+    "psi_scal_flocking_mean",
+    "psi_vel_flocking_mean",
+    "aoi_mean_s",
+    "aoi_p99_s",
 ];
 
 /// A run directory name longer than this is replaced by `point-<index>`.
@@ -262,6 +267,11 @@ struct Figures {
     min_dist_min: Option<f64>,
     collisions: u64,
     target_reached_s: Option<f64>,
+    psi_scal_flocking_mean: Option<f64>,
+    psi_vel_flocking_mean: Option<f64>,
+    /// `age_of_information_s.mean` and `.p99`.
+    aoi_mean_s: Option<f64>,
+    aoi_p99_s: Option<f64>,
     sim_s: f64,
     wall_s: f64,
 }
@@ -345,6 +355,17 @@ impl Figures {
             }
         };
         let req = |k: &str| num(k)?.ok_or(format!("`{k}` is null"));
+        // Keys added later: absent in the summaries of older runs.
+        let newer = |k: &str| if m.contains_key(k) { num(k) } else { Ok(None) };
+        let aoi = |k: &str| -> std::result::Result<Option<f64>, String> {
+            match m.get("age_of_information_s").copied() {
+                None | Some("null") => Ok(None),
+                Some(t) => json_members(t)
+                    .and_then(|a| a.get(k).and_then(|x| x.parse::<f64>().ok()))
+                    .map(Some)
+                    .ok_or(format!("`age_of_information_s.{k}` is not a number")),
+            }
+        };
         Ok(Figures {
             status: v["status"].as_str().ok_or("no `status`")?.to_string(),
             psi_scal_mean: num("psi_scal_mean")?,
@@ -355,6 +376,10 @@ impl Figures {
                 .parse()
                 .map_err(|_| "`collisions` is not a count".to_string())?,
             target_reached_s: num("target_reached_s")?,
+            psi_scal_flocking_mean: newer("psi_scal_flocking_mean")?,
+            psi_vel_flocking_mean: newer("psi_vel_flocking_mean")?,
+            aoi_mean_s: aoi("mean")?,
+            aoi_p99_s: aoi("p99")?,
             sim_s: req("sim_s")?,
             wall_s: req("wall_s")?,
         })
@@ -367,7 +392,11 @@ impl Figures {
             2 => self.mean_nn_dist_mean,
             3 => self.min_dist_min,
             4 => Some(self.collisions as f64),
-            _ => self.target_reached_s,
+            5 => self.target_reached_s,
+            6 => self.psi_scal_flocking_mean,
+            7 => self.psi_vel_flocking_mean,
+            8 => self.aoi_mean_s,
+            _ => self.aoi_p99_s,
         }
     }
 }
@@ -543,6 +572,10 @@ pub fn runs_header(keys: &[String]) -> Vec<String> {
             "target_reached_s",
             "sim_s",
             "wall_s",
+            "psi_scal_flocking_mean",
+            "psi_vel_flocking_mean",
+            "aoi_mean_s",
+            "aoi_p99_s",
         ]
         .map(String::from),
     );
@@ -616,6 +649,10 @@ fn write_results(
                     opt(f.target_reached_s),
                     f.sim_s.to_string(),
                     f.wall_s.to_string(),
+                    opt(f.psi_scal_flocking_mean),
+                    opt(f.psi_vel_flocking_mean),
+                    opt(f.aoi_mean_s),
+                    opt(f.aoi_p99_s),
                 ]
             }
             Some(Outcome::Failed(e, wall)) => {
@@ -624,6 +661,7 @@ fn write_results(
                 let mut t = vec!["failed".to_string(), e.clone()];
                 t.extend(std::iter::repeat_n(String::new(), 7));
                 t.push(wall.to_string());
+                t.extend(std::iter::repeat_n(String::new(), 4));
                 t
             }
             Some(Outcome::Interrupted) | None => continue,

@@ -185,7 +185,8 @@ fn sweep_directory_and_csv_schemas() {
     assert_eq!(
         csv.lines().next().unwrap(),
         "flocking.friction,clock.phase,seed,status,error,psi_scal_mean,psi_vel_mean,\
-         mean_nn_dist_mean,min_dist_min,collisions,target_reached_s,sim_s,wall_s"
+         mean_nn_dist_mean,min_dist_min,collisions,target_reached_s,sim_s,wall_s,\
+         psi_scal_flocking_mean,psi_vel_flocking_mean,aoi_mean_s,aoi_p99_s"
     );
     let summary = read(&out.join("sweep-summary.csv"));
     assert_eq!(
@@ -193,7 +194,9 @@ fn sweep_directory_and_csv_schemas() {
         "flocking.friction,clock.phase,runs,failed,psi_scal_mean_mean,psi_scal_mean_std,\
          psi_vel_mean_mean,psi_vel_mean_std,mean_nn_dist_mean_mean,mean_nn_dist_mean_std,\
          min_dist_min_mean,min_dist_min_std,collisions_mean,collisions_std,\
-         target_reached_s_mean,target_reached_s_std"
+         target_reached_s_mean,target_reached_s_std,psi_scal_flocking_mean_mean,\
+         psi_scal_flocking_mean_std,psi_vel_flocking_mean_mean,psi_vel_flocking_mean_std,\
+         aoi_mean_s_mean,aoi_mean_s_std,aoi_p99_s_mean,aoi_p99_s_std"
     );
 
     // Rows in grid order, then seed; seeds are base + s.
@@ -228,7 +231,12 @@ fn sweep_directory_and_csv_schemas() {
             .position(|r| r[0] == f && r[2] == seed.to_string())
             .unwrap();
         for (i, key) in rows[0].iter().enumerate().skip(5) {
-            let at = text.find(&format!("\"{key}\": ")).unwrap() + key.len() + 4;
+            // aoi_<stat>_s is <stat> of the age_of_information_s object.
+            let (from, name) = match key.strip_prefix("aoi_").and_then(|k| k.strip_suffix("_s")) {
+                Some(stat) => (text.find("\"age_of_information_s\"").unwrap(), stat),
+                None => (0, key.as_str()),
+            };
+            let at = from + text[from..].find(&format!("\"{name}\": ")).unwrap() + name.len() + 4;
             let raw = text[at..].split([',', '\n']).next().unwrap();
             let csv = &rows[row][i];
             if raw == "null" {
