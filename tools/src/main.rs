@@ -25,6 +25,11 @@ fn run(args: &RunArgs) -> Result<()> {
             cfg.agents
         )));
     }
+    if args.in_process && args.world_restart {
+        return Err(SwarmError::BadInput(
+            "--world-restart restarts a world process: drop --in-process (one process has no world to restart)".into(),
+        ));
+    }
     if args.in_process {
         engine::check_in_process(&cfg)
             .map_err(|e| SwarmError::BadInput(format!("{e}; drop --in-process")))?;
