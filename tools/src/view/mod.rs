@@ -163,10 +163,12 @@ fn resolve(args: &ViewArgs) -> Result<Target> {
                         no_run_here(&ns, &runs)
                     )))
                 }
-                Err(_) => return Err(SwarmError::BadInput(format!(
+                Err(_) => {
+                    return Err(SwarmError::BadInput(format!(
                     "{t:?} is neither a run directory nor a run id (<namespace><pid>x<hex>); {}",
                     no_run_here(&ns, &runs)
-                ))),
+                )))
+                }
             }
         }
     };
@@ -411,13 +413,11 @@ fn apply(
             st.pan = (0.0, 0.0);
         }
         (Action::Trails, _) => st.trails = !st.trails,
-        (Action::Projection, _) => {
-            if scene.frame.as_ref().is_some_and(|f| f.dims == 3) {
-                st.projection = match st.projection {
-                    Projection::Top => Projection::Side,
-                    Projection::Side => Projection::Top,
-                };
-            }
+        (Action::Projection, _) if scene.frame.as_ref().is_some_and(|f| f.dims == 3) => {
+            st.projection = match st.projection {
+                Projection::Top => Projection::Side,
+                Projection::Side => Projection::Top,
+            };
         }
         (Action::Fit, _) => st.reset(),
         _ => {}

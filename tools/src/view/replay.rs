@@ -33,6 +33,9 @@ pub struct MetricsRow {
     pub collisions: u64,
 }
 
+/// Frame times, agents per frame, and `[x, y, z, vx, vy, vz]` frame-major.
+pub type Trajectory = (Vec<f64>, usize, Vec<[f64; 6]>);
+
 fn num(field: &str, what: &str, line: usize) -> Result<f64, String> {
     field
         .trim()
@@ -43,7 +46,7 @@ fn num(field: &str, what: &str, line: usize) -> Result<f64, String> {
 /// Parses `trajectory.csv` (`t,agent,x,y,z,vx,vy,vz`, every agent in id order at every
 /// recorded time). A last frame cut short (a killed world) is dropped.
 /// Returns (times, agents, states).
-pub fn parse_trajectory(text: &str) -> Result<(Vec<f64>, usize, Vec<[f64; 6]>), String> {
+pub fn parse_trajectory(text: &str) -> Result<Trajectory, String> {
     let mut lines = text.lines().enumerate();
     match lines.next() {
         Some((_, h)) if h.trim() == "t,agent,x,y,z,vx,vy,vz" => {}

@@ -1,0 +1,520 @@
+//! End-to-end tests of `swarm view`: the real executable in a tmux pseudo-terminal,
+//! against real runs (world and agent processes) and recorded run directories.
+//! Each test reads the screen as tmux shows it.
+
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+use swarm_e2e::{leftovers_of, pids_with, read, scratch, swarm_bin, swarm_cmd, wait_until_joined};
+
+static SERIAL: Mutex<()> = Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+extern "C" {
+    fn kill(pid: i32, sig: i32) -> i32;
+}
+
+fn signal(pid: u32, sig: i32) {
+    // SAFETY: signalling a process this test started.
+    unsafe { kill(pid as i32, sig) };
+}
+
+/// A tmux server of its own (its own socket), with one session running `command`;
+/// the server is killed when this is dropped.
+struct Tmux {
+    socket: String,
+}
+
+impl Tmux {
+    /// Starts `sh -c command` in a `cols` x `rows` terminal. After the command ends the
+    /// shell prints `EXIT=<code>` and the terminal's modes, then waits.
+    fn start(name: &str, cols: u16, rows: u16, command: &str) -> Tmux {
+        let socket = format!("swarm-view-test-{}-{name}", std::process::id());
+        let t = Tmux { socket };
+        let script = format!(
+            "{command}; echo EXIT=$?; stty -a | tr ' ;' '\\n\\n' | grep -E '^-?(icanon|echo)$' | tr '\\n' ' '; echo; sleep 600"
+        );
+        let ok = t
+            .tmux(&[
+                "new-session",
+                "-d",
+                "-x",
+                &cols.to_string(),
+                "-y",
+                &rows.to_string(),
+                "-s",
+                "v",
+                "-e",
+                &format!("SWARM_NAMESPACE={}", swarm_e2e::NAMESPACE),
+                "sh",
+                "-c",
+                &script,
+            ])
+            .status
+            .success();
+        assert!(ok, "cannot start tmux (is it installed?)");
+        t
+    }
+
+    fn tmux(&self, args: &[&str]) -> std::process::Output {
+        Command::new("tmux")
+            .arg("-L")
+            .arg(&self.socket)
+            .args(args)
+            .stdin(Stdio::null())
+            .output()
+            .expect("tmux is needed for the view tests (apt-get install tmux)")
+    }
+
+    fn screen(&self) -> String {
+        String::from_utf8_lossy(&self.tmux(&["capture-pane", "-p", "-t", "v"]).stdout).into_owned()
+    }
+
+    fn keys(&self, keys: &[&str]) {
+        let mut a = vec!["send-keys", "-t", "v"];
+        a.extend_from_slice(keys);
+        assert!(self.tmux(&a).status.success());
+    }
+
+    fn query(&self, format: &str) -> String {
+        let out = self.tmux(&["display-message", "-p", "-t", "v", format]);
+        String::from_utf8_lossy(&out.stdout).trim().to_string()
+    }
+
+    fn resize(&self, cols: u16, rows: u16) {
+        let (c, r) = (cols.to_string(), rows.to_string());
+        assert!(self
+            .tmux(&["resize-window", "-t", "v", "-x", &c, "-y", &r])
+            .status
+            .success());
+    }
+
+    /// Waits (up to `secs`) until the screen satisfies `ok`; returns it, or panics with
+    /// the last screen.
+    fn wait_for(&self, secs: u64, what: &str, ok: impl Fn(&str) -> bool) -> String {
+        let until = Instant::now() + Duration::from_secs(secs);
+        loop {
+            let s = self.screen();
+            if ok(&s) {
+                return s;
+            }
+            assert!(Instant::now() < until, "screen never showed {what}:\n{s}");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    /// Waits for the viewer to exit; returns the screen after it.
+    fn wait_exit(&self) -> String {
+        self.wait_for(10, "the viewer's exit", |s| {
+            s.contains("EXIT=") && (s.contains("icanon") || s.contains("echo"))
+        })
+    }
+}
+
+impl Drop for Tmux {
+    fn drop(&mut self) {
+        let _ = self.tmux(&["kill-server"]);
+    }
+}
+
+/// The run id of the run supervised by `pid` (once its world created its services).
+fn run_id_of(pid: u32) -> String {
+    let prefix = format!("{}{pid}x", swarm_e2e::NAMESPACE);
+    let until = Instant::now() + Duration::from_secs(20);
+    loop {
+        if let Some(name) = leftovers_of(pid).first() {
+            let name = name.trim_start_matches("/dev/shm/");
+            assert!(name.starts_with(&prefix));
+            return name.split('_').next().unwrap().to_string();
+        }
+        assert!(Instant::now() < until, "run of {pid} has no shared memory");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn view_command(target: &str, extra: &str) -> String {
+    format!("'{}' view {target} {extra}", swarm_bin().display())
+}
+
+/// A `swarm run` of a test, interrupted (Ctrl-C) if the test ends before it does.
+struct Run(Child);
+
+impl Drop for Run {
+    fn drop(&mut self) {
+        if let Ok(None) = self.0.try_wait() {
+            signal(self.0.id(), 2);
+            let _ = self.0.wait();
+        }
+    }
+}
+
+fn start_run(cwd: &Path, args: &[&str]) -> Run {
+    Run(swarm_cmd(cwd, args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("spawn swarm run"))
+}
+
+/// Characters the view draws for flying agents.
+const HEADINGS: [char; 9] = ['→', '↗', '↑', '↖', '←', '↙', '↓', '↘', '•'];
+
+/// Agent glyphs in the map (left of the figures panel, below the title line).
+fn agent_glyphs(screen: &str, map_cols: usize) -> usize {
+    screen
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.chars()
+                .take(map_cols)
+                .filter(|c| HEADINGS.contains(c))
+                .count()
+        })
+        .sum()
+}
+
+/// Pids of `swarm view` processes watching run `id`.
+fn viewer_pids(id: &str) -> Vec<u32> {
+    let bin = swarm_bin().display().to_string();
+    pids_with(&["view", id])
+        .into_iter()
+        .filter(|p| {
+            let raw = std::fs::read(format!("/proc/{p}/cmdline")).unwrap_or_default();
+            let argv: Vec<&[u8]> = raw.split(|&b| b == 0).collect();
+            argv.len() >= 3 && argv[0] == bin.as_bytes() && argv[1] == b"view"
+        })
+        .collect()
+}
+
+/// Every file and directory of a run in /dev/shm, recursively.
+fn files_of_run(id: &str) -> Vec<String> {
+    fn walk(p: &Path, out: &mut Vec<String>) {
+        out.push(p.display().to_string());
+        if p.is_dir() {
+            if let Ok(d) = std::fs::read_dir(p) {
+                for e in d.flatten() {
+                    walk(&e.path(), out);
+                }
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for e in std::fs::read_dir("/dev/shm").unwrap().flatten() {
+        if e.file_name()
+            .to_string_lossy()
+            .starts_with(&format!("{id}_"))
+        {
+            walk(&e.path(), &mut out);
+        }
+    }
+    out.sort();
+    out
+}
+
+fn assert_terminal_restored(screen: &str) {
+    assert!(screen.contains("EXIT=0"), "viewer exit status:\n{screen}");
+    assert!(
+        screen.contains(" icanon") || screen.contains("icanon "),
+        "canonical mode not restored:\n{screen}"
+    );
+    assert!(!screen.contains("-icanon"), "raw mode left on:\n{screen}");
+    assert!(!screen.contains("-echo "), "echo left off:\n{screen}");
+}
+
+#[test]
+fn view_shows_a_live_run_survives_resizing_and_quits_cleanly() {
+    let _g = serial();
+    let tmp = scratch();
+    let mut run = start_run(
+        tmp.path(),
+        &[
+            "run",
+            "-q",
+            "--mode",
+            "realtime",
+            "--set",
+            "clock.speed=2",
+            "--duration",
+            "60",
+            "--out",
+            "r",
+        ],
+    );
+    let pid = run.0.id();
+    wait_until_joined(&tmp.path().join("r"));
+    let id = run_id_of(pid);
+    let tmux = Tmux::start("live", 80, 24, &view_command(&id, ""));
+    let s = tmux.wait_for(10, "a live frame with figures", |s| {
+        s.contains("LIVE") && s.contains("ψ_scal") && s.contains("alive 10/10")
+    });
+    assert_eq!(
+        tmux.query("#{alternate_on}"),
+        "1",
+        "the view uses the alternate screen"
+    );
+    for needle in [
+        &format!("swarm view {id}") as &str,
+        "flocking 2D",
+        "ψ_vel",
+        "min dist",
+        "collisions",
+        "speed-up x",
+        "realtime",
+        "restarts 0",
+        "late ticks",
+        " / 60 s",
+        "q quit",
+        "p pause",
+        "┌",
+        "┘",
+    ] {
+        assert!(s.contains(needle), "{needle:?} not on screen:\n{s}");
+    }
+    // The 10 agents (a few may share a cell) in the map left of the 26-column panel.
+    let n = agent_glyphs(&s, 80 - 26);
+    assert!((6..=10).contains(&n), "{n} agent glyphs:\n{s}");
+    assert!(s.lines().count() <= 24 && s.lines().all(|l| l.chars().count() <= 80));
+    // Time moves on screen.
+    let t_of = |s: &str| -> f64 {
+        let l = s.lines().find(|l| l.contains(" / 60 s")).unwrap();
+        let i = l.find("t ").unwrap();
+        l[i + 2..]
+            .split_whitespace()
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let t0 = t_of(&s);
+    tmux.wait_for(5, "time moving on", |s| {
+        s.contains(" / 60 s") && t_of(s) > t0 + 0.5
+    });
+    // Pausing freezes the display, not the run.
+    tmux.keys(&["p"]);
+    let s = tmux.wait_for(3, "the pause banner", |s| s.contains("DISPLAY PAUSED"));
+    let frozen = t_of(&s);
+    std::thread::sleep(Duration::from_millis(700));
+    assert_eq!(t_of(&tmux.screen()), frozen, "paused display moved");
+    tmux.keys(&["p"]);
+    tmux.wait_for(3, "the display going on", |s| {
+        !s.contains("DISPLAY PAUSED") && t_of(s) > frozen
+    });
+    // A large terminal, then a small one again.
+    tmux.resize(160, 48);
+    let s = tmux.wait_for(5, "the view redrawn at 160x48", |s| {
+        s.lines()
+            .next()
+            .is_some_and(|l| l.trim_end().ends_with("LIVE") && l.chars().count() > 100)
+            && s.lines().nth(47).is_some_and(|l| l.contains("q quit"))
+    });
+    assert!(agent_glyphs(&s, 160 - 26) >= 6, "{s}");
+    tmux.resize(80, 24);
+    tmux.wait_for(5, "the view redrawn at 80x24", |s| {
+        s.lines().nth(23).is_some_and(|l| l.contains("q quit"))
+            && s.lines().all(|l| l.chars().count() <= 80)
+    });
+    // Zoom, trails, follow and fit keys keep a drawable view.
+    tmux.keys(&["+", "+", "t", "c", "0"]);
+    tmux.wait_for(3, "the view after keys", |s| s.contains("LIVE"));
+    tmux.keys(&["q"]);
+    let s = tmux.wait_exit();
+    assert_terminal_restored(&s);
+    assert_eq!(tmux.query("#{alternate_on}"), "0", "alternate screen left");
+    assert!(
+        run.0.try_wait().unwrap().is_none(),
+        "the run goes on without its viewer"
+    );
+    signal(pid, 2);
+    assert_eq!(run.0.wait().unwrap().code(), Some(130));
+    assert!(leftovers_of(pid).is_empty(), "{:?}", leftovers_of(pid));
+}
+
+#[test]
+fn ten_viewers_come_and_go_without_a_trace_and_one_sees_the_run_die() {
+    let _g = serial();
+    let tmp = scratch();
+    let mut run = start_run(
+        tmp.path(),
+        &[
+            "run",
+            "-q",
+            "--mode",
+            "realtime",
+            "--set",
+            "clock.speed=2",
+            "--duration",
+            "120",
+            "--out",
+            "r",
+        ],
+    );
+    let pid = run.0.id();
+    let dir = tmp.path().join("r");
+    wait_until_joined(&dir);
+    let id = run_id_of(pid);
+    // The world's and agents' files, before any viewer.
+    std::thread::sleep(Duration::from_millis(300));
+    let before = files_of_run(&id);
+    assert!(!before.is_empty());
+    for k in 0..10 {
+        let tmux = Tmux::start(&format!("cycle{k}"), 80, 24, &view_command(&id, ""));
+        tmux.wait_for(10, "a live frame", |s| {
+            s.contains("LIVE") && s.contains("ψ_scal")
+        });
+        if k == 4 {
+            // A viewer killed outright leaves its node behind; the next viewer removes it.
+            let v = viewer_pids(&id);
+            assert_eq!(v.len(), 1, "{v:?}");
+            signal(v[0], 9);
+            tmux.wait_for(5, "the killed viewer's end", |s| s.contains("EXIT=137"));
+            continue;
+        }
+        // The others quit with q, or Ctrl-C, or SIGTERM.
+        match k % 3 {
+            0 => tmux.keys(&["q"]),
+            1 => tmux.keys(&["C-c"]),
+            _ => signal(viewer_pids(&id)[0], 15),
+        }
+        assert_terminal_restored(&tmux.wait_exit());
+    }
+    // What the viewers' nodes and connections made is gone again (the world drops a
+    // connection when it next publishes).
+    let until = Instant::now() + Duration::from_secs(5);
+    loop {
+        let now = files_of_run(&id);
+        if now == before {
+            break;
+        }
+        assert!(
+            Instant::now() < until,
+            "viewers left files behind:\nbefore {before:#?}\nnow {now:#?}"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    // One more watches the world die.
+    let tmux = Tmux::start("death", 80, 24, &view_command(&id, ""));
+    tmux.wait_for(10, "a live frame", |s| s.contains("LIVE"));
+    let dir_s = dir.display().to_string();
+    let world = pids_with(&[" world --run-dir", &dir_s]);
+    assert_eq!(world.len(), 1);
+    signal(world[0], 9);
+    let s = tmux.wait_for(10, "the run's death", |s| s.contains("RUN DIED"));
+    assert!(s.contains("world process"), "{s}");
+    assert_eq!(run.0.wait().unwrap().code(), Some(1));
+    tmux.keys(&["q"]);
+    let s = tmux.wait_exit();
+    assert_terminal_restored(&s);
+    assert!(s.contains("died"), "the viewer says so on exit too:\n{s}");
+    assert!(leftovers_of(pid).is_empty(), "{:?}", leftovers_of(pid));
+}
+
+#[test]
+fn a_lockstep_run_is_byte_identical_with_a_viewer_attached_and_replays() {
+    let _g = serial();
+    let tmp = scratch();
+    let args = |out: &'static str| {
+        vec![
+            "run",
+            "-q",
+            "--duration",
+            "1500",
+            "--set",
+            "radio.loss=0.1",
+            "--set",
+            "clock.jitter=0.02",
+            "--out",
+            out,
+        ]
+    };
+    let mut run = start_run(tmp.path(), &args("watched"));
+    let pid = run.0.id();
+    wait_until_joined(&tmp.path().join("watched"));
+    let id = run_id_of(pid);
+    let tmux = Tmux::start("lockstep", 80, 24, &view_command(&id, ""));
+    let s = tmux.wait_for(20, "the end of the watched run", |s| {
+        s.contains("RUN ENDED")
+    });
+    assert!(s.contains("RUN ENDED (completed)"), "{s}");
+    assert!(
+        s.contains("t 1500.0 / 1500 s"),
+        "the last frame is shown:\n{s}"
+    );
+    assert!(s.contains("lockstep"), "{s}");
+    assert!(run.0.wait().unwrap().success());
+    tmux.keys(&["q"]);
+    let s = tmux.wait_exit();
+    assert_terminal_restored(&s);
+    assert!(s.contains(&format!("run {id} ended (completed)")), "{s}");
+    assert!(leftovers_of(pid).is_empty(), "{:?}", leftovers_of(pid));
+    let mut ip = args("alone");
+    ip.insert(2, "--in-process");
+    let out = swarm_cmd(tmp.path(), &ip).output().unwrap();
+    assert!(out.status.success());
+    for f in ["trajectory.csv", "metrics.csv"] {
+        assert!(
+            read(&tmp.path().join("watched"), f) == read(&tmp.path().join("alone"), f),
+            "{f} of the watched run differs from the in-process run"
+        );
+    }
+
+    // Replay of the same directory: plays, seeks to the end and back.
+    let dir = tmp.path().join("watched");
+    let tmux = Tmux::start(
+        "replay",
+        80,
+        24,
+        &view_command(&format!("'{}'", dir.display()), "--speed 2"),
+    );
+    let s = tmux.wait_for(10, "the replay", |s| s.contains("REPLAY playing x2"));
+    assert!(s.contains("space play") && s.contains("seek"), "{s}");
+    assert!(agent_glyphs(&s, 80 - 26) >= 6, "{s}");
+    tmux.keys(&["End"]);
+    tmux.wait_for(5, "the end", |s| {
+        s.contains("t 1500.0 / 1500 s") && s.contains("REPLAY paused")
+    });
+    tmux.keys(&["Home"]);
+    tmux.wait_for(5, "the start", |s| s.contains("t 0.0 / 1500 s"));
+    tmux.keys(&["Right", "Right"]);
+    tmux.wait_for(5, "a seek by 10 s", |s| s.contains("t 10.0 / 1500 s"));
+    tmux.keys(&["]", " "]);
+    tmux.wait_for(5, "faster play", |s| s.contains("REPLAY playing x4"));
+    tmux.keys(&["q"]);
+    assert_terminal_restored(&tmux.wait_exit());
+}
+
+#[test]
+fn bad_targets_exit_2_and_say_what_is_valid() {
+    let _g = serial();
+    let tmp = scratch();
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["view", "nosuchthing"],
+            "neither a run directory nor a run id",
+        ),
+        (&["view", "etoe1x1"], "run etoe1x1 is not active"),
+        (&["view", "."], "not a run directory"),
+        (&["view", "--speed", "0", "."], "--speed 0"),
+    ];
+    for (args, needle) in cases {
+        let out = swarm_cmd(tmp.path(), args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+    // No run at all in a namespace of its own.
+    let out = Command::new(swarm_bin())
+        .args(["view"])
+        .env("SWARM_NAMESPACE", "viewnone")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("no run is active") && err.contains("swarm run"),
+        "{err}"
+    );
+}
