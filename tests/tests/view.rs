@@ -6,7 +6,9 @@ use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
-use swarm_e2e::{leftovers_of, pids_with, read, scratch, swarm_bin, swarm_cmd, wait_until_joined};
+use swarm_e2e::{
+    agent_pid, leftovers_of, pids_with, read, scratch, swarm_bin, swarm_cmd, wait_until_joined,
+};
 
 static SERIAL: Mutex<()> = Mutex::new(());
 
@@ -240,6 +242,8 @@ fn view_shows_a_live_run_survives_resizing_and_quits_cleanly() {
             "clock.speed=2",
             "--duration",
             "60",
+            "--restart",
+            "off",
             "--out",
             "r",
         ],
@@ -317,6 +321,18 @@ fn view_shows_a_live_run_survives_resizing_and_quits_cleanly() {
         s.lines().nth(23).is_some_and(|l| l.contains("q quit"))
             && s.lines().all(|l| l.chars().count() <= 80)
     });
+    // An agent that dies (no restart here) is marked, and counted.
+    let victim = agent_pid(&tmp.path().join("r"), 3);
+    signal(victim, 9);
+    let s = tmux.wait_for(5, "the dead agent marked", |s| {
+        s.contains("alive 9/10") && s.contains("X down 1") && s.contains("(down 1)")
+    });
+    assert!(
+        s.lines()
+            .skip(1)
+            .any(|l| l.chars().take(80 - 26).any(|c| c == 'X')),
+        "no X in the map:\n{s}"
+    );
     // Zoom, trails, follow and fit keys keep a drawable view.
     tmux.keys(&["+", "+", "t", "c", "0"]);
     tmux.wait_for(3, "the view after keys", |s| s.contains("LIVE"));

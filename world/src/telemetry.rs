@@ -218,3 +218,76 @@ impl Telemetry {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use swarm_common::config::Config;
+    use swarm_common::ipc::RunId;
+
+    #[test]
+    fn frames_carry_states_and_figures_are_rate_limited_and_end_flagged() {
+        let run = RunId::new("wtel");
+        let iox = run_ipc::iceoryx_config(&run).unwrap();
+        {
+            let node = NodeBuilder::new()
+                .signal_handling_mode(SignalHandlingMode::Disabled)
+                .config(&iox)
+                .create::<ipc::Service>()
+                .unwrap();
+            let mut cfg = Config::default();
+            cfg.agents = 4;
+            let mut world = World::new(&cfg).unwrap();
+            // A viewer cannot open the service before the world created it.
+            assert!(run_ipc::telemetry_service(&node, Side::Agent).is_err());
+            let mut tel = Telemetry::create(&node, &world).unwrap();
+            let sub = run_ipc::telemetry_service(&node, Side::Agent)
+                .unwrap()
+                .subscriber_builder()
+                .create()
+                .unwrap();
+            world.join(0, 0.0);
+            world.join(1, 0.0);
+            world.join(2, 0.0);
+            world.set_down(1);
+            tel.down(1);
+            world.set_down(2);
+            tel.stalled(2);
+            tel.step(&world);
+            let s = sub.receive().unwrap().expect("a frame");
+            let h = *s.user_header();
+            assert_eq!(
+                (h.version, h.seq, h.agents, h.alive, h.downs),
+                (PROTOCOL_VERSION, 1, 4, 1, 1)
+            );
+            assert_eq!(h.flags, 0);
+            assert_eq!(h.world_pid, std::process::id());
+            assert_eq!(h.duration, cfg.duration);
+            assert_eq!(h.psi_vel, psi_vel(world.velocities()));
+            assert!(h.min_dist > 0.0);
+            let states: Vec<u32> = s.payload().iter().map(|a| a.state).collect();
+            assert_eq!(
+                states,
+                vec![AGENT_ACTIVE, AGENT_DOWN, AGENT_FAILSAFE, AGENT_WAITING]
+            );
+            let p = world.positions()[3];
+            assert_eq!(s.payload()[3].pos, [p.x, p.y, p.z]);
+            drop(s);
+            // Within MIN_GAP of the last frame: nothing new.
+            tel.step(&world);
+            assert!(sub.receive().unwrap().is_none());
+            // The last frame is sent whatever the gap, flagged.
+            tel.ended(&world, true);
+            let h = *sub
+                .receive()
+                .unwrap()
+                .expect("the last frame")
+                .user_header();
+            assert_eq!(h.flags, TELEMETRY_FLAG_ENDED | TELEMETRY_FLAG_INTERRUPTED);
+            assert_eq!(h.seq, 2);
+            assert_eq!(tel.errors, 0);
+        }
+        let _ = run_ipc::remove_run_files(&run_ipc::files_of(&run));
+        assert!(run_ipc::files_of(&run).entries.is_empty());
+    }
+}
