@@ -569,7 +569,54 @@ fn a_killed_world_stops_the_run_and_keeps_what_was_recorded() {
         metrics.lines().count() > 5,
         "what the world recorded before it died is kept"
     );
-    assert!(String::from_utf8(read(&dir, "events.log"))
-        .unwrap()
-        .contains("process exit world signal 9"));
+    let events = String::from_utf8(read(&dir, "events.log")).unwrap();
+    assert!(events.contains("process exit world signal 9"), "{events}");
+    // They went by themselves: the supervisor did not have to stop any.
+    assert!(events.contains("every agent exited by itself"), "{events}");
+}
+
+#[test]
+fn agents_exit_by_themselves_when_world_and_supervisor_die_together() {
+    let _g = serial();
+    let tmp = scratch();
+    let mut child = swarm_cmd(
+        tmp.path(),
+        &[
+            "run",
+            "-q",
+            "--mode",
+            "realtime",
+            "--duration",
+            "120",
+            "--out",
+            "r",
+        ],
+    )
+    .stderr(Stdio::null())
+    .spawn()
+    .unwrap();
+    let pid = child.id();
+    let dir = tmp.path().join("r");
+    let dir_s = dir.display().to_string();
+    wait_until_joined(&dir);
+    let world = pids_with(&[" world --run-dir", &dir_s]);
+    assert_eq!(world.len(), 1);
+    unsafe {
+        libc_kill(world[0], 9);
+        libc_kill(pid, 9);
+    }
+    let t0 = Instant::now();
+    child.wait().unwrap();
+    let until = t0 + Duration::from_secs(2);
+    while !pids_with(&["--run-dir", &dir_s]).is_empty() {
+        assert!(
+            Instant::now() < until,
+            "orphans 2 s after world and supervisor died: {:?}",
+            pids_with(&["--run-dir", &dir_s])
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let out = swarm_cmd(tmp.path(), &["clean"]).output().unwrap();
+    assert!(out.status.success());
+    assert!(leftovers_of(pid).is_empty(), "{:?}", leftovers_of(pid));
 }
