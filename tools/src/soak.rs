@@ -642,6 +642,10 @@ pub fn judge(
     let mut t = Vec::new();
     let world_detail = match (&soaker.world_killed_at, outcome) {
         (None, Ok(())) => (true, "the world ran to the end".to_string()),
+        (None, Err(e)) if e == "interrupted" => (
+            false,
+            "interrupted (Ctrl-C or SIGTERM) before the end: the soak is incomplete".to_string(),
+        ),
         (None, Err(e)) => (false, format!("the run failed: {e}")),
         (Some(at), Ok(())) => match soaker.world_recovered_after_s {
             Some(after) => (
