@@ -1,7 +1,7 @@
 //! End-to-end tests of the multi-process emulator: real world and agent processes over
 //! iceoryx2, started by the real `swarm` executable.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Stdio;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
@@ -234,12 +234,23 @@ fn a_killed_agent_is_restarted_and_rejoins() {
     assert!(leftovers_of(child.id()).is_empty());
 }
 
-#[test]
-fn killed_supervisor_leaves_nothing_after_swarm_clean() {
-    let _g = serial();
-    let tmp = scratch();
-    let mut child = swarm_cmd(
-        tmp.path(),
+/// Waits until no process has `dir_s` on its command line; panics at `until`.
+fn assert_no_process_of(dir_s: &str, until: Instant) {
+    while !pids_with(&["--run-dir", dir_s]).is_empty() {
+        assert!(
+            Instant::now() < until,
+            "orphans: {:?}",
+            pids_with(&["--run-dir", dir_s])
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Starts a 120 s realtime run in `tmp/r` and waits until every agent joined; returns
+/// the supervisor, its pid, the run directory and that directory as a string.
+fn start_realtime_run(tmp: &Path, stderr: Stdio) -> (std::process::Child, u32, PathBuf, String) {
+    let child = swarm_cmd(
+        tmp,
         &[
             "run",
             "-q",
@@ -251,25 +262,25 @@ fn killed_supervisor_leaves_nothing_after_swarm_clean() {
             "r",
         ],
     )
-    .stderr(Stdio::null())
+    .stderr(stderr)
     .spawn()
     .unwrap();
     let pid = child.id();
-    let dir = tmp.path().join("r");
+    let dir = tmp.join("r");
     let dir_s = dir.display().to_string();
     wait_until_joined(&dir);
+    (child, pid, dir, dir_s)
+}
+
+#[test]
+fn killed_supervisor_leaves_nothing_after_swarm_clean() {
+    let _g = serial();
+    let tmp = scratch();
+    let (mut child, pid, _, dir_s) = start_realtime_run(tmp.path(), Stdio::null());
     unsafe { libc_kill(pid, 9) };
     child.wait().unwrap();
     // The world notices its supervisor's death, the agents their parent's.
-    let until = Instant::now() + Duration::from_secs(3);
-    while !pids_with(&["--run-dir", &dir_s]).is_empty() {
-        assert!(
-            Instant::now() < until,
-            "orphans: {:?}",
-            pids_with(&["--run-dir", &dir_s])
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    assert_no_process_of(&dir_s, Instant::now() + Duration::from_secs(3));
     let out = swarm_cmd(tmp.path(), &["clean"]).output().unwrap();
     assert!(out.status.success());
     assert!(
@@ -520,26 +531,7 @@ fn a_realtime_run_reports_latency_and_late_ticks() {
 fn a_killed_world_stops_the_run_and_keeps_what_was_recorded() {
     let _g = serial();
     let tmp = scratch();
-    let child = swarm_cmd(
-        tmp.path(),
-        &[
-            "run",
-            "-q",
-            "--mode",
-            "realtime",
-            "--duration",
-            "120",
-            "--out",
-            "r",
-        ],
-    )
-    .stderr(Stdio::piped())
-    .spawn()
-    .unwrap();
-    let pid = child.id();
-    let dir = tmp.path().join("r");
-    let dir_s = dir.display().to_string();
-    wait_until_joined(&dir);
+    let (child, pid, dir, dir_s) = start_realtime_run(tmp.path(), Stdio::piped());
     std::thread::sleep(Duration::from_millis(1500));
     let world = pids_with(&[" world --run-dir", &dir_s]);
     assert_eq!(world.len(), 1);
@@ -550,15 +542,7 @@ fn a_killed_world_stops_the_run_and_keeps_what_was_recorded() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("world process died"), "{err}");
     // Every agent noticed and is gone, well within 2 s.
-    let until = t0 + Duration::from_secs(2);
-    while !pids_with(&["--run-dir", &dir_s]).is_empty() {
-        assert!(
-            Instant::now() < until,
-            "orphans: {:?}",
-            pids_with(&["--run-dir", &dir_s])
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    assert_no_process_of(&dir_s, t0 + Duration::from_secs(2));
     assert!(
         leftovers_of(pid).is_empty(),
         "shared memory left: {:?}",
@@ -579,26 +563,7 @@ fn a_killed_world_stops_the_run_and_keeps_what_was_recorded() {
 fn agents_exit_by_themselves_when_world_and_supervisor_die_together() {
     let _g = serial();
     let tmp = scratch();
-    let mut child = swarm_cmd(
-        tmp.path(),
-        &[
-            "run",
-            "-q",
-            "--mode",
-            "realtime",
-            "--duration",
-            "120",
-            "--out",
-            "r",
-        ],
-    )
-    .stderr(Stdio::null())
-    .spawn()
-    .unwrap();
-    let pid = child.id();
-    let dir = tmp.path().join("r");
-    let dir_s = dir.display().to_string();
-    wait_until_joined(&dir);
+    let (mut child, pid, _, dir_s) = start_realtime_run(tmp.path(), Stdio::null());
     let world = pids_with(&[" world --run-dir", &dir_s]);
     assert_eq!(world.len(), 1);
     unsafe {
@@ -607,15 +572,7 @@ fn agents_exit_by_themselves_when_world_and_supervisor_die_together() {
     }
     let t0 = Instant::now();
     child.wait().unwrap();
-    let until = t0 + Duration::from_secs(2);
-    while !pids_with(&["--run-dir", &dir_s]).is_empty() {
-        assert!(
-            Instant::now() < until,
-            "orphans 2 s after world and supervisor died: {:?}",
-            pids_with(&["--run-dir", &dir_s])
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    assert_no_process_of(&dir_s, t0 + Duration::from_secs(2));
     let out = swarm_cmd(tmp.path(), &["clean"]).output().unwrap();
     assert!(out.status.success());
     assert!(leftovers_of(pid).is_empty(), "{:?}", leftovers_of(pid));

@@ -2,7 +2,7 @@
 //! passing verdict that matches what happened, and a world killed on purpose stops the
 //! soak cleanly. They start real processes and take about 70 s together.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use swarm_e2e::{leftovers_of, scratch, swarm_cmd};
 
@@ -27,15 +27,32 @@ fn threshold<'a>(v: &'a serde_json::Value, name: &str) -> &'a serde_json::Value 
         .unwrap_or_else(|| panic!("threshold {name} missing in {v}"))
 }
 
+/// Runs `swarm soak ARGS --out <tmp>/soak` and returns its output and verdict; the soak
+/// must exit 0.
+fn soak(tmp: &Path, args: &[&str]) -> (std::process::Output, PathBuf, serde_json::Value) {
+    let out = tmp.join("soak");
+    let mut all = vec!["soak"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--out", out.to_str().unwrap()]);
+    let o = swarm_cmd(tmp, &all).output().expect("spawn swarm soak");
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v = json(&out, "soak.json");
+    (o, out, v)
+}
+
 #[test]
 fn a_short_soak_with_kills_and_stalls_passes_and_says_what_happened() {
     let _g = serial();
     let tmp = scratch();
-    let out = tmp.path().join("soak");
-    let o = swarm_cmd(
+    let (o, out, v) = soak(
         tmp.path(),
         &[
-            "soak",
             "--agents",
             "50",
             "--duration",
@@ -48,18 +65,10 @@ fn a_short_soak_with_kills_and_stalls_passes_and_says_what_happened() {
             "10",
             "--stall-for",
             "2",
-            "--out",
-            out.to_str().unwrap(),
         ],
-    )
-    .output()
-    .expect("spawn swarm soak");
+    );
     let stdout = String::from_utf8_lossy(&o.stdout);
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(0), "{stdout}\n{stderr}");
     assert!(stdout.contains("soak PASSED"), "{stdout}");
-
-    let v = json(&out, "soak.json");
     assert_eq!(v["pass"], true, "{v}");
     assert_eq!(v["status"], "completed");
     for t in v["thresholds"].as_array().unwrap() {
@@ -159,11 +168,9 @@ fn events_run_id(events: &str) -> String {
 fn a_soak_whose_world_is_killed_stops_cleanly_and_says_so() {
     let _g = serial();
     let tmp = scratch();
-    let out = tmp.path().join("soak");
-    let o = swarm_cmd(
+    let (_, out, v) = soak(
         tmp.path(),
         &[
-            "soak",
             "--agents",
             "20",
             "--duration",
@@ -172,16 +179,9 @@ fn a_soak_whose_world_is_killed_stops_cleanly_and_says_so() {
             "1",
             "--world-kill-at",
             "3",
-            "--out",
-            out.to_str().unwrap(),
             "-q",
         ],
-    )
-    .output()
-    .expect("spawn swarm soak");
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert_eq!(o.status.code(), Some(0), "{stdout}");
-    let v = json(&out, "soak.json");
+    );
     assert_eq!(v["status"], "world killed: stopped");
     let w = threshold(&v, "world_never_crashed");
     assert_eq!(w["pass"], true, "{w}");
@@ -227,11 +227,9 @@ fn soak_refuses_bad_fault_options_with_exit_2() {
 fn a_killed_world_is_restarted_from_its_resume_point_and_the_files_go_on() {
     let _g = serial();
     let tmp = scratch();
-    let out = tmp.path().join("soak");
-    let o = swarm_cmd(
+    let (_, out, v) = soak(
         tmp.path(),
         &[
-            "soak",
             "--agents",
             "20",
             "--duration",
@@ -241,16 +239,9 @@ fn a_killed_world_is_restarted_from_its_resume_point_and_the_files_go_on() {
             "--world-kill-at",
             "4",
             "--world-restart",
-            "--out",
-            out.to_str().unwrap(),
             "-q",
         ],
-    )
-    .output()
-    .expect("spawn swarm soak");
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert_eq!(o.status.code(), Some(0), "{stdout}");
-    let v = json(&out, "soak.json");
+    );
     assert_eq!(v["status"], "completed", "{v}");
     let w = threshold(&v, "world_never_crashed");
     assert_eq!(w["pass"], true, "{w}");
@@ -286,11 +277,9 @@ fn a_killed_world_is_restarted_from_its_resume_point_and_the_files_go_on() {
 fn hog_processes_compete_for_every_core_and_are_gone_after_the_soak() {
     let _g = serial();
     let tmp = scratch();
-    let out = tmp.path().join("soak");
-    let o = swarm_cmd(
+    let (_, out, v) = soak(
         tmp.path(),
         &[
-            "soak",
             "--agents",
             "10",
             "--duration",
@@ -298,16 +287,9 @@ fn hog_processes_compete_for_every_core_and_are_gone_after_the_soak() {
             "--sample",
             "1",
             "--hog",
-            "--out",
-            out.to_str().unwrap(),
             "-q",
         ],
-    )
-    .output()
-    .expect("spawn swarm soak");
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert_eq!(o.status.code(), Some(0), "{stdout}");
-    let v = json(&out, "soak.json");
+    );
     assert_eq!(v["hog"], true);
     let events = std::fs::read_to_string(out.join("events.log")).unwrap();
     let cores = std::thread::available_parallelism().unwrap().get();
