@@ -416,7 +416,7 @@ fn draw_map(scene: &Scene, f: &Frame, st: &ViewState, r: Rect, buf: &mut Buffer)
         for past in scene.trails.iter().take(n) {
             for p in past {
                 if let Some(cell) = vp.cell(pr.project(*p)) {
-                    put(buf, r, cell, '.', trail);
+                    put(buf, r, cell, '·', trail);
                 }
             }
         }
@@ -507,6 +507,46 @@ fn draw_rect(
     }
 }
 
+/// The top of a sparkline's scale.
+pub const SPARK_MAX: u64 = 1000;
+
+/// Sparkline heights of `v` on the fixed scale `[lo, hi]` (clamped; NaN is 0).
+pub fn spark_fixed(v: &[f64], lo: f64, hi: f64) -> Vec<u64> {
+    v.iter()
+        .map(|&x| {
+            let s = ((x - lo) / (hi - lo)).clamp(0.0, 1.0);
+            if s.is_finite() {
+                (s * SPARK_MAX as f64).round() as u64
+            } else {
+                0
+            }
+        })
+        .collect()
+}
+
+/// Sparkline heights of `v` scaled to its own range, so that changes show: the lowest
+/// value gets a sliver, the highest the full height, a constant series half of it.
+pub fn spark_auto(v: &[f64]) -> Vec<u64> {
+    let finite = v.iter().copied().filter(|x| x.is_finite());
+    let lo = finite.clone().fold(f64::INFINITY, f64::min);
+    let hi = finite.fold(f64::NEG_INFINITY, f64::max);
+    if lo >= hi {
+        return v
+            .iter()
+            .map(|x| if x.is_finite() { SPARK_MAX / 2 } else { 0 })
+            .collect();
+    }
+    v.iter()
+        .map(|&x| {
+            if x.is_finite() {
+                1 + ((x - lo) / (hi - lo) * (SPARK_MAX - 1) as f64).round() as u64
+            } else {
+                0
+            }
+        })
+        .collect()
+}
+
 fn fmt_opt(x: Option<f64>, unit: &str) -> String {
     x.map_or("-".to_string(), |v| format!("{v:.2}{unit}"))
 }
@@ -588,54 +628,43 @@ fn draw_panel(scene: &Scene, f: &Frame, st: &ViewState, map: Rect, r: Rect, buf:
     let spark_h = ((remaining / 4).saturating_sub(1)).clamp(0, 3);
     let hist = &scene.history;
     let width = w as usize;
-    let take = |g: &dyn Fn(&super::model::Figures) -> f64| -> Vec<u64> {
+    let window = |g: &dyn Fn(&super::model::Figures) -> f64| -> Vec<f64> {
         let start = hist.len().saturating_sub(width);
-        hist.iter()
-            .skip(start)
-            .map(|h| (g(h).max(0.0) * 1000.0) as u64)
-            .collect()
+        hist.iter().skip(start).map(g).collect()
     };
-    let figs: [(String, Vec<u64>, Option<u64>, Color); 4] = [
+    let figs: [(String, Vec<u64>, Color); 4] = [
         (
             format!("ψ_scal {:.3}", f.psi_scal),
-            take(&|h| (h.psi_scal + 1.0) / 2.0),
-            Some(1000),
+            spark_fixed(&window(&|h| h.psi_scal), 0.0, 1.0),
             Color::Green,
         ),
         (
             format!("ψ_vel {:.2} m/s", f.psi_vel),
-            take(&|h| h.psi_vel),
-            None,
+            spark_auto(&window(&|h| h.psi_vel)),
             Color::Cyan,
         ),
         (
             format!("min dist {}", fmt_opt(f.min_dist, " m")),
-            take(&|h| h.min_dist.unwrap_or(0.0)),
-            None,
+            spark_auto(&window(&|h| h.min_dist.unwrap_or(f64::NAN))),
             Color::Yellow,
         ),
         (
             format!("collisions {}", f.collisions),
-            take(&|h| h.collisions as f64),
-            None,
+            spark_auto(&window(&|h| h.collisions as f64)),
             Color::Red,
         ),
     ];
-    for (title, data, max, color) in figs {
+    for (title, data, color) in figs {
         if y >= r.bottom() {
             break;
         }
         put_str(buf, x, y, &title, w, label);
         y += 1;
         if spark_h > 0 && y + spark_h <= r.bottom() {
-            let mut sp = Sparkline::default()
+            let sp = Sparkline::default()
                 .data(&data)
+                .max(SPARK_MAX)
                 .style(Style::default().fg(color));
-            if let Some(m) = max {
-                sp = sp.max(m);
-            } else {
-                sp = sp.max(data.iter().copied().max().unwrap_or(1).max(1));
-            }
             sp.render(Rect::new(x, y, w, spark_h), buf);
             y += spark_h;
         }
@@ -880,7 +909,7 @@ mod tests {
             (1..23)
                 .map(|y| {
                     (0..80 - PANEL)
-                        .filter(|&x| b[(x, y)].symbol() == ".")
+                        .filter(|&x| b[(x, y)].symbol() == "·")
                         .count()
                 })
                 .sum::<usize>()
@@ -909,6 +938,18 @@ mod tests {
         assert_eq!(scale_bar(2.0, 12), "├────────┤ 20 m");
         assert_eq!(scale_bar(0.5, 12), "├────────┤ 5 m");
         assert!(scale_bar(1e-3, 12).ends_with("1 cm"));
+    }
+
+    #[test]
+    fn sparklines_scale_to_show_change() {
+        assert_eq!(
+            spark_fixed(&[0.0, 0.5, 1.0, 2.0, -1.0, f64::NAN], 0.0, 1.0),
+            vec![0, 500, 1000, 1000, 0, 0]
+        );
+        assert_eq!(spark_auto(&[2.0, 3.0, 4.0]), vec![1, 501, 1000]);
+        assert_eq!(spark_auto(&[7.0, 7.0]), vec![500, 500]);
+        assert_eq!(spark_auto(&[f64::NAN, 1.0, 2.0]), vec![0, 1, 1000]);
+        assert_eq!(spark_auto(&[]), Vec::<u64>::new());
     }
 
     #[test]

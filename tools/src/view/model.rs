@@ -146,7 +146,7 @@ impl Figures {
 /// Sparkline points kept (more than any panel is wide).
 pub const HISTORY: usize = 400;
 /// Past positions kept per agent for trails.
-pub const TRAIL: usize = 40;
+pub const TRAIL: usize = 16;
 
 /// The frame on display with its recent past.
 #[derive(Debug, Clone, Default)]
