@@ -149,7 +149,7 @@ impl Live {
                         )
                     });
                 }
-                self.detach();
+                self.abandon();
                 return last.or(newest);
             }
         }
@@ -192,6 +192,21 @@ impl Live {
     pub fn detach(&mut self) {
         self.sub = None;
         self.node = None;
+    }
+
+    /// Lets go of a run whose world died, without dropping the iceoryx2 objects: a
+    /// dropped port that turns out to be the service's last user removes the service's
+    /// files by name, and by then those names may belong to a restarted world's fresh
+    /// service. What is left in memory goes with this process; what is left in
+    /// `/dev/shm` goes with the supervisor's cleanup of the dead world (or with
+    /// [`Live::clean_if_over`]).
+    fn abandon(&mut self) {
+        if let Some(s) = self.sub.take() {
+            std::mem::forget(s);
+        }
+        if let Some(n) = self.node.take() {
+            std::mem::forget(n);
+        }
     }
 
     /// After the viewer is done: if the run is over (supervisor and world gone), removes
