@@ -401,7 +401,7 @@ fn draw_map(scene: &Scene, f: &Frame, st: &ViewState, r: Rect, buf: &mut Buffer)
             for k in 0..steps {
                 let a = k as f64 / steps as f64 * std::f64::consts::TAU;
                 if let Some(cell) = vp.cell((c.0 + radius * a.cos(), c.1 + radius * a.sin())) {
-                    put(buf, r, cell, '·', Style::default().fg(Color::Magenta));
+                    put(buf, r, cell, 'o', Style::default().fg(Color::Magenta));
                 }
             }
             if let Some(cell) = vp.cell(c) {
@@ -931,6 +931,33 @@ mod tests {
         let (c, r) = vp.cell((0.0, 30.0)).unwrap();
         assert_eq!(buf[(c, r + 1)].symbol(), "↗", "{}", text(&buf));
         assert!(text(&buf).contains("side view x-z"));
+    }
+
+    #[test]
+    fn a_target_is_drawn_to_scale_with_its_centre() {
+        let mut f = frame(vec![agent(
+            [-100.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            AgentState::Active,
+        )]);
+        f.scenery = Scenery::Target {
+            pos: [0.0, 0.0, 0.0],
+            r: 6.5,
+        };
+        let mut scene = Scene::default();
+        scene.push(f);
+        let st = ViewState::new("x");
+        let area = Rect::new(0, 0, 80, 24);
+        let mut buf = Buffer::empty(area);
+        draw(&scene, &st, &RunStatus::Live, area, &mut buf);
+        let vp = Viewport::fit(scene.frame.as_ref().unwrap(), &st, 80 - PANEL, 22);
+        let (c, r) = vp.cell((0.0, 0.0)).unwrap();
+        assert_eq!(buf[(c, r + 1)].symbol(), "+");
+        let (c, r) = vp.cell((6.4, 0.0)).unwrap();
+        assert_eq!(buf[(c, r + 1)].symbol(), "o", "{}", text(&buf));
+        let (c, r) = vp.cell((-100.0, 0.0)).unwrap();
+        assert_eq!(buf[(c, r + 1)].symbol(), "→");
+        assert!(!text(&buf).contains('┌'), "no arena in a target run");
     }
 
     #[test]
