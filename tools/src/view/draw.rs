@@ -297,6 +297,10 @@ fn draw_title(scene: &Scene, st: &ViewState, status: &RunStatus, r: Rect, buf: &
     let (badge, style) = match status {
         RunStatus::Waiting => ("WAITING".to_string(), Style::default().fg(Color::Yellow)),
         RunStatus::Live => ("LIVE".to_string(), Style::default().fg(Color::Green)),
+        RunStatus::Silent(secs) => (
+            format!("NO FRAME FOR {secs} s"),
+            Style::default().fg(Color::Black).bg(Color::Yellow),
+        ),
         RunStatus::Ended { interrupted: false } => (
             "RUN ENDED (completed) - q quits".to_string(),
             Style::default().fg(Color::Black).bg(Color::Yellow),
@@ -863,6 +867,7 @@ mod tests {
                 "RUN ENDED (completed)",
             ),
             (RunStatus::Died("world gone".into()), "RUN DIED: world gone"),
+            (RunStatus::Silent(4), "NO FRAME FOR 4 s"),
             (
                 RunStatus::Replay {
                     playing: true,

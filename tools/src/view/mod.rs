@@ -34,6 +34,8 @@ pub struct ViewArgs {
 
 /// The shortest time between two redraws (30 frames per second at most).
 const FRAME: Duration = Duration::from_millis(33);
+/// A live run without a frame for this long is shown as silent.
+const SILENCE: Duration = Duration::from_secs(2);
 
 /// What to watch, before anything is attached.
 enum Target {
@@ -331,7 +333,12 @@ fn event_loop(
                         scene.push(f);
                     }
                 }
-                l.status().clone()
+                match l.status() {
+                    RunStatus::Live if l.silence() >= SILENCE => {
+                        RunStatus::Silent(l.silence().as_secs())
+                    }
+                    s => s.clone(),
+                }
             }
             Source::Replay(rec, _) => {
                 let p = player.as_mut().expect("replay has a player");

@@ -193,6 +193,8 @@ pub enum RunStatus {
     /// Attached, no frame yet.
     Waiting,
     Live,
+    /// Attached, but no frame for this many seconds (a stalled or paused world).
+    Silent(u64),
     /// The world sent its last frame.
     Ended {
         interrupted: bool,
