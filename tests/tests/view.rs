@@ -381,6 +381,18 @@ fn ten_viewers_come_and_go_without_a_trace_and_one_sees_the_run_die() {
         tmux.wait_for(10, "a live frame", |s| {
             s.contains("LIVE") && s.contains("ψ_scal")
         });
+        if k == 7 {
+            // The terminal goes away (SIGHUP): the viewer lets go all the same.
+            let v = viewer_pids(&id);
+            assert_eq!(v.len(), 1, "{v:?}");
+            drop(tmux);
+            let until = Instant::now() + Duration::from_secs(5);
+            while swarm_e2e::pids_with(&["view", &id]).contains(&v[0]) {
+                assert!(Instant::now() < until, "the viewer outlived its terminal");
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            continue;
+        }
         if k == 4 {
             // A viewer killed outright leaves its node behind; the next viewer removes it.
             let v = viewer_pids(&id);

@@ -252,7 +252,20 @@ fn install_signals() {
 }
 
 fn signalled() -> bool {
-    crate::signals::interrupted() || HANGUP.load(Ordering::SeqCst)
+    crate::signals::interrupted() || HANGUP.load(Ordering::SeqCst) || terminal_gone()
+}
+
+/// Whether the terminal hung up (its emulator or tmux server went away). Not every
+/// such end sends this process a SIGHUP, and crossterm then only reads end-of-file.
+fn terminal_gone() -> bool {
+    let mut fds = [libc::pollfd {
+        fd: 0,
+        events: 0,
+        revents: 0,
+    }];
+    // SAFETY: poll on a local array of one descriptor, without waiting.
+    let n = unsafe { libc::poll(fds.as_mut_ptr(), 1, 0) };
+    n > 0 && fds[0].revents & (libc::POLLHUP | libc::POLLERR | libc::POLLNVAL) != 0
 }
 
 /// Entry point of `swarm view`.
@@ -278,7 +291,9 @@ pub fn run(args: &ViewArgs) -> Result<()> {
     let mut terminal = ratatui::try_init()
         .map_err(|e| SwarmError::Failed(anyhow::anyhow!("cannot set up the terminal: {e}")))?;
     let result = event_loop(&mut terminal, &mut source, &title, args.speed);
-    ratatui::restore();
+    // Not `restore()`: it reports a failure on stderr, which panics on a hung-up
+    // terminal. Nothing is left to restore there anyway.
+    let _ = ratatui::try_restore();
     let closing = match &mut source {
         Source::Live(l, id) => {
             let s = l.status().clone();
@@ -301,7 +316,7 @@ pub fn run(args: &ViewArgs) -> Result<()> {
         Source::Replay(..) => None,
     };
     if let Some(c) = closing {
-        eprintln!("swarm view: {c}");
+        let _ = writeln!(std::io::stderr(), "swarm view: {c}");
     }
     result
 }
@@ -370,26 +385,51 @@ fn event_loop(
         terminal
             .draw(|f| draw::draw(&scene, &st, &status, f.area(), f.buffer_mut()))
             .map_err(io)?;
-        // Input, until the next frame is due.
+        // Input, until the next frame is due. The wait is ours (on the terminal's
+        // descriptor), and crossterm is only asked without waiting, once the terminal
+        // is known to be there: crossterm 0.29 spins forever on a hung-up terminal.
         let until = last_tick + FRAME;
-        while let Some(left) = until.checked_duration_since(Instant::now()) {
-            if !event::poll(left).map_err(io)? {
-                break;
+        'input: while let Some(left) = until.checked_duration_since(Instant::now()) {
+            if terminal_gone() {
+                return Ok(());
             }
-            match event::read().map_err(io)? {
-                Event::Key(k) => {
-                    let Some(a) = action_of(&k) else { continue };
-                    if a == Action::Quit {
-                        return Ok(());
+            let input = wait_for_input(left);
+            if terminal_gone() {
+                return Ok(());
+            }
+            while event::poll(Duration::ZERO).map_err(io)? {
+                match event::read().map_err(io)? {
+                    Event::Key(k) => {
+                        let Some(a) = action_of(&k) else { continue };
+                        if a == Action::Quit {
+                            return Ok(());
+                        }
+                        apply(a, &mut st, &scene, terminal, player.as_mut());
+                        break 'input;
                     }
-                    apply(a, &mut st, &scene, terminal, player.as_mut());
-                    break;
+                    Event::Resize(..) => break 'input,
+                    _ => {}
                 }
-                Event::Resize(..) => break,
-                _ => {}
+            }
+            if !input {
+                break;
             }
         }
     }
+}
+
+/// Waits up to `d` for input on the terminal (or its hang-up, or a signal such as
+/// SIGWINCH); returns whether the terminal has something to read.
+fn wait_for_input(d: Duration) -> bool {
+    let mut fds = [libc::pollfd {
+        fd: 0,
+        events: libc::POLLIN,
+        revents: 0,
+    }];
+    let ms = d.as_millis().clamp(1, 1000) as libc::c_int;
+    // SAFETY: poll on a local array of one descriptor.
+    let n = unsafe { libc::poll(fds.as_mut_ptr(), 1, ms) };
+    n > 0 && fds[0].revents & libc::POLLIN != 0
 }
 
 fn apply(
