@@ -158,7 +158,10 @@ fn bad_command_line_arguments_exit_2_and_say_what_is_valid() {
         (&["run", "--seed", "1.5"], "seed"),
         (&["run", "--hostile", "99"], "--hostile 99"),
         (&["run", "--mode", "realtime", "--in-process"], "in-process"),
-        (&["run", "--in-process", "--world-restart"], "--world-restart"),
+        (
+            &["run", "--in-process", "--world-restart"],
+            "--world-restart",
+        ),
         (&["soak", "--sample", "0"], "--sample"),
         (&["soak", "--kill-every", "often"], "--kill-every"),
         (
