@@ -141,6 +141,7 @@ fn a_short_soak_with_kills_and_stalls_passes_and_says_what_happened() {
     let summary = json(&out, "summary.json");
     assert_eq!(summary["engine"], "realtime");
     assert_eq!(summary["restarts"].as_u64().unwrap() as usize, kills.len());
+    assert_eq!(summary["world_restarts"], 0);
     assert!(v["leftover_shm_entries"].as_array().unwrap().is_empty());
     assert!(v["leftover_processes"].as_array().unwrap().is_empty());
     // The supervisor was this test's child: its pid prefixes the run's files.
@@ -268,6 +269,7 @@ fn a_killed_world_is_restarted_from_its_resume_point_and_the_files_go_on() {
     }
     let summary = json(&out, "summary.json");
     assert_eq!(summary["records"], 121);
+    assert_eq!(summary["world_restarts"], 1);
     assert_eq!(summary["status"], "completed");
     assert!(v["leftover_shm_entries"].as_array().unwrap().is_empty());
     assert!(v["leftover_processes"].as_array().unwrap().is_empty());

@@ -39,6 +39,8 @@ pub struct Summary {
     pub messages: Messages,
     pub rejected_commands: u64,
     pub restarts: u64,
+    /// World processes restarted from a resume point (`--world-restart`).
+    pub world_restarts: u32,
     /// First recorded time at which every agent was within 2 r_CoM of the target.
     pub target_reached_s: Option<f64>,
     /// Means over the flocking state of target tracking: `steady_after <= t <
@@ -83,6 +85,7 @@ impl Summary {
             },
             rejected_commands: r.world.rejected_commands,
             restarts,
+            world_restarts: 0,
             target_reached_s: r.record.target_reached_s,
             psi_scal_flocking_mean: r.record.psi_scal_flocking_mean,
             psi_vel_flocking_mean: r.record.psi_vel_flocking_mean,

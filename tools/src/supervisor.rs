@@ -536,7 +536,8 @@ pub fn run_watched(
         ClockMode::Lockstep => "lockstep",
         ClockMode::Realtime => "realtime",
     };
-    let summary = Summary::new(cfg, engine, &report, run.restarts);
+    let mut summary = Summary::new(cfg, engine, &report, run.restarts);
+    summary.world_restarts = run.world_restarts;
     summary.write(dir)?;
     run.event(&format!("run {}", report.status));
     if interrupted {
