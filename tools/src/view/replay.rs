@@ -23,15 +23,8 @@ pub struct Recording {
     pub cfg: Config,
 }
 
-/// One row of `metrics.csv`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MetricsRow {
-    pub t: f64,
-    pub psi_scal: f64,
-    pub psi_vel: f64,
-    pub min_dist: Option<f64>,
-    pub collisions: u64,
-}
+/// One row of `metrics.csv`, as the recorder writes it.
+pub use swarm_world::record::MetricsRow;
 
 /// Frame times, agents per frame, and `[x, y, z, vx, vy, vz]` frame-major.
 pub type Trajectory = (Vec<f64>, usize, Vec<[f64; 6]>);
@@ -145,16 +138,21 @@ pub fn parse_metrics(text: &str) -> Result<Vec<MetricsRow>, String> {
             }
             return Err(format!("line {n}: {} fields, expected 6", f.len()));
         }
-        let min_dist = if f[3].trim().is_empty() {
-            None
-        } else {
-            Some(num(f[3], "min_dist", n)?)
+        let opt = |k: usize, name: &str| -> Result<Option<f64>, String> {
+            if f[k].trim().is_empty() {
+                Ok(None)
+            } else {
+                num(f[k], name, n).map(Some)
+            }
         };
+        let min_dist = opt(3, "min_dist")?;
+        let mean_nn_dist = opt(4, "mean_nn_dist")?;
         out.push(MetricsRow {
             t: num(f[0], "t", n)?,
             psi_scal: num(f[1], "psi_scal", n)?,
             psi_vel: num(f[2], "psi_vel", n)?,
             min_dist,
+            mean_nn_dist,
             collisions: f[5]
                 .trim()
                 .parse()
@@ -395,6 +393,7 @@ mod tests {
                     psi_scal: 0.1,
                     psi_vel: 0.5,
                     min_dist: Some(2.8),
+                    mean_nn_dist: Some(4.0),
                     collisions: 0,
                 },
                 MetricsRow {
@@ -402,6 +401,7 @@ mod tests {
                     psi_scal: 0.2,
                     psi_vel: 0.5,
                     min_dist: Some(2.7),
+                    mean_nn_dist: Some(4.1),
                     collisions: 1,
                 },
             ],
