@@ -101,10 +101,15 @@ fn split_run_id(s: &str) -> Option<(&str, u32)> {
 /// prefix and root, no dead-node scans on creation, destruction or open (they cost
 /// O(nodes) each; the world cleans dead agents itself), small expired-connection buffers.
 pub fn iceoryx_config(run: &RunId) -> Result<Config, String> {
+    iceoryx_config_at(&run.prefix(), &format!("{}/", run.root().display()))
+}
+
+/// [`iceoryx_config`] for any prefix and root directory (`root` ends with `/`): the
+/// raw ping-pong baseline of `swarm bench` measures iceoryx2 with the run's settings.
+pub fn iceoryx_config_at(prefix: &str, root: &str) -> Result<Config, String> {
     let mut cfg = Config::default();
     cfg.global.prefix =
-        FileName::new(run.prefix().as_bytes()).map_err(|e| format!("bad prefix: {e:?}"))?;
-    let root = format!("{}/", run.root().display());
+        FileName::new(prefix.as_bytes()).map_err(|e| format!("bad prefix: {e:?}"))?;
     cfg.global
         .set_root_path(&Path::new(root.as_bytes()).map_err(|e| format!("bad root path: {e:?}"))?);
     cfg.global.node.cleanup_dead_nodes_on_creation = false;

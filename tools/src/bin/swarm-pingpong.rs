@@ -52,19 +52,9 @@ fn err<E: core::fmt::Debug>(what: &'static str) -> impl FnOnce(E) -> String {
     move |e| format!("{what}: {e:?}")
 }
 
-/// The per-run iceoryx2 configuration, built in code.
+/// The per-run iceoryx2 configuration, built in code with the emulator's settings.
 fn make_config(prefix: &str, root: &str) -> Res<Config> {
-    let mut cfg = Config::default();
-    cfg.global.prefix = FileName::new(prefix.as_bytes()).map_err(err("prefix"))?;
-    cfg.global
-        .set_root_path(&Path::new(root.as_bytes()).map_err(err("root path"))?);
-    cfg.global.node.cleanup_dead_nodes_on_creation = false;
-    cfg.global.node.cleanup_dead_nodes_on_destruction = false;
-    cfg.global.service.cleanup_dead_nodes_on_open = false;
-    cfg.defaults
-        .publish_subscribe
-        .subscriber_expired_connection_buffer = 2;
-    Ok(cfg)
+    swarm_common::ipc::iceoryx_config_at(prefix, root)
 }
 
 type PubSub =
