@@ -305,21 +305,28 @@ impl Run<'_> {
         Ok(None)
     }
 
+    /// Forgets the agent processes that have exited (without reporting them) and returns
+    /// the ids of those still running.
+    fn still_running(&mut self) -> Vec<usize> {
+        let mut left = Vec::new();
+        for (id, a) in self.agents.iter_mut().enumerate() {
+            if let Some(c) = a.child.as_mut() {
+                match c.try_wait() {
+                    Ok(Some(_)) | Err(_) => a.child = None,
+                    Ok(None) => left.push(id),
+                }
+            }
+        }
+        left
+    }
+
     /// After the world died: the agents notice by themselves (they watch its pid) and
     /// exit. Waits up to `limit` for that and logs how long it took, or who was left.
     fn await_orphans(&mut self, limit: Duration) {
         self.stopping = true;
         let since = Instant::now();
         loop {
-            let mut left = Vec::new();
-            for (id, a) in self.agents.iter_mut().enumerate() {
-                if let Some(c) = a.child.as_mut() {
-                    match c.try_wait() {
-                        Ok(Some(_)) | Err(_) => a.child = None,
-                        Ok(None) => left.push(id),
-                    }
-                }
-            }
+            let left = self.still_running();
             if left.is_empty() {
                 let s = since.elapsed().as_secs_f64();
                 self.event(&format!(
@@ -352,16 +359,7 @@ impl Run<'_> {
         }
         let until = Instant::now() + grace;
         loop {
-            let mut left = 0;
-            for a in &mut self.agents {
-                if let Some(c) = a.child.as_mut() {
-                    match c.try_wait() {
-                        Ok(Some(_)) | Err(_) => a.child = None,
-                        Ok(None) => left += 1,
-                    }
-                }
-            }
-            if left == 0 {
+            if self.still_running().is_empty() {
                 return;
             }
             if Instant::now() >= until {
