@@ -130,6 +130,20 @@ pub struct WorldStats {
     pub late_ticks: u64,
 }
 
+/// A GPS error drawn from the stationary law of the inner noise (Appendix B): zero
+/// when the noise is off, else per axis position then velocity from `rng`.
+fn stationary_gps_error(p: &GpsParams, dims: usize, rng: &mut SimRng) -> GpsError {
+    let mut e = GpsError::default();
+    if !p.is_off() {
+        let (sx, sv) = p.stationary_std();
+        for k in 0..dims {
+            e.pos[k] = sx * rng.sample::<f64, _>(StandardNormal);
+            e.vel[k] = sv * rng.sample::<f64, _>(StandardNormal);
+        }
+    }
+    e
+}
+
 /// The world: true states, noise processes, radio, and agent slots.
 pub struct World {
     cfg: Config,
@@ -162,22 +176,12 @@ impl World {
         let dims = cfg.dims();
         let (pos, vel) = initial_state(cfg)?;
         let gps_p = GpsParams::from_sigma(cfg.robot.gps_sigma);
-        let (sx, sv) = gps_p.stationary_std();
         let mut gps_rng: Vec<SimRng> = (0..n)
             .map(|i| stream(cfg.seed, Stream::Gps, i as u64))
             .collect();
         let gps = gps_rng
             .iter_mut()
-            .map(|r| {
-                let mut e = GpsError::default();
-                if !gps_p.is_off() {
-                    for k in 0..dims {
-                        e.pos[k] = sx * r.sample::<f64, _>(StandardNormal);
-                        e.vel[k] = sv * r.sample::<f64, _>(StandardNormal);
-                    }
-                }
-                e
-            })
+            .map(|r| stationary_gps_error(&gps_p, dims, r))
             .collect();
         let collisions = CollisionTracker::new(cfg.metrics.collision_distance, dims, &pos);
         let mut radio = RadioMedium::new(RadioParams::from_config(cfg), cfg.seed, n);
@@ -566,15 +570,8 @@ impl World {
             self.gps_rng[i] = stream(seed, Stream::Gps, i as u64);
             self.outer_rng[i] = stream(seed, Stream::Outer, i as u64);
         }
-        let (sx, sv) = self.gps_p.stationary_std();
         for (e, r) in self.gps.iter_mut().zip(&mut self.gps_rng) {
-            *e = GpsError::default();
-            if !self.gps_p.is_off() {
-                for k in 0..self.ip.dims {
-                    e.pos[k] = sx * r.sample::<f64, _>(StandardNormal);
-                    e.vel[k] = sv * r.sample::<f64, _>(StandardNormal);
-                }
-            }
+            *e = stationary_gps_error(&self.gps_p, self.ip.dims, r);
         }
         self.step = p.step;
         self.pos = p.pos.iter().map(|&a| v3(a)).collect();
