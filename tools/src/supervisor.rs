@@ -400,6 +400,28 @@ pub fn run(cfg: &Config, dir: &Path, opts: &Options) -> Result<Summary> {
     run_watched(cfg, dir, opts, None)
 }
 
+/// Ignores SIGPIPE while it lives and restores the previous disposition after. The
+/// supervisor writes to its world's stdin; a world that has just exited must show as a
+/// failed write (handled by `tell_world`), not kill the supervisor, whatever the command
+/// chose for its own stdout (user commands take SIGPIPE's default, see `main.rs`).
+struct SigpipeIgnored(libc::sighandler_t);
+
+impl SigpipeIgnored {
+    fn new() -> Self {
+        // SAFETY: setting a signal's disposition to SIG_IGN.
+        SigpipeIgnored(unsafe { libc::signal(libc::SIGPIPE, libc::SIG_IGN) })
+    }
+}
+
+impl Drop for SigpipeIgnored {
+    fn drop(&mut self) {
+        if self.0 != libc::SIG_ERR {
+            // SAFETY: restoring the disposition `new` replaced.
+            unsafe { libc::signal(libc::SIGPIPE, self.0) };
+        }
+    }
+}
+
 /// [`run`] with a [`Watch`] that sees the run as it goes.
 pub fn run_watched(
     cfg: &Config,
@@ -407,6 +429,7 @@ pub fn run_watched(
     opts: &Options,
     mut watch: Option<&mut dyn Watch>,
 ) -> Result<Summary> {
+    let _sigpipe = SigpipeIgnored::new();
     let ns = ipc::namespace().map_err(SwarmError::BadInput)?;
     // Children get an absolute path: they may resolve it from elsewhere.
     let abs =
