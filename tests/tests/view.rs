@@ -463,7 +463,18 @@ fn a_lockstep_run_is_byte_identical_with_a_viewer_attached_and_replays() {
     wait_until_joined(&tmp.path().join("watched"));
     let id = run_id_of(pid);
     let tmux = Tmux::start("lockstep", 80, 24, &view_command(&id, ""));
-    let s = tmux.wait_for(20, "the end of the watched run", |s| {
+    // How long the run takes depends on the machine's load: wait for it to end (a hung
+    // run fails here), then for the viewer to show that end.
+    let until = Instant::now() + Duration::from_secs(180);
+    let status = loop {
+        if let Some(st) = run.0.try_wait().unwrap() {
+            break st;
+        }
+        assert!(Instant::now() < until, "the watched run did not end");
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    assert!(status.success());
+    let s = tmux.wait_for(10, "the end of the watched run", |s| {
         s.contains("RUN ENDED")
     });
     assert!(s.contains("RUN ENDED (completed)"), "{s}");
@@ -472,7 +483,6 @@ fn a_lockstep_run_is_byte_identical_with_a_viewer_attached_and_replays() {
         "the last frame is shown:\n{s}"
     );
     assert!(s.contains("lockstep"), "{s}");
-    assert!(run.0.wait().unwrap().success());
     tmux.keys(&["q"]);
     let s = tmux.wait_exit();
     assert_terminal_restored(&s);
