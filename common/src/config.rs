@@ -49,6 +49,28 @@ pub enum Phase {
     Random,
 }
 
+/// When a robot's radio broadcast leaves, and what it carries (DESIGN §3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BroadcastAt {
+    /// At the sensing instant, carrying the fix the robot sensed (the paper's
+    /// `x_j(t − t_del)`: with `t_del = 0` and synchronous clocks every agent uses its
+    /// neighbours' measurements of the same instant). The world sends it.
+    Sense,
+    /// When the agent's command is committed, carrying the broadcast the agent put in
+    /// its command (a robot whose radio is driven by its control loop, after it computes).
+    Command,
+}
+
+impl BroadcastAt {
+    pub fn name(self) -> &'static str {
+        match self {
+            BroadcastAt::Sense => "sense",
+            BroadcastAt::Command => "command",
+        }
+    }
+}
+
 /// The robot model of Section 2 and Eq. (1).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -94,6 +116,8 @@ pub struct Radio {
     pub loss: f64,
     /// A neighbour is forgotten when its last message arrived longer ago than this (s).
     pub neighbour_timeout: f64,
+    /// When a broadcast leaves: at the sensing instant or when the command is committed.
+    pub broadcast_at: BroadcastAt,
 }
 
 impl Default for Radio {
@@ -104,6 +128,7 @@ impl Default for Radio {
             jitter: 0.0,
             loss: 0.0,
             neighbour_timeout: 1.0,
+            broadcast_at: BroadcastAt::Sense,
         }
     }
 }
@@ -464,6 +489,11 @@ pub const KEYS: &[KeySpec] = &[
         key: "radio.neighbour_timeout",
         kind: positive(1e6),
         meaning: "neighbour table timeout",
+    },
+    KeySpec {
+        key: "radio.broadcast_at",
+        kind: Kind::Choice(&["sense", "command"]),
+        meaning: "when a broadcast leaves",
     },
     KeySpec {
         key: "flocking.v_flock",
@@ -859,6 +889,14 @@ impl Config {
                 self.robot.sensor_period
             ));
         }
+        if dt > self.robot.tau_ctrl {
+            return inconsistent(format!(
+                "clock.dt = {dt} exceeds robot.tau_ctrl = {}: explicit Euler on Eq. (1) overshoots \
+                 (the velocity error is multiplied by 1 - clock.dt/robot.tau_ctrl each step); \
+                 clock.dt must be <= robot.tau_ctrl",
+                self.robot.tau_ctrl
+            ));
+        }
         if self.duration < dt {
             return inconsistent(format!(
                 "duration = {} is shorter than clock.dt = {dt}",
@@ -1034,6 +1072,35 @@ mod tests {
 
     fn err(text: &str) -> String {
         Config::from_toml(text).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_step_longer_than_tau_ctrl_is_refused_naming_both_keys() {
+        // Euler multiplies the velocity error by 1 - dt/τ each step: dt = τ is the last
+        // step that does not overshoot, so it is accepted, and anything longer is not.
+        let ok = Config::from_toml(
+            "[robot]\ntau_ctrl = 0.05\nsensor_period = 0.2\n[clock]\ndt = 0.05\n",
+        );
+        assert!(ok.is_ok(), "{ok:?}");
+        let e = err("[robot]\ntau_ctrl = 0.04\n[clock]\ndt = 0.05\n");
+        assert!(
+            e.contains("clock.dt = 0.05")
+                && e.contains("robot.tau_ctrl = 0.04")
+                && e.contains("<= robot.tau_ctrl"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn broadcast_at_defaults_to_the_sensing_instant_and_takes_command() {
+        assert_eq!(Config::default().radio.broadcast_at, BroadcastAt::Sense);
+        let c = Config::from_toml("[radio]\nbroadcast_at = \"command\"\n").unwrap();
+        assert_eq!(c.radio.broadcast_at, BroadcastAt::Command);
+        let e = err("[radio]\nbroadcast_at = \"later\"\n");
+        assert!(
+            e.contains("radio.broadcast_at") && e.contains("sense, command"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -102,6 +102,23 @@ fn lockstep_processes_reproduce_in_process_bit_for_bit() {
             "scenario=target",
         ],
     );
+    // Both broadcast semantics, with zero delay where they differ most.
+    for at in ["sense", "command"] {
+        assert_processes_match_in_process(
+            t,
+            &format!("flock10-{at}-zero-delay"),
+            &[
+                "--agents",
+                "10",
+                "--duration",
+                "20",
+                "--set",
+                "radio.delay=0",
+                "--set",
+                &format!("radio.broadcast_at={at}"),
+            ],
+        );
+    }
     assert_processes_match_in_process(
         t,
         "target50",

@@ -74,6 +74,9 @@ pub struct RadioMedium {
     skin: f64,
     /// (step, displacement since the build) for the step of the last broadcast.
     slack: Option<(u64, f64)>,
+    /// The last step whose deliveries were handed out: a copy due at or before it goes
+    /// straight into its recipient's inbox instead of a wheel slot already emptied.
+    delivered_through: Option<u64>,
     found: Vec<u32>,
     recipients: Vec<(u64, u32)>,
     pub stats: RadioStats,
@@ -92,6 +95,7 @@ impl RadioMedium {
             grid_built: Vec::new(),
             skin: (0.1 * p.range).max(1.0),
             slack: None,
+            delivered_through: None,
             found: Vec::new(),
             recipients: Vec::new(),
             stats: RadioStats::default(),
@@ -99,7 +103,8 @@ impl RadioMedium {
     }
 
     /// Step at which a copy sent at `step` with extra delay `extra` arrives: the first
-    /// step at or after `send + t_del + extra`, and never before `step`.
+    /// step at or after `send + t_del + extra`, and never before `step`. With zero delay
+    /// that is `step` itself: the copy reaches every tick served after the send.
     fn delivery_step(&self, step: u64, now: f64, extra: f64) -> u64 {
         let t = now + self.p.delay + extra;
         let k = (t / self.p.dt - 1e-9).ceil().max(0.0) as u64;
@@ -170,10 +175,30 @@ impl RadioMedium {
                 group.push(self.recipients[i].1);
                 i += 1;
             }
-            self.wheel[(k % len) as usize].push(Delivery {
+            let d = Delivery {
                 msg,
                 recipients: group,
-            });
+            };
+            if self.delivered_through.is_some_and(|done| k <= done) {
+                // This step's deliveries are already out (zero delay): arrive now.
+                self.hand_out(&d, now);
+            } else {
+                self.wheel[(k % len) as usize].push(d);
+            }
+        }
+    }
+
+    /// Puts one delivery into its listening recipients' inboxes, stamped `arrived_at`.
+    fn hand_out(&mut self, d: &Delivery, arrived_at: f64) {
+        let mut m = d.msg;
+        m.arrived_at = arrived_at;
+        for &r in &d.recipients {
+            if self.listening[r as usize] {
+                self.inbox[r as usize].push(m);
+                self.stats.delivered += 1;
+            } else {
+                self.stats.dropped_down += 1;
+            }
         }
     }
 
@@ -181,23 +206,13 @@ impl RadioMedium {
     /// arrival time `now`. Called once per step, before the step's sensor ticks.
     pub fn deliver(&mut self, step: u64, now: f64) {
         let len = self.wheel.len() as u64;
-        let slot = std::mem::take(&mut self.wheel[(step % len) as usize]);
-        let arrived_at = now;
+        let mut slot = std::mem::take(&mut self.wheel[(step % len) as usize]);
         for d in &slot {
-            let mut m = d.msg;
-            m.arrived_at = arrived_at;
-            for &r in &d.recipients {
-                if self.listening[r as usize] {
-                    self.inbox[r as usize].push(m);
-                    self.stats.delivered += 1;
-                } else {
-                    self.stats.dropped_down += 1;
-                }
-            }
+            self.hand_out(d, now);
         }
-        let mut slot = slot;
         slot.clear();
         self.wheel[(step % len) as usize] = slot;
+        self.delivered_through = Some(step);
     }
 
     /// Hands agent `id` everything delivered since its last tick: `buf` is cleared and
@@ -272,13 +287,39 @@ mod tests {
 
     #[test]
     fn zero_delay_arrives_in_the_same_step() {
+        // The world's order: step 5's deliveries are handed out first, then agents
+        // broadcast during step 5. A zero-delay copy must be readable at once, not wait
+        // for the wheel slot of step 5 to come round again.
         let mut r = RadioMedium::new(params(0.0, 0.0, 0.0), 1, 2);
         let pos = vec![Vec3::zeros(), Vec3::new(1.0, 0.0, 0.0)];
-        r.broadcast(5, 0.05, 1, msg(1), &pos);
         r.deliver(5, 0.05);
+        r.broadcast(5, 0.05, 1, msg(1), &pos);
         let mut buf = Vec::new();
         r.take_inbox(0, &mut buf);
         assert_eq!(buf.len(), 1);
+        assert_eq!(buf[0].arrived_at, 0.05);
+        // Nothing is left to arrive a second time.
+        for k in 6..10 {
+            r.deliver(k, k as f64 * 0.01);
+        }
+        r.take_inbox(0, &mut buf);
+        assert!(buf.is_empty());
+        assert_eq!(r.stats.delivered, 1);
+    }
+
+    #[test]
+    fn a_one_step_delay_sent_after_delivery_arrives_next_step() {
+        let mut r = RadioMedium::new(params(0.01, 0.0, 0.0), 1, 2);
+        let pos = vec![Vec3::zeros(), Vec3::new(1.0, 0.0, 0.0)];
+        r.deliver(5, 0.05);
+        r.broadcast(5, 0.05, 1, msg(1), &pos);
+        let mut buf = Vec::new();
+        r.take_inbox(0, &mut buf);
+        assert!(buf.is_empty(), "not before t_del");
+        r.deliver(6, 0.06);
+        r.take_inbox(0, &mut buf);
+        assert_eq!(buf.len(), 1);
+        assert_eq!(buf[0].arrived_at, 0.06);
     }
 
     #[test]

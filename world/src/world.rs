@@ -2,11 +2,15 @@
 //!
 //! One step `k` (time `t = k dt`) is:
 //! 1. [`World::due_agents`] / [`World::sense`]: every agent whose sensor tick falls in
-//!    this step gets its GPS fix and the radio messages delivered since its last tick;
+//!    this step gets its GPS fix and the radio messages delivered since its last tick.
+//!    With `radio.broadcast_at = "sense"` (the paper's semantics) the first sense of a
+//!    step first puts the fix of every agent due in it on the air, so that with zero
+//!    delay the step's senses already hold each other's fixes of the same instant;
 //! 2. [`World::submit`]: the answers are validated as they arrive (from any process, in
 //!    any order) and held;
 //! 3. [`World::advance`]: held commands are committed in agent-id order (desired
-//!    velocity, next tick, broadcast into the radio), Eq. (1) is integrated for every
+//!    velocity, next tick, and with `radio.broadcast_at = "command"` the broadcast the
+//!    command carries goes into the radio), Eq. (1) is integrated for every
 //!    robot, the GPS noise moves on, collisions are counted, and the radio delivers
 //!    what falls due in step `k + 1`.
 //!
@@ -22,7 +26,7 @@ use crate::record::AgeHistogram;
 use crate::robot::{integrate, IntegrationParameters};
 use rand::RngExt;
 use rand_distr::StandardNormal;
-use swarm_common::config::Config;
+use swarm_common::config::{BroadcastAt, Config};
 use swarm_common::order::CollisionTracker;
 use swarm_common::protocol::{Command, RadioMsg, SenseHeader, PROTOCOL_VERSION};
 use swarm_common::rng::{stream, SimRng, Stream};
@@ -109,6 +113,13 @@ pub enum SlotState {
     Down,
 }
 
+impl Slot {
+    /// Whether this slot's sensor tick falls in step `k` and it may be sensed.
+    fn is_due(&self, k: u64) -> bool {
+        self.state == SlotState::Active && !self.awaiting && self.next_step <= k
+    }
+}
+
 #[derive(Debug, Clone, Copy)]
 struct Slot {
     state: SlotState,
@@ -116,6 +127,8 @@ struct Slot {
     seq: u64,
     awaiting: bool,
     sensed_step: u64,
+    /// Step of the last fix this robot put on the air (broadcast at sense).
+    emitted_step: Option<u64>,
 }
 
 /// Counters of the world.
@@ -212,6 +225,7 @@ impl World {
                     seq: 0,
                     awaiting: false,
                     sensed_step: 0,
+                    emitted_step: None,
                 };
                 n
             ],
@@ -303,9 +317,54 @@ impl World {
     pub fn due_agents(&self, out: &mut Vec<u32>) {
         out.clear();
         for (i, s) in self.slots.iter().enumerate() {
-            if s.state == SlotState::Active && !s.awaiting && s.next_step <= self.step {
+            if s.is_due(self.step) {
                 out.push(i as u32);
             }
+        }
+    }
+
+    /// The GPS fix robot `i` senses now: true state plus its receiver's error.
+    fn fix(&self, i: usize) -> ([f64; 3], [f64; 3]) {
+        (
+            arr(&(self.pos[i] + self.gps[i].pos)),
+            arr(&(self.vel[i] + self.gps[i].vel)),
+        )
+    }
+
+    /// Broadcast at sense: robot `i`'s radio sends the fix it senses in this step, to
+    /// the robots in range of its true position now.
+    fn emit_fix(&mut self, i: usize) {
+        let (pos, vel) = self.fix(i);
+        let t = self.time();
+        let msg = RadioMsg {
+            sender: i as u32,
+            _reserved: 0,
+            sent_at: t,
+            arrived_at: t,
+            pos,
+            vel,
+        };
+        self.slots[i].emitted_step = Some(self.step);
+        self.radio.broadcast(self.step, t, i as u32, msg, &self.pos);
+    }
+
+    /// Broadcast at sense, before the first sample of a step is built: every agent due
+    /// in it puts its fix on the air (in id order, so the radio's draws are canonical),
+    /// and so does agent `id` if it is sensed out of turn.
+    fn emit_fixes_before_sensing(&mut self, id: usize) {
+        if self.cfg.radio.broadcast_at != BroadcastAt::Sense {
+            return;
+        }
+        let k = self.step;
+        if self.slots[id].emitted_step != Some(k) {
+            for i in 0..self.slots.len() {
+                if self.slots[i].is_due(k) && self.slots[i].emitted_step != Some(k) {
+                    self.emit_fix(i);
+                }
+            }
+        }
+        if self.slots[id].emitted_step != Some(k) {
+            self.emit_fix(id);
         }
     }
 
@@ -318,6 +377,7 @@ impl World {
     /// radio messages. The agent now owes an answer with the returned `seq`.
     pub fn sense(&mut self, id: u32, msgs: &mut Vec<RadioMsg>) -> SenseHeader {
         let i = id as usize;
+        self.emit_fixes_before_sensing(i);
         self.radio.take_inbox(id, msgs);
         let sent = &mut self.aoi_sent[i];
         sent.clear();
@@ -334,14 +394,16 @@ impl World {
         slot.awaiting = true;
         slot.sensed_step = self.step;
         self.stats.agent_ticks += 1;
+        let seq = slot.seq;
+        let (pos, vel) = self.fix(i);
         SenseHeader {
             version: PROTOCOL_VERSION,
             agent: id,
-            seq: slot.seq,
+            seq,
             step: self.step,
             t: self.time(),
-            pos: arr(&(self.pos[i] + self.gps[i].pos)),
-            vel: arr(&(self.vel[i] + self.gps[i].vel)),
+            pos,
+            vel,
             target: arr(&self.target_position()),
             n_msgs: msgs.len() as u32,
             flags: 0,
@@ -446,7 +508,7 @@ impl World {
                 self.aoi.add(self.step.saturating_sub(sent));
             }
             self.aoi_sent[i].clear();
-            if c.broadcast.enabled != 0 {
+            if c.broadcast.enabled != 0 && self.cfg.radio.broadcast_at == BroadcastAt::Command {
                 let msg = RadioMsg {
                     sender: i as u32,
                     _reserved: 0,
@@ -727,7 +789,8 @@ mod tests {
             "the robot keeps its last valid command"
         );
         // The valid answer is still accepted, once.
-        w.submit(0, &answer(&h, [1.0, 0.0, 0.0], 0.2)).ok();
+        w.submit(0, &answer(&h, [1.0, 0.0, 0.0], 0.2))
+            .expect("the valid answer is accepted after the refusals");
         assert!(
             w.submit(0, &answer(&h, [1.0, 0.0, 0.0], 0.2)).is_err(),
             "a replay is refused"
@@ -826,6 +889,179 @@ mod tests {
         }
         let h = w.age_histogram();
         assert_eq!((h.total, h.counts[5], h.max_steps), (2, 2, 5));
+    }
+
+    /// Drives `w` for `steps` steps: every due agent is sensed and answers at once with
+    /// desired velocity 0 and its next tick `t_s` later; `seen` gets (agent, header,
+    /// messages) of every sense.
+    fn drive(w: &mut World, steps: u64, seen: &mut Vec<(u32, SenseHeader, Vec<RadioMsg>)>) {
+        let mut due = Vec::new();
+        let mut buf = Vec::new();
+        let t_s = w.config().robot.sensor_period;
+        for _ in 0..steps {
+            w.due_agents(&mut due);
+            for &id in &due.clone() {
+                let h = w.sense(id, &mut buf);
+                seen.push((id, h, buf.clone()));
+                w.submit(id, &answer(&h, [0.0; 3], h.t + t_s))
+                    .expect("a prompt answer is accepted");
+            }
+            w.advance();
+        }
+    }
+
+    #[test]
+    fn a_zero_delay_copy_reaches_a_tick_one_step_later() {
+        // Agent 0 ticks at step 0, agent 1 at step 1; with t_del = 0 agent 1's sense at
+        // step 1 holds agent 0's copy of step 0, under both broadcast semantics. (The
+        // copy used to go into the wheel slot of step 0 after step 0's deliveries were
+        // out, and so arrived at step 2.)
+        for at in [BroadcastAt::Sense, BroadcastAt::Command] {
+            let mut cfg = quiet(2);
+            cfg.radio.delay = 0.0;
+            cfg.radio.broadcast_at = at;
+            let mut w = World::new(&cfg).unwrap();
+            w.set_state(0, Vec3::zeros(), Vec3::zeros());
+            w.set_state(1, Vec3::new(10.0, 0.0, 0.0), Vec3::zeros());
+            w.join(0, 0.0);
+            w.join(1, 0.01);
+            let mut seen = Vec::new();
+            drive(&mut w, 2, &mut seen);
+            let (id, h, msgs) = &seen[1];
+            assert_eq!((*id, h.step), (1, 1), "{at:?}");
+            assert_eq!(msgs.len(), 1, "{at:?}: agent 1 at step 1 got {msgs:?}");
+            assert_eq!((msgs[0].sender, msgs[0].sent_at), (0, 0.0), "{at:?}");
+        }
+    }
+
+    /// Ages (in steps) of every message used by an n-agent sync run with t_del = `delay`.
+    fn sync_ages(at: BroadcastAt, delay: f64, steps: u64) -> AgeHistogram {
+        let mut cfg = quiet(4);
+        cfg.radio.delay = delay;
+        cfg.radio.broadcast_at = at;
+        let mut w = World::new(&cfg).unwrap();
+        for i in 0..4 {
+            w.set_state(i, Vec3::new(5.0 * i as f64, 0.0, 0.0), Vec3::zeros());
+            w.join(i, 0.0);
+        }
+        drive(&mut w, steps, &mut Vec::new());
+        w.age_histogram().clone()
+    }
+
+    #[test]
+    fn broadcast_at_sense_with_sync_clocks_gives_age_exactly_t_del() {
+        // The paper's x_j(t − t_del): t_del = 0 is the neighbours' fix of the same
+        // instant (age 0), t_del = 1 s their fix of exactly 1 s ago (100 steps).
+        for (delay, age) in [(0.0, 0), (1.0, 100)] {
+            let h = sync_ages(BroadcastAt::Sense, delay, 401);
+            assert!(h.total > 0);
+            assert_eq!(
+                (h.counts[age], h.max_steps),
+                (h.total, age as u64),
+                "t_del = {delay}: every message used has age {age} steps"
+            );
+        }
+        // Broadcast at command: a zero-delay message waits for the next tick, t_s.
+        let h = sync_ages(BroadcastAt::Command, 0.0, 401);
+        assert_eq!((h.counts[20], h.max_steps), (h.total, 20));
+    }
+
+    #[test]
+    fn with_zero_delay_a_sync_sense_holds_every_neighbours_fix_of_that_instant() {
+        let mut cfg = quiet(3);
+        cfg.robot.gps_sigma = 0.5;
+        cfg.radio.delay = 0.0;
+        let mut w = World::new(&cfg).unwrap();
+        for i in 0..3 {
+            w.join(i, 0.0);
+        }
+        let mut seen = Vec::new();
+        drive(&mut w, 21, &mut seen);
+        // Steps 0 and 20: each agent holds the two others' fixes sensed in that step.
+        assert_eq!(seen.len(), 6);
+        for (id, h, msgs) in &seen {
+            let senders: Vec<u32> = msgs.iter().map(|m| m.sender).collect();
+            let others: Vec<u32> = (0..3).filter(|j| j != id).collect();
+            assert_eq!(senders, others, "agent {id} at step {}", h.step);
+            for m in msgs {
+                let (_, theirs, _) = seen
+                    .iter()
+                    .find(|(j, o, _)| *j == m.sender && o.step == h.step)
+                    .unwrap();
+                assert_eq!((m.pos, m.vel, m.sent_at), (theirs.pos, theirs.vel, h.t));
+            }
+        }
+    }
+
+    #[test]
+    fn range_is_decided_at_send_time() {
+        // t_del = 1 s. Agent 0 sends at step 0 from the origin: agent 1 is 40 m away (in
+        // range) and leaves to 500 m right after; agent 2 is 500 m away and comes to
+        // 10 m right after. At step 100 agent 1 holds the copy, agent 2 does not.
+        for at in [BroadcastAt::Sense, BroadcastAt::Command] {
+            let mut cfg = quiet(3);
+            cfg.radio.broadcast_at = at;
+            let mut w = World::new(&cfg).unwrap();
+            let far = Vec3::new(500.0, 0.0, 0.0);
+            w.set_state(0, Vec3::zeros(), Vec3::zeros());
+            w.set_state(1, Vec3::new(40.0, 0.0, 0.0), Vec3::zeros());
+            w.set_state(2, far, Vec3::zeros());
+            w.join(0, 0.0);
+            w.join(1, 1.0);
+            w.join(2, 1.0);
+            let mut seen = Vec::new();
+            drive(&mut w, 1, &mut seen);
+            w.set_state(1, far, Vec3::zeros());
+            w.set_state(2, Vec3::new(10.0, 0.0, 0.0), Vec3::zeros());
+            drive(&mut w, 100, &mut seen);
+            let at100 = |a: u32| {
+                let (_, _, m) = seen
+                    .iter()
+                    .find(|(j, h, _)| *j == a && h.step == 100)
+                    .unwrap();
+                m.iter().map(|m| (m.sender, m.sent_at)).collect::<Vec<_>>()
+            };
+            assert_eq!(
+                at100(1),
+                vec![(0, 0.0)],
+                "{at:?}: left range after the send"
+            );
+            assert_eq!(at100(2), vec![], "{at:?}: entered range after the send");
+        }
+    }
+
+    #[test]
+    fn a_message_carries_the_senders_fix_of_its_tick() {
+        // GPS error on, large: the copy agent 1 reads at step 100 holds agent 0's sensed
+        // fix of step 0, not its true state then, nor its fix or state at delivery.
+        for at in [BroadcastAt::Sense, BroadcastAt::Command] {
+            let mut cfg = quiet(2);
+            cfg.robot.gps_sigma = 0.5;
+            cfg.radio.broadcast_at = at;
+            let mut w = World::new(&cfg).unwrap();
+            w.set_state(1, Vec3::new(10.0, 0.0, 0.0), Vec3::zeros());
+            let true0 = (arr(&w.positions()[0]), arr(&w.velocities()[0]));
+            w.join(0, 0.0);
+            w.join(1, 1.0);
+            let mut seen = Vec::new();
+            drive(&mut w, 100, &mut seen);
+            let true100 = (arr(&w.positions()[0]), arr(&w.velocities()[0]));
+            drive(&mut w, 1, &mut seen);
+            let fix = |a: u32, k: u64| {
+                let (_, h, _) = seen
+                    .iter()
+                    .find(|(j, h, _)| *j == a && h.step == k)
+                    .unwrap();
+                (h.pos, h.vel)
+            };
+            let (_, _, msgs) = seen.iter().find(|(j, _, _)| *j == 1).unwrap();
+            assert_eq!(msgs.len(), 1, "{at:?}");
+            let got = (msgs[0].pos, msgs[0].vel);
+            assert_eq!(got, fix(0, 0), "{at:?}");
+            assert_ne!(got, true0, "{at:?}");
+            assert_ne!(got, true100, "{at:?}");
+            assert_ne!(got, fix(0, 100), "{at:?}");
+        }
     }
 
     #[test]
