@@ -9,10 +9,10 @@ use crate::flocking::{flocking_velocity, FlockingParams};
 use crate::neighbours::NeighbourTable;
 use crate::pair::PairParams;
 use crate::tracking::{tracking_velocity, TrackingParams};
-use swarm_common::config::{Config, Scenario};
-use swarm_common::protocol::{Broadcast, Command, RadioMsg, SenseHeader, PROTOCOL_VERSION};
-use swarm_common::vecmath::{arr, saturate, v3};
-use swarm_common::Vec3;
+use swarm_model::config::{Config, Scenario};
+use swarm_model::protocol::{Broadcast, Command, RadioMsg, SenseHeader, PROTOCOL_VERSION};
+use swarm_model::vecmath::{arr, saturate, v3};
+use swarm_model::Vec3;
 
 /// Which controller an agent runs, with its parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -119,7 +119,7 @@ impl Agent {
         Command {
             version: PROTOCOL_VERSION,
             agent: self.id,
-            seq: swarm_common::protocol::HELLO_SEQ,
+            seq: swarm_model::protocol::HELLO_SEQ,
             desired_vel: [0.0; 3],
             next_tick: self.first_tick(),
             broadcast: Broadcast::default(),
@@ -192,7 +192,7 @@ impl Agent {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use swarm_common::config::Phase;
+    use swarm_model::config::Phase;
 
     fn sense(id: u32, t: f64, pos: [f64; 3], vel: [f64; 3]) -> SenseHeader {
         SenseHeader {

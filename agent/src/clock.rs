@@ -5,8 +5,8 @@
 
 use rand::RngExt;
 use rand_distr::StandardNormal;
-use swarm_common::config::{Config, Phase};
-use swarm_common::rng::{stream, SimRng, Stream};
+use swarm_model::config::{Config, Phase};
+use swarm_model::rng::{stream, SimRng, Stream};
 
 /// When this agent's sensors fire, in simulated seconds.
 #[derive(Debug, Clone)]

@@ -5,8 +5,8 @@
 
 use crate::pair::{pair_terms, PairParams};
 use crate::sigmoid::sigmoid;
-use swarm_common::vecmath::unit_or_zero;
-use swarm_common::Vec3;
+use swarm_model::vecmath::unit_or_zero;
+use swarm_model::Vec3;
 
 /// Parameters of the flocking algorithm (Table 2).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -6,9 +6,9 @@
 //! `radio.neighbour_timeout` ago (DESIGN §3). Not for: deciding who is in range; the
 //! radio medium does that.
 
-use swarm_common::protocol::RadioMsg;
-use swarm_common::vecmath::v3;
-use swarm_common::Vec3;
+use swarm_model::protocol::RadioMsg;
+use swarm_model::vecmath::v3;
+use swarm_model::Vec3;
 
 /// What the agent remembers of one neighbour.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -2,7 +2,7 @@
 //! (Eq. 3) and viscous friction (Eq. 4). Pure functions of measured states.
 //! Not for: summing over neighbours (see `flocking` and `tracking`).
 
-use swarm_common::Vec3;
+use swarm_model::Vec3;
 
 /// Parameters of the pair terms (Table 2).
 #[derive(Debug, Clone, Copy, PartialEq)]

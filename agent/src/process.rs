@@ -15,12 +15,12 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use std::path::PathBuf;
 use std::time::Duration;
-use swarm_common::config::Config;
-use swarm_common::ipc::{self as run_ipc, err, limits, RunId, Side};
-use swarm_common::protocol::{
+use swarm_ipc::signals;
+use swarm_ipc::{self as run_ipc, err, limits, RunId, Side};
+use swarm_model::config::Config;
+use swarm_model::protocol::{
     Command, RadioMsg, SenseHeader, SENSE_FLAG_REJOIN, SENSE_FLAG_SHUTDOWN,
 };
-use swarm_common::signals;
 
 /// Arguments of the agent role.
 #[derive(Debug, Clone)]

@@ -5,8 +5,8 @@
 
 use crate::pair::{pair_terms, PairParams};
 use crate::sigmoid::sigmoid;
-use swarm_common::vecmath::{saturate, unit_or_zero};
-use swarm_common::Vec3;
+use swarm_model::vecmath::{saturate, unit_or_zero};
+use swarm_model::Vec3;
 
 /// Parameters of the target-tracking algorithm (Table 3).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -11,9 +11,9 @@ use swarm_agent::tracking::{
     TrackingParams,
 };
 use swarm_agent::Agent;
-use swarm_common::config::{Config, Phase, Scenario};
-use swarm_common::protocol::{RadioMsg, SenseHeader, PROTOCOL_VERSION};
-use swarm_common::Vec3;
+use swarm_model::config::{Config, Phase, Scenario};
+use swarm_model::protocol::{RadioMsg, SenseHeader, PROTOCOL_VERSION};
+use swarm_model::Vec3;
 
 /// Smallest value drawn for parameters whose valid range is open at 0 (`(0, hi]`).
 const LOWEST: f64 = 1e-300;

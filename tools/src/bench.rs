@@ -8,7 +8,7 @@ use crate::error::Result;
 use anyhow::Context;
 use serde::Serialize;
 use std::time::Instant;
-use swarm_common::Config;
+use swarm_model::Config;
 use swarm_world::World;
 
 /// Per-step cost of the in-process engine at one N.

@@ -9,8 +9,8 @@ use crate::signals;
 use crate::summary::Summary;
 use std::path::Path;
 use swarm_agent::Agent;
-use swarm_common::protocol::RadioMsg;
-use swarm_common::Config;
+use swarm_model::protocol::RadioMsg;
+use swarm_model::Config;
 use swarm_world::driver::{self, Exchange, Status};
 use swarm_world::init::InitError;
 use swarm_world::record::Recorder;
@@ -92,7 +92,7 @@ impl Engine {
 /// Refuses what the in-process engine cannot do: it has no wall clock, so
 /// `clock.mode = "realtime"` (which measures the processes' own latency) needs processes.
 pub fn check_in_process(cfg: &Config) -> std::result::Result<(), String> {
-    if cfg.clock.mode == swarm_common::config::ClockMode::Realtime {
+    if cfg.clock.mode == swarm_model::config::ClockMode::Realtime {
         return Err(
             "clock.mode = \"realtime\" needs the multi-process emulator: the in-process engine runs in simulated time only"
                 .into(),

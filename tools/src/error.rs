@@ -27,8 +27,8 @@ impl SwarmError {
     }
 }
 
-impl From<swarm_common::config::ConfigError> for SwarmError {
-    fn from(e: swarm_common::config::ConfigError) -> Self {
+impl From<swarm_model::config::ConfigError> for SwarmError {
+    fn from(e: swarm_model::config::ConfigError) -> Self {
         SwarmError::BadInput(e.to_string())
     }
 }

@@ -12,7 +12,7 @@ pub mod plot;
 pub mod resolve;
 pub mod rundir;
 /// Re-exported so that the tools' modules keep their short path.
-pub use swarm_common::signals;
+pub use swarm_ipc::signals;
 pub mod soak;
 pub mod summary;
 pub mod supervisor;

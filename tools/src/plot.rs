@@ -550,7 +550,7 @@ impl RunInfo {
                 e.to_string().trim()
             ))
         })?;
-        let d = swarm_common::Config::default();
+        let d = swarm_model::Config::default();
         let get = |key: &str| -> Option<&toml::Value> {
             let mut parts = key.split('.');
             let mut v = table.get(parts.next()?)?;

@@ -4,7 +4,7 @@
 
 use crate::cli::ConfigArgs;
 use crate::error::{Result, SwarmError};
-use swarm_common::Config;
+use swarm_model::Config;
 
 /// Reads and validates the configuration; `extra` are further `key=value` overrides
 /// applied last.

@@ -8,7 +8,7 @@ use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
-use swarm_common::Config;
+use swarm_model::Config;
 
 /// `YYYYMMDD-HHMMSS` in UTC.
 pub fn timestamp() -> String {

@@ -20,9 +20,9 @@ use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
-use swarm_common::ipc::{self, RunId};
-use swarm_common::rng::{stream, SimRng, Stream};
-use swarm_common::Config;
+use swarm_ipc::{self as ipc, RunId};
+use swarm_model::rng::{stream, SimRng, Stream};
+use swarm_model::Config;
 use swarm_world::control::ToSupervisor;
 use swarm_world::report::Health;
 

@@ -4,7 +4,7 @@
 use anyhow::Context;
 use serde::Serialize;
 use std::path::Path;
-use swarm_common::Config;
+use swarm_model::Config;
 use swarm_world::record::AgeStats;
 use swarm_world::report::{Latency, Pacing, WorldReport};
 

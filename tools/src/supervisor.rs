@@ -17,8 +17,8 @@ use std::os::unix::process::{CommandExt, ExitStatusExt};
 use std::path::Path;
 use std::process::{Child, ChildStdin, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
-use swarm_common::config::{ClockMode, Config};
-use swarm_common::ipc::{self, RunId};
+use swarm_ipc::{self as ipc, RunId};
+use swarm_model::config::{ClockMode, Config};
 use swarm_world::control::{ToSupervisor, ToWorld};
 use swarm_world::report::WorldReport;
 

@@ -29,8 +29,8 @@ use std::process::{Command, ExitStatus, Stdio};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
-use swarm_common::config::KEYS;
-use swarm_common::Config;
+use swarm_model::config::KEYS;
+use swarm_model::Config;
 
 /// `swarm sweep`: run a grid of experiments over several seeds.
 #[derive(Debug, clap::Args)]

@@ -1,7 +1,7 @@
 //! Age of information and the flocking-state means of whole in-process runs, read back
 //! from `summary.json` and `aoi.csv` as a user would.
 
-use swarm_common::config::{Config, Phase, Scenario};
+use swarm_model::config::{Config, Phase, Scenario};
 use swarm_tools::engine;
 
 fn run(cfg: &Config) -> (serde_json::Value, String) {

@@ -5,7 +5,7 @@
 
 use std::fs;
 use std::path::{Path, PathBuf};
-use swarm_common::config::{Config, Scenario};
+use swarm_model::config::{Config, Scenario};
 use swarm_tools::error::SwarmError;
 use swarm_tools::plot::{self, PlotArgs, SWEEP_SIZE, TIMESERIES_SIZE, TRAJECTORIES_SIZE};
 

@@ -1,7 +1,7 @@
 //! Scenario tests of the in-process engine: the paper's qualitative results that the
 //! model must reproduce (Section 5), each over several seeds.
 
-use swarm_common::config::{Config, Scenario};
+use swarm_model::config::{Config, Scenario};
 use swarm_tools::engine;
 
 fn run(cfg: &Config) -> swarm_tools::summary::Summary {

@@ -245,7 +245,7 @@ fn sweep_directory_and_csv_schemas() {
                 assert_eq!(csv.parse::<f64>(), raw.parse::<f64>(), "{key}");
             }
         }
-        let cfg = swarm_common::Config::from_toml(&read(&run.join("config.toml"))).unwrap();
+        let cfg = swarm_model::Config::from_toml(&read(&run.join("config.toml"))).unwrap();
         assert_eq!(cfg.flocking.friction, f.parse::<f64>().unwrap());
         assert_eq!(cfg.seed, seed);
         assert_eq!(cfg.duration, 10.0);

@@ -6,7 +6,7 @@
 //! the low-level controller of Eq. (1) sees the same v_s. Not for: outer noise (see
 //! `robot`).
 
-use swarm_common::Vec3;
+use swarm_model::Vec3;
 
 /// λ_s (1/s) of Appendix B.
 pub const GPS_LAMBDA: f64 = 0.1;
@@ -72,7 +72,7 @@ mod tests {
     use super::*;
     use rand::RngExt;
     use rand_distr::StandardNormal;
-    use swarm_common::rng::{stream, Stream};
+    use swarm_model::rng::{stream, Stream};
 
     #[test]
     fn paper_parameters() {

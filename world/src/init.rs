@@ -12,10 +12,10 @@
 use rand::RngExt;
 use rand_distr::StandardNormal;
 use std::collections::HashMap;
-use swarm_common::config::{Config, Scenario};
-use swarm_common::rng::{stream, SimRng, Stream};
-use swarm_common::vecmath::{unit_or_zero, v3};
-use swarm_common::Vec3;
+use swarm_model::config::{Config, Scenario};
+use swarm_model::rng::{stream, SimRng, Stream};
+use swarm_model::vecmath::{unit_or_zero, v3};
+use swarm_model::Vec3;
 
 /// Why the agents could not be placed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -25,13 +25,13 @@ use iceoryx2::prelude::*;
 use std::io::{BufRead, Write};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
-use swarm_common::config::{ClockMode, Config};
-use swarm_common::ipc::{self as run_ipc, err, limits, RunId, Side};
-use swarm_common::protocol::{
+use swarm_ipc::signals;
+use swarm_ipc::{self as run_ipc, err, limits, RunId, Side};
+use swarm_model::config::{ClockMode, Config};
+use swarm_model::protocol::{
     Command, RadioMsg, SenseHeader, HELLO_SEQ, PROTOCOL_VERSION, SENSE_FLAG_REJOIN,
     SENSE_FLAG_SHUTDOWN,
 };
-use swarm_common::signals;
 
 /// Arguments of the world role.
 #[derive(Debug, Clone)]

@@ -8,11 +8,11 @@
 //! Not for: what an agent does with a message (see `swarm_agent::neighbours`).
 
 use rand::RngExt;
-use swarm_common::config::Config;
-use swarm_common::grid::{max_displacement, SpatialGrid};
-use swarm_common::protocol::RadioMsg;
-use swarm_common::rng::{stream, SimRng, Stream};
-use swarm_common::Vec3;
+use swarm_model::config::Config;
+use swarm_model::grid::{max_displacement, SpatialGrid};
+use swarm_model::protocol::RadioMsg;
+use swarm_model::rng::{stream, SimRng, Stream};
+use swarm_model::Vec3;
 
 /// Parameters of the medium.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -16,10 +16,10 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
 use std::thread::JoinHandle;
-use swarm_common::grid::SpatialGrid;
-use swarm_common::order::{psi_scal, psi_vel, spacing};
-use swarm_common::vecmath::arr;
-use swarm_common::{Config, Vec3};
+use swarm_model::grid::SpatialGrid;
+use swarm_model::order::{psi_scal, psi_vel, spacing};
+use swarm_model::vecmath::arr;
+use swarm_model::{Config, Vec3};
 
 /// The true state of the flock at one recorded instant.
 #[derive(Debug, Clone, PartialEq)]

@@ -2,8 +2,8 @@
 //! Pure functions over explicit parameters. Not for: the GPS noise process (see `gps`)
 //! or who decides the desired velocity (the agent).
 
-use swarm_common::vecmath::unit_or_zero;
-use swarm_common::Vec3;
+use swarm_model::vecmath::unit_or_zero;
+use swarm_model::Vec3;
 
 /// Parameters of one integration step (rapier's `IntegrationParameters`, in spirit).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -14,11 +14,11 @@ use crate::world::{SlotState, World};
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::prelude::*;
 use std::time::{Duration, Instant};
-use swarm_common::config::{ClockMode, Scenario};
-use swarm_common::grid::SpatialGrid;
-use swarm_common::ipc::{self as run_ipc, err, Side};
-use swarm_common::order::{psi_scal, psi_vel, spacing};
-use swarm_common::protocol::{
+use swarm_ipc::{self as run_ipc, err, Side};
+use swarm_model::config::{ClockMode, Scenario};
+use swarm_model::grid::SpatialGrid;
+use swarm_model::order::{psi_scal, psi_vel, spacing};
+use swarm_model::protocol::{
     TelemetryAgent, TelemetryHeader, AGENT_ACTIVE, AGENT_DOWN, AGENT_FAILSAFE, AGENT_WAITING,
     PROTOCOL_VERSION, SCENARIO_FLOCKING, SCENARIO_HOVER, SCENARIO_TARGET, TELEMETRY_FLAG_ENDED,
     TELEMETRY_FLAG_INTERRUPTED, TELEMETRY_FLAG_JOINING,
@@ -222,8 +222,8 @@ impl Telemetry {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use swarm_common::config::Config;
-    use swarm_common::ipc::RunId;
+    use swarm_ipc::RunId;
+    use swarm_model::config::Config;
 
     #[test]
     fn frames_carry_states_and_figures_are_rate_limited_and_end_flagged() {

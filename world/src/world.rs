@@ -26,12 +26,12 @@ use crate::record::AgeHistogram;
 use crate::robot::{integrate, IntegrationParameters};
 use rand::RngExt;
 use rand_distr::StandardNormal;
-use swarm_common::config::{BroadcastAt, Config};
-use swarm_common::order::CollisionTracker;
-use swarm_common::protocol::{Command, RadioMsg, SenseHeader, PROTOCOL_VERSION};
-use swarm_common::rng::{stream, SimRng, Stream};
-use swarm_common::vecmath::{arr, v3};
-use swarm_common::Vec3;
+use swarm_model::config::{BroadcastAt, Config};
+use swarm_model::order::CollisionTracker;
+use swarm_model::protocol::{Command, RadioMsg, SenseHeader, PROTOCOL_VERSION};
+use swarm_model::rng::{stream, SimRng, Stream};
+use swarm_model::vecmath::{arr, v3};
+use swarm_model::Vec3;
 
 /// Why a command was refused. The robot keeps its last valid command.
 #[derive(Debug, Clone, PartialEq)]
@@ -655,8 +655,8 @@ impl World {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use swarm_common::config::Phase;
-    use swarm_common::protocol::Broadcast;
+    use swarm_model::config::Phase;
+    use swarm_model::protocol::Broadcast;
 
     fn quiet(n: u32) -> Config {
         let mut c = Config::default();

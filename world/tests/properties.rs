@@ -5,9 +5,9 @@
 
 use proptest::prelude::*;
 use swarm_agent::Agent;
-use swarm_common::config::{Config, Phase, Scenario};
-use swarm_common::protocol::RadioMsg;
-use swarm_common::Vec3;
+use swarm_model::config::{Config, Phase, Scenario};
+use swarm_model::protocol::RadioMsg;
+use swarm_model::Vec3;
 use swarm_world::robot::{controller_acceleration, integrate, IntegrationParameters};
 use swarm_world::World;
 

@@ -1,7 +1,7 @@
 //! Resume points: a world that dies and is restarted from `resume.json` continues the
 //! run's files exactly where the resume point says, with every counter and average.
 
-use swarm_common::Config;
+use swarm_model::Config;
 use swarm_world::record::Recorder;
 use swarm_world::resume::ResumePoint;
 use swarm_world::world::World;

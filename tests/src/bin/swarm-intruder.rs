@@ -7,8 +7,8 @@
 
 use iceoryx2::prelude::*;
 use serde_json::json;
-use swarm_common::ipc::{self as run_ipc, RunId, Side};
-use swarm_common::protocol::{RadioMsg, SenseHeader, TelemetryAgent};
+use swarm_ipc::{self as run_ipc, RunId, Side};
+use swarm_model::protocol::{RadioMsg, SenseHeader, TelemetryAgent};
 
 fn report(attack: &str, refused: bool, detail: String) {
     println!(

@@ -10,8 +10,8 @@ use iceoryx2::node::NodeView;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use std::time::{Duration, Instant};
-use swarm_common::ipc::{self as run_ipc, err, RunId, Side, VIEWER_NODE_NAME};
-use swarm_common::protocol::{
+use swarm_ipc::{self as run_ipc, err, RunId, Side, VIEWER_NODE_NAME};
+use swarm_model::protocol::{
     TelemetryAgent, TelemetryHeader, PROTOCOL_VERSION, TELEMETRY_FLAG_ENDED,
     TELEMETRY_FLAG_INTERRUPTED,
 };

@@ -21,7 +21,7 @@ use std::io::{BufRead, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
-use swarm_common::ipc::{self as run_ipc, RunId};
+use swarm_ipc::{self as run_ipc, RunId};
 
 #[derive(Debug, Args)]
 pub struct ViewArgs {

@@ -5,7 +5,7 @@
 //! `draw`).
 
 use std::collections::VecDeque;
-use swarm_common::protocol::{
+use swarm_model::protocol::{
     TelemetryAgent, TelemetryHeader, AGENT_ACTIVE, AGENT_DOWN, AGENT_FAILSAFE, SCENARIO_FLOCKING,
     SCENARIO_HOVER, SCENARIO_TARGET, TELEMETRY_FLAG_JOINING,
 };

@@ -5,7 +5,7 @@
 
 use super::model::{Agent, AgentState, Frame, Scenery};
 use std::path::Path;
-use swarm_common::config::{Config, Scenario};
+use swarm_model::config::{Config, Scenario};
 
 /// A recorded run.
 #[derive(Debug, Clone, PartialEq)]

@@ -9,6 +9,7 @@
 //! Not for: validation policy (the world decides what it accepts, see
 //! `swarm_world::world::World::apply_command`), transport (see the `ipc` modules).
 
+#[cfg(feature = "zero-copy")]
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Bumped whenever a field of any message changes.
@@ -17,8 +18,12 @@ pub const PROTOCOL_VERSION: u32 = 1;
 /// One radio message as delivered to an agent: the sender's broadcast plus the time at
 /// which the medium delivered it.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("swarm::RadioMsg::v1")]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("swarm::RadioMsg::v1")
+)]
 pub struct RadioMsg {
     /// Agent id of the sender.
     pub sender: u32,
@@ -36,8 +41,12 @@ pub struct RadioMsg {
 /// What the world sends an agent at each of its sensor ticks. Over iceoryx2 it is the
 /// user header of a `[RadioMsg]` slice that holds the delivered messages.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("swarm::SenseHeader::v1")]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("swarm::SenseHeader::v1")
+)]
 pub struct SenseHeader {
     pub version: u32,
     /// The agent this sample is for.
@@ -72,8 +81,12 @@ pub const HELLO_SEQ: u64 = 0;
 
 /// What an agent answers to a [`SenseHeader`].
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("swarm::Command::v1")]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("swarm::Command::v1")
+)]
 pub struct Command {
     pub version: u32,
     /// The agent that sends it; must match the service it arrives on.
@@ -90,8 +103,12 @@ pub struct Command {
 
 /// An agent's radio broadcast: its measured state, stamped with its tick time.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("swarm::Broadcast::v1")]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("swarm::Broadcast::v1")
+)]
 pub struct Broadcast {
     pub pos: [f64; 3],
     pub vel: [f64; 3],
@@ -104,8 +121,12 @@ pub struct Broadcast {
 
 /// One robot's true state in a telemetry frame (the world → viewers service).
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("swarm::TelemetryAgent::v1")]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("swarm::TelemetryAgent::v1")
+)]
 pub struct TelemetryAgent {
     pub pos: [f64; 3],
     pub vel: [f64; 3],
@@ -128,8 +149,12 @@ pub const AGENT_FAILSAFE: u32 = 3;
 /// id order, that the world publishes every `record.interval` of simulated time (at most
 /// about 30 times a wall-clock second) and once more with [`TELEMETRY_FLAG_ENDED`].
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("swarm::TelemetryHeader::v1")]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("swarm::TelemetryHeader::v1")
+)]
 pub struct TelemetryHeader {
     pub version: u32,
     /// Bit flags, see `TELEMETRY_FLAG_*`.

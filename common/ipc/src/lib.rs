@@ -1,0 +1,34 @@
+//! `swarm-ipc`: what the world, the agents, the supervisor and the viewers must agree on
+//! to find each other over iceoryx2, and the process plumbing they share.
+//!
+//! * [`RunId`] names a run; [`iceoryx_config`] is the iceoryx2 configuration of its
+//!   processes (own prefix and root in `/dev/shm`, no dead-node scans);
+//! * the services of a run ([`sense_service`], [`command_service`], [`wake_service`],
+//!   [`answered_service`], [`telemetry_service`]) with every limit spelled out once in
+//!   [`limits`] and used on both sides, since iceoryx2 refuses to open a service whose
+//!   requested limits exceed the created ones;
+//! * stale-run cleanup ([`find_runs`], [`remove_run_files`], [`active_runs`]);
+//! * [`signals`] (SIGINT/SIGTERM as a polled flag) and process helpers
+//!   ([`raise_fd_limit`], [`die_with_parent`], [`process_alive`]).
+//!
+//! The wire messages themselves are model types (`swarm_model::protocol`); this crate
+//! turns on their `ZeroCopySend` derive.
+//!
+//! Not for: the loops that use the services (see `swarm_world::process` and
+//! `swarm_agent::process`), or the model (see `swarm-model`).
+
+mod cleanup;
+pub mod limits;
+mod process;
+mod run;
+mod services;
+pub mod signals;
+
+pub use cleanup::{active_runs, files_of, find_runs, remove_run_files, StaleRun};
+pub use process::{die_with_parent, process_alive, raise_fd_limit};
+pub use run::{iceoryx_config, iceoryx_config_at, namespace, RunId, DEFAULT_NAMESPACE, SHM_DIR};
+pub use services::{
+    answered_service, command_name, command_service, err, sense_name, sense_service,
+    telemetry_service, wake_name, wake_service, CommandService, EventService, SenseService, Side,
+    TelemetryService, ANSWERED_NAME, TELEMETRY_NAME, VIEWER_NODE_NAME,
+};
