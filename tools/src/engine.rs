@@ -12,10 +12,10 @@ use swarm_agent::Agent;
 use swarm_model::protocol::RadioMsg;
 use swarm_model::Config;
 use swarm_world::driver::{self, Exchange, Status};
-use swarm_world::init::InitError;
-use swarm_world::record::Recorder;
-use swarm_world::report::WorldReport;
+use swarm_world::InitError;
+use swarm_world::Recorder;
 use swarm_world::World;
+use swarm_world::WorldReport;
 
 /// The agents of an in-process run, answering by direct calls.
 pub struct InProcess {

@@ -33,8 +33,8 @@ impl From<swarm_model::config::ConfigError> for SwarmError {
     }
 }
 
-impl From<swarm_world::init::InitError> for SwarmError {
-    fn from(e: swarm_world::init::InitError) -> Self {
+impl From<swarm_world::InitError> for SwarmError {
+    fn from(e: swarm_world::InitError) -> Self {
         SwarmError::BadInput(e.to_string())
     }
 }

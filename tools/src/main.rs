@@ -35,7 +35,7 @@ fn run(args: &RunArgs) -> Result<()> {
             .map_err(|e| SwarmError::BadInput(format!("{e}; drop --in-process")))?;
     }
     // Pre-flight: an impossible start is bad input, found before any file is written.
-    swarm_world::init::initial_state(&cfg)?;
+    swarm_world::initial_state(&cfg)?;
     signals::install();
     let dir = rundir::create(args.out.as_deref(), &cfg)?;
     let summary = if args.in_process {

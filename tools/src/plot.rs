@@ -830,7 +830,7 @@ impl TrajectoryFigure {
                 let end = info.target_at(t_end);
                 if info.scenario == "target" {
                     let c = (
-                        info.target_position[0] - swarm_world::init::TARGET_START_DISTANCE,
+                        info.target_position[0] - swarm_world::TARGET_START_DISTANCE,
                         info.target_position[1],
                     );
                     features.push(Feature::Square(

@@ -23,8 +23,8 @@ use std::time::{Duration, Instant};
 use swarm_ipc::{self as ipc, RunId};
 use swarm_model::rng::{stream, SimRng, Stream};
 use swarm_model::Config;
-use swarm_world::control::ToSupervisor;
-use swarm_world::report::Health;
+use swarm_world::Health;
+use swarm_world::ToSupervisor;
 
 /// A positive, finite number of seconds (for clap).
 fn seconds(s: &str) -> std::result::Result<f64, String> {
@@ -121,7 +121,7 @@ impl Sample {
 
     fn csv_row(&self) -> String {
         let h = &self.health;
-        let lat = |f: fn(&swarm_world::report::Latency) -> f64| {
+        let lat = |f: fn(&swarm_world::Latency) -> f64| {
             h.latency_us
                 .as_ref()
                 .map(|l| f(l).to_string())
@@ -799,7 +799,7 @@ pub fn run(args: &SoakArgs) -> Result<()> {
     if args.stall_every.is_some() && cfg.agents < 2 && args.kill_every.is_some() {
         eprintln!("swarm soak: with one agent, kills and stalls take turns on it");
     }
-    swarm_world::init::initial_state(&cfg)?;
+    swarm_world::initial_state(&cfg)?;
     signals::install();
     let dir = rundir::create(args.out.as_deref(), &cfg)?;
     let abs = std::fs::canonicalize(&dir)
@@ -945,7 +945,7 @@ fn is_zombie(pid: u32) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use swarm_world::report::Pacing;
+    use swarm_world::Pacing;
 
     fn sample(wall_s: f64, rss: u64) -> Sample {
         Sample {

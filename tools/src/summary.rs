@@ -4,9 +4,9 @@
 use anyhow::Context;
 use serde::Serialize;
 use std::path::Path;
+use swarm_model::aoi::AgeStats;
 use swarm_model::Config;
-use swarm_world::record::AgeStats;
-use swarm_world::report::{Latency, Pacing, WorldReport};
+use swarm_world::{Latency, Pacing, WorldReport};
 
 /// Radio message counts: `sent` counts copies addressed to agents in range.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

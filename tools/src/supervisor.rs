@@ -19,8 +19,8 @@ use std::process::{Child, ChildStdin, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 use swarm_ipc::{self as ipc, RunId};
 use swarm_model::config::{ClockMode, Config};
-use swarm_world::control::{ToSupervisor, ToWorld};
-use swarm_world::report::WorldReport;
+use swarm_world::WorldReport;
+use swarm_world::{ToSupervisor, ToWorld};
 
 /// Options of a multi-process run beyond the configuration.
 #[derive(Debug, Clone, Default)]
@@ -486,7 +486,7 @@ pub fn run_watched(
             ));
             break r;
         }
-        let point = match swarm_world::resume::ResumePoint::read(dir) {
+        let point = match swarm_world::ResumePoint::read(dir) {
             Ok(p) => p,
             Err(e) => {
                 run.event(&format!("cannot restart the world: {e}"));

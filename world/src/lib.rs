@@ -1,29 +1,39 @@
 //! `swarm-world`: the only place that knows where the robots truly are.
 //!
+//! Two layers, and every dependency points from `run` to `sim`:
+//!
 //! | what | where |
 //! | --- | --- |
-//! | Eq. (1): controller acceleration, a_max, outer noise, Euler–Maruyama | [`robot`] |
-//! | Appendix B: GPS inner noise | [`gps`] |
-//! | radio medium: range r_c, delay t_del, jitter, loss | [`radio`] |
-//! | initial conditions | [`init`] |
-//! | the step pipeline (sense, commit commands, integrate, collisions) | [`world`] |
+//! | Eq. (1): controller acceleration, a_max, outer noise, Euler–Maruyama | `sim::robot` |
+//! | Appendix B: GPS inner noise | `sim::gps` |
+//! | radio medium: range r_c, delay t_del, jitter, loss, broadcast semantics | `sim::radio` |
+//! | initial conditions | `sim::init` |
+//! | the step pipeline (sense, commit commands, integrate, collisions) | `sim::step` ([`World`]) |
+//! | why a command is refused | `sim::rejection` ([`Rejection`]) |
+//! | the world's counters and snapshots | `sim::stats` |
 //! | the step loop shared by the in-process engine and the world process | [`driver`] |
-//! | trajectory.csv, metrics.csv and the time averages | [`record`] |
-//! | the true state for viewers (`swarm view`) over iceoryx2 | [`telemetry`] |
+//! | trajectory.csv, metrics.csv, aoi.csv rows (formats: `swarm-rundir`) | `run::record` ([`Recorder`]) |
+//! | the time averages of summary.json | `run::averages` |
+//! | resume points (`--world-restart`) | `run::resume` ([`ResumePoint`]) |
+//! | the world process, its control lines, its report | [`process`], `run::control`, `run::report` |
+//! | the true state for viewers (`swarm view`) over iceoryx2 | `run::telemetry` |
 //!
-//! Not for: controllers (see `swarm-agent`), transport or files (see `swarm-tools`).
+//! Not for: controllers (see `swarm-agent`), supervising processes (see `swarm-tools`).
 
-pub mod control;
-pub mod driver;
-pub mod gps;
-pub mod init;
-pub mod process;
-pub mod radio;
-pub mod record;
-pub mod report;
-pub mod resume;
-pub mod robot;
-pub mod telemetry;
-pub mod world;
+mod run;
+mod sim;
 
-pub use world::{Rejection, World};
+pub use run::averages::{AverageSums, RecordStats};
+pub use run::control::{ToSupervisor, ToWorld};
+pub use run::driver;
+pub use run::process;
+pub use run::record::{metrics_of, Recorder};
+pub use run::report::{Health, Latency, LatencyHistogram, Pacing, WorldReport};
+pub use run::resume::{ResumePoint, RESUME_FILE};
+pub use sim::gps::{gps_step, stationary_gps_error, GpsError, GpsParams, GPS_LAMBDA};
+pub use sim::init::{initial_state, InitError, TARGET_START_DISTANCE};
+pub use sim::radio::{RadioMedium, RadioParams, RadioStats};
+pub use sim::rejection::Rejection;
+pub use sim::robot::{controller_acceleration, integrate, outer_noise_std, IntegrationParameters};
+pub use sim::stats::{Snapshot, WorldStats};
+pub use sim::step::{SlotState, World};

@@ -8,8 +8,8 @@ use swarm_agent::Agent;
 use swarm_model::config::{Config, Phase, Scenario};
 use swarm_model::protocol::RadioMsg;
 use swarm_model::Vec3;
-use swarm_world::robot::{controller_acceleration, integrate, IntegrationParameters};
 use swarm_world::World;
+use swarm_world::{controller_acceleration, integrate, IntegrationParameters};
 
 /// 256 cases; no regression files (a failure prints its minimal input instead).
 fn config() -> ProptestConfig {

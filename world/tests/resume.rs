@@ -2,9 +2,9 @@
 //! run's files exactly where the resume point says, with every counter and average.
 
 use swarm_model::Config;
-use swarm_world::record::Recorder;
-use swarm_world::resume::ResumePoint;
-use swarm_world::world::World;
+use swarm_world::Recorder;
+use swarm_world::ResumePoint;
+use swarm_world::World;
 
 /// A deterministic run: no agent ever joins (robots hold their initial velocities, so
 /// they cross and collide), no noise (a restart draws GPS errors afresh).
@@ -65,7 +65,7 @@ fn a_restarted_world_continues_the_files_byte_for_byte() {
 
     // Restart: a fresh world restored from the point records on to the end.
     let mut w = World::new(&cfg).unwrap();
-    w.restore(&p).unwrap();
+    p.apply(&mut w).unwrap();
     assert_eq!(w.step(), 400);
     let rec = Recorder::start_with(cut.path(), &cfg, true, Some(&p)).unwrap();
     record(&mut w, &rec, u64::MAX);
@@ -91,10 +91,10 @@ fn a_resume_point_that_does_not_fit_the_configuration_is_refused() {
     let mut p = ResumePoint::read(dir.path()).unwrap();
     let mut other = cfg.clone();
     other.agents = 7;
-    let e = World::new(&other).unwrap().restore(&p).unwrap_err();
+    let e = p.apply(&mut World::new(&other).unwrap()).unwrap_err();
     assert!(e.contains("6 robots") && e.contains("7"), "{e}");
     p.vel[2][1] = f64::NAN;
-    let e = World::new(&cfg).unwrap().restore(&p).unwrap_err();
+    let e = p.apply(&mut World::new(&cfg).unwrap()).unwrap_err();
     assert!(e.contains("non-finite"), "{e}");
     std::fs::write(dir.path().join("resume.json"), "{\"step\": 3}").unwrap();
     let e = ResumePoint::read(dir.path()).unwrap_err();

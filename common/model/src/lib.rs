@@ -11,6 +11,7 @@
 //! Not for: physics (see `swarm-world`), controllers (see `swarm-agent`), services and
 //! processes (see `swarm-ipc`), run files (see `swarm-rundir`).
 
+pub mod aoi;
 pub mod config;
 pub mod grid;
 pub mod order;

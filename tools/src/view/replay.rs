@@ -24,7 +24,7 @@ pub struct Recording {
 }
 
 /// One row of `metrics.csv`, as the recorder writes it.
-pub use swarm_world::record::MetricsRow;
+pub use swarm_rundir::MetricsRow;
 
 /// Frame times, agents per frame, and `[x, y, z, vx, vy, vz]` frame-major.
 pub type Trajectory = (Vec<f64>, usize, Vec<[f64; 6]>);

@@ -3,7 +3,7 @@
 //! joined, an agent is down, done); all robot traffic goes through iceoryx2.
 //! Not for: anything per step (the world sends progress at most a few times a second).
 
-use crate::report::{Health, WorldReport};
+use crate::run::report::{Health, WorldReport};
 use serde::{Deserialize, Serialize};
 
 /// World → supervisor.

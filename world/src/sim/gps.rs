@@ -6,6 +6,9 @@
 //! the low-level controller of Eq. (1) sees the same v_s. Not for: outer noise (see
 //! `robot`).
 
+use rand::RngExt;
+use rand_distr::StandardNormal;
+use swarm_model::rng::SimRng;
 use swarm_model::Vec3;
 
 /// λ_s (1/s) of Appendix B.
@@ -65,6 +68,20 @@ pub fn gps_step(e: &mut GpsError, p: &GpsParams, dt: f64, xi: &[f64; 3], dims: u
         e.pos[k] = x + v * dt;
         e.vel[k] = v + (-p.stiffness * x - p.lambda * v) * dt + s * z;
     }
+}
+
+/// A GPS error drawn from the stationary law of the inner noise (Appendix B): zero
+/// when the noise is off, else per axis position then velocity from `rng`.
+pub fn stationary_gps_error(p: &GpsParams, dims: usize, rng: &mut SimRng) -> GpsError {
+    let mut e = GpsError::default();
+    if !p.is_off() {
+        let (sx, sv) = p.stationary_std();
+        for k in 0..dims {
+            e.pos[k] = sx * rng.sample::<f64, _>(StandardNormal);
+            e.vel[k] = sv * rng.sample::<f64, _>(StandardNormal);
+        }
+    }
+    e
 }
 
 #[cfg(test)]

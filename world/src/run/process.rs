@@ -9,13 +9,14 @@
 //! every due agent (up to `clock.agent_timeout`); realtime paces steps to the wall clock
 //! and takes what has arrived. Not for: spawning processes (the supervisor does).
 
-use crate::control::{ToSupervisor, ToWorld};
-use crate::driver::{self, Exchange, Status};
-use crate::record::Recorder;
-use crate::report::{Health, LatencyHistogram, Pacing, WorldReport};
-use crate::resume::ResumePoint;
-use crate::telemetry::Telemetry;
-use crate::world::{Rejection, SlotState, World};
+use crate::run::control::{ToSupervisor, ToWorld};
+use crate::run::driver::{self, Exchange, Status};
+use crate::run::record::Recorder;
+use crate::run::report::{Health, LatencyHistogram, Pacing, WorldReport};
+use crate::run::resume::ResumePoint;
+use crate::run::telemetry::Telemetry;
+use crate::sim::rejection::Rejection;
+use crate::sim::step::{SlotState, World};
 use crossbeam_channel::{unbounded, Receiver};
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
@@ -568,7 +569,7 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
     let mut world = World::new(&cfg).map_err(|e| e.to_string())?;
     let resume = if args.resume {
         let p = ResumePoint::read(&args.run_dir)?;
-        world.restore(&p)?;
+        p.apply(&mut world)?;
         Some(p)
     } else {
         None

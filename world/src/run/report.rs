@@ -3,9 +3,9 @@
 //! the world process hands it to the supervisor, which writes `summary.json`.
 //! Not for: the summary's layout (see `swarm_tools::summary`).
 
-use crate::radio::RadioStats;
-use crate::record::RecordStats;
-use crate::world::WorldStats;
+use crate::run::averages::RecordStats;
+use crate::sim::radio::RadioStats;
+use crate::sim::stats::WorldStats;
 use serde::{Deserialize, Serialize};
 
 /// Sense-to-command latency percentiles (µs, wall clock).

@@ -4,8 +4,9 @@
 //! Not for: how samples travel (an [`Exchange`] decides) or wall-clock pacing (the
 //! realtime exchange paces itself).
 
-use crate::record::{RecordStats, Recorder};
-use crate::world::World;
+use crate::run::averages::RecordStats;
+use crate::run::record::Recorder;
+use crate::sim::step::World;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 

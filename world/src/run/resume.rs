@@ -3,28 +3,20 @@
 //! `resume.json` in the run directory, each time it has flushed its files, so a resume
 //! point never runs ahead of what is on disk: the restarted world truncates
 //! `trajectory.csv` and `metrics.csv` to the lengths it names and records on from there.
-//! Not for: reproducing an uninterrupted run (see [`crate::world::World::restore`] for
+//! Not for: reproducing an uninterrupted run (see [`crate::World::restore`] for
 //! what a restart loses).
 
-use crate::radio::RadioStats;
-use crate::record::{AgeHistogram, RecordStats};
-use crate::world::WorldStats;
+use crate::run::averages::{AverageSums, RecordStats};
+use crate::sim::radio::RadioStats;
+use crate::sim::stats::{Snapshot, WorldStats};
+use crate::sim::step::World;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
+use swarm_model::aoi::AgeHistogram;
+use swarm_model::vecmath::v3;
 
 /// File name of the resume point in a run directory.
-pub const RESUME_FILE: &str = "resume.json";
-
-/// The running sums of the recorder's time averages (see `record`).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct AverageSums {
-    pub steady: [f64; 2],
-    pub steady_rows: u64,
-    pub nn: f64,
-    pub nn_rows: u64,
-    pub flocking: [f64; 2],
-    pub flocking_rows: u64,
-}
+pub const RESUME_FILE: &str = swarm_rundir::files::RESUME;
 
 /// The state of a run at one recorded instant, with the recorder's files and sums.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -52,6 +44,21 @@ impl ResumePoint {
         let text = serde_json::to_vec(self).map_err(std::io::Error::other)?;
         std::fs::write(&tmp, text)?;
         std::fs::rename(&tmp, dir.join(RESUME_FILE))
+    }
+
+    /// Puts `world` (new, of the same configuration) where this point left off, see
+    /// [`World::restore`].
+    pub fn apply(&self, world: &mut World) -> Result<(), String> {
+        world.restore(&Snapshot {
+            step: self.step,
+            t: self.t,
+            pos: self.pos.iter().map(|&a| v3(a)).collect(),
+            vel: self.vel.iter().map(|&a| v3(a)).collect(),
+            collisions: self.collisions,
+            aoi: self.aoi.clone(),
+            world: self.world,
+            radio: self.radio,
+        })
     }
 
     /// Reads `dir/resume.json`.

@@ -8,9 +8,9 @@
 //! number and changes no state, and the service overwrites what a viewer has not read
 //! (safe overflow), so viewers can neither slow the world down nor change a run.
 //! A publishing error is counted and otherwise ignored.
-//! Not for: recording (lossless, see [`crate::record`]) or anything a viewer draws.
+//! Not for: recording (lossless, see [`crate::Recorder`]) or anything a viewer draws.
 
-use crate::world::{SlotState, World};
+use crate::sim::step::{SlotState, World};
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::prelude::*;
 use std::time::{Duration, Instant};

@@ -1,0 +1,29 @@
+//! `swarm-rundir`: the files a run leaves, each with one owner that writes **and** reads
+//! it, so that a header, a column or a file name exists once.
+//!
+//! | file | owner |
+//! | --- | --- |
+//! | every file name of a run, sweep and soak directory | [`files`] |
+//! | `trajectory.csv` (`t,agent,x,y,z,vx,vy,vz`) | [`trajectory`] |
+//! | `metrics.csv` (`t,psi_scal,psi_vel,min_dist,mean_nn_dist,collisions`) | [`metrics`] |
+//! | `aoi.csv` (`age_s,count`) | [`aoi`] |
+//!
+//! Numbers are written in Rust's shortest round-trip form and times to the precision of
+//! `clock.dt` ([`TimeFormat`]), so equal runs give byte-identical files and reading a
+//! file back gives the very numbers that were written.
+//!
+//! Not for: deciding what to record or when (the world's recorder does), computing the
+//! order parameters (see `swarm_model::order`).
+
+pub mod aoi;
+mod error;
+pub mod files;
+pub mod metrics;
+mod rows;
+mod time;
+pub mod trajectory;
+
+pub use error::RunDirError;
+pub use metrics::MetricsRow;
+pub use time::TimeFormat;
+pub use trajectory::TrajectoryRow;

@@ -1,0 +1,13 @@
+//! Running the simulation: the step loop shared by the in-process engine and the world
+//! process, the recorder and its time averages, resume points, the world process with
+//! its control channel and telemetry.
+//! Not for: the model (see `sim`).
+
+pub mod averages;
+pub mod control;
+pub mod driver;
+pub mod process;
+pub mod record;
+pub mod report;
+pub mod resume;
+pub mod telemetry;

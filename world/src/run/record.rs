@@ -1,0 +1,271 @@
+//! The recorder: a thread that turns world snapshots into `trajectory.csv` and
+//! `metrics.csv` and accumulates the time averages of `summary.json` (over the steady
+//! state, `t >= record.steady_after`, and over the flocking state of target tracking,
+//! from `steady_after` until the flock reaches the target), and the age-of-information
+//! histogram the world keeps (`AgeHistogram`, written to `aoi.csv`). The formats of the
+//! files are `swarm_rundir`'s; the time averages are in `averages`.
+//!
+//! Lossless by construction: snapshots travel over a bounded channel, so the world
+//! blocks rather than outrun its recorder. Numbers are written in Rust's shortest
+//! round-trip form, so equal runs give byte-identical files. Not for: computing
+//! anything the world has not already decided (collisions come with the snapshot).
+
+use crate::run::averages::{AverageSums, Averages, RecordStats};
+use crate::run::resume::ResumePoint;
+use crate::sim::stats::Snapshot;
+use crossbeam_channel::{bounded, Sender};
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+use std::thread::JoinHandle;
+use swarm_model::aoi::AgeHistogram;
+use swarm_model::grid::SpatialGrid;
+use swarm_model::order::{psi_scal, psi_vel, spacing};
+use swarm_model::vecmath::arr;
+use swarm_model::Config;
+use swarm_rundir::{aoi, files, metrics, trajectory, MetricsRow, TimeFormat};
+
+/// Computes the order parameters of a snapshot from true states.
+pub fn metrics_of(s: &Snapshot, dims: usize, cell: f64, grid: &mut SpatialGrid) -> MetricsRow {
+    let sp = spacing(&s.pos, dims, cell, grid);
+    MetricsRow {
+        t: s.t,
+        psi_scal: psi_scal(&s.vel),
+        psi_vel: psi_vel(&s.vel),
+        min_dist: sp.map(|x| x.min_dist),
+        mean_nn_dist: sp.map(|x| x.mean_nn_dist),
+        collisions: s.collisions,
+    }
+}
+
+struct Writer {
+    traj: Option<BufWriter<File>>,
+    metrics: BufWriter<File>,
+    dims: usize,
+    time: TimeFormat,
+    cfg: Config,
+    cell: f64,
+    grid: SpatialGrid,
+    avg: Averages,
+    /// The world's age histogram as of the last snapshot.
+    aoi: AgeHistogram,
+    aoi_path: std::path::PathBuf,
+    stats: RecordStats,
+    /// Where resume points go (with `--world-restart`), and the last row written.
+    resume_dir: Option<std::path::PathBuf>,
+    last: Option<Snapshot>,
+    /// The files' lengths and the sums just before the last row was written: a world
+    /// restarted at the last row's step writes that row again.
+    before_last: Option<(Option<u64>, u64, AverageSums, RecordStats)>,
+}
+
+impl Writer {
+    fn write(&mut self, s: &Snapshot) -> std::io::Result<()> {
+        if self.resume_dir.is_some() {
+            let at = |w: &BufWriter<File>| -> std::io::Result<u64> {
+                Ok(w.get_ref().metadata()?.len() + w.buffer().len() as u64)
+            };
+            let traj = match self.traj.as_ref() {
+                Some(w) => Some(at(w)?),
+                None => None,
+            };
+            self.before_last = Some((
+                traj,
+                at(&self.metrics)?,
+                self.avg.sums(),
+                self.stats.clone(),
+            ));
+        }
+        if let Some(w) = self.traj.as_mut() {
+            trajectory::write_instant(w, self.time, s.t, &s.pos, &s.vel)?;
+        }
+        let m = metrics_of(s, self.dims, self.cell, &mut self.grid);
+        metrics::write_row(&mut self.metrics, self.time, &m)?;
+        self.avg
+            .add(&mut self.stats, s, &m, self.cfg.target_at(s.t));
+        self.aoi.clone_from(&s.aoi);
+        Ok(())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        if let Some(w) = self.traj.as_mut() {
+            w.flush()?;
+        }
+        self.metrics.flush()?;
+        if let (Some(dir), Some(s), Some((traj, metrics, sums, stats))) =
+            (&self.resume_dir, &self.last, &self.before_last)
+        {
+            let p = ResumePoint {
+                step: s.step,
+                t: s.t,
+                pos: s.pos.iter().map(arr).collect(),
+                vel: s.vel.iter().map(arr).collect(),
+                collisions: s.collisions,
+                aoi: s.aoi.clone(),
+                world: s.world,
+                radio: s.radio,
+                sums: sums.clone(),
+                stats: stats.clone(),
+                trajectory_bytes: *traj,
+                metrics_bytes: *metrics,
+            };
+            p.write(dir)?;
+        }
+        Ok(())
+    }
+
+    fn finish(mut self) -> std::io::Result<RecordStats> {
+        self.flush()?;
+        self.avg.finish(&mut self.stats);
+        let cfg = &self.cfg;
+        self.stats.age_of_information_s = self.aoi.stats(|k| cfg.time_of(k));
+        let mut w = BufWriter::new(File::create(&self.aoi_path)?);
+        aoi::write(&mut w, &self.aoi, |k| cfg.time_of(k))?;
+        w.flush()?;
+        Ok(self.stats)
+    }
+}
+
+/// A running recorder thread.
+pub struct Recorder {
+    tx: Option<Sender<Snapshot>>,
+    handle: Option<JoinHandle<std::io::Result<RecordStats>>>,
+    every: u64,
+}
+
+impl Recorder {
+    /// Starts recording into `dir`. Rows are taken every `record.interval`; with
+    /// `record.interval = 0` there is no trajectory and metrics rows come every
+    /// `robot.sensor_period`.
+    pub fn start(dir: &Path, cfg: &Config) -> Result<Recorder, String> {
+        Recorder::start_with(dir, cfg, false, None)
+    }
+
+    /// [`start`](Self::start), writing resume points if `write_resume`, and continuing
+    /// the files of `resume` (truncated to its lengths, no new headers) if given.
+    pub fn start_with(
+        dir: &Path,
+        cfg: &Config,
+        write_resume: bool,
+        resume: Option<&ResumePoint>,
+    ) -> Result<Recorder, String> {
+        let create = |name: &str| -> Result<BufWriter<File>, String> {
+            let path = dir.join(name);
+            let f = match resume {
+                None => File::create(&path),
+                Some(p) => {
+                    let keep = if name == files::METRICS {
+                        Some(p.metrics_bytes)
+                    } else {
+                        p.trajectory_bytes
+                    };
+                    std::fs::OpenOptions::new()
+                        .write(true)
+                        .open(&path)
+                        .and_then(|mut f| {
+                            use std::io::Seek;
+                            let keep = keep.ok_or_else(|| {
+                                std::io::Error::other("the resume point has no length for it")
+                            })?;
+                            f.set_len(keep)?;
+                            f.seek(std::io::SeekFrom::End(0))?;
+                            Ok(f)
+                        })
+                }
+            }
+            .map_err(|e| format!("cannot open {}: {e}", path.display()))?;
+            Ok(BufWriter::with_capacity(1 << 20, f))
+        };
+        let mut traj = if cfg.record_every().is_some() {
+            Some(create(files::TRAJECTORY)?)
+        } else {
+            None
+        };
+        let mut metrics_w = create(files::METRICS)?;
+        let io = |e: std::io::Error| format!("cannot write the run directory: {e}");
+        if resume.is_none() {
+            if let Some(w) = traj.as_mut() {
+                trajectory::write_header(w).map_err(io)?;
+            }
+            metrics::write_header(&mut metrics_w).map_err(io)?;
+        }
+        let mut avg = Averages::new(cfg.record.steady_after, 2.0 * cfg.target.r_com);
+        let mut stats = RecordStats::default();
+        let mut aoi = AgeHistogram::default();
+        if let Some(p) = resume {
+            avg = avg.resumed(&p.sums);
+            stats = p.stats.clone();
+            aoi = p.aoi.clone();
+        }
+        let every = cfg
+            .record_every()
+            .unwrap_or_else(|| ((cfg.robot.sensor_period / cfg.clock.dt).round() as u64).max(1));
+        let mut w = Writer {
+            traj,
+            metrics: metrics_w,
+            dims: cfg.dims(),
+            time: TimeFormat::for_step(cfg.clock.dt),
+            cfg: cfg.clone(),
+            cell: cfg.flocking.r0.max(cfg.metrics.collision_distance).max(1.0),
+            grid: SpatialGrid::new(),
+            avg,
+            aoi,
+            aoi_path: dir.join(files::AOI),
+            stats,
+            resume_dir: write_resume.then(|| dir.to_path_buf()),
+            last: None,
+            before_last: None,
+        };
+        let (tx, rx) = bounded::<Snapshot>(64);
+        let handle = std::thread::Builder::new()
+            .name("recorder".into())
+            .spawn(move || {
+                // Flush whenever the world pauses (realtime runs, the end of a lockstep
+                // burst), at most 5 times a second: a killed world loses little.
+                let mut flushed = std::time::Instant::now();
+                for s in rx.iter() {
+                    w.write(&s)?;
+                    if w.resume_dir.is_some() {
+                        w.last = Some(s);
+                    }
+                    if rx.is_empty() && flushed.elapsed() >= std::time::Duration::from_millis(200) {
+                        w.flush()?;
+                        flushed = std::time::Instant::now();
+                    }
+                }
+                w.finish()
+            })
+            .map_err(|e| format!("cannot start the recorder thread: {e}"))?;
+        Ok(Recorder {
+            tx: Some(tx),
+            handle: Some(handle),
+            every,
+        })
+    }
+
+    /// Steps between rows.
+    pub fn every(&self) -> u64 {
+        self.every
+    }
+
+    /// Whether step `k` is recorded.
+    pub fn is_due(&self, step: u64) -> bool {
+        step.is_multiple_of(self.every)
+    }
+
+    /// Hands one snapshot to the recorder thread (blocks while it is behind).
+    pub fn record(&self, s: Snapshot) -> Result<(), String> {
+        let tx = self.tx.as_ref().expect("recorder still open");
+        tx.send(s)
+            .map_err(|_| "the recorder thread stopped (disk full?)".to_string())
+    }
+
+    /// Flushes everything and returns the accumulated statistics.
+    pub fn finish(mut self) -> Result<RecordStats, String> {
+        drop(self.tx.take());
+        let h = self.handle.take().expect("recorder not finished twice");
+        h.join()
+            .map_err(|_| "the recorder thread panicked".to_string())?
+            .map_err(|e| format!("cannot write the run directory: {e}"))
+    }
+}
