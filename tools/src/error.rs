@@ -27,14 +27,14 @@ impl SwarmError {
     }
 }
 
-impl From<swarm_common::config::ConfigError> for SwarmError {
-    fn from(e: swarm_common::config::ConfigError) -> Self {
+impl From<swarm_model::config::ConfigError> for SwarmError {
+    fn from(e: swarm_model::config::ConfigError) -> Self {
         SwarmError::BadInput(e.to_string())
     }
 }
 
-impl From<swarm_world::init::InitError> for SwarmError {
-    fn from(e: swarm_world::init::InitError) -> Self {
+impl From<swarm_world::InitError> for SwarmError {
+    fn from(e: swarm_world::InitError) -> Self {
         SwarmError::BadInput(e.to_string())
     }
 }

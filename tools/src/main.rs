@@ -35,7 +35,7 @@ fn run(args: &RunArgs) -> Result<()> {
             .map_err(|e| SwarmError::BadInput(format!("{e}; drop --in-process")))?;
     }
     // Pre-flight: an impossible start is bad input, found before any file is written.
-    swarm_world::init::initial_state(&cfg)?;
+    swarm_world::initial_state(&cfg)?;
     signals::install();
     let dir = rundir::create(args.out.as_deref(), &cfg)?;
     let summary = if args.in_process {
@@ -56,7 +56,7 @@ fn run(args: &RunArgs) -> Result<()> {
 }
 
 fn clean() -> Result<()> {
-    let ns = swarm_common::ipc::namespace().map_err(SwarmError::BadInput)?;
+    let ns = swarm_ipc::namespace().map_err(SwarmError::BadInput)?;
     let (runs, files) = supervisor::clean_stale(&ns)
         .map_err(|e| anyhow::anyhow!("cannot remove stale iceoryx2 files: {e}"))?;
     println!("removed {files} stale iceoryx2 file(s) of {runs} dead run(s) in namespace {ns:?}");

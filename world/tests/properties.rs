@@ -5,11 +5,11 @@
 
 use proptest::prelude::*;
 use swarm_agent::Agent;
-use swarm_common::config::{Config, Phase, Scenario};
-use swarm_common::protocol::RadioMsg;
-use swarm_common::Vec3;
-use swarm_world::robot::{controller_acceleration, integrate, IntegrationParameters};
+use swarm_model::config::{Config, Phase, Scenario};
+use swarm_model::protocol::RadioMsg;
+use swarm_model::Vec3;
 use swarm_world::World;
+use swarm_world::{controller_acceleration, integrate, IntegrationParameters};
 
 /// 256 cases; no regression files (a failure prints its minimal input instead).
 fn config() -> ProptestConfig {
