@@ -72,6 +72,9 @@ pub fn integrate(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::RngExt;
+    use rand_distr::StandardNormal;
+    use swarm_common::rng::{stream, Stream};
 
     #[test]
     fn small_error_is_relaxed_with_tau() {
@@ -138,6 +141,49 @@ mod tests {
             "explicit Euler: position moves with the old velocity"
         );
         assert!((v.x - 1.999).abs() < 1e-15);
+    }
+
+    #[test]
+    fn outer_noise_settles_at_the_euler_maruyama_stationary_variance() {
+        // A lone robot with v_d = 0, no GPS noise and an a_max that never caps obeys,
+        // per axis, v ← v − (v/τ) dt + sqrt(2σ dt) ξ = v (1 − dt/τ) + sqrt(2σ dt) ξ. Its
+        // stationary variance V solves V = (1 − dt/τ)² V + 2σ dt, i.e.
+        // V (2 dt/τ − dt²/τ²) = 2σ dt, V = στ / (1 − dt/(2τ)).
+        // σ = 0.2, τ = 1, dt = 0.01: V = 0.2 / 0.995 = 0.201005 m²/s².
+        // A kick of sqrt(σ dt) instead would settle at half of that.
+        let p = IntegrationParameters {
+            dt: 0.01,
+            tau_ctrl: 1.0,
+            a_max: 1e6,
+            outer_noise: 0.2,
+            dims: 2,
+        };
+        let expect = 0.2 / 0.995;
+        // 400 robots × 2 axes, 10 τ of burn-in from rest (the start decays as
+        // 0.99^(2·1000) ≈ 2e-9), then 10⁴ steps each. For an AR(1) series of coefficient
+        // ρ = 0.99 the mean of v² over N samples has variance (2V²/N)(1 + ρ²)/(1 − ρ²),
+        // so N = 8·10⁶ gives a relative standard error of sqrt(2 · 99.5 / 8e6) = 0.5 %:
+        // the ±3 % band is 6 standard errors wide, half the variance is 100 away.
+        let (robots, burn_in, steps) = (400, 1000, 10_000);
+        let (mut sum, mut n) = (0.0, 0u64);
+        for i in 0..robots {
+            let mut rng = stream(11, Stream::Outer, i);
+            let (mut x, mut v) = (Vec3::zeros(), Vec3::zeros());
+            for k in 0..burn_in + steps {
+                let xi = [rng.sample(StandardNormal), rng.sample(StandardNormal), 0.0];
+                integrate(&mut x, &mut v, &Vec3::zeros(), &Vec3::zeros(), &xi, &p);
+                assert_eq!(v.z, 0.0);
+                if k >= burn_in {
+                    sum += v.x * v.x + v.y * v.y;
+                    n += 2;
+                }
+            }
+        }
+        let var = sum / n as f64;
+        assert!(
+            (var / expect - 1.0).abs() < 0.03,
+            "per-axis velocity variance {var} m²/s², expected {expect}"
+        );
     }
 
     #[test]
