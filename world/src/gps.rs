@@ -99,34 +99,82 @@ mod tests {
     }
 
     #[test]
-    fn stationary_statistics_match_the_model() {
-        // Long run: the empirical velocity variance approaches σ_s and the position
-        // variance σ_s / D_s (within sampling error of a correlated series).
-        let p = GpsParams::from_sigma(0.005);
-        let mut rng = stream(9, Stream::Gps, 0);
-        let (sx, sv) = p.stationary_std();
-        let mut e = GpsError {
-            pos: Vec3::new(sx * rng.sample::<f64, _>(StandardNormal), 0.0, 0.0),
-            vel: Vec3::new(sv * rng.sample::<f64, _>(StandardNormal), 0.0, 0.0),
+    fn stationary_lag_autocovariance_is_the_damped_oscillator_of_appendix_b() {
+        // Per axis ẍ = −D x − λ ẋ + ξ, <ξξ'> = 2λσ δ: in the stationary law Var v = σ,
+        // Var x = σ/D, and the position error's lag autocovariance is
+        //   C(τ) = (σ/D) e^{−λτ/2} [cos ωτ + (λ/2ω) sin ωτ],  ω = sqrt(D − λ²/4).
+        // Paper constants by hand: σ = 0.005, λ = 0.1, D = sqrt(2 · 0.1 · 0.005)/3 =
+        // 0.0105409 s⁻², so σ/D = 0.474342 m², ω = 0.0896712 s⁻¹ (a 70 s period, decay
+        // 20 s). C(τ)/C(0) = 1, 0.643, 0.119, −0.174 at τ = 0, 10, 20, 35 s. A D twice
+        // as large gives 0.5, 0.171, −0.141, −0.027; D without the /3 gives 0.333, 0.031,
+        // −0.128, 0.050; λ doubled (D kept) gives 1, 0.723, 0.382, 0.115: each misses by
+        // 0.29 σ/D or more at one of these lags.
+        let (sigma, lambda) = (0.005, 0.1);
+        let d = 0.001f64.sqrt() / 3.0;
+        let var_x = sigma / d;
+        let omega = (d - lambda * lambda / 4.0).sqrt();
+        let c = |tau: f64| {
+            var_x
+                * (-lambda * tau / 2.0).exp()
+                * ((omega * tau).cos() + lambda / (2.0 * omega) * (omega * tau).sin())
         };
-        let dt = 0.05;
-        let (mut sum_v2, mut sum_x2, n) = (0.0, 0.0, 2_000_000);
-        for _ in 0..n {
-            let z: f64 = rng.sample(StandardNormal);
-            gps_step(&mut e, &p, dt, &[z, 0.0, 0.0], 1);
-            sum_v2 += e.vel.x * e.vel.x;
-            sum_x2 += e.pos.x * e.pos.x;
+        let p = GpsParams::from_sigma(sigma);
+        // Explicit Euler with step h settles at Var v = σ (1 + λh/2 + Dh/λ + O(h²)) and
+        // Var x = (σ/D)(1 + Dh/λ + O(h²)) (solving P = A P Aᵀ + Q by hand): at h = 0.01
+        // 0.16 % and 0.11 % high, and C(35 s) is 0.0005 σ/D off; all far below the
+        // tolerances.
+        let dt = 0.01;
+        let per_s = 100;
+        // 2000 receivers × 2 axes, each 400 s from the stationary law, sampled each
+        // second; C(τ) averages x(t) x(t + τ) over receivers, axes and t. Over ten seeds
+        // the standard deviation of each C(τ) was 0.003–0.0044 σ/D and that of Var v
+        // 0.0017 σ: the ±0.02 σ/D and ±1 % bands are 4.5 to 6 of them wide.
+        let (receivers, seconds) = (2000u64, 400usize);
+        let (sx, sv) = p.stationary_std();
+        let lags = [0usize, 10, 20, 35];
+        let mut sum_c = [0.0; 4];
+        let mut n_c = [0u64; 4];
+        let (mut sum_v2, mut n_v) = (0.0, 0u64);
+        let mut xs: Vec<[f64; 2]> = Vec::with_capacity(seconds + 1);
+        for r in 0..receivers {
+            let mut rng = stream(9, Stream::Gps, r);
+            let mut e = GpsError::default();
+            for k in 0..2 {
+                e.pos[k] = sx * rng.sample::<f64, _>(StandardNormal);
+                e.vel[k] = sv * rng.sample::<f64, _>(StandardNormal);
+            }
+            xs.clear();
+            for t in 0..=seconds {
+                if t > 0 {
+                    for _ in 0..per_s {
+                        let z = [rng.sample(StandardNormal), rng.sample(StandardNormal), 0.0];
+                        gps_step(&mut e, &p, dt, &z, 2);
+                    }
+                }
+                assert_eq!((e.pos.z, e.vel.z), (0.0, 0.0));
+                xs.push([e.pos.x, e.pos.y]);
+                sum_v2 += e.vel.x * e.vel.x + e.vel.y * e.vel.y;
+                n_v += 2;
+            }
+            for (l, &lag) in lags.iter().enumerate() {
+                for (a, b) in xs.iter().zip(&xs[lag..]) {
+                    sum_c[l] += a[0] * b[0] + a[1] * b[1];
+                    n_c[l] += 2;
+                }
+            }
         }
-        let var_v = sum_v2 / n as f64;
-        let var_x = sum_x2 / n as f64;
+        let var_v = sum_v2 / n_v as f64;
         assert!(
-            (var_v / 0.005 - 1.0).abs() < 0.1,
-            "velocity variance {var_v}"
+            (var_v / sigma - 1.0).abs() < 0.01,
+            "velocity variance {var_v} m²/s², expected σ_s = {sigma}"
         );
-        assert!(
-            (var_x / (sx * sx) - 1.0).abs() < 0.35,
-            "position variance {var_x} vs {}",
-            sx * sx
-        );
+        for (l, &lag) in lags.iter().enumerate() {
+            let got = sum_c[l] / n_c[l] as f64;
+            let want = c(lag as f64);
+            assert!(
+                (got - want).abs() < 0.02 * var_x,
+                "C({lag} s) = {got} m², expected {want} (σ/D = {var_x})"
+            );
+        }
     }
 }
