@@ -1,5 +1,14 @@
 //! The agent's own sensor clock: period t_s, a phase, a per-agent rate error (drift)
 //! and per-tick jitter, all drawn from the agent's own random stream (seed, agent id).
+//!
+//! Tick k is drawn at `phase + k · period + jitter · z_k` (not before 0), z_k standard
+//! normal, so jitter never accumulates. The jitter rule: a drawn instant at or before
+//! the instant being served (possible when `clock.jitter` is comparable to t_s) is not
+//! redrawn but clamped to `now + clock.dt`, the next world step, the earliest a sensor
+//! can fire after the reading being served. The clamp truncates the Gaussian's lower
+//! tail there, consumes no extra draw (later ticks keep their jitter) and never moves a
+//! lockstep tick: the world would serve a past instant at the next step too, but a
+//! command now never names an instant that has already passed.
 //! Not for: mapping ticks to world steps (the world serves a tick at the first step at
 //! or after it, DESIGN §4).
 
@@ -15,6 +24,8 @@ pub struct SensorClock {
     period: f64,
     phase: f64,
     jitter: f64,
+    /// The world step (s): the earliest a sensor can fire after the reading being served.
+    dt: f64,
     /// Index of the last tick handed out.
     k: u64,
     rng: SimRng,
@@ -37,6 +48,7 @@ impl SensorClock {
             period: t_s * (1.0 + drift),
             phase,
             jitter: cfg.clock.jitter,
+            dt: cfg.clock.dt,
             k: 0,
             rng,
         }
@@ -58,11 +70,15 @@ impl SensorClock {
         self.tick_time(0)
     }
 
-    /// The time of the next tick after `now` (the tick being served). Jitter never
-    /// accumulates: tick k is at `phase + k · period + jitter_k`. Ticks whose nominal
-    /// instant has already passed are skipped, as a sensor that fires on its own
-    /// schedule would have delivered them while the computer was busy (a late answer in
-    /// realtime, or a process that rejoins mid-run).
+    /// The time of the next tick after `now` (the instant of the tick being served).
+    /// Jitter never accumulates: tick k is drawn at `phase + k · period + jitter_k`.
+    /// Ticks whose nominal instant has already passed are skipped, as a sensor that
+    /// fires on its own schedule would have delivered them while the computer was busy
+    /// (a late answer in realtime, or a process that rejoins mid-run).
+    ///
+    /// A drawn instant at or before `now` is clamped to `now + clock.dt` (the next world
+    /// step), not redrawn: the returned instant is always after `now`, and when
+    /// `clock.jitter` is comparable to t_s the Gaussian's lower tail is cut off there.
     pub fn next_tick(&mut self, now: f64) -> f64 {
         self.k += 1;
         let nominal = |k: u64| self.phase + k as f64 * self.period;
@@ -73,7 +89,12 @@ impl SensorClock {
                 self.k += 1;
             }
         }
-        self.tick_time(self.k)
+        let t = self.tick_time(self.k);
+        if t <= now {
+            now + self.dt
+        } else {
+            t
+        }
     }
 
     /// This clock's own period (s).
@@ -107,8 +128,10 @@ mod tests {
         cfg.clock.phase = Phase::Sync;
         let mut c = SensorClock::new(&cfg, 3);
         c.first_tick();
-        // Served at 0.0 but the answer came 0.5 s later: ticks 0.2 and 0.4 are gone.
-        assert_eq!(c.next_tick(0.5), 0.6000000000000001);
+        // Served at 0.0 but the answer came 0.5 s later: ticks 0.2 and 0.4 are gone, and
+        // the next is the schedule's nominal tick 3, phase + 3 t_s = 0.6.
+        let t = c.next_tick(0.5);
+        assert!((t - 0.6).abs() < 1e-12, "{t}");
         // A process rejoining at t = 100.05 resumes on its own schedule.
         let t = c.next_tick(100.05);
         assert!(t > 100.05 && t <= 100.25, "{t}");
@@ -148,5 +171,45 @@ mod tests {
             last = c.next_tick(0.0);
         }
         assert!((last - 999.0 * 0.2).abs() < 0.1, "tick 999 at {last}");
+    }
+
+    #[test]
+    fn a_jittered_instant_at_or_before_now_is_clamped_to_the_next_step() {
+        // t_s = 0.2 s, jitter 0.5 s: tick k+1 is often drawn at or before the instant
+        // of tick k (served at once); about a third of the ticks are.
+        let mut cfg = Config::default();
+        cfg.clock.phase = Phase::Sync;
+        cfg.clock.jitter = 0.5;
+        let dt = cfg.clock.dt;
+        let mut c = SensorClock::new(&cfg, 4);
+        let mut now = c.first_tick();
+        let mut clamped = 0;
+        for _ in 0..1000 {
+            // The world serves each tick at its own grid step.
+            let step = cfg.step_at_or_after(now);
+            now = cfg.time_of(step);
+            let next = c.next_tick(now);
+            assert!(next > now, "tick after {now} at {next}");
+            if next == now + dt {
+                clamped += 1;
+                assert_eq!(cfg.step_at_or_after(next), step + 1);
+            }
+            now = next;
+        }
+        assert!(clamped >= 200, "{clamped} of 1000 clamped");
+    }
+
+    #[test]
+    fn the_next_step_after_a_grid_instant_is_the_following_step() {
+        // The clamp relies on it: `now + dt` from a served step's time maps to the step
+        // after it, not to the one after that, over runs of up to 2 · 10⁶ steps.
+        for dt in [0.01, 0.005, 0.02, 0.03] {
+            let mut cfg = Config::default();
+            cfg.clock.dt = dt;
+            for step in 0..2_000_000u64 {
+                let next = cfg.step_at_or_after(cfg.time_of(step) + dt);
+                assert_eq!(next, step + 1, "dt = {dt}, step {step}");
+            }
+        }
     }
 }
