@@ -8,7 +8,8 @@
 //! can fire after the reading being served. The clamp truncates the Gaussian's lower
 //! tail there, consumes no extra draw (later ticks keep their jitter) and never moves a
 //! lockstep tick: the world would serve a past instant at the next step too, but a
-//! command now never names an instant that has already passed.
+//! command now never names an instant that has already passed. Ticks are skipped only
+//! for a tick served late (the computer was busy), never for the served tick's jitter.
 //! Not for: mapping ticks to world steps (the world serves a tick at the first step at
 //! or after it, DESIGN §4).
 
@@ -28,6 +29,8 @@ pub struct SensorClock {
     dt: f64,
     /// Index of the last tick handed out.
     k: u64,
+    /// The instant handed out for tick `k` (after the clamp).
+    at: f64,
     rng: SimRng,
 }
 
@@ -50,6 +53,7 @@ impl SensorClock {
             jitter: cfg.clock.jitter,
             dt: cfg.clock.dt,
             k: 0,
+            at: phase,
             rng,
         }
     }
@@ -67,34 +71,38 @@ impl SensorClock {
     /// The time of the first tick.
     pub fn first_tick(&mut self) -> f64 {
         self.k = 0;
-        self.tick_time(0)
+        self.at = self.tick_time(0);
+        self.at
     }
 
     /// The time of the next tick after `now` (the instant of the tick being served).
     /// Jitter never accumulates: tick k is drawn at `phase + k · period + jitter_k`.
-    /// Ticks whose nominal instant has already passed are skipped, as a sensor that
-    /// fires on its own schedule would have delivered them while the computer was busy
-    /// (a late answer in realtime, or a process that rejoins mid-run).
+    /// If the tick being served came late (`now` after the instant this clock gave it:
+    /// a late answer in realtime, or a process that rejoins mid-run), the ticks whose
+    /// nominal instant fell within that delay after its own nominal instant are skipped,
+    /// as a sensor that fires on its own schedule would have delivered them while the
+    /// computer was busy. The jitter of the tick being served is no delay: served on
+    /// time (lockstep), no tick is ever skipped, however large the jitter.
     ///
     /// A drawn instant at or before `now` is clamped to `now + clock.dt` (the next world
     /// step), not redrawn: the returned instant is always after `now`, and when
     /// `clock.jitter` is comparable to t_s the Gaussian's lower tail is cut off there.
     pub fn next_tick(&mut self, now: f64) -> f64 {
-        self.k += 1;
         let nominal = |k: u64| self.phase + k as f64 * self.period;
-        if nominal(self.k) <= now {
-            let behind = ((now - self.phase) / self.period).floor().max(0.0) as u64;
+        // The nominal instant the sensor's schedule has reached: the served tick's own,
+        // plus how late it was served.
+        let reached = nominal(self.k) + (now - self.at).max(0.0);
+        self.k += 1;
+        if nominal(self.k) <= reached {
+            let behind = ((reached - self.phase) / self.period).floor().max(0.0) as u64;
             self.k = self.k.max(behind);
-            while nominal(self.k) <= now {
+            while nominal(self.k) <= reached {
                 self.k += 1;
             }
         }
         let t = self.tick_time(self.k);
-        if t <= now {
-            now + self.dt
-        } else {
-            t
-        }
+        self.at = if t <= now { now + self.dt } else { t };
+        self.at
     }
 
     /// This clock's own period (s).
@@ -174,9 +182,14 @@ mod tests {
     }
 
     #[test]
-    fn a_jittered_instant_at_or_before_now_is_clamped_to_the_next_step() {
-        // t_s = 0.2 s, jitter 0.5 s: tick k+1 is often drawn at or before the instant
-        // of tick k (served at once); about a third of the ticks are.
+    fn large_jitter_neither_names_a_past_instant_nor_skips_ticks() {
+        // t_s = 0.2 s, jitter 0.5 s = 2.5 t_s, each tick served at its own grid step.
+        // Tick k+1 is often drawn at or before the instant served for tick k (39 % of
+        // pairs of draws, z_k − z_{k+1} ≥ 0.4, and more once a clamp has moved a served
+        // instant ahead of its draw): it is clamped to the next step. A tick served on
+        // time skips none however large its jitter, so tick 1000 falls near its nominal
+        // 1000 t_s = 200 s (a 0.5 s jitter): skipping the ticks whose nominal instant the
+        // served tick's jitter had passed ended this run at 363 s.
         let mut cfg = Config::default();
         cfg.clock.phase = Phase::Sync;
         cfg.clock.jitter = 0.5;
@@ -197,6 +210,7 @@ mod tests {
             now = next;
         }
         assert!(clamped >= 200, "{clamped} of 1000 clamped");
+        assert!((now - 200.0).abs() < 2.0, "tick 1000 at {now} s");
     }
 
     #[test]
