@@ -90,8 +90,13 @@ impl SensorClock {
     pub fn next_tick(&mut self, now: f64) -> f64 {
         let nominal = |k: u64| self.phase + k as f64 * self.period;
         // The nominal instant the sensor's schedule has reached: the served tick's own,
-        // plus how late it was served.
-        let reached = nominal(self.k) + (now - self.at).max(0.0);
+        // plus how late it was served. (Written as `now` less the served tick's jitter,
+        // so that without jitter it is `now` to the bit, as it always was.)
+        let reached = if now > self.at {
+            now - (self.at - nominal(self.k))
+        } else {
+            nominal(self.k)
+        };
         self.k += 1;
         if nominal(self.k) <= reached {
             let behind = ((reached - self.phase) / self.period).floor().max(0.0) as u64;
@@ -225,5 +230,37 @@ mod tests {
                 assert_eq!(next, step + 1, "dt = {dt}, step {step}");
             }
         }
+    }
+
+    #[test]
+    fn without_jitter_the_next_tick_is_the_first_nominal_instant_after_now() {
+        // Drifting clock, random phase, no jitter; a fifth of the ticks answered up to
+        // 0.5 s late. The next tick is the first of phase + j · period, j past the last
+        // one handed out, that lies after `now`: late answers skip, on-time ones do not.
+        let mut cfg = Config::default();
+        cfg.clock.drift_ppm = 500.0;
+        let mut c = SensorClock::new(&cfg, 7);
+        let (phase, period) = (c.phase(), c.period());
+        let mut rng = stream(1, Stream::Faults, 0);
+        let mut now = c.first_tick();
+        assert_eq!(now, phase);
+        let (mut j, mut skipped) = (0u64, 0u64);
+        for _ in 0..2000 {
+            let late = if rng.random::<f64>() < 0.2 {
+                0.5 * rng.random::<f64>()
+            } else {
+                0.0
+            };
+            now = cfg.time_of(cfg.step_at_or_after(now + late));
+            let next = c.next_tick(now);
+            j += 1;
+            while phase + j as f64 * period <= now {
+                j += 1;
+                skipped += 1;
+            }
+            assert_eq!(next, phase + j as f64 * period, "after {now}");
+            now = next;
+        }
+        assert!(skipped > 100, "{skipped} skipped");
     }
 }
