@@ -8,8 +8,8 @@
 
 use swarm_agent::clock::SensorClock;
 use swarm_agent::Agent;
-use swarm_common::config::{Config, Phase, Scenario};
-use swarm_common::protocol::RadioMsg;
+use swarm_model::config::{Config, Phase, Scenario};
+use swarm_model::protocol::RadioMsg;
 use swarm_world::World;
 
 /// The steps at which each agent was sensed, over `steps` world steps driven as the

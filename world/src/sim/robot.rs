@@ -74,7 +74,7 @@ mod tests {
     use super::*;
     use rand::RngExt;
     use rand_distr::StandardNormal;
-    use swarm_common::rng::{stream, Stream};
+    use swarm_model::rng::{stream, Stream};
 
     #[test]
     fn small_error_is_relaxed_with_tau() {
