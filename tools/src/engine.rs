@@ -108,7 +108,7 @@ pub fn run(cfg: &Config, dir: &Path) -> Result<Summary> {
     let mut world = World::new(cfg)?;
     let mut agents = InProcess::join_all(cfg, &mut world);
     let mut log = EventLog::open(dir)?;
-    let recorder = Recorder::start(dir, cfg).map_err(|e| SwarmError::Failed(anyhow::anyhow!(e)))?;
+    let recorder = Recorder::start(dir, cfg)?;
     log.log(
         0.0,
         &format!(
@@ -116,8 +116,7 @@ pub fn run(cfg: &Config, dir: &Path) -> Result<Summary> {
             cfg.agents, cfg.seed
         ),
     );
-    let out = driver::run(&mut world, &mut agents, recorder)
-        .map_err(|e| SwarmError::Failed(anyhow::anyhow!(e)))?;
+    let out = driver::run(&mut world, &mut agents, recorder)?;
     if agents.faults > 0 {
         log.log(
             world.time(),

@@ -39,4 +39,26 @@ impl From<swarm_world::InitError> for SwarmError {
     }
 }
 
+impl From<swarm_ipc::IpcError> for SwarmError {
+    fn from(e: swarm_ipc::IpcError) -> Self {
+        if e.is_bad_input() {
+            SwarmError::BadInput(e.to_string())
+        } else {
+            SwarmError::Failed(anyhow::anyhow!(e.to_string()))
+        }
+    }
+}
+
+impl From<swarm_world::RecordError> for SwarmError {
+    fn from(e: swarm_world::RecordError) -> Self {
+        SwarmError::Failed(anyhow::anyhow!(e.to_string()))
+    }
+}
+
+impl From<swarm_world::driver::LoopError> for SwarmError {
+    fn from(e: swarm_world::driver::LoopError) -> Self {
+        SwarmError::Failed(anyhow::anyhow!(e.to_string()))
+    }
+}
+
 pub type Result<T> = std::result::Result<T, SwarmError>;

@@ -56,7 +56,7 @@ fn run(args: &RunArgs) -> Result<()> {
 }
 
 fn clean() -> Result<()> {
-    let ns = swarm_ipc::namespace().map_err(SwarmError::BadInput)?;
+    let ns = swarm_ipc::namespace()?;
     let (runs, files) = supervisor::clean_stale(&ns)
         .map_err(|e| anyhow::anyhow!("cannot remove stale iceoryx2 files: {e}"))?;
     println!("removed {files} stale iceoryx2 file(s) of {runs} dead run(s) in namespace {ns:?}");

@@ -430,7 +430,7 @@ pub fn run_watched(
     mut watch: Option<&mut dyn Watch>,
 ) -> Result<Summary> {
     let _sigpipe = SigpipeIgnored::new();
-    let ns = ipc::namespace().map_err(SwarmError::BadInput)?;
+    let ns = ipc::namespace()?;
     // Children get an absolute path: they may resolve it from elsewhere.
     let abs =
         std::fs::canonicalize(dir).map_err(|e| anyhow!("cannot resolve {}: {e}", dir.display()))?;

@@ -3,8 +3,8 @@
 
 use swarm_model::Config;
 use swarm_world::Recorder;
-use swarm_world::ResumePoint;
 use swarm_world::World;
+use swarm_world::{RestoreError, ResumeError, ResumePoint};
 
 /// A deterministic run: no agent ever joins (robots hold their initial velocities, so
 /// they cross and collide), no noise (a restart draws GPS errors afresh).
@@ -92,11 +92,25 @@ fn a_resume_point_that_does_not_fit_the_configuration_is_refused() {
     let mut other = cfg.clone();
     other.agents = 7;
     let e = p.apply(&mut World::new(&other).unwrap()).unwrap_err();
-    assert!(e.contains("6 robots") && e.contains("7"), "{e}");
+    assert_eq!(
+        e,
+        RestoreError::RobotCount {
+            point: 6,
+            configured: 7
+        }
+    );
+    assert_eq!(
+        e.to_string(),
+        "the resume point holds 6 robots, the configuration 7"
+    );
     p.vel[2][1] = f64::NAN;
     let e = p.apply(&mut World::new(&cfg).unwrap()).unwrap_err();
-    assert!(e.contains("non-finite"), "{e}");
+    assert_eq!(e, RestoreError::NonFinite);
     std::fs::write(dir.path().join("resume.json"), "{\"step\": 3}").unwrap();
     let e = ResumePoint::read(dir.path()).unwrap_err();
-    assert!(e.contains("not a resume point"), "{e}");
+    assert!(matches!(e, ResumeError::Parse { .. }), "{e}");
+    assert!(e.to_string().contains("not a resume point"), "{e}");
+    std::fs::remove_file(dir.path().join("resume.json")).unwrap();
+    let e = ResumePoint::read(dir.path()).unwrap_err();
+    assert!(matches!(e, ResumeError::Read { .. }), "{e}");
 }

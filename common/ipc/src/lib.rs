@@ -14,10 +14,13 @@
 //! The wire messages themselves are model types (`swarm_model::protocol`); this crate
 //! turns on their `ZeroCopySend` derive.
 //!
+//! Every fallible operation returns [`IpcError`], whose kind tells bad input from failure.
+//!
 //! Not for: the loops that use the services (see `swarm_world::process` and
 //! `swarm_agent::process`), or the model (see `swarm-model`).
 
 mod cleanup;
+mod error;
 pub mod limits;
 mod process;
 mod run;
@@ -25,6 +28,7 @@ mod services;
 pub mod signals;
 
 pub use cleanup::{active_runs, files_of, find_runs, remove_run_files, StaleRun};
+pub use error::IpcError;
 pub use process::{die_with_parent, process_alive, raise_fd_limit};
 pub use run::{iceoryx_config, iceoryx_config_at, namespace, RunId, DEFAULT_NAMESPACE, SHM_DIR};
 pub use services::{

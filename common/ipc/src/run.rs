@@ -3,6 +3,7 @@
 //! Not for: service names and limits (see `services`, `limits`) or finding dead runs
 //! (see `cleanup`).
 
+use crate::IpcError;
 use iceoryx2::prelude::*;
 use std::path::PathBuf;
 
@@ -20,15 +21,13 @@ pub const DEFAULT_NAMESPACE: &str = "sw";
 pub struct RunId(pub String);
 
 /// The namespace from `SWARM_NAMESPACE`, if it is 1–8 lowercase letters.
-pub fn namespace() -> Result<String, String> {
+pub fn namespace() -> Result<String, IpcError> {
     match std::env::var("SWARM_NAMESPACE") {
         Err(_) => Ok(DEFAULT_NAMESPACE.to_string()),
         Ok(ns) if !ns.is_empty() && ns.len() <= 8 && ns.bytes().all(|b| b.is_ascii_lowercase()) => {
             Ok(ns)
         }
-        Ok(ns) => Err(format!(
-            "SWARM_NAMESPACE = {ns:?}: must be 1 to 8 lowercase letters"
-        )),
+        Ok(ns) => Err(IpcError::BadNamespace(ns)),
     }
 }
 
@@ -47,7 +46,7 @@ impl RunId {
     }
 
     /// Parses and checks an id given on the command line.
-    pub fn parse(s: &str) -> Result<RunId, String> {
+    pub fn parse(s: &str) -> Result<RunId, IpcError> {
         let ok = !s.is_empty()
             && s.len() <= 40
             && s.bytes()
@@ -55,9 +54,7 @@ impl RunId {
         if ok && split_run_id(s).is_some() {
             Ok(RunId(s.to_string()))
         } else {
-            Err(format!(
-                "run id {s:?} is not of the form <namespace><pid>x<hex>"
-            ))
+            Err(IpcError::BadRunId(s.to_string()))
         }
     }
 
@@ -95,18 +92,20 @@ pub(crate) fn split_run_id(s: &str) -> Option<(&str, u32)> {
 /// The iceoryx2 configuration of a run, built in code (no config file is read): its own
 /// prefix and root, no dead-node scans on creation, destruction or open (they cost
 /// O(nodes) each; the world cleans dead agents itself), small expired-connection buffers.
-pub fn iceoryx_config(run: &RunId) -> Result<Config, String> {
+pub fn iceoryx_config(run: &RunId) -> Result<Config, IpcError> {
     iceoryx_config_at(&run.prefix(), &format!("{}/", run.root().display()))
 }
 
 /// [`iceoryx_config`] for any prefix and root directory (`root` ends with `/`): the
 /// raw ping-pong baseline of `swarm bench` measures iceoryx2 with the run's settings.
-pub fn iceoryx_config_at(prefix: &str, root: &str) -> Result<Config, String> {
+pub fn iceoryx_config_at(prefix: &str, root: &str) -> Result<Config, IpcError> {
     let mut cfg = Config::default();
-    cfg.global.prefix =
-        FileName::new(prefix.as_bytes()).map_err(|e| format!("bad prefix: {e:?}"))?;
-    cfg.global
-        .set_root_path(&Path::new(root.as_bytes()).map_err(|e| format!("bad root path: {e:?}"))?);
+    cfg.global.prefix = FileName::new(prefix.as_bytes())
+        .map_err(|e| IpcError::Config(format!("bad prefix {prefix:?}: {e:?}")))?;
+    cfg.global.set_root_path(
+        &Path::new(root.as_bytes())
+            .map_err(|e| IpcError::Config(format!("bad root path {root:?}: {e:?}")))?,
+    );
     cfg.global.node.cleanup_dead_nodes_on_creation = false;
     cfg.global.node.cleanup_dead_nodes_on_destruction = false;
     cfg.global.service.cleanup_dead_nodes_on_open = false;

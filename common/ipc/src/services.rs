@@ -5,6 +5,7 @@
 //! `swarm_agent::process`).
 
 use crate::limits;
+use crate::IpcError;
 use iceoryx2::prelude::*;
 use swarm_model::protocol::{Command, RadioMsg, SenseHeader, TelemetryAgent, TelemetryHeader};
 
@@ -54,14 +55,17 @@ pub fn err<E: std::fmt::Debug>(what: &str) -> impl FnOnce(E) -> String + '_ {
     move |e| format!("{what}: {e:?}")
 }
 
-fn name(s: &str) -> Result<ServiceName, String> {
-    ServiceName::new(s).map_err(|e| format!("bad service name {s:?}: {e:?}"))
+fn name(s: &str) -> Result<ServiceName, IpcError> {
+    ServiceName::new(s).map_err(|e| IpcError::Config(format!("bad service name {s:?}: {e:?}")))
 }
 
-fn opened<T, E: std::fmt::Debug>(r: Result<T, E>, side: Side, what: &str) -> Result<T, String> {
-    r.map_err(|e| match side {
-        Side::World => format!("cannot create {what}: {e:?}"),
-        Side::Agent => format!("cannot open {what} (is the world running?): {e:?}"),
+fn opened<T, E: std::fmt::Debug>(r: Result<T, E>, side: Side, what: &str) -> Result<T, IpcError> {
+    r.map_err(|e| {
+        let (what, detail) = (what.to_string(), format!("{e:?}"));
+        match side {
+            Side::World => IpcError::Create { what, detail },
+            Side::Agent => IpcError::Open { what, detail },
+        }
     })
 }
 
@@ -70,7 +74,7 @@ pub fn sense_service(
     node: &Node<ipc::Service>,
     id: u32,
     side: Side,
-) -> Result<SenseService, String> {
+) -> Result<SenseService, IpcError> {
     let b = node
         .service_builder(&name(&sense_name(id))?)
         .publish_subscribe::<[RadioMsg]>()
@@ -93,7 +97,7 @@ pub fn command_service(
     node: &Node<ipc::Service>,
     id: u32,
     side: Side,
-) -> Result<CommandService, String> {
+) -> Result<CommandService, IpcError> {
     let b = node
         .service_builder(&name(&command_name(id))?)
         .publish_subscribe::<Command>()
@@ -115,7 +119,7 @@ pub fn wake_service(
     node: &Node<ipc::Service>,
     id: u32,
     side: Side,
-) -> Result<EventService, String> {
+) -> Result<EventService, IpcError> {
     let b = node
         .service_builder(&name(&wake_name(id))?)
         .event()
@@ -135,7 +139,7 @@ pub fn answered_service(
     node: &Node<ipc::Service>,
     agents: usize,
     side: Side,
-) -> Result<EventService, String> {
+) -> Result<EventService, IpcError> {
     let b = node
         .service_builder(&name(ANSWERED_NAME)?)
         .event()
@@ -162,7 +166,7 @@ pub fn answered_service(
 pub fn telemetry_service(
     node: &Node<ipc::Service>,
     side: Side,
-) -> Result<TelemetryService, String> {
+) -> Result<TelemetryService, IpcError> {
     let b = node
         .service_builder(&name(TELEMETRY_NAME)?)
         .publish_subscribe::<[TelemetryAgent]>()

@@ -94,26 +94,39 @@ fn main() {
             "second publisher on an agent's command service",
             s.publisher_builder().create(),
         ),
-        Err(e) => report("second publisher on an agent's command service", true, e),
+        Err(e) => report(
+            "second publisher on an agent's command service",
+            true,
+            e.to_string(),
+        ),
     }
     match run_ipc::wake_service(&node, victim, Side::Agent) {
         Ok(s) => outcome(
             "second notifier on an agent's wake event",
             s.notifier_builder().create(),
         ),
-        Err(e) => report("second notifier on an agent's wake event", true, e),
+        Err(e) => report(
+            "second notifier on an agent's wake event",
+            true,
+            e.to_string(),
+        ),
     }
     match run_ipc::sense_service(&node, victim, Side::Agent) {
         Ok(s) => outcome(
             "second publisher on an agent's sense service",
             s.publisher_builder().create(),
         ),
-        Err(e) => report("second publisher on an agent's sense service", true, e),
+        Err(e) => report(
+            "second publisher on an agent's sense service",
+            true,
+            e.to_string(),
+        ),
     }
 
     // Flood the answered event: spurious ids (the world reads those agents and finds
     // nothing new), and ids beyond the run's agents (refused by iceoryx2).
     match run_ipc::answered_service(&node, agents, Side::Agent)
+        .map_err(String::from)
         .and_then(|s| s.notifier_builder().create().map_err(|e| format!("{e:?}")))
     {
         Ok(n) => {
@@ -140,6 +153,6 @@ fn main() {
                 json!({"flood_sent": sent, "flood_out_of_range_refused": out_of_range_refused})
             );
         }
-        Err(e) => report("flood of the answered event", true, e),
+        Err(e) => report("flood of the answered event", true, e.to_string()),
     }
 }

@@ -131,7 +131,7 @@ fn resolve(args: &ViewArgs) -> Result<Target> {
             args.speed
         )));
     }
-    let ns = run_ipc::namespace().map_err(SwarmError::BadInput)?;
+    let ns = run_ipc::namespace()?;
     let runs = run_ipc::active_runs(&ns);
     let run = match &args.target {
         None => match runs.len() {

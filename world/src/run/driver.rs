@@ -5,7 +5,7 @@
 //! realtime exchange paces itself).
 
 use crate::run::averages::RecordStats;
-use crate::run::record::Recorder;
+use crate::run::record::{RecordError, Recorder};
 use crate::sim::step::World;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -38,6 +38,17 @@ impl Status {
     }
 }
 
+/// Why the loop stopped before the end. What was recorded until then is on disk.
+#[derive(Debug, thiserror::Error)]
+pub enum LoopError {
+    /// The recorder failed (see [`RecordError`]).
+    #[error(transparent)]
+    Record(#[from] RecordError),
+    /// The transport failed to exchange samples and commands with the agents.
+    #[error("{0}")]
+    Exchange(String),
+}
+
 /// What the loop produced.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoopResult {
@@ -52,7 +63,7 @@ pub fn run(
     world: &mut World,
     exchange: &mut impl Exchange,
     recorder: Recorder,
-) -> Result<LoopResult, String> {
+) -> Result<LoopResult, LoopError> {
     let total = world.config().total_steps();
     let started = Instant::now();
     let mut due = Vec::new();
@@ -61,7 +72,7 @@ pub fn run(
         let k = world.step();
         if recorder.is_due(k) {
             if let Err(e) = recorder.record(world.snapshot()) {
-                break Err(e);
+                break Err(LoopError::Record(e));
             }
         }
         if k >= total {
@@ -73,7 +84,7 @@ pub fn run(
         }
         world.due_agents(&mut due);
         if let Err(e) = exchange.exchange(world, &due) {
-            break Err(e);
+            break Err(LoopError::Exchange(e));
         }
         world.advance();
     };

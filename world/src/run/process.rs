@@ -568,8 +568,8 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
     let ports = Ports::create(&node, n)?;
     let mut world = World::new(&cfg).map_err(|e| e.to_string())?;
     let resume = if args.resume {
-        let p = ResumePoint::read(&args.run_dir)?;
-        p.apply(&mut world)?;
+        let p = ResumePoint::read(&args.run_dir).map_err(|e| e.to_string())?;
+        p.apply(&mut world).map_err(|e| e.to_string())?;
         Some(p)
     } else {
         None
@@ -639,8 +639,9 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         wall_s: started.elapsed().as_secs_f64(),
     });
 
-    let recorder = Recorder::start_with(&args.run_dir, &cfg, args.write_resume, resume.as_ref())?;
-    let out = driver::run(&mut world, &mut ex, recorder)?;
+    let recorder = Recorder::start_with(&args.run_dir, &cfg, args.write_resume, resume.as_ref())
+        .map_err(|e| e.to_string())?;
+    let out = driver::run(&mut world, &mut ex, recorder).map_err(|e| e.to_string())?;
     ex.telemetry
         .ended(&world, out.status == Status::Interrupted);
 

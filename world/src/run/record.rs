@@ -126,6 +126,29 @@ impl Writer {
     }
 }
 
+/// Why recording failed. What was written before stays on disk.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    /// A file of the run directory could not be created (or, resuming, reopened).
+    #[error("cannot open {}: {source}", path.display())]
+    Open {
+        path: std::path::PathBuf,
+        source: std::io::Error,
+    },
+    /// Writing or flushing the run directory failed (disk full, directory gone).
+    #[error("cannot write the run directory: {0}")]
+    Write(std::io::Error),
+    /// The recorder thread could not be started.
+    #[error("cannot start the recorder thread: {0}")]
+    Thread(std::io::Error),
+    /// The recorder thread is gone (it stopped on a write error, reported by `finish`).
+    #[error("the recorder thread stopped (disk full?)")]
+    Stopped,
+    /// The recorder thread panicked (a bug).
+    #[error("the recorder thread panicked")]
+    Panicked,
+}
+
 /// A running recorder thread.
 pub struct Recorder {
     tx: Option<Sender<Snapshot>>,
@@ -137,7 +160,7 @@ impl Recorder {
     /// Starts recording into `dir`. Rows are taken every `record.interval`; with
     /// `record.interval = 0` there is no trajectory and metrics rows come every
     /// `robot.sensor_period`.
-    pub fn start(dir: &Path, cfg: &Config) -> Result<Recorder, String> {
+    pub fn start(dir: &Path, cfg: &Config) -> Result<Recorder, RecordError> {
         Recorder::start_with(dir, cfg, false, None)
     }
 
@@ -148,8 +171,8 @@ impl Recorder {
         cfg: &Config,
         write_resume: bool,
         resume: Option<&ResumePoint>,
-    ) -> Result<Recorder, String> {
-        let create = |name: &str| -> Result<BufWriter<File>, String> {
+    ) -> Result<Recorder, RecordError> {
+        let create = |name: &str| -> Result<BufWriter<File>, RecordError> {
             let path = dir.join(name);
             let f = match resume {
                 None => File::create(&path),
@@ -173,7 +196,7 @@ impl Recorder {
                         })
                 }
             }
-            .map_err(|e| format!("cannot open {}: {e}", path.display()))?;
+            .map_err(|source| RecordError::Open { path, source })?;
             Ok(BufWriter::with_capacity(1 << 20, f))
         };
         let mut traj = if cfg.record_every().is_some() {
@@ -182,7 +205,7 @@ impl Recorder {
             None
         };
         let mut metrics_w = create(files::METRICS)?;
-        let io = |e: std::io::Error| format!("cannot write the run directory: {e}");
+        let io = RecordError::Write;
         if resume.is_none() {
             if let Some(w) = traj.as_mut() {
                 trajectory::write_header(w).map_err(io)?;
@@ -235,7 +258,7 @@ impl Recorder {
                 }
                 w.finish()
             })
-            .map_err(|e| format!("cannot start the recorder thread: {e}"))?;
+            .map_err(RecordError::Thread)?;
         Ok(Recorder {
             tx: Some(tx),
             handle: Some(handle),
@@ -254,18 +277,17 @@ impl Recorder {
     }
 
     /// Hands one snapshot to the recorder thread (blocks while it is behind).
-    pub fn record(&self, s: Snapshot) -> Result<(), String> {
+    pub fn record(&self, s: Snapshot) -> Result<(), RecordError> {
         let tx = self.tx.as_ref().expect("recorder still open");
-        tx.send(s)
-            .map_err(|_| "the recorder thread stopped (disk full?)".to_string())
+        tx.send(s).map_err(|_| RecordError::Stopped)
     }
 
     /// Flushes everything and returns the accumulated statistics.
-    pub fn finish(mut self) -> Result<RecordStats, String> {
+    pub fn finish(mut self) -> Result<RecordStats, RecordError> {
         drop(self.tx.take());
         let h = self.handle.take().expect("recorder not finished twice");
         h.join()
-            .map_err(|_| "the recorder thread panicked".to_string())?
-            .map_err(|e| format!("cannot write the run directory: {e}"))
+            .map_err(|_| RecordError::Panicked)?
+            .map_err(RecordError::Write)
     }
 }

@@ -9,7 +9,7 @@
 use crate::run::averages::{AverageSums, RecordStats};
 use crate::sim::radio::RadioStats;
 use crate::sim::stats::{Snapshot, WorldStats};
-use crate::sim::step::World;
+use crate::sim::step::{RestoreError, World};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use swarm_model::aoi::AgeHistogram;
@@ -17,6 +17,23 @@ use swarm_model::vecmath::v3;
 
 /// File name of the resume point in a run directory.
 pub const RESUME_FILE: &str = swarm_rundir::files::RESUME;
+
+/// Why a resume point cannot be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ResumeError {
+    /// `resume.json` is missing or unreadable.
+    #[error("cannot read the resume point {}: {source}", path.display())]
+    Read {
+        path: std::path::PathBuf,
+        source: std::io::Error,
+    },
+    /// It is not a resume point of this version.
+    #[error("{} is not a resume point: {detail}", path.display())]
+    Parse {
+        path: std::path::PathBuf,
+        detail: String,
+    },
+}
 
 /// The state of a run at one recorded instant, with the recorder's files and sums.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -48,7 +65,7 @@ impl ResumePoint {
 
     /// Puts `world` (new, of the same configuration) where this point left off, see
     /// [`World::restore`].
-    pub fn apply(&self, world: &mut World) -> Result<(), String> {
+    pub fn apply(&self, world: &mut World) -> Result<(), RestoreError> {
         world.restore(&Snapshot {
             step: self.step,
             t: self.t,
@@ -62,11 +79,15 @@ impl ResumePoint {
     }
 
     /// Reads `dir/resume.json`.
-    pub fn read(dir: &Path) -> Result<ResumePoint, String> {
+    pub fn read(dir: &Path) -> Result<ResumePoint, ResumeError> {
         let path = dir.join(RESUME_FILE);
-        let text = std::fs::read(&path)
-            .map_err(|e| format!("cannot read the resume point {}: {e}", path.display()))?;
-        serde_json::from_slice(&text)
-            .map_err(|e| format!("{} is not a resume point: {e}", path.display()))
+        let text = std::fs::read(&path).map_err(|source| ResumeError::Read {
+            path: path.clone(),
+            source,
+        })?;
+        serde_json::from_slice(&text).map_err(|e| ResumeError::Parse {
+            path,
+            detail: e.to_string(),
+        })
     }
 }

@@ -45,6 +45,17 @@ pub enum SlotState {
     Down,
 }
 
+/// Why a snapshot cannot be restored into this world.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum RestoreError {
+    /// It holds another number of robots than the configuration.
+    #[error("the resume point holds {point} robots, the configuration {configured}")]
+    RobotCount { point: usize, configured: usize },
+    /// A position or velocity in it is NaN or infinite.
+    #[error("the resume point holds a non-finite position or velocity")]
+    NonFinite,
+}
+
 impl Slot {
     /// Whether this slot's sensor tick falls in step `k` and it may be sensed.
     fn is_due(&self, k: u64) -> bool {
@@ -523,20 +534,20 @@ impl World {
     /// drawn again from their stationary law, and the noise streams are reseeded from the
     /// seed and the step (so a restarted run is reproducible from its resume point, but
     /// not equal to an uninterrupted one).
-    pub fn restore(&mut self, p: &Snapshot) -> Result<(), String> {
+    pub fn restore(&mut self, p: &Snapshot) -> Result<(), RestoreError> {
         let n = self.agents();
         if p.pos.len() != n || p.vel.len() != n {
-            return Err(format!(
-                "the resume point holds {} robots, the configuration {n}",
-                p.pos.len()
-            ));
+            return Err(RestoreError::RobotCount {
+                point: p.pos.len(),
+                configured: n,
+            });
         }
         if p.pos
             .iter()
             .chain(&p.vel)
             .any(|x| !x.iter().all(|c| c.is_finite()))
         {
-            return Err("the resume point holds a non-finite position or velocity".into());
+            return Err(RestoreError::NonFinite);
         }
         let seed = self.cfg.seed ^ p.step.rotate_left(32);
         for i in 0..n {
