@@ -138,17 +138,44 @@ mod tests {
     #[test]
     fn shill_outside_on_two_axes_by_hand() {
         let p = params();
-        // x = (51, 51): r = 51√2 = 72.125, R̃ = 50√2 = 70.711, r − R̃ = √2.
-        // s = 0.5 (sin(π/2 · √2 − π/2) + 1) = 0.802849.
-        let s = 0.5
-            * ((std::f64::consts::FRAC_PI_2 * 2f64.sqrt() - std::f64::consts::FRAC_PI_2).sin()
-                + 1.0);
-        assert!((s - 0.802_849).abs() < 1e-6);
-        let u = v(-1.0, -1.0) / 2f64.sqrt();
-        let expect = (u * 2.0 - Vec3::zeros()) * (2.0 * s);
-        assert!((shill_wall(&v(51.0, 51.0), &Vec3::zeros(), &p) - expect).norm() < 1e-12);
-        // x = (60, 60): far beyond the corner, s = 1: 2 · 2 · u.
-        assert!((shill_wall(&v(60.0, 60.0), &Vec3::zeros(), &p) - u * 4.0).norm() < 1e-12);
+        // x = (51, 51): r = 51√2 = 72.124892, R̃ = 50√2 = 70.710678, r − R̃ = √2 = 1.414214,
+        // inside the wall (0 < √2 < d = 2).
+        // s = 0.5 (sin(π/2 · √2 − π/2) + 1) = 0.5 (sin(π/2 · 0.414214) + 1)
+        //   = 0.5 (sin 0.650645 + 1) = 0.5 (0.605700 + 1) = 0.802850 (0.8028499335).
+        // û = (−1, −1)/√2, v = 0: C_shill · s · v_flock · û = 2 · 0.802850 · 2 · (−0.707107)
+        //   = −2.270803 (−2.2708025291) on each axis.
+        let got = shill_wall(&v(51.0, 51.0), &Vec3::zeros(), &p);
+        assert!(
+            (got - v(-2.270_802_529_1, -2.270_802_529_1)).amax() < 1e-9,
+            "{got:?}"
+        );
+        // x = (60, 60): far beyond the corner, s = 1: 2 · 2 · (−0.707107) = −2.828427
+        // (−2√2 = −2.8284271247) on each axis.
+        let got = shill_wall(&v(60.0, 60.0), &Vec3::zeros(), &p);
+        assert!(
+            (got - v(-2.828_427_124_7, -2.828_427_124_7)).amax() < 1e-9,
+            "{got:?}"
+        );
+    }
+
+    #[test]
+    fn shill_full_strength_in_3d_by_hand() {
+        let p = FlockingParams {
+            dims: 3,
+            ..params()
+        };
+        // x = (0, 0, −60): R̃ = 50 (on an axis), 60 − 50 = 10 > d = 2, s = 1; û = (0, 0, 1).
+        // v = (1, 2, 3): 2 · (2 · (0, 0, 1) − (1, 2, 3)) = 2 · (−1, −2, −1) = (−2, −4, −2).
+        let got = shill_wall(&Vec3::new(0.0, 0.0, -60.0), &Vec3::new(1.0, 2.0, 3.0), &p);
+        assert_eq!(got, Vec3::new(-2.0, -4.0, -2.0));
+        // x = (10, 20, 51), v = 0: |x| = √(100 + 400 + 2601) = √3101 = 55.686623,
+        // R̃ = 50 · |x| / 51 = 54.594729 (z is the largest), |x| − R̃ = 1.091895 (in the wall).
+        // s = 0.5 (sin(π/2 · (1.091895 − 1)) + 1) = 0.5 (sin 0.144348 + 1) = 0.571923.
+        // C_shill · s · v_flock / |x| = 4 · 0.571923 / 55.686623 = 0.041082 (0.04108156809),
+        // times −(10, 20, 51) = (−0.410816, −0.821631, −2.095160).
+        let got = shill_wall(&Vec3::new(10.0, 20.0, 51.0), &Vec3::zeros(), &p);
+        let expect = Vec3::new(-0.410_815_680_9, -0.821_631_361_9, -2.095_159_972_8);
+        assert!((got - expect).amax() < 1e-9, "{got:?}");
     }
 
     #[test]

@@ -144,7 +144,14 @@ mod tests {
     fn tracking_velocity_adds_pair_terms() {
         let p = params();
         // Neighbour at (3, 4) at rest, agent at rest at 0, target far along x.
-        // CoM = (1.5, 2), |.| = 2.5 < r_CoM → 0. CoM→target ≈ (98.5, −2) → s = 1.
+        // CoM = (1.5, 2), |.| = 2.5 < r_CoM → 0. CoM→target = (98.5, −2),
+        // |.| = √(9702.25 + 4) = √9706.25 = 98.520302 > r_trg + d → s = 1;
+        // v_0 · unit = 2 · (98.5, −2) / 98.520302 = (1.999588, −0.040601), of norm v_0:
+        // Eq. 9 leaves it.
+        // Repulsion: |d| = 5 < r0 = 8, D (r0 − 5) = 3 along −(3, 4)/5 = (−1.8, −2.4);
+        // friction: both at rest, 0.
+        // Sum: (1.999588 − 1.8, −0.040601 − 2.4) = (0.199588, −2.440601)
+        //      (0.1995878519, −2.4406007686).
         let n = [(v(3.0, 4.0), Vec3::zeros())];
         let got = tracking_velocity(
             &Vec3::zeros(),
@@ -153,8 +160,7 @@ mod tests {
             n.iter().map(|(x, v)| (x, v)),
             &p,
         );
-        let u = unit_or_zero(&(v(100.0, 0.0) - v(1.5, 2.0)));
-        let expect = u * 2.0 + v(-1.8, -2.4);
-        assert!((got - expect).norm() < 1e-14);
+        let expect = v(0.199_587_851_9, -2.440_600_768_6);
+        assert!((got - expect).amax() < 1e-9, "{got:?}");
     }
 }

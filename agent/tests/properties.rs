@@ -357,7 +357,14 @@ proptest! {
         x[axis % p.dims] = if u.0 < 0.0 { -out } else { out };
         let x = planar(x, p.dims);
         let v = planar(v, p.dims);
-        let expect = (-x / x.norm() * p.v_flock - v) * p.shill;
+        // Eq. (5) with s = 1 and x_a = 0, written out per axis from the paper rather than
+        // with the vector helpers `shill_wall` uses: C_shill (v_flock (0 − x_k)/|x| − v_k).
+        let len = (x.x * x.x + x.y * x.y + x.z * x.z).sqrt();
+        let expect = Vec3::new(
+            p.shill * (p.v_flock * -x.x / len - v.x),
+            p.shill * (p.v_flock * -x.y / len - v.y),
+            p.shill * (p.v_flock * -x.z / len - v.z),
+        );
         let got = shill_wall(&x, &v, &p);
         prop_assert!(
             (got - expect).amax() <= 1e-12 * expect.amax().max(p.shill * p.v_flock),
