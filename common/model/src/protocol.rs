@@ -210,3 +210,148 @@ pub const TELEMETRY_FLAG_JOINING: u32 = 4;
 pub const SCENARIO_FLOCKING: u32 = 0;
 pub const SCENARIO_TARGET: u32 = 1;
 pub const SCENARIO_HOVER: u32 = 2;
+
+#[cfg(test)]
+mod tests {
+    //! The layout other builds and other-language agents rely on, pinned against tables
+    //! worked out by hand from the field order under `#[repr(C)]`: each field at the
+    //! next multiple of its alignment (u32: 4, u64/f64/[f64; 3]: 8), the size rounded up
+    //! to the struct's alignment (8). None of them has padding, so a reordered, inserted
+    //! or resized field moves an offset or the size and fails here.
+    use super::*;
+    use std::mem::{align_of, offset_of, size_of};
+
+    /// Asserts `offset_of!(T, field)` for each `(field, offset)` of the table; the
+    /// exhaustive pattern (no `..`) stops compiling when the table misses a field.
+    macro_rules! offsets {
+        ($t:ident { $($field:ident: $off:expr),* $(,)? }) => {
+            let $t { $($field: _),* } = $t::default();
+            $(assert_eq!(
+                offset_of!($t, $field),
+                $off,
+                concat!(stringify!($t), ".", stringify!($field))
+            );)*
+        };
+    }
+
+    #[test]
+    fn radio_msg_layout() {
+        offsets!(RadioMsg {
+            sender: 0,      // u32
+            _reserved: 4,   // u32
+            sent_at: 8,     // f64
+            arrived_at: 16, // f64
+            pos: 24,        // [f64; 3], 24 bytes
+            vel: 48,        // [f64; 3] to 72
+        });
+        assert_eq!(size_of::<RadioMsg>(), 72);
+        assert_eq!(align_of::<RadioMsg>(), 8);
+    }
+
+    #[test]
+    fn sense_header_layout() {
+        offsets!(SenseHeader {
+            version: 0,  // u32
+            agent: 4,    // u32
+            seq: 8,      // u64
+            step: 16,    // u64
+            t: 24,       // f64
+            pos: 32,     // [f64; 3]
+            vel: 56,     // [f64; 3]
+            target: 80,  // [f64; 3] to 104
+            n_msgs: 104, // u32
+            flags: 108,  // u32 to 112
+        });
+        assert_eq!(size_of::<SenseHeader>(), 112);
+        assert_eq!(align_of::<SenseHeader>(), 8);
+    }
+
+    #[test]
+    fn broadcast_layout() {
+        offsets!(Broadcast {
+            pos: 0,        // [f64; 3]
+            vel: 24,       // [f64; 3]
+            stamp: 48,     // f64
+            enabled: 56,   // u32
+            _reserved: 60, // u32 to 64
+        });
+        assert_eq!(size_of::<Broadcast>(), 64);
+        assert_eq!(align_of::<Broadcast>(), 8);
+    }
+
+    #[test]
+    fn command_layout() {
+        offsets!(Command {
+            version: 0,      // u32
+            agent: 4,        // u32
+            seq: 8,          // u64
+            desired_vel: 16, // [f64; 3]
+            next_tick: 40,   // f64
+            broadcast: 48,   // Broadcast, 64 bytes, to 112
+        });
+        assert_eq!(size_of::<Command>(), 112);
+        assert_eq!(align_of::<Command>(), 8);
+    }
+
+    #[test]
+    fn telemetry_agent_layout() {
+        offsets!(TelemetryAgent {
+            pos: 0,        // [f64; 3]
+            vel: 24,       // [f64; 3]
+            state: 48,     // u32
+            _reserved: 52, // u32 to 56
+        });
+        assert_eq!(size_of::<TelemetryAgent>(), 56);
+        assert_eq!(align_of::<TelemetryAgent>(), 8);
+    }
+
+    #[test]
+    fn telemetry_header_layout() {
+        offsets!(TelemetryHeader {
+            version: 0,              // u32
+            flags: 4,                // u32
+            seq: 8,                  // u64
+            step: 16,                // u64
+            t: 24,                   // f64
+            duration: 32,            // f64
+            agents: 40,              // u32
+            alive: 44,               // u32
+            downs: 48,               // u32
+            rejoins: 52,             // u32
+            late_ticks: 56,          // u64
+            collisions: 64,          // u64
+            psi_scal: 72,            // f64
+            psi_vel: 80,             // f64
+            min_dist: 88,            // f64
+            wall_s: 96,              // f64
+            world_pid: 104,          // u32
+            dims: 108,               // u32
+            scenario: 112,           // u32
+            mode: 116,               // u32
+            arena_size: 120,         // f64
+            target: 128,             // [f64; 3]
+            r_trg: 152,              // f64
+            collision_distance: 160, // f64 to 168
+        });
+        assert_eq!(size_of::<TelemetryHeader>(), 168);
+        assert_eq!(align_of::<TelemetryHeader>(), 8);
+    }
+
+    #[test]
+    fn version_and_flag_values() {
+        assert_eq!(PROTOCOL_VERSION, 1);
+        assert_eq!(HELLO_SEQ, 0);
+        assert_eq!(SENSE_FLAG_SHUTDOWN, 1);
+        assert_eq!(SENSE_FLAG_REJOIN, 2);
+        assert_eq!(AGENT_ACTIVE, 0);
+        assert_eq!(AGENT_WAITING, 1);
+        assert_eq!(AGENT_DOWN, 2);
+        assert_eq!(AGENT_FAILSAFE, 3);
+        assert_eq!(TELEMETRY_FLAG_ENDED, 1);
+        assert_eq!(TELEMETRY_FLAG_INTERRUPTED, 2);
+        assert_eq!(TELEMETRY_FLAG_JOINING, 4);
+        assert_eq!(SCENARIO_FLOCKING, 0);
+        assert_eq!(SCENARIO_TARGET, 1);
+        assert_eq!(SCENARIO_HOVER, 2);
+    }
+}
