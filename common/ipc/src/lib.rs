@@ -23,6 +23,8 @@ mod process;
 mod run;
 mod services;
 pub mod signals;
+#[cfg(test)]
+mod wire_names;
 
 pub use cleanup::{active_runs, files_of, find_runs, remove_run_files, StaleRun};
 pub use process::{die_with_parent, process_alive, raise_fd_limit};
