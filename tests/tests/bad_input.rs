@@ -1,9 +1,10 @@
 //! Bad input at every user-facing door gets exit code 2 and a message that names what
 //! was wrong, never a panic, and starts nothing: configuration files (a table of cases,
-//! one per key and kind of mistake), the same files through `soak` and `sweep`, and
-//! command-line arguments.
+//! at least one per key, and one per kind of mistake), every one of them through
+//! `run --in-process`, `run`, `soak` and `sweep`, and command-line arguments.
 
 use swarm_e2e::{scratch, swarm_cmd};
+use swarm_model::config::KEYS;
 
 /// (file contents, what the message must name).
 const BAD_CONFIGS: &[(&str, &str)] = &[
@@ -25,18 +26,29 @@ const BAD_CONFIGS: &[(&str, &str)] = &[
     ("[radio]\njitter = -0.5", "radio.jitter"),
     ("[radio]\nloss = 2", "radio.loss"),
     ("[radio]\nneighbour_timeout = 0", "radio.neighbour_timeout"),
+    ("[radio]\nbroadcast_at = \"later\"", "radio.broadcast_at"),
     ("[flocking]\nv_flock = -1", "flocking.v_flock"),
+    ("[flocking]\nrepulsion = -1", "flocking.repulsion"),
+    ("[flocking]\nr0 = 1e5", "flocking.r0"),
     ("[flocking]\nfriction = -5", "flocking.friction"),
+    ("[flocking]\nr_min = 0", "flocking.r_min"),
     ("[flocking]\narena_size = 0", "flocking.arena_size"),
     ("[flocking]\nshill = nan", "flocking.shill"),
+    ("[flocking]\nwall_width = 0", "flocking.wall_width"),
     ("[target]\nposition = [1, 2, 3, 4]", "target.position"),
     ("[target]\nposition = \"here\"", "target.position"),
     ("[target]\nr_com = -1", "target.r_com"),
+    ("[target]\nv0 = -2", "target.v0"),
+    ("[target]\nr_trg = -6.5", "target.r_trg"),
+    ("[target]\ntransition = 0", "target.transition"),
+    ("[target]\nvelocity = [0, 0, 1e4]", "target.velocity"),
+    ("[target]\nmoves_after = -1", "target.moves_after"),
     ("[clock]\nmode = \"fast\"", "clock.mode"),
     ("[clock]\ndt = 0", "clock.dt"),
     ("[clock]\nspeed = 0", "clock.speed"),
     ("[clock]\nphase = \"random-ish\"", "clock.phase"),
     ("[clock]\ndrift_ppm = 1e9", "clock.drift_ppm"),
+    ("[clock]\njitter = -0.1", "clock.jitter"),
     ("[clock]\nagent_timeout = 0", "clock.agent_timeout"),
     ("[clock]\ndt = 0.03", "clock.dt"),
     ("[record]\ninterval = -1", "record.interval"),
@@ -52,9 +64,13 @@ const BAD_CONFIGS: &[(&str, &str)] = &[
     ("robot = 5", "robot"),
     ("agents = 3\nagents = 4", "duplicate key"),
     ("[radio]\ndelay = \"\"", "radio.delay"),
+    ("[robot\ntau_ctrl = 1", "cannot parse"),
+    ("agents = ", "cannot parse"),
 ];
 
-fn assert_refused(args: &[&str], cwd: &std::path::Path, needle: &str) {
+/// Runs `swarm args` in `cwd` and asserts exit 2, a message naming `needle`, no panic
+/// and no run directory; returns the message.
+fn assert_refused(args: &[&str], cwd: &std::path::Path, needle: &str) -> String {
     let o = swarm_cmd(cwd, args).output().expect("spawn swarm");
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(
@@ -72,21 +88,28 @@ fn assert_refused(args: &[&str], cwd: &std::path::Path, needle: &str) {
         !cwd.join("runs").exists(),
         "{args:?} created a run directory"
     );
+    err.into_owned()
+}
+
+#[test]
+fn every_key_has_a_bad_config_case() {
+    for spec in KEYS {
+        assert!(
+            BAD_CONFIGS.iter().any(|(_, needle)| *needle == spec.key),
+            "no bad configuration file names `{}`",
+            spec.key
+        );
+    }
 }
 
 #[test]
 fn every_bad_config_file_exits_2_and_names_the_key() {
-    assert!(BAD_CONFIGS.len() >= 25);
     let tmp = scratch();
     for (i, (text, key)) in BAD_CONFIGS.iter().enumerate() {
         let name = format!("bad{i}.toml");
         std::fs::write(tmp.path().join(&name), format!("{text}\n")).unwrap();
-        assert_refused(&["run", "--in-process", &name], tmp.path(), key);
+        let err = assert_refused(&["run", "--in-process", &name], tmp.path(), key);
         // The message says what is valid, not only what is wrong.
-        let o = swarm_cmd(tmp.path(), &["run", "--in-process", &name])
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
         assert!(
             ["valid", "expected", "must", "duplicate"]
                 .iter()
@@ -103,7 +126,7 @@ fn every_bad_config_file_exits_2_and_names_the_key() {
 #[test]
 fn the_same_bad_files_are_refused_by_soak_sweep_and_multi_process_runs() {
     let tmp = scratch();
-    for (i, (text, key)) in BAD_CONFIGS.iter().enumerate().step_by(4) {
+    for (i, (text, key)) in BAD_CONFIGS.iter().enumerate() {
         let name = format!("bad{i}.toml");
         std::fs::write(tmp.path().join(&name), format!("{text}\n")).unwrap();
         assert_refused(&["run", &name], tmp.path(), key);
@@ -123,6 +146,7 @@ fn the_same_bad_files_are_refused_by_soak_sweep_and_multi_process_runs() {
             tmp.path(),
             key,
         );
+        assert!(!out.exists(), "sweep of {text:?} created {}", out.display());
     }
 }
 
