@@ -18,8 +18,9 @@ use swarm_model::Vec3;
 /// Smallest value drawn for parameters whose valid range is open at 0 (`(0, hi]`).
 const LOWEST: f64 = 1e-300;
 
-/// Smallest r_min and arena size drawn: the lower bound `Config` enforces (1 mm). Below
-/// ~1e-150 m their squares would underflow and `viscous_friction` divide by 0.
+/// Smallest r_min, arena size and sigmoid widths drawn for a valid `Config`: the lower
+/// bound it enforces (1 mm, `swarm_model::config::LENGTH_FLOOR`). Below ~1e-150 m their
+/// squares would underflow and `viscous_friction` divide by 0.
 const LENGTH_FLOOR: f64 = 1e-3;
 
 /// 256 cases; no regression files (a failure prints its minimal input instead).
@@ -129,7 +130,7 @@ fn flocking_params() -> impl Strategy<Value = FlockingParams> {
         pair_params(),
         log_uniform(LENGTH_FLOOR, 1e7),
         non_negative(1e3),
-        positive(1e4),
+        log_uniform(LENGTH_FLOOR, 1e4),
         dims(),
     )
         .prop_map(
@@ -149,7 +150,7 @@ fn tracking_params() -> impl Strategy<Value = TrackingParams> {
         non_negative(1e3),
         non_negative(1e6),
         non_negative(1e6),
-        positive(1e4),
+        log_uniform(LENGTH_FLOOR, 1e4),
         pair_params(),
     )
         .prop_map(|(v0, r_com, r_trg, transition, pair)| TrackingParams {

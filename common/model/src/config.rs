@@ -410,6 +410,10 @@ const fn positive(hi: f64) -> Kind {
     }
 }
 
+/// Smallest length (m) accepted for r_min, R and the two sigmoid widths: below about
+/// 1e-150 m their squares underflow and Eq. (4) or the sigmoids would divide by zero.
+pub const LENGTH_FLOOR: f64 = 1e-3;
+
 /// Every configuration key with its valid range: the single source of validation.
 pub const KEYS: &[KeySpec] = &[
     KeySpec {
@@ -517,12 +521,12 @@ pub const KEYS: &[KeySpec] = &[
     },
     KeySpec {
         key: "flocking.r_min",
-        kind: positive(1e4),
+        kind: closed(LENGTH_FLOOR, 1e4),
         meaning: "r_min, Eq. 4",
     },
     KeySpec {
         key: "flocking.arena_size",
-        kind: positive(1e7),
+        kind: closed(LENGTH_FLOOR, 1e7),
         meaning: "R, Eq. 5",
     },
     KeySpec {
@@ -532,7 +536,7 @@ pub const KEYS: &[KeySpec] = &[
     },
     KeySpec {
         key: "flocking.wall_width",
-        kind: positive(1e4),
+        kind: closed(LENGTH_FLOOR, 1e4),
         meaning: "d, Eq. 5-6",
     },
     KeySpec {
@@ -552,7 +556,7 @@ pub const KEYS: &[KeySpec] = &[
     },
     KeySpec {
         key: "target.transition",
-        kind: positive(1e4),
+        kind: closed(LENGTH_FLOOR, 1e4),
         meaning: "d, Eq. 8",
     },
     KeySpec {
@@ -1198,9 +1202,8 @@ mod tests {
         }
     }
 
-    /// Every key and its valid range. (README lists `flocking.r_min`, `flocking.arena_size`,
-    /// `flocking.wall_width` and `target.transition` as [0.001, ...]; the code accepts
-    /// (0, ...], which is what these rows pin until one of the two changes.)
+    /// Every key and its valid range (the lengths r_min, R and the two sigmoid widths
+    /// have the 1 mm floor `LENGTH_FLOOR`).
     const VALID: &[(&str, Valid)] = &[
         (
             "scenario",
@@ -1257,22 +1260,25 @@ mod tests {
             "flocking.friction",
             shut(0.0, 1e6, "a number in [0, 1000000]"),
         ),
-        ("flocking.r_min", open(0.0, 1e4, "a number in (0, 10000]")),
+        (
+            "flocking.r_min",
+            shut(1e-3, 1e4, "a number in [0.001, 10000]"),
+        ),
         (
             "flocking.arena_size",
-            open(0.0, 1e7, "a number in (0, 10000000]"),
+            shut(1e-3, 1e7, "a number in [0.001, 10000000]"),
         ),
         ("flocking.shill", shut(0.0, 1e3, "a number in [0, 1000]")),
         (
             "flocking.wall_width",
-            open(0.0, 1e4, "a number in (0, 10000]"),
+            shut(1e-3, 1e4, "a number in [0.001, 10000]"),
         ),
         ("target.v0", shut(0.0, 1e3, "a number in [0, 1000]")),
         ("target.r_com", shut(0.0, 1e6, "a number in [0, 1000000]")),
         ("target.r_trg", shut(0.0, 1e6, "a number in [0, 1000000]")),
         (
             "target.transition",
-            open(0.0, 1e4, "a number in (0, 10000]"),
+            shut(1e-3, 1e4, "a number in [0.001, 10000]"),
         ),
         (
             "target.position",
