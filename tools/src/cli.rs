@@ -1,6 +1,7 @@
 //! The command line of DESIGN §6, as clap derive structs. Not for: what the commands
 //! do (see `main.rs` and the modules it calls).
 
+use crate::config_args::ConfigArgs;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
@@ -52,25 +53,6 @@ pub enum Command {
 pub enum OnOff {
     On,
     Off,
-}
-
-/// The configuration options shared by `run`, `sweep` and `soak`.
-#[derive(Debug, Args, Clone, Default)]
-pub struct ConfigArgs {
-    /// TOML configuration file; every key defaults to the paper's value.
-    pub config: Option<PathBuf>,
-    /// Override one key, e.g. --set radio.delay=0.5 (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
-    /// Number of agents (same as --set agents=N).
-    #[arg(long, allow_negative_numbers = true)]
-    pub agents: Option<String>,
-    /// Simulated seconds (same as --set duration=S).
-    #[arg(long, allow_negative_numbers = true)]
-    pub duration: Option<String>,
-    /// Random seed (same as --set seed=S).
-    #[arg(long, allow_negative_numbers = true)]
-    pub seed: Option<String>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

@@ -6,10 +6,10 @@
 
 pub mod bench;
 pub mod cli;
+pub mod config_args;
 pub mod engine;
 pub mod error;
 pub mod plot;
-pub mod resolve;
 pub mod rundir;
 /// Re-exported so that the tools' modules keep their short path.
 pub use swarm_common::signals;

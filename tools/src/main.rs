@@ -4,7 +4,7 @@ use clap::Parser;
 use std::process::ExitCode;
 use swarm_tools::cli::{Cli, Command, Mode, OnOff, RunArgs};
 use swarm_tools::error::{Result, SwarmError};
-use swarm_tools::{bench, engine, resolve, rundir, signals, supervisor};
+use swarm_tools::{bench, engine, rundir, signals, supervisor};
 
 fn run(args: &RunArgs) -> Result<()> {
     let mut extra = Vec::new();
@@ -18,7 +18,7 @@ fn run(args: &RunArgs) -> Result<()> {
             }
         ));
     }
-    let cfg = resolve::resolve(&args.cfg, &extra)?;
+    let cfg = args.cfg.resolve(&extra)?;
     if let Some(&bad) = args.hostile.iter().find(|&&h| h >= cfg.agents) {
         return Err(SwarmError::BadInput(format!(
             "--hostile {bad}: no such agent (agents are 0..{})",

@@ -7,10 +7,10 @@
 //! it holds no iceoryx2 resource. Not for: supervising (see `supervisor`), or the
 //! figures of a run (`summary.json` is written as for `swarm run`).
 
-use crate::cli::ConfigArgs;
+use crate::config_args::ConfigArgs;
 use crate::error::{Result, SwarmError};
 use crate::supervisor::{self, Run, Watch};
-use crate::{resolve, rundir, signals};
+use crate::{rundir, signals};
 use anyhow::{anyhow, Context};
 use clap::Args;
 use rand::RngExt;
@@ -787,7 +787,7 @@ pub fn hog() -> ! {
 
 /// `swarm soak`.
 pub fn run(args: &SoakArgs) -> Result<()> {
-    let cfg = resolve::resolve(&args.cfg, &["clock.mode=realtime".to_string()])?;
+    let cfg = args.cfg.resolve(&["clock.mode=realtime".to_string()])?;
     let wall = cfg.duration / cfg.clock.speed;
     if let Some(at) = args.world_kill_at {
         if at >= wall {

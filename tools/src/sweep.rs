@@ -16,9 +16,9 @@
 //! not run again. Not for: running one experiment (see `engine` and `supervisor`) or
 //! plotting the results.
 
-use crate::cli::ConfigArgs;
+use crate::config_args::ConfigArgs;
 use crate::error::{Result, SwarmError};
-use crate::{engine, resolve, rundir, signals};
+use crate::{engine, rundir, signals};
 use anyhow::{anyhow, Context};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::{Deserialize, Serialize};
@@ -784,12 +784,13 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     if args.jobs == Some(0) {
         return Err(bad("--jobs 0: need at least 1 job".into()));
     }
-    let base = resolve::resolve(&args.cfg, &[])?;
+    let base = args.cfg.resolve(&[])?;
     let axes = parse_all(&args.vary).map_err(bad)?;
     // Each value on its own first, so that the error names exactly the bad one.
     for (key, values) in &axes {
         for v in values {
-            resolve::resolve(&args.cfg, &[format!("{key}={v}")])
+            args.cfg
+                .resolve(&[format!("{key}={v}")])
                 .map_err(|e| bad(format!("--vary {key}={v}: {e}")))?;
         }
     }
@@ -800,7 +801,9 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let mut runs = Vec::new();
     for (i, p) in points.iter().enumerate() {
         let overrides: Vec<String> = p.iter().map(|(k, v)| format!("{k}={v}")).collect();
-        let cfg = resolve::resolve(&args.cfg, &overrides)
+        let cfg = args
+            .cfg
+            .resolve(&overrides)
             .map_err(|e| bad(format!("grid point {}: {e}", overrides.join(", "))))?;
         if !args.processes {
             crate::engine::check_in_process(&cfg).map_err(|e| {

@@ -3,7 +3,7 @@
 //! sweep's directory, and failed runs. Runs are short in-process experiments.
 
 use std::path::{Path, PathBuf};
-use swarm_tools::cli::ConfigArgs;
+use swarm_tools::config_args::ConfigArgs;
 use swarm_tools::error::SwarmError;
 use swarm_tools::sweep::{self, expand_grid, SweepArgs};
 
