@@ -5,8 +5,8 @@
 
 use crate::error::{Result, SwarmError};
 use crate::rundir::EventLog;
+use crate::rundir::Summary;
 use crate::signals;
-use crate::summary::Summary;
 use std::path::Path;
 use swarm_agent::Agent;
 use swarm_common::protocol::RadioMsg;

@@ -14,7 +14,6 @@ pub mod rundir;
 /// Re-exported so that the tools' modules keep their short path.
 pub use swarm_common::signals;
 pub mod soak;
-pub mod summary;
 pub mod supervisor;
 pub mod sweep;
 pub mod view;

@@ -9,6 +9,7 @@
 
 use crate::config_args::ConfigArgs;
 use crate::error::{Result, SwarmError};
+use crate::rundir::{Sample, SOAK_HEADER};
 use crate::supervisor::{self, Run, Watch};
 use crate::{rundir, signals};
 use anyhow::{anyhow, Context};
@@ -73,13 +74,6 @@ pub struct SoakArgs {
     pub quiet: bool,
 }
 
-/// Header of `soak.csv`.
-pub const SOAK_HEADER: &str = "wall_s,t,rss_world_kb,rss_world_anon_kb,rss_world_shmem_kb,\
-rss_supervisor_kb,rss_agents_sum_kb,\
-rss_agents_max_kb,rss_total_kb,fds,shm_bytes,shm_files,agents_running,agents_active,\
-agent_ticks,late_ticks,late_tick_rate,latency_p50_us,latency_p99_us,latency_max_us,\
-radio_lost,collisions,restarts,rejected_commands,behind_steps";
-
 /// The limit of the recovery thresholds (s).
 pub const RECOVERY_LIMIT_S: f64 = 2.0;
 /// The limit of the memory threshold (%).
@@ -91,72 +85,6 @@ pub const RSS_GROWTH_LIMIT_PCT: f64 = 5.0;
 pub const WORLD_PRIVATE_SLACK_KB: u64 = 2048;
 /// No fault is injected this close to the end, so every recovery can be judged.
 const QUIET_END: Duration = Duration::from_secs(3);
-
-/// One row of `soak.csv`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Sample {
-    pub wall_s: f64,
-    pub rss_world_kb: u64,
-    /// The world's private memory (heap, stacks), where a leak would show.
-    pub rss_world_anon_kb: u64,
-    /// The world's resident shared memory: grows as it touches more of the run's
-    /// segments (bounded by their size, see `shm_bytes`).
-    pub rss_world_shmem_kb: u64,
-    pub rss_supervisor_kb: u64,
-    pub rss_agents_sum_kb: u64,
-    pub rss_agents_max_kb: u64,
-    pub fds: u64,
-    pub shm_bytes: u64,
-    pub shm_files: u64,
-    pub agents_running: u32,
-    pub restarts: u64,
-    pub late_tick_rate: f64,
-    pub health: Health,
-}
-
-impl Sample {
-    pub fn rss_total_kb(&self) -> u64 {
-        self.rss_world_kb + self.rss_supervisor_kb + self.rss_agents_sum_kb
-    }
-
-    fn csv_row(&self) -> String {
-        let h = &self.health;
-        let lat = |f: fn(&swarm_world::report::Latency) -> f64| {
-            h.latency_us
-                .as_ref()
-                .map(|l| f(l).to_string())
-                .unwrap_or_default()
-        };
-        format!(
-            "{:.3},{:.3},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.6},{},{},{},{},{},{},{},{}",
-            self.wall_s,
-            h.t,
-            self.rss_world_kb,
-            self.rss_world_anon_kb,
-            self.rss_world_shmem_kb,
-            self.rss_supervisor_kb,
-            self.rss_agents_sum_kb,
-            self.rss_agents_max_kb,
-            self.rss_total_kb(),
-            self.fds,
-            self.shm_bytes,
-            self.shm_files,
-            self.agents_running,
-            h.active,
-            h.world.agent_ticks,
-            h.world.late_ticks,
-            self.late_tick_rate,
-            lat(|l| l.p50),
-            lat(|l| l.p99),
-            lat(|l| l.max),
-            h.radio.lost,
-            h.collisions,
-            self.restarts,
-            h.world.rejected_commands,
-            h.pacing.behind_steps,
-        )
-    }
-}
 
 /// Resident set size of a process (kB), from `/proc/<pid>/statm`.
 pub fn rss_kb(pid: u32) -> Option<u64> {
@@ -1090,12 +1018,6 @@ mod tests {
             "{}",
             t[0].detail
         );
-    }
-
-    #[test]
-    fn csv_rows_match_the_header() {
-        let row = sample(1.0, 5).csv_row();
-        assert_eq!(row.split(',').count(), SOAK_HEADER.split(',').count());
     }
 
     #[test]

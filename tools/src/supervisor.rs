@@ -8,8 +8,8 @@
 
 use crate::error::{Result, SwarmError};
 use crate::rundir::EventLog;
+use crate::rundir::Summary;
 use crate::signals;
-use crate::summary::Summary;
 use anyhow::anyhow;
 use crossbeam_channel::{unbounded, Receiver, RecvTimeoutError};
 use std::io::{BufRead, BufReader, Write};

@@ -177,7 +177,7 @@ pub fn soak_figures(dir: &Path) -> Res<Vec<PathBuf>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::soak::SOAK_HEADER;
+    use crate::rundir::SOAK_HEADER;
 
     #[test]
     fn a_soak_csv_is_read_and_drawn() {
