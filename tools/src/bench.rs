@@ -3,8 +3,8 @@
 //! Not for: pass/fail assertions (tests never time anything).
 
 use crate::cli::BenchArgs;
-use crate::engine::{self, Engine};
 use crate::error::Result;
+use crate::launch::engine::{self, Engine};
 use anyhow::Context;
 use serde::Serialize;
 use std::time::Instant;

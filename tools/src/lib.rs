@@ -7,13 +7,14 @@
 pub mod bench;
 pub mod cli;
 pub mod config_args;
-pub mod engine;
 pub mod error;
+pub mod launch;
+/// The in-process engine, also at its old path.
+pub use launch::engine;
 pub mod plot;
 pub mod rundir;
 /// Re-exported so that the tools' modules keep their short path.
 pub use swarm_common::signals;
 pub mod soak;
-pub mod supervisor;
 pub mod sweep;
 pub mod view;

@@ -4,7 +4,8 @@ use clap::Parser;
 use std::process::ExitCode;
 use swarm_tools::cli::{Cli, Command, Mode, OnOff, RunArgs};
 use swarm_tools::error::{Result, SwarmError};
-use swarm_tools::{bench, engine, rundir, signals, supervisor};
+use swarm_tools::launch::{engine, supervisor};
+use swarm_tools::{bench, rundir, signals};
 
 fn run(args: &RunArgs) -> Result<()> {
     let mut extra = Vec::new();

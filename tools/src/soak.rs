@@ -9,8 +9,9 @@
 
 use crate::config_args::ConfigArgs;
 use crate::error::{Result, SwarmError};
+use crate::launch;
+use crate::launch::supervisor::{self, Run, Watch};
 use crate::rundir::{Sample, SOAK_HEADER};
-use crate::supervisor::{self, Run, Watch};
 use crate::{rundir, signals};
 use anyhow::{anyhow, Context};
 use clap::Args;
@@ -693,7 +694,7 @@ fn start_hogs(run_log: &mut Vec<String>) -> Result<Vec<Child>> {
         .unwrap_or(2);
     let mut hogs = Vec::new();
     for _ in 0..n {
-        let c = supervisor::role(&["hog".to_string()])?
+        let c = launch::role(&["hog".to_string()])?
             .stdin(Stdio::null())
             .stdout(Stdio::null())
             .spawn()

@@ -18,7 +18,8 @@
 
 use crate::config_args::ConfigArgs;
 use crate::error::{Result, SwarmError};
-use crate::{engine, rundir, signals};
+use crate::launch::engine;
+use crate::{rundir, signals};
 use anyhow::{anyhow, Context};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::{Deserialize, Serialize};
@@ -806,7 +807,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
             .resolve(&overrides)
             .map_err(|e| bad(format!("grid point {}: {e}", overrides.join(", "))))?;
         if !args.processes {
-            crate::engine::check_in_process(&cfg).map_err(|e| {
+            engine::check_in_process(&cfg).map_err(|e| {
                 bad(format!(
                     "grid point {}: {e}; add --processes",
                     overrides.join(", ")

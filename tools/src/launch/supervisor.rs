@@ -6,6 +6,7 @@
 //! processes it spawns (every child also closes inherited descriptors before exec).
 //! Not for: the robots' traffic, which never passes through here.
 
+use super::role::role;
 use crate::error::{Result, SwarmError};
 use crate::rundir::EventLog;
 use crate::rundir::Summary;
@@ -13,9 +14,9 @@ use crate::signals;
 use anyhow::anyhow;
 use crossbeam_channel::{unbounded, Receiver, RecvTimeoutError};
 use std::io::{BufRead, BufReader, Write};
-use std::os::unix::process::{CommandExt, ExitStatusExt};
+use std::os::unix::process::ExitStatusExt;
 use std::path::Path;
-use std::process::{Child, ChildStdin, Command, ExitStatus, Stdio};
+use std::process::{Child, ChildStdin, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 use swarm_common::config::{ClockMode, Config};
 use swarm_common::ipc::{self, RunId};
@@ -59,24 +60,6 @@ pub fn clean_stale(namespace: &str) -> std::io::Result<(usize, usize)> {
         runs += 1;
     }
     Ok((runs, files))
-}
-
-/// A command that re-executes this executable in a role, with every inherited file
-/// descriptor above stderr closed in the child and the child in its own process group
-/// (a terminal's Ctrl-C reaches the supervisor, which stops the children in order).
-pub(crate) fn role(args: &[String]) -> Result<Command> {
-    let exe = std::env::current_exe().map_err(|e| anyhow!("cannot find my own executable: {e}"))?;
-    let mut c = Command::new(exe);
-    c.args(args);
-    // SAFETY: close_range and setpgid are async-signal-safe syscalls.
-    unsafe {
-        c.pre_exec(|| {
-            libc::syscall(libc::SYS_close_range, 3u32, u32::MAX, 0u32);
-            libc::setpgid(0, 0);
-            Ok(())
-        });
-    }
-    Ok(c)
 }
 
 struct AgentProc {
