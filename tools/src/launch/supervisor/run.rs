@@ -1,0 +1,124 @@
+//! [`Run`]: a multi-process run as the supervisor sees it (its processes, its event log,
+//! its counters), the state every stage of the supervisor shares, and the [`Options`] of
+//! a run beyond its configuration. Also what a [`Watch`](super::Watch) may ask of a run.
+//! Not for: starting, restarting or stopping processes (see `setup`, `restart`,
+//! `teardown`).
+
+use crate::rundir::EventLog;
+use std::io::Write;
+use std::os::unix::process::ExitStatusExt;
+use std::path::Path;
+use std::process::{Child, ChildStdin, ExitStatus};
+use std::time::{Duration, Instant};
+use swarm_common::config::Config;
+use swarm_common::ipc::RunId;
+use swarm_world::control::ToWorld;
+
+/// Options of a multi-process run beyond the configuration.
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    /// Restart agents that die.
+    pub restart: bool,
+    /// Agent ids started with `--hostile` (they send malformed commands too).
+    pub hostile: Vec<u32>,
+    /// Print progress and the summary.
+    pub quiet: bool,
+    /// When the world dies, restart it (and every agent) from the last resume point
+    /// instead of stopping the run.
+    pub world_restart: bool,
+}
+
+pub(super) struct AgentProc {
+    pub(super) child: Option<Child>,
+    /// Waiting for the world to clean the dead one's resources before a restart.
+    pub(super) awaiting_clean: bool,
+    /// Wall times of this agent's recent restarts.
+    pub(super) recent_restarts: Vec<Instant>,
+}
+
+pub(super) fn describe(status: ExitStatus) -> String {
+    match (status.code(), status.signal()) {
+        (Some(c), _) => format!("exit code {c}"),
+        (None, Some(s)) => format!("signal {s}"),
+        _ => "unknown status".into(),
+    }
+}
+
+/// A multi-process run as the supervisor sees it.
+pub struct Run<'a> {
+    pub(super) cfg: &'a Config,
+    pub(super) dir: &'a Path,
+    pub(super) run_id: RunId,
+    pub(super) opts: &'a Options,
+    pub(super) log: EventLog,
+    pub(super) started: Instant,
+    pub(super) sim_t: f64,
+    pub(super) restarts: u64,
+    pub(super) world_pid: u32,
+    pub(super) world_in: Option<ChildStdin>,
+    pub(super) agents: Vec<AgentProc>,
+    pub(super) stopping: bool,
+    /// Every agent has said hello and the run is under way.
+    pub(super) joined: bool,
+    /// The world process died before the end of the run.
+    pub(super) world_died: bool,
+    pub world_restarts: u32,
+}
+
+impl Run<'_> {
+    /// Writes `what` to `events.log` with the simulated and the wall time.
+    pub fn event(&mut self, what: &str) {
+        let wall = self.started.elapsed().as_secs_f64();
+        self.log.log(self.sim_t, &format!("wall={wall:.3} {what}"));
+    }
+
+    /// The pid of agent `id`'s process, if it is running.
+    pub fn agent_pid(&self, id: u32) -> Option<u32> {
+        self.agents
+            .get(id as usize)
+            .and_then(|a| a.child.as_ref())
+            .map(|c| c.id())
+    }
+
+    pub fn world_pid(&self) -> u32 {
+        self.world_pid
+    }
+
+    /// Whether every agent has joined (again, after a world restart).
+    pub fn joined(&self) -> bool {
+        self.joined
+    }
+
+    pub fn agents(&self) -> u32 {
+        self.cfg.agents
+    }
+
+    pub fn run_id(&self) -> &RunId {
+        &self.run_id
+    }
+
+    pub fn restarts(&self) -> u64 {
+        self.restarts
+    }
+
+    /// Wall time since the supervisor started the run.
+    pub fn elapsed(&self) -> Duration {
+        self.started.elapsed()
+    }
+
+    /// Asks the world for a `Health` message.
+    pub fn request_health(&mut self) {
+        self.tell_world(&ToWorld::Sample);
+    }
+
+    pub(super) fn tell_world(&mut self, m: &ToWorld) {
+        if let Some(w) = self.world_in.as_mut() {
+            if writeln!(w, "{}", m.to_line())
+                .and_then(|_| w.flush())
+                .is_err()
+            {
+                self.world_in = None;
+            }
+        }
+    }
+}

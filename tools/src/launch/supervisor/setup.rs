@@ -1,0 +1,193 @@
+//! Setting a run up: the stale shared memory of dead runs goes, the world process starts
+//! with its control line (stdin for orders, stdout for reports), and the agent
+//! processes start, each in its own process group.
+//! Not for: waiting for the world's services or watching the run (see `watch`).
+
+use super::run::{AgentProc, Options, Run};
+use crate::error::Result;
+use crate::launch::role;
+use crate::rundir::EventLog;
+use anyhow::anyhow;
+use crossbeam_channel::{unbounded, Receiver};
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::{Child, Stdio};
+use std::time::Instant;
+use swarm_common::config::Config;
+use swarm_common::ipc::{self, RunId};
+use swarm_world::control::ToSupervisor;
+
+/// Removes the files of this namespace's runs whose supervisor is dead; returns how
+/// many runs were removed.
+pub fn clean_stale(namespace: &str) -> std::io::Result<(usize, usize)> {
+    let mut runs = 0;
+    let mut files = 0;
+    for r in ipc::find_runs(namespace) {
+        files += ipc::remove_run_files(&r)?;
+        runs += 1;
+    }
+    Ok((runs, files))
+}
+
+/// Ignores SIGPIPE while it lives and restores the previous disposition after. The
+/// supervisor writes to its world's stdin; a world that has just exited must show as a
+/// failed write (handled by `tell_world`), not kill the supervisor, whatever the command
+/// chose for its own stdout (user commands take SIGPIPE's default, see `main.rs`).
+pub(super) struct SigpipeIgnored(libc::sighandler_t);
+
+impl SigpipeIgnored {
+    pub(super) fn new() -> Self {
+        // SAFETY: setting a signal's disposition to SIG_IGN.
+        SigpipeIgnored(unsafe { libc::signal(libc::SIGPIPE, libc::SIG_IGN) })
+    }
+}
+
+impl Drop for SigpipeIgnored {
+    fn drop(&mut self) {
+        if self.0 != libc::SIG_ERR {
+            // SAFETY: restoring the disposition `new` replaced.
+            unsafe { libc::signal(libc::SIGPIPE, self.0) };
+        }
+    }
+}
+
+/// The world process of a run and the messages of its control line (`None`: it ended).
+pub(super) struct WorldProc {
+    pub(super) child: Child,
+    pub(super) from: Receiver<Option<ToSupervisor>>,
+}
+
+/// Sets up a run of `cfg` in `dir` (an absolute path, as its children need) in the
+/// iceoryx2 namespace `ns`: opens `events.log`, removes stale runs' files, starts the
+/// world and logs it. No agent is started yet.
+pub(super) fn set_up<'a>(
+    cfg: &'a Config,
+    dir: &'a Path,
+    opts: &'a Options,
+    ns: &str,
+) -> Result<(Run<'a>, WorldProc)> {
+    let mut log = EventLog::open(dir)?;
+    match clean_stale(ns) {
+        Ok((0, _)) => {}
+        Ok((runs, files)) => log.log(
+            0.0,
+            &format!("removed {files} stale iceoryx2 file(s) of {runs} dead run(s)"),
+        ),
+        Err(e) => eprintln!("swarm: could not remove stale iceoryx2 files: {e}"),
+    }
+    let _ = ipc::raise_fd_limit();
+    let run_id = RunId::new(ns);
+    let mut world = spawn_world(dir, &run_id, opts.world_restart, false)?;
+    let mut run = Run {
+        cfg,
+        dir,
+        world_pid: world.child.id(),
+        world_in: world.child.stdin.take(),
+        run_id: run_id.clone(),
+        opts,
+        log,
+        started: Instant::now(),
+        sim_t: 0.0,
+        restarts: 0,
+        agents: (0..cfg.agents)
+            .map(|_| AgentProc {
+                child: None,
+                awaiting_clean: false,
+                recent_restarts: Vec::new(),
+            })
+            .collect(),
+        stopping: false,
+        joined: false,
+        world_died: false,
+        world_restarts: 0,
+    };
+    run.event(&format!(
+        "process start world pid={} run_id={}",
+        run.world_pid, run_id.0
+    ));
+    Ok((run, world))
+}
+
+/// Starts the world role of run `run_id` in `dir`, with its control line.
+pub(super) fn spawn_world(
+    dir: &Path,
+    run_id: &RunId,
+    write_resume: bool,
+    resume: bool,
+) -> Result<WorldProc> {
+    let mut args = vec![
+        "world".to_string(),
+        "--run-dir".into(),
+        dir.display().to_string(),
+        "--run-id".into(),
+        run_id.0.clone(),
+    ];
+    if write_resume {
+        args.push("--write-resume".into());
+    }
+    if resume {
+        args.push("--resume".into());
+    }
+    let mut child = role(&args)?
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .map_err(|e| anyhow!("cannot start the world process: {e}"))?;
+    let from = reader(child.stdout.take().expect("piped stdout"));
+    Ok(WorldProc { child, from })
+}
+
+/// The world's reports, line by line, from a thread; `None` when its stdout closes.
+fn reader(stdout: std::process::ChildStdout) -> Receiver<Option<ToSupervisor>> {
+    let (tx, rx) = unbounded();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines() {
+            let Ok(line) = line else { break };
+            match serde_json::from_str::<ToSupervisor>(&line) {
+                Ok(m) => {
+                    if tx.send(Some(m)).is_err() {
+                        return;
+                    }
+                }
+                Err(e) => eprintln!("swarm: ignoring a bad line from the world {line:?}: {e}"),
+            }
+        }
+        let _ = tx.send(None);
+    });
+    rx
+}
+
+impl Run<'_> {
+    /// Starts agent `id`'s process (again, after a restart).
+    pub(super) fn spawn_agent(&mut self, id: u32) -> Result<()> {
+        let mut args = vec![
+            "agent".to_string(),
+            "--run-dir".into(),
+            self.dir.display().to_string(),
+            "--run-id".into(),
+            self.run_id.0.clone(),
+            "--id".into(),
+            id.to_string(),
+            "--world-pid".into(),
+            self.world_pid.to_string(),
+        ];
+        if self.opts.hostile.contains(&id) {
+            args.push("--hostile".into());
+        }
+        let child = role(&args)?
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .map_err(|e| {
+                anyhow!("cannot start agent {id}: {e} (process or file-descriptor limit?)")
+            })?;
+        let pid = child.id();
+        let a = &mut self.agents[id as usize];
+        a.child = Some(child);
+        a.awaiting_clean = false;
+        self.event(&format!("process start agent {id} pid={pid}"));
+        Ok(())
+    }
+}

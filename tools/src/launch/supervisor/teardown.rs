@@ -1,0 +1,137 @@
+//! Tearing a run down: whatever happened, the world and every agent stop (the world
+//! first, given time to write its last records; agents by SIGTERM, then SIGKILL), the
+//! run's shared memory goes, and `summary.json` is written from the world's report.
+//! Not for: deciding that the run is over (see `watch`).
+
+use super::run::{describe, Run};
+use super::setup::WorldProc;
+use crate::error::{Result, SwarmError};
+use crate::rundir::Summary;
+use std::time::{Duration, Instant};
+use swarm_common::config::ClockMode;
+use swarm_common::ipc;
+use swarm_world::report::WorldReport;
+
+impl Run<'_> {
+    /// Forgets the agent processes that have exited (without reporting them) and returns
+    /// the ids of those still running.
+    fn still_running(&mut self) -> Vec<usize> {
+        let mut left = Vec::new();
+        for (id, a) in self.agents.iter_mut().enumerate() {
+            if let Some(c) = a.child.as_mut() {
+                match c.try_wait() {
+                    Ok(Some(_)) | Err(_) => a.child = None,
+                    Ok(None) => left.push(id),
+                }
+            }
+        }
+        left
+    }
+
+    /// After the world died: the agents notice by themselves (they watch its pid) and
+    /// exit. Waits up to `limit` for that and logs how long it took, or who was left.
+    pub(super) fn await_orphans(&mut self, limit: Duration) {
+        self.stopping = true;
+        let since = Instant::now();
+        loop {
+            let left = self.still_running();
+            if left.is_empty() {
+                let s = since.elapsed().as_secs_f64();
+                self.event(&format!(
+                    "every agent exited by itself {s:.2} s after the world died"
+                ));
+                return;
+            }
+            if since.elapsed() >= limit {
+                let ids: Vec<String> = left.iter().take(20).map(|i| i.to_string()).collect();
+                self.event(&format!(
+                    "{} agent(s) still running {:.1} s after the world died (agents {}): stopping them",
+                    left.len(),
+                    limit.as_secs_f64(),
+                    ids.join(",")
+                ));
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+
+    /// Stops every agent still running: SIGTERM, then SIGKILL after `grace`.
+    pub(super) fn stop_agents(&mut self, grace: Duration) {
+        self.stopping = true;
+        for a in &mut self.agents {
+            if let Some(c) = a.child.as_mut() {
+                // SAFETY: signalling our own child.
+                unsafe { libc::kill(c.id() as libc::pid_t, libc::SIGTERM) };
+            }
+        }
+        let until = Instant::now() + grace;
+        loop {
+            if self.still_running().is_empty() {
+                return;
+            }
+            if Instant::now() >= until {
+                for a in &mut self.agents {
+                    if let Some(mut c) = a.child.take() {
+                        let _ = c.kill();
+                        let _ = c.wait();
+                    }
+                }
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+
+    /// Stops every process of the run and removes its shared memory: the world's control
+    /// line closes and it gets 1.5 s to end by itself, then the agents get 0.3 s.
+    pub(super) fn tear_down(&mut self, world: &mut WorldProc) {
+        self.stopping = true;
+        self.world_in = None;
+        let world_grace = Instant::now() + Duration::from_millis(1500);
+        loop {
+            match world.child.try_wait() {
+                Ok(Some(s)) => {
+                    self.event(&format!("process exit world {}", describe(s)));
+                    break;
+                }
+                Ok(None) if Instant::now() < world_grace => {
+                    std::thread::sleep(Duration::from_millis(10))
+                }
+                _ => {
+                    let _ = world.child.kill();
+                    let _ = world.child.wait();
+                    self.event("process exit world (killed)");
+                    break;
+                }
+            }
+        }
+        self.stop_agents(Duration::from_millis(300));
+        match ipc::remove_run_files(&ipc::files_of(&self.run_id)) {
+            Ok(_) => {}
+            Err(e) => {
+                eprintln!(
+                    "swarm: could not remove the run's iceoryx2 files: {e} (run `swarm clean`)"
+                )
+            }
+        }
+    }
+
+    /// The end of a torn-down run: `summary.json` from the world's report, the last
+    /// event, and the outcome (the summary, or why there is none).
+    pub(super) fn summarise(&mut self, result: Result<(WorldReport, bool)>) -> Result<Summary> {
+        let (report, interrupted) = result?;
+        let engine = match self.cfg.clock.mode {
+            ClockMode::Lockstep => "lockstep",
+            ClockMode::Realtime => "realtime",
+        };
+        let mut summary = Summary::new(self.cfg, engine, &report, self.restarts);
+        summary.world_restarts = self.world_restarts;
+        summary.write(self.dir)?;
+        self.event(&format!("run {}", report.status));
+        if interrupted {
+            return Err(SwarmError::Interrupted);
+        }
+        Ok(summary)
+    }
+}

@@ -1,0 +1,214 @@
+//! Watching one life of a world process: waiting for its services, starting the agents,
+//! then the supervision loop (Ctrl-C, exited agents, the world's reports, its death)
+//! with the [`Watch`] hook that `swarm soak` samples and injects faults through.
+//! Not for: the restart policies (see `restart`) or stopping processes (see `teardown`).
+
+use super::run::{describe, Run};
+use super::setup::WorldProc;
+use crate::error::{Result, SwarmError};
+use anyhow::anyhow;
+use crossbeam_channel::RecvTimeoutError;
+use std::time::{Duration, Instant};
+use swarm_common::signals;
+use swarm_world::control::{ToSupervisor, ToWorld};
+use swarm_world::report::WorldReport;
+
+/// Something that watches a run as it goes and may act on it: `swarm soak` samples the
+/// run's health and injects faults through this. Called from the supervision loop, so
+/// it must not block.
+pub trait Watch {
+    /// Called about every 20 ms once every agent has joined.
+    fn tick(&mut self, run: &mut Run<'_>);
+    /// Every message of the world, after the supervisor has handled it.
+    fn on_world(&mut self, run: &mut Run<'_>, m: &ToSupervisor);
+}
+
+/// One life of the world process: its services, the agents, then the supervision loop.
+/// Returns the world's report and whether the run was interrupted.
+pub(super) fn supervise(
+    run: &mut Run<'_>,
+    world: &mut WorldProc,
+    watch: &mut Option<&mut dyn Watch>,
+) -> Result<(WorldReport, bool)> {
+    // 1. The world creates the services.
+    await_ready(run, world)?;
+    // 2. The agents.
+    for id in 0..run.cfg.agents {
+        run.spawn_agent(id)?;
+    }
+    // 3. Watch.
+    watch_until_done(run, world, watch)
+}
+
+/// Waits (up to 60 s) for the world to say it has created the run's services.
+fn await_ready(run: &mut Run<'_>, world: &mut WorldProc) -> Result<()> {
+    let ready_by = Instant::now() + Duration::from_secs(60);
+    loop {
+        match world.from.recv_timeout(Duration::from_millis(50)) {
+            Ok(Some(ToSupervisor::Ready)) => return Ok(()),
+            Ok(Some(m)) => {
+                run.on_world(m)?;
+            }
+            Ok(None) | Err(RecvTimeoutError::Disconnected) => {
+                let s = world.child.wait().map(describe).unwrap_or_default();
+                return Err(SwarmError::Failed(anyhow!(
+                    "the world process ended before it was ready ({s})"
+                )));
+            }
+            Err(RecvTimeoutError::Timeout) => {
+                if Instant::now() > ready_by {
+                    return Err(SwarmError::Failed(anyhow!(
+                        "the world did not create its services within 60 s"
+                    )));
+                }
+                if signals::interrupted() {
+                    return Err(SwarmError::Interrupted);
+                }
+            }
+        }
+    }
+}
+
+/// The supervision loop, until the world's final report, its death or an interrupt.
+fn watch_until_done(
+    run: &mut Run<'_>,
+    world: &mut WorldProc,
+    watch: &mut Option<&mut dyn Watch>,
+) -> Result<(WorldReport, bool)> {
+    let mut interrupted = false;
+    let mut stop_sent_at: Option<Instant> = None;
+    loop {
+        if signals::interrupted() && stop_sent_at.is_none() {
+            interrupted = true;
+            run.event("interrupted: stopping the run");
+            // From now on exits are expected: neither reported to the world nor restarted.
+            run.stopping = true;
+            run.tell_world(&ToWorld::Stop);
+            stop_sent_at = Some(Instant::now());
+        }
+        if let Some(at) = stop_sent_at {
+            if at.elapsed() > Duration::from_millis(1200) {
+                return Err(SwarmError::Interrupted);
+            }
+        }
+        run.reap_agents();
+        if run.joined && stop_sent_at.is_none() {
+            if let Some(w) = watch.as_deref_mut() {
+                w.tick(run);
+            }
+        }
+        match world.from.recv_timeout(Duration::from_millis(20)) {
+            Ok(Some(ToSupervisor::Joined { wall_s })) => {
+                run.joined = true;
+                run.event(&format!(
+                    "all {} agents joined in {wall_s:.2} s",
+                    run.cfg.agents
+                ));
+            }
+            Ok(Some(m)) => {
+                let seen = watch.is_some().then(|| m.clone());
+                let done = run.on_world(m)?;
+                if let (Some(w), Some(m)) = (watch.as_deref_mut(), seen) {
+                    w.on_world(run, &m);
+                }
+                if let Some(report) = done {
+                    let stopped = interrupted || report.status == "interrupted";
+                    return Ok((report, stopped));
+                }
+            }
+            Ok(None) | Err(RecvTimeoutError::Disconnected) => {
+                let s = world.child.wait().map(describe).unwrap_or_default();
+                if stop_sent_at.is_some() {
+                    // Stopped before the run began (Ctrl-C while agents were joining).
+                    return Err(SwarmError::Interrupted);
+                }
+                run.event(&format!("process exit world {s} before the end of the run"));
+                run.world_died = true;
+                run.await_orphans(Duration::from_millis(2500));
+                return Err(SwarmError::Failed(anyhow!(
+                    "the world process died ({s}); what it recorded so far is in {}",
+                    run.dir.display()
+                )));
+            }
+            Err(RecvTimeoutError::Timeout) => {}
+        }
+    }
+}
+
+impl Run<'_> {
+    /// Reaps agents that exited: logs them and asks the world to put them down.
+    fn reap_agents(&mut self) {
+        for id in 0..self.agents.len() as u32 {
+            let status = match self.agents[id as usize]
+                .child
+                .as_mut()
+                .map(|c| c.try_wait())
+            {
+                Some(Ok(Some(s))) => s,
+                _ => continue,
+            };
+            self.agents[id as usize].child = None;
+            if self.stopping {
+                continue;
+            }
+            self.event(&format!("process exit agent {id} {}", describe(status)));
+            self.agents[id as usize].awaiting_clean = true;
+            self.tell_world(&ToWorld::Down { agent: id });
+        }
+    }
+
+    /// Handles one message of the world; returns its final report when it is one.
+    fn on_world(&mut self, m: ToSupervisor) -> Result<Option<WorldReport>> {
+        match m {
+            ToSupervisor::Progress { t } => self.sim_t = t,
+            ToSupervisor::AgentTimeout { agent, t } => {
+                self.sim_t = t;
+                self.event(&format!("agent {agent} timed out: robot on failsafe hover"));
+            }
+            ToSupervisor::Cleaned {
+                agent,
+                t,
+                removed_nodes,
+            } => {
+                self.sim_t = t;
+                self.event(&format!("world put agent {agent} down (failsafe hover), removed {removed_nodes} dead node(s)"));
+                self.restart_agent(agent)?;
+            }
+            ToSupervisor::Rejoined { agent, t } => {
+                self.sim_t = t;
+                self.event(&format!("agent {agent} rejoined: robot flies on"));
+            }
+            ToSupervisor::Rejected { agent, t, reason } => {
+                self.sim_t = t;
+                self.event(&format!("rejected command from agent {agent}: {reason}"));
+            }
+            ToSupervisor::Done { report } => {
+                self.sim_t = report.sim_s;
+                return Ok(Some(*report));
+            }
+            ToSupervisor::Failed { message } => {
+                return Err(SwarmError::Failed(anyhow!("the world failed: {message}")));
+            }
+            ToSupervisor::JoinTimeout { missing, waited_s } => {
+                let list: Vec<String> = missing.iter().take(20).map(|i| i.to_string()).collect();
+                let more = if missing.len() > 20 {
+                    format!(" and {} more", missing.len() - 20)
+                } else {
+                    String::new()
+                };
+                self.event(&format!(
+                    "join timeout after {waited_s:.1} s; missing agents {}{more}",
+                    list.join(",")
+                ));
+                return Err(SwarmError::Failed(anyhow!(
+                    "{} of {} agents did not join within {waited_s:.0} s: agents {}{more}; see their errors above",
+                    missing.len(),
+                    self.cfg.agents,
+                    list.join(", ")
+                )));
+            }
+            ToSupervisor::Ready | ToSupervisor::Joined { .. } | ToSupervisor::Health { .. } => {}
+        }
+        Ok(None)
+    }
+}
