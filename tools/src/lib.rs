@@ -4,17 +4,11 @@
 //! run directories (DESIGN §7), and benchmarks. Not for: the model itself (see
 //! `swarm-world` and `swarm-agent`).
 
-pub mod bench;
-pub mod cli;
+pub mod cmd;
 pub mod config_args;
 pub mod error;
 pub mod launch;
+pub mod rundir;
+
 /// The in-process engine, also at its old path.
 pub use launch::engine;
-pub mod plot;
-pub mod rundir;
-/// Re-exported so that the tools' modules keep their short path.
-pub use swarm_common::signals;
-pub mod soak;
-pub mod sweep;
-pub mod view;

@@ -1,67 +1,57 @@
-//! The `swarm` command: a thin shell over `swarm-tools`.
+//! The `swarm` command: parses the command line (DESIGN §6) and hands each subcommand
+//! to its entry point in `swarm_tools::cmd`, one module per subcommand, then turns the
+//! outcome into the exit code (0, 1 failed, 2 bad input, 130 interrupted). Also the
+//! hidden roles that a multi-process run re-executes this executable in.
+//! Not for: what a command does (see `swarm_tools::cmd`).
 
-use clap::Parser;
+use clap::{Parser, Subcommand};
 use std::process::ExitCode;
-use swarm_tools::cli::{Cli, Command, Mode, OnOff, RunArgs};
+use swarm_tools::cmd::{bench, clean, plot, run, soak, sweep, view};
 use swarm_tools::error::{Result, SwarmError};
-use swarm_tools::launch::{engine, supervisor};
-use swarm_tools::{bench, rundir, signals};
 
-fn run(args: &RunArgs) -> Result<()> {
-    let mut extra = Vec::new();
-    if let Some(m) = args.mode {
-        extra.push(format!(
-            "clock.mode={}",
-            if m == Mode::Lockstep {
-                "lockstep"
-            } else {
-                "realtime"
-            }
-        ));
-    }
-    let cfg = args.cfg.resolve(&extra)?;
-    if let Some(&bad) = args.hostile.iter().find(|&&h| h >= cfg.agents) {
-        return Err(SwarmError::BadInput(format!(
-            "--hostile {bad}: no such agent (agents are 0..{})",
-            cfg.agents
-        )));
-    }
-    if args.in_process && args.world_restart {
-        return Err(SwarmError::BadInput(
-            "--world-restart restarts a world process: drop --in-process (one process has no world to restart)".into(),
-        ));
-    }
-    if args.in_process {
-        engine::check_in_process(&cfg)
-            .map_err(|e| SwarmError::BadInput(format!("{e}; drop --in-process")))?;
-    }
-    // Pre-flight: an impossible start is bad input, found before any file is written.
-    swarm_world::init::initial_state(&cfg)?;
-    signals::install();
-    let dir = rundir::create(args.out.as_deref(), &cfg)?;
-    let summary = if args.in_process {
-        engine::run(&cfg, &dir)?
-    } else {
-        let opts = supervisor::Options {
-            restart: args.restart == OnOff::On,
-            hostile: args.hostile.clone(),
-            quiet: args.quiet,
-            world_restart: args.world_restart,
-        };
-        supervisor::run(&cfg, &dir, &opts)?
-    };
-    if !args.quiet {
-        summary.print(&dir);
-    }
-    Ok(())
+#[derive(Debug, Parser)]
+#[command(
+    name = "swarm",
+    version,
+    about = "Emulator of a flock of autonomous flying robots (Virágh et al. 2014)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
 }
 
-fn clean() -> Result<()> {
-    let ns = swarm_common::ipc::namespace().map_err(SwarmError::BadInput)?;
-    let (runs, files) = supervisor::clean_stale(&ns)
-        .map_err(|e| anyhow::anyhow!("cannot remove stale iceoryx2 files: {e}"))?;
-    println!("removed {files} stale iceoryx2 file(s) of {runs} dead run(s) in namespace {ns:?}");
-    Ok(())
+/// The subcommands: their doc comments are the help's list of commands.
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run one experiment and write its run directory.
+    Run(run::RunArgs),
+    /// Run a grid of experiments over config keys and seeds.
+    Sweep(sweep::SweepArgs),
+    /// Plot a run or a sweep directory (PNG and SVG).
+    Plot(plot::PlotArgs),
+    /// Measure the engine's speed (see docs/PERFORMANCE.md).
+    Bench(bench::BenchArgs),
+    /// Watch a running flock (read-only), or replay a recorded run directory, in the terminal.
+    View(view::ViewArgs),
+    /// A realtime run that samples its health, injects faults and gives a verdict.
+    Soak(soak::SoakArgs),
+    /// Remove the iceoryx2 files of runs whose supervisor is gone.
+    Clean,
+    /// (internal) A busy process competing for a core (`swarm soak --hog`).
+    #[command(hide = true)]
+    Hog,
+    /// (internal) Take the world role of a run.
+    #[command(hide = true)]
+    World {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
+    /// (internal) Take an agent role of a run.
+    #[command(hide = true)]
+    Agent {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -77,26 +67,38 @@ fn main() -> ExitCode {
         unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
     }
     let result = match &cli.command {
-        Command::Run(a) => run(a),
-        Command::Sweep(a) => {
-            signals::install();
-            swarm_tools::sweep::run(a)
-        }
-        Command::Plot(a) => swarm_tools::plot::run(a),
+        Command::Run(a) => run::run(a),
+        Command::Sweep(a) => sweep::run(a),
+        Command::Plot(a) => plot::run(a),
         Command::Bench(a) => bench::run(a),
-        Command::View(a) => swarm_tools::view::run(a),
-        Command::Soak(a) => swarm_tools::soak::run(a),
-        Command::Clean => clean(),
-        Command::Hog => swarm_tools::soak::hog(),
-        Command::World { args } => match swarm_world::process::WorldArgs::parse(args) {
-            Ok(a) => return ExitCode::from(swarm_world::process::main(a) as u8),
-            Err(e) => Err(SwarmError::BadInput(e)),
-        },
-        Command::Agent { args } => match swarm_agent::process::AgentArgs::parse(args) {
-            Ok(a) => return ExitCode::from(swarm_agent::process::main(a) as u8),
-            Err(e) => Err(SwarmError::BadInput(e)),
-        },
+        Command::View(a) => view::run(a),
+        Command::Soak(a) => soak::run(a),
+        Command::Clean => clean::run(),
+        Command::Hog => soak::hog(),
+        Command::World { args } => return world(args),
+        Command::Agent { args } => return agent(args),
     };
+    exit(result)
+}
+
+/// (internal) The world role of a run, started by its supervisor.
+fn world(args: &[String]) -> ExitCode {
+    match swarm_world::process::WorldArgs::parse(args) {
+        Ok(a) => ExitCode::from(swarm_world::process::main(a) as u8),
+        Err(e) => exit(Err(SwarmError::BadInput(e))),
+    }
+}
+
+/// (internal) An agent role of a run, started by its supervisor.
+fn agent(args: &[String]) -> ExitCode {
+    match swarm_agent::process::AgentArgs::parse(args) {
+        Ok(a) => ExitCode::from(swarm_agent::process::main(a) as u8),
+        Err(e) => exit(Err(SwarmError::BadInput(e))),
+    }
+}
+
+/// The exit of a command: 0, or its error on stderr (`swarm: ...`) and its exit code.
+fn exit(result: Result<()>) -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

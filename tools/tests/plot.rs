@@ -6,8 +6,8 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 use swarm_common::config::{Config, Scenario};
+use swarm_tools::cmd::plot::{self, PlotArgs, SWEEP_SIZE, TIMESERIES_SIZE, TRAJECTORIES_SIZE};
 use swarm_tools::error::SwarmError;
-use swarm_tools::plot::{self, PlotArgs, SWEEP_SIZE, TIMESERIES_SIZE, TRAJECTORIES_SIZE};
 
 /// A run directory of `cfg` made by the in-process engine.
 fn make_run(cfg: &Config) -> tempfile::TempDir {

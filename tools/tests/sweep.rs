@@ -1,11 +1,11 @@
-//! Tests of `swarm sweep` (`swarm_tools::sweep`): grid expansion and its errors, the
+//! Tests of `swarm sweep` (`swarm_tools::cmd::sweep`): grid expansion and its errors, the
 //! sweep directory and CSV schemas, independence of `--jobs`, resuming, refusing another
 //! sweep's directory, and failed runs. Runs are short in-process experiments.
 
 use std::path::{Path, PathBuf};
+use swarm_tools::cmd::sweep::{self, expand_grid, SweepArgs};
 use swarm_tools::config_args::ConfigArgs;
 use swarm_tools::error::SwarmError;
-use swarm_tools::sweep::{self, expand_grid, SweepArgs};
 
 fn strings(v: &[&str]) -> Vec<String> {
     v.iter().map(|s| s.to_string()).collect()

@@ -6,10 +6,10 @@
 use crate::error::{Result, SwarmError};
 use crate::rundir::EventLog;
 use crate::rundir::Summary;
-use crate::signals;
 use std::path::Path;
 use swarm_agent::Agent;
 use swarm_common::protocol::RadioMsg;
+use swarm_common::signals;
 use swarm_common::Config;
 use swarm_world::driver::{self, Exchange, Status};
 use swarm_world::init::InitError;

@@ -2,14 +2,25 @@
 //! one run so that a noisy, shared machine still gives comparable numbers.
 //! Not for: pass/fail assertions (tests never time anything).
 
-use crate::cli::BenchArgs;
 use crate::error::Result;
 use crate::launch::engine::{self, Engine};
 use anyhow::Context;
+use clap::Args;
 use serde::Serialize;
+use std::path::PathBuf;
 use std::time::Instant;
 use swarm_common::Config;
 use swarm_world::World;
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Only the quick in-process figures (skip the 600 s reference run).
+    #[arg(long)]
+    pub quick: bool,
+    /// Write the report as JSON to this file as well.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
 
 /// Per-step cost of the in-process engine at one N.
 #[derive(Debug, Clone, Serialize)]
@@ -204,6 +215,8 @@ fn process_row(n: u32, sim_s: f64, pingpong_us: Option<f64>) -> Result<ProcessRo
     })
 }
 
+/// `swarm bench`: prints the figures as they are measured, and writes them as JSON
+/// with `--json`.
 pub fn run(args: &BenchArgs) -> Result<()> {
     let mut report = Report {
         machine: machine(),

@@ -61,7 +61,7 @@ pub const SWEEP_METRICS: [(&str, &str); 10] = [
 ];
 
 /// The DejaVu Sans font every text of the figures is drawn with (see the module comment).
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 const FAMILY: &str = "sans-serif";
 
 /// Most vertices drawn per time series (min/max decimation keeps spikes).

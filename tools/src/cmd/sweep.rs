@@ -19,7 +19,7 @@
 use crate::config_args::ConfigArgs;
 use crate::error::{Result, SwarmError};
 use crate::launch::engine;
-use crate::{rundir, signals};
+use crate::rundir;
 use anyhow::{anyhow, Context};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::{Deserialize, Serialize};
@@ -31,6 +31,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 use swarm_common::config::KEYS;
+use swarm_common::signals;
 use swarm_common::Config;
 
 /// `swarm sweep`: run a grid of experiments over several seeds.

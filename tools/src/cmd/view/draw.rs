@@ -677,8 +677,8 @@ fn draw_panel(scene: &Scene, f: &Frame, st: &ViewState, map: Rect, r: Rect, buf:
 
 #[cfg(test)]
 mod tests {
+    use super::super::model::{Agent, LiveFigures};
     use super::*;
-    use crate::view::model::{Agent, LiveFigures};
 
     fn frame(agents: Vec<Agent>) -> Frame {
         Frame {

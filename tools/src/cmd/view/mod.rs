@@ -244,7 +244,7 @@ extern "C" fn on_hangup(_: libc::c_int) {
 /// SIGINT/SIGTERM through the shared flag, SIGHUP (the terminal went away) through
 /// ours: the loop sees them and leaves cleanly, letting go of the run's shared memory.
 fn install_signals() {
-    crate::signals::install();
+    swarm_common::signals::install();
     // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
     unsafe {
         libc::signal(libc::SIGHUP, on_hangup as *const () as libc::sighandler_t);
@@ -252,7 +252,7 @@ fn install_signals() {
 }
 
 fn signalled() -> bool {
-    crate::signals::interrupted() || HANGUP.load(Ordering::SeqCst) || terminal_gone()
+    swarm_common::signals::interrupted() || HANGUP.load(Ordering::SeqCst) || terminal_gone()
 }
 
 /// Whether the terminal hung up (its emulator or tmux server went away). Not every

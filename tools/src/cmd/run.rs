@@ -1,0 +1,114 @@
+//! `swarm run`: one experiment into a run directory, in-process (`--in-process`, the
+//! reference engine) or as processes under the supervisor, ending with its summary.
+//! Not for: running it (see `launch`), or its files (see `rundir`).
+
+use crate::config_args::ConfigArgs;
+use crate::error::{Result, SwarmError};
+use crate::launch::{engine, supervisor};
+use crate::rundir::{self, Summary};
+use clap::{Args, ValueEnum};
+use std::path::{Path, PathBuf};
+use swarm_common::{signals, Config};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum OnOff {
+    On,
+    Off,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Mode {
+    Lockstep,
+    Realtime,
+}
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    #[command(flatten)]
+    pub cfg: ConfigArgs,
+    /// Time model (same as --set clock.mode=...).
+    #[arg(long, value_enum)]
+    pub mode: Option<Mode>,
+    /// Run world and controllers in this one process (the reference engine).
+    #[arg(long)]
+    pub in_process: bool,
+    /// Run directory (default runs/<timestamp>-<scenario>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Restart agent processes that die (multi-process runs).
+    #[arg(long, value_enum, default_value = "on")]
+    pub restart: OnOff,
+    /// When the world process dies, restart it and every agent from the last resume
+    /// point (`resume.json`) instead of stopping the run (multi-process runs).
+    #[arg(long)]
+    pub world_restart: bool,
+    /// (testing) Start this agent as a hostile process that also sends malformed commands.
+    #[arg(long, hide = true)]
+    pub hostile: Vec<u32>,
+    /// Print nothing but errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// `swarm run`: the configuration and its checks, the run directory, the run, the
+/// summary. Bad input (exit 2) is found before any file is written.
+pub fn run(args: &RunArgs) -> Result<()> {
+    let cfg = config(args)?;
+    signals::install();
+    let dir = rundir::create(args.out.as_deref(), &cfg)?;
+    let summary = launch(args, &cfg, &dir)?;
+    if !args.quiet {
+        summary.print(&dir);
+    }
+    Ok(())
+}
+
+/// The run's configuration, with `--mode` applied, checked against the other options
+/// and against an impossible start.
+fn config(args: &RunArgs) -> Result<Config> {
+    let mut extra = Vec::new();
+    if let Some(m) = args.mode {
+        extra.push(format!(
+            "clock.mode={}",
+            if m == Mode::Lockstep {
+                "lockstep"
+            } else {
+                "realtime"
+            }
+        ));
+    }
+    let cfg = args.cfg.resolve(&extra)?;
+    if let Some(&bad) = args.hostile.iter().find(|&&h| h >= cfg.agents) {
+        return Err(SwarmError::BadInput(format!(
+            "--hostile {bad}: no such agent (agents are 0..{})",
+            cfg.agents
+        )));
+    }
+    if args.in_process && args.world_restart {
+        return Err(SwarmError::BadInput(
+            "--world-restart restarts a world process: drop --in-process (one process has no world to restart)".into(),
+        ));
+    }
+    if args.in_process {
+        engine::check_in_process(&cfg)
+            .map_err(|e| SwarmError::BadInput(format!("{e}; drop --in-process")))?;
+    }
+    // Pre-flight: an impossible start is bad input, found before any file is written.
+    swarm_world::init::initial_state(&cfg)?;
+    Ok(cfg)
+}
+
+/// Runs the experiment into `dir`: by the in-process engine or by the supervisor.
+fn launch(args: &RunArgs, cfg: &Config, dir: &Path) -> Result<Summary> {
+    if args.in_process {
+        engine::run(cfg, dir)
+    } else {
+        let opts = supervisor::Options {
+            restart: args.restart == OnOff::On,
+            hostile: args.hostile.clone(),
+            quiet: args.quiet,
+            world_restart: args.world_restart,
+        };
+        supervisor::run(cfg, dir, &opts)
+    }
+}
