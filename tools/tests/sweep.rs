@@ -109,7 +109,7 @@ fn grid_is_the_product_in_the_given_key_order() {
 
 #[test]
 fn bad_grid_specs_are_refused_naming_them() {
-    let err = |spec: &[&str]| expand_grid(&strings(spec)).unwrap_err();
+    let err = |spec: &[&str]| bad_input(expand_grid(&strings(spec)).unwrap_err());
     let e = err(&["flocking.friction="]);
     assert!(
         e.contains("flocking.friction") && e.contains("empty"),

@@ -1,0 +1,32 @@
+//! The command line of `swarm sweep`.
+//! Not for: what the options do (see `command` and the stages it runs).
+
+use crate::config_args::ConfigArgs;
+use std::path::PathBuf;
+
+/// `swarm sweep`: run a grid of experiments over several seeds.
+#[derive(Debug, clap::Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub cfg: ConfigArgs,
+    /// Vary one key over values, e.g. --vary flocking.friction=10,20,50 (repeatable; the
+    /// grid is the product, the first --vary varies slowest). Arrays keep their commas:
+    /// --vary target.position=[100,0,0],[200,0,0].
+    #[arg(long = "vary", value_name = "KEY=V1,V2,...")]
+    pub vary: Vec<String>,
+    /// Runs per grid point; run s (0-based) uses seed = base seed + s.
+    #[arg(long)]
+    pub seeds: u32,
+    /// Runs at a time (default: the number of cores in-process, 1 with --processes).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Run each experiment as a multi-process `swarm run` instead of in-process.
+    #[arg(long)]
+    pub processes: bool,
+    /// Sweep directory (default runs/<timestamp>-sweep); rerun with the same one to resume.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print nothing but errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+}

@@ -1,0 +1,235 @@
+//! Executing a sweep: every run that has not completed before, `--jobs` at a time
+//! (in-process by the engine on worker threads, or as `swarm run` children with
+//! `--processes`), each into a fresh run directory, with a progress bar and Ctrl-C
+//! passed on. Fresh and earlier runs are both read back from their `summary.json`.
+//! Not for: what to run (see `plan`) or the result CSVs (see `results`).
+
+use super::args::SweepArgs;
+use super::figures::{read_summary, Figures};
+use super::plan::{Plan, RunSpec};
+use crate::error::SwarmError;
+use crate::launch::engine;
+use crate::rundir;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::Path;
+use std::process::{Command, ExitStatus, Stdio};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+use swarm_common::signals;
+
+/// How one run ended.
+#[derive(Debug, Clone)]
+pub(super) enum Outcome {
+    Completed(Figures),
+    /// The error, and the wall time of the attempt.
+    Failed(String, f64),
+    /// Stopped by Ctrl-C: left out of the CSVs, run again on resume.
+    Interrupted,
+}
+
+/// How the runs of a sweep went.
+pub(super) struct Execution {
+    /// Per run of the plan, in its order; `None`: not run (interrupted before).
+    pub(super) outcomes: Vec<Option<Outcome>>,
+    /// Runs that had completed before, and were not run again.
+    pub(super) skipped: usize,
+    /// Runs that failed now.
+    pub(super) failed: usize,
+}
+
+/// Runs every run of `plan` that has not completed before, `--jobs` at a time, until
+/// all are done or Ctrl-C; failures are reported on stderr as they come.
+pub(super) fn execute(plan: &Plan, args: &SweepArgs) -> Execution {
+    let (runs, dir) = (&plan.runs, &plan.dir);
+    let mut outcomes: Vec<Option<Outcome>> = runs
+        .iter()
+        .map(|r| already_completed(r).map(Outcome::Completed))
+        .collect();
+    let skipped = outcomes.iter().filter(|o| o.is_some()).count();
+    let pending: Vec<usize> = (0..runs.len()).filter(|&i| outcomes[i].is_none()).collect();
+    let default_jobs = if args.processes {
+        1
+    } else {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    };
+    let jobs = args.jobs.unwrap_or(default_jobs).min(pending.len()).max(1);
+    let pb = progress_bar(pending.len() as u64, args.quiet);
+    let next = AtomicUsize::new(0);
+    let mut failed = 0usize;
+    std::thread::scope(|scope| {
+        let (tx, rx) = mpsc::channel::<(usize, Outcome)>();
+        for _ in 0..jobs {
+            let tx = tx.clone();
+            let (next, pending) = (&next, &pending);
+            let processes = args.processes;
+            scope.spawn(move || loop {
+                if signals::interrupted() {
+                    break;
+                }
+                let Some(&i) = pending.get(next.fetch_add(1, Ordering::SeqCst)) else {
+                    break;
+                };
+                let outcome = run_one(&runs[i], processes);
+                if tx.send((i, outcome)).is_err() {
+                    break;
+                }
+            });
+        }
+        drop(tx);
+        for (i, outcome) in rx {
+            if let Outcome::Failed(e, _) = &outcome {
+                failed += 1;
+                let name = runs[i]
+                    .dir
+                    .strip_prefix(dir)
+                    .unwrap_or(&runs[i].dir)
+                    .display()
+                    .to_string();
+                pb.suspend(|| eprintln!("swarm: run {name} failed: {e}"));
+                pb.set_message(format!("({failed} failed)"));
+            }
+            if !matches!(outcome, Outcome::Interrupted) {
+                pb.inc(1);
+            }
+            outcomes[i] = Some(outcome);
+        }
+    });
+    pb.finish_and_clear();
+    Execution {
+        outcomes,
+        skipped,
+        failed,
+    }
+}
+
+/// The figures of a run that completed earlier, if its directory says so and holds this
+/// run's configuration.
+fn already_completed(run: &RunSpec) -> Option<Figures> {
+    let f = read_summary(&run.dir).ok()?;
+    let cfg = std::fs::read_to_string(run.dir.join("config.toml")).ok()?;
+    (f.status == "completed" && cfg == run.cfg.to_toml()).then_some(f)
+}
+
+fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".to_string())
+}
+
+fn describe(status: ExitStatus) -> String {
+    use std::os::unix::process::ExitStatusExt;
+    match (status.code(), status.signal()) {
+        (Some(c), _) => format!("exit code {c}"),
+        (None, Some(s)) => format!("killed by signal {s}"),
+        _ => format!("{status}"),
+    }
+}
+
+/// The last line a failed child wrote to its `stderr.log`, without the `swarm: ` prefix.
+fn last_error_line(log: &Path) -> Option<String> {
+    let text = std::fs::read_to_string(log).ok()?;
+    let line = text.lines().rev().find(|l| !l.trim().is_empty())?;
+    Some(line.trim().trim_start_matches("swarm: ").to_string())
+}
+
+/// Runs one experiment as a multi-process `swarm run` child (its stderr goes to the run
+/// directory's `stderr.log`, removed when empty); Ctrl-C is passed on to it.
+fn run_child(run: &RunSpec) -> std::result::Result<Outcome, String> {
+    let exe = std::env::current_exe().map_err(|e| format!("cannot find my own executable: {e}"))?;
+    let log_path = run.dir.join("stderr.log");
+    let log = std::fs::File::create(&log_path)
+        .map_err(|e| format!("cannot create {}: {e}", log_path.display()))?;
+    let mut child = Command::new(exe)
+        .arg("run")
+        .arg(run.dir.join("config.toml"))
+        .arg("--out")
+        .arg(&run.dir)
+        .arg("-q")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(log)
+        .spawn()
+        .map_err(|e| format!("cannot start `swarm run`: {e}"))?;
+    let mut told = false;
+    let status = loop {
+        match child.try_wait() {
+            Ok(Some(s)) => break s,
+            Ok(None) => {
+                if signals::interrupted() && !told {
+                    if let Ok(pid) = libc::pid_t::try_from(child.id()) {
+                        // SAFETY: kill() on our own child's pid, which we have not reaped.
+                        unsafe { libc::kill(pid, libc::SIGINT) };
+                    }
+                    told = true;
+                }
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            Err(e) => return Err(format!("cannot wait for `swarm run`: {e}")),
+        }
+    };
+    if std::fs::metadata(&log_path).is_ok_and(|m| m.len() == 0) {
+        let _ = std::fs::remove_file(&log_path);
+    }
+    if status.success() {
+        return read_summary(&run.dir).map(Outcome::Completed);
+    }
+    if signals::interrupted() {
+        return Ok(Outcome::Interrupted);
+    }
+    let why = last_error_line(&log_path).unwrap_or_else(|| "no message".to_string());
+    Err(format!("`swarm run` failed ({}): {why}", describe(status)))
+}
+
+/// Runs one experiment into its (fresh) directory.
+fn run_one(run: &RunSpec, processes: bool) -> Outcome {
+    let start = Instant::now();
+    let failed = |e: String| Outcome::Failed(e, start.elapsed().as_secs_f64());
+    if run.dir.exists() {
+        if let Err(e) = std::fs::remove_dir_all(&run.dir) {
+            return failed(format!(
+                "cannot remove the partial run directory {}: {e}",
+                run.dir.display()
+            ));
+        }
+    }
+    if let Err(e) = rundir::create(Some(&run.dir), &run.cfg) {
+        return failed(e.to_string());
+    }
+    if processes {
+        return run_child(run).unwrap_or_else(failed);
+    }
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        engine::run(&run.cfg, &run.dir)
+    }));
+    match result {
+        // Read back what was written, so that fresh and resumed runs give equal rows.
+        Ok(Ok(_)) => read_summary(&run.dir)
+            .map(Outcome::Completed)
+            .unwrap_or_else(failed),
+        Ok(Err(SwarmError::Interrupted)) => Outcome::Interrupted,
+        Ok(Err(e)) => failed(e.to_string()),
+        Err(p) => failed(format!(
+            "the engine panicked: {}",
+            panic_message(p.as_ref())
+        )),
+    }
+}
+
+/// The progress bar on a terminal (hidden otherwise, or with `--quiet`).
+fn progress_bar(n: u64, quiet: bool) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let pb = ProgressBar::with_draw_target(Some(n), ProgressDrawTarget::stderr());
+    let style = ProgressStyle::with_template(
+        "{elapsed_precise} [{bar:40}] {pos}/{len} runs, ETA {eta} {msg}",
+    )
+    .map(|s| s.progress_chars("=> "))
+    .unwrap_or_else(|_| ProgressStyle::default_bar());
+    pb.set_style(style);
+    pb.enable_steady_tick(Duration::from_millis(500));
+    pb
+}

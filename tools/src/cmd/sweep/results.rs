@@ -1,0 +1,162 @@
+//! The results of a sweep: `sweep.csv` (one row per finished run) and
+//! `sweep-summary.csv` (per grid point: runs, failures, mean and sample standard
+//! deviation of each metric), both in grid order then seed, each written through a
+//! temporary file so that a reader never sees half of it.
+//! Not for: reading a run's figures (see `figures`) or plotting (see `cmd::plot`).
+
+use super::execute::Outcome;
+use super::figures::METRICS;
+use super::plan::Plan;
+use crate::error::{Result, SwarmError};
+use anyhow::Context;
+use std::path::Path;
+
+fn opt(x: Option<f64>) -> String {
+    x.map(|v| v.to_string()).unwrap_or_default()
+}
+
+/// Mean and sample standard deviation (empty with fewer than two values).
+fn mean_std(xs: &[f64]) -> (Option<f64>, Option<f64>) {
+    if xs.is_empty() {
+        return (None, None);
+    }
+    let n = xs.len() as f64;
+    let mean = xs.iter().sum::<f64>() / n;
+    let std = (xs.len() >= 2)
+        .then(|| (xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt());
+    (Some(mean), std)
+}
+
+/// The header of `sweep.csv` for these varied keys.
+pub fn runs_header(keys: &[String]) -> Vec<String> {
+    let mut h: Vec<String> = keys.to_vec();
+    h.extend(
+        [
+            "seed",
+            "status",
+            "error",
+            "psi_scal_mean",
+            "psi_vel_mean",
+            "mean_nn_dist_mean",
+            "min_dist_min",
+            "collisions",
+            "target_reached_s",
+            "sim_s",
+            "wall_s",
+            "psi_scal_flocking_mean",
+            "psi_vel_flocking_mean",
+            "aoi_mean_s",
+            "aoi_p99_s",
+        ]
+        .map(String::from),
+    );
+    h
+}
+
+/// The header of `sweep-summary.csv` for these varied keys.
+pub fn summary_header(keys: &[String]) -> Vec<String> {
+    let mut h: Vec<String> = keys.to_vec();
+    h.push("runs".into());
+    h.push("failed".into());
+    for m in METRICS {
+        h.push(format!("{m}_mean"));
+        h.push(format!("{m}_std"));
+    }
+    h
+}
+
+/// Writes a CSV through a temporary file, so that a reader never sees half of it.
+fn write_csv(path: &Path, header: &[String], rows: &[Vec<String>]) -> Result<()> {
+    let tmp = path.with_extension("csv.tmp");
+    let write = || -> anyhow::Result<()> {
+        let mut w = csv::Writer::from_path(&tmp)?;
+        w.write_record(header)?;
+        for r in rows {
+            w.write_record(r)?;
+        }
+        w.flush()?;
+        drop(w);
+        std::fs::rename(&tmp, path)?;
+        Ok(())
+    };
+    write()
+        .with_context(|| format!("cannot write {}", path.display()))
+        .map_err(SwarmError::Failed)
+}
+
+/// Writes `sweep.csv` and `sweep-summary.csv` of `plan` from the outcomes of its runs
+/// (`None`: not run).
+pub(super) fn write_results(plan: &Plan, outcomes: &[Option<Outcome>]) -> Result<()> {
+    let (dir, keys, points, runs) = (&plan.dir, &plan.keys, &plan.points, &plan.runs);
+    let mut rows = Vec::new();
+    // Per point: finished runs, failed runs, values of each metric.
+    let mut per_point: Vec<(u64, u64, Vec<Vec<f64>>)> = points
+        .iter()
+        .map(|_| (0, 0, vec![Vec::new(); METRICS.len()]))
+        .collect();
+    for (run, outcome) in runs.iter().zip(outcomes) {
+        let values = points[run.point].iter().map(|(_, v)| v.clone());
+        let acc = &mut per_point[run.point];
+        let tail: Vec<String> = match outcome {
+            Some(Outcome::Completed(f)) => {
+                acc.0 += 1;
+                for (i, vals) in acc.2.iter_mut().enumerate() {
+                    if let Some(x) = f.metric(i) {
+                        vals.push(x);
+                    }
+                }
+                vec![
+                    "completed".into(),
+                    String::new(),
+                    opt(f.psi_scal_mean),
+                    opt(f.psi_vel_mean),
+                    opt(f.mean_nn_dist_mean),
+                    opt(f.min_dist_min),
+                    f.collisions.to_string(),
+                    opt(f.target_reached_s),
+                    f.sim_s.to_string(),
+                    f.wall_s.to_string(),
+                    opt(f.psi_scal_flocking_mean),
+                    opt(f.psi_vel_flocking_mean),
+                    opt(f.aoi_mean_s),
+                    opt(f.aoi_p99_s),
+                ]
+            }
+            Some(Outcome::Failed(e, wall)) => {
+                acc.0 += 1;
+                acc.1 += 1;
+                let mut t = vec!["failed".to_string(), e.clone()];
+                t.extend(std::iter::repeat_n(String::new(), 7));
+                t.push(wall.to_string());
+                t.extend(std::iter::repeat_n(String::new(), 4));
+                t
+            }
+            Some(Outcome::Interrupted) | None => continue,
+        };
+        let mut row: Vec<String> = values.collect();
+        row.push(run.seed.to_string());
+        row.extend(tail);
+        rows.push(row);
+    }
+    write_csv(&dir.join("sweep.csv"), &runs_header(keys), &rows)?;
+    let summary: Vec<Vec<String>> = points
+        .iter()
+        .zip(&per_point)
+        .map(|(p, (n, failed, vals))| {
+            let mut row: Vec<String> = p.iter().map(|(_, v)| v.clone()).collect();
+            row.push(n.to_string());
+            row.push(failed.to_string());
+            for v in vals {
+                let (m, s) = mean_std(v);
+                row.push(opt(m));
+                row.push(opt(s));
+            }
+            row
+        })
+        .collect();
+    write_csv(
+        &dir.join("sweep-summary.csv"),
+        &summary_header(keys),
+        &summary,
+    )
+}
