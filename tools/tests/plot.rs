@@ -9,6 +9,14 @@ use swarm_common::config::{Config, Scenario};
 use swarm_tools::cmd::plot::{self, PlotArgs, SWEEP_SIZE, TIMESERIES_SIZE, TRAJECTORIES_SIZE};
 use swarm_tools::error::SwarmError;
 
+/// The message of a bad-input error (exit 2); any other error fails the test.
+fn bad_input(e: SwarmError) -> String {
+    match e {
+        SwarmError::BadInput(m) => m,
+        other => panic!("expected bad input, got {other:?}"),
+    }
+}
+
 /// A run directory of `cfg` made by the in-process engine.
 fn make_run(cfg: &Config) -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
@@ -163,7 +171,7 @@ fn interrupted_metrics_line_is_tolerated_but_a_bad_line_is_not() {
     plot::plot_run(dir).unwrap();
     let bad = text.replacen("\n0.10,", "\n0.10,oops,", 1);
     fs::write(&metrics, bad).unwrap();
-    let e = plot::plot_run(dir).unwrap_err();
+    let e = bad_input(plot::plot_run(dir).unwrap_err());
     assert!(e.contains("metrics.csv") && e.contains("line 3"), "{e}");
 }
 
@@ -299,12 +307,12 @@ fn sweep_axes_can_be_chosen_and_extra_keys_split_figures() {
     let files = plot::plot_sweep(dir, Some("clock.phase"), None).unwrap();
     assert!(!files.is_empty());
 
-    let e = plot::plot_sweep(dir, Some("radio.range"), None).unwrap_err();
+    let e = bad_input(plot::plot_sweep(dir, Some("radio.range"), None).unwrap_err());
     assert!(
         e.contains("radio.range") && e.contains("flocking.friction, radio.delay"),
         "{e}"
     );
-    let e = plot::plot_sweep(dir, Some("agents"), Some("agents")).unwrap_err();
+    let e = bad_input(plot::plot_sweep(dir, Some("agents"), Some("agents")).unwrap_err());
     assert!(e.contains("--lines agents"), "{e}");
 }
 
@@ -340,8 +348,8 @@ fn a_directory_that_is_neither_is_refused() {
     let d = tempfile::tempdir().unwrap();
     let dir = d.path();
     for e in [
-        plot::plot_run(dir).unwrap_err(),
-        plot::plot_sweep(dir, None, None).unwrap_err(),
+        bad_input(plot::plot_run(dir).unwrap_err()),
+        bad_input(plot::plot_sweep(dir, None, None).unwrap_err()),
     ] {
         assert!(e.contains(&dir.display().to_string()), "{e}");
         assert!(
@@ -350,7 +358,7 @@ fn a_directory_that_is_neither_is_refused() {
         );
     }
     let missing = dir.join("no-such-dir");
-    let e = plot::plot_run(&missing).unwrap_err();
+    let e = bad_input(plot::plot_run(&missing).unwrap_err());
     assert!(e.contains("no-such-dir"), "{e}");
 
     // Through the command: bad input, exit code 2.
@@ -368,9 +376,7 @@ fn a_directory_that_is_neither_is_refused() {
         "t,psi_scal,psi_vel,min_dist,mean_nn_dist,collisions\n",
     )
     .unwrap();
-    assert!(plot::plot_sweep(dir, None, None)
-        .unwrap_err()
-        .contains("run directory"));
+    assert!(bad_input(plot::plot_sweep(dir, None, None).unwrap_err()).contains("run directory"));
     let args = PlotArgs {
         dir: dir.to_path_buf(),
         x: Some("flocking.friction".into()),

@@ -3,10 +3,10 @@
 //! sample) and the late-tick rate against wall time, as `soak.{png,svg}`. Not for: the
 //! verdict (see `soak.json`) or the order parameters (the run's own figures).
 
-use super::{
-    fields, legend, legend_line, min_max, opt_num, page, panel, read_text, s, write_figure, Figure,
-    PlotError, Res,
-};
+use super::figure::{legend, legend_line, page, panel, s, write_figure, Drawn, Figure};
+use super::read::{fields, opt_num, read_text};
+use super::style::min_max;
+use crate::error::{Result, SwarmError};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -28,15 +28,15 @@ pub struct SoakSeries {
 }
 
 /// Reads `soak.csv`.
-pub fn read_soak(path: &Path) -> Res<SoakSeries> {
+pub(super) fn read_soak(path: &Path) -> Result<SoakSeries> {
     let text = read_text(path)?;
     let mut lines = text.lines();
     let header = fields(lines.next().unwrap_or_default());
-    let col = |name: &str| -> Res<usize> {
+    let col = |name: &str| -> Result<usize> {
         header
             .iter()
             .position(|h| *h == name)
-            .ok_or_else(|| PlotError::Input(format!("{}: no column `{name}`", path.display())))
+            .ok_or_else(|| SwarmError::BadInput(format!("{}: no column `{name}`", path.display())))
     };
     let (wall, total, world, private) = (
         col("wall_s")?,
@@ -53,10 +53,10 @@ pub fn read_soak(path: &Path) -> Res<SoakSeries> {
     let mut out = SoakSeries::default();
     for (k, line) in lines.enumerate() {
         let f = fields(line);
-        let get = |c: usize| -> Res<Option<f64>> {
+        let get = |c: usize| -> Result<Option<f64>> {
             let v = f.get(c).copied().unwrap_or("");
             opt_num(v).map_err(|_| {
-                PlotError::Input(format!(
+                SwarmError::BadInput(format!(
                     "{}: line {}: {v:?} is not a number",
                     path.display(),
                     k + 2
@@ -64,7 +64,7 @@ pub fn read_soak(path: &Path) -> Res<SoakSeries> {
             })
         };
         let Some(t) = get(wall)? else { continue };
-        let push = |series: &mut Vec<(f64, f64)>, c: usize, scale: f64| -> Res<()> {
+        let push = |series: &mut Vec<(f64, f64)>, c: usize, scale: f64| -> Result<()> {
             if let Some(v) = get(c)? {
                 series.push((t, v * scale));
             }
@@ -93,7 +93,7 @@ struct SoakFigure {
 }
 
 impl Figure for SoakFigure {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let d = &self.series;
         let area = page(
             root,
@@ -155,7 +155,7 @@ impl Figure for SoakFigure {
 }
 
 /// Writes `soak.{png,svg}` into the soak directory `dir`.
-pub fn soak_figures(dir: &Path) -> Res<Vec<PathBuf>> {
+pub(super) fn soak_figures(dir: &Path) -> Result<Vec<PathBuf>> {
     let series = read_soak(&dir.join("soak.csv"))?;
     let verdict = std::fs::read_to_string(dir.join("soak.json"))
         .ok()

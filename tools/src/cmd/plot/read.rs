@@ -1,0 +1,66 @@
+//! Reading the files that the figures are drawn from: a file's text, the fields of a
+//! CSV line (plain, or with RFC 4180 quoting), optional numbers and named columns.
+//! Every error is bad input naming the file.
+//! Not for: what the files mean (see each figure's module, and `run_info`).
+
+use crate::error::{Result, SwarmError};
+use std::fs;
+use std::path::Path;
+
+/// Bad input: the user's directory or files are wrong (exit 2).
+pub(super) fn input<T>(msg: String) -> Result<T> {
+    Err(SwarmError::BadInput(msg))
+}
+
+pub(super) fn read_text(path: &Path) -> Result<String> {
+    fs::read_to_string(path).map_err(|e| SwarmError::BadInput(format!("{}: {e}", path.display())))
+}
+
+/// The fields of one CSV line (no field of our files holds a comma; quotes are dropped).
+pub(super) fn fields(line: &str) -> Vec<&str> {
+    line.trim_end_matches(['\r', '\n'])
+        .split(',')
+        .map(|f| f.trim().trim_matches('"'))
+        .collect()
+}
+
+/// The fields of one CSV line with RFC 4180 quoting (a varied value such as
+/// `[100,0,0]` is written quoted, and `""` inside quotes is one `"`).
+pub(super) fn quoted_fields(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut cur = String::new();
+    let mut quoted = false;
+    let mut chars = line.trim_end_matches(['\r', '\n']).chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut cur).trim().to_string()),
+            _ => cur.push(c),
+        }
+    }
+    out.push(cur.trim().to_string());
+    out
+}
+
+/// An optional number: an empty field is `None`, as is a non-finite one.
+pub(super) fn opt_num(f: &str) -> std::result::Result<Option<f64>, ()> {
+    if f.is_empty() {
+        return Ok(None);
+    }
+    let v: f64 = f.parse().map_err(|_| ())?;
+    Ok(v.is_finite().then_some(v))
+}
+
+pub(super) fn column(header: &[&str], name: &str, path: &Path) -> Result<usize> {
+    header.iter().position(|h| *h == name).ok_or_else(|| {
+        SwarmError::BadInput(format!(
+            "{}: no column `{name}` in the header `{}`",
+            path.display(),
+            header.join(",")
+        ))
+    })
+}

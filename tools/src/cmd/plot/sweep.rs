@@ -1,0 +1,468 @@
+//! The figures of a sweep directory (`<metric>.{png,svg}`): every metric of
+//! `sweep-summary.csv`, mean ± std, against a varied key, one line per value of another,
+//! one figure per combination of the remaining varied keys (as in the paper's Figs. 1, 3
+//! and 4).
+//! Not for: running the sweep (see `cmd::sweep`).
+
+use super::figure::{along, font, legend, page, s, tick, write_figure, Drawn, Figure};
+use super::read::{column, input, opt_num, quoted_fields, read_text};
+use super::style::{colour, min_max, num, pad};
+use crate::error::{Result, SwarmError};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Pixel size of each sweep figure `<metric>.png`.
+pub const SWEEP_SIZE: (u32, u32) = (1100, 750);
+
+/// The metrics of `sweep-summary.csv` that get a figure, with their axis label.
+pub const SWEEP_METRICS: [(&str, &str); 10] = [
+    ("psi_scal_mean", "ψ_scal, time average"),
+    ("psi_vel_mean", "ψ_vel, time average (m/s)"),
+    (
+        "mean_nn_dist_mean",
+        "mean nearest-neighbour distance, time average (m)",
+    ),
+    ("min_dist_min", "minimum distance over the run (m)"),
+    ("collisions", "collisions (count)"),
+    ("target_reached_s", "time to reach the target (s)"),
+    (
+        "psi_scal_flocking_mean",
+        "ψ_scal, average over the flocking state",
+    ),
+    (
+        "psi_vel_flocking_mean",
+        "ψ_vel, average over the flocking state (m/s)",
+    ),
+    ("aoi_mean_s", "age of information, mean (s)"),
+    ("aoi_p99_s", "age of information, 99th percentile (s)"),
+];
+
+/// `(symbol, unit)` of a configuration key, for axis labels and legends.
+fn key_symbol(key: &str) -> (&'static str, &'static str) {
+    match key {
+        "agents" => ("N", ""),
+        "duration" => ("duration", "s"),
+        "seed" => ("seed", ""),
+        "robot.tau_ctrl" => ("τ_CTRL", "s"),
+        "robot.a_max" => ("a_max", "m/s²"),
+        "robot.v_max" => ("v_max", "m/s"),
+        "robot.sensor_period" => ("t_s", "s"),
+        "robot.gps_sigma" => ("σ_s", "m²/s²"),
+        "robot.outer_noise" => ("σ", "m²/s³"),
+        "radio.range" => ("r_c", "m"),
+        "radio.delay" => ("t_del", "s"),
+        "radio.jitter" => ("radio jitter", "s"),
+        "radio.loss" => ("radio loss", ""),
+        "radio.neighbour_timeout" => ("neighbour timeout", "s"),
+        "flocking.v_flock" => ("v_flock", "m/s"),
+        "flocking.repulsion" => ("D", "1/s"),
+        "flocking.r0" => ("r_0", "m"),
+        "flocking.friction" => ("C_frict", "m²"),
+        "flocking.r_min" => ("r_min", "m"),
+        "flocking.arena_size" => ("R", "m"),
+        "flocking.shill" => ("C_shill", ""),
+        "flocking.wall_width" => ("d", "m"),
+        "target.v0" => ("v_0", "m/s"),
+        "target.r_com" => ("r_CoM", "m"),
+        "target.r_trg" => ("r_trg", "m"),
+        "target.transition" => ("d_trg", "m"),
+        "target.moves_after" => ("target moves after", "s"),
+        "clock.dt" => ("dt", "s"),
+        "clock.speed" => ("clock speed", ""),
+        "clock.drift_ppm" => ("clock drift", "ppm"),
+        "clock.jitter" => ("clock jitter", "s"),
+        "record.interval" => ("record interval", "s"),
+        "record.steady_after" => ("steady after", "s"),
+        "space.dims" => ("dims", ""),
+        "init.size" => ("init.size", "m"),
+        "metrics.collision_distance" => ("collision distance", "m"),
+        _ => ("", ""),
+    }
+}
+
+/// "C_frict (m²) [flocking.friction]" for an axis.
+fn key_axis(key: &str) -> String {
+    match key_symbol(key) {
+        ("", _) => key.to_string(),
+        (sym, "") if sym == key => key.to_string(),
+        (sym, "") => format!("{sym}  [{key}]"),
+        (sym, unit) if sym == key => format!("{key} ({unit})"),
+        (sym, unit) => format!("{sym} ({unit})  [{key}]"),
+    }
+}
+
+/// "t_del = 0.5 s" for a legend or a title.
+fn key_value(key: &str, value: &str) -> String {
+    match key_symbol(key) {
+        ("", _) => format!("{key} = {value}"),
+        (sym, "") => format!("{sym} = {value}"),
+        (sym, unit) if value.parse::<f64>().is_ok() => format!("{sym} = {value} {unit}"),
+        (sym, _) => format!("{sym} = {value}"),
+    }
+}
+
+/// sweep-summary.csv: the varied keys, and per row their values and the metric fields.
+struct Summary {
+    keys: Vec<String>,
+    rows: Vec<SummaryRow>,
+}
+
+struct SummaryRow {
+    values: Vec<String>,
+    nums: BTreeMap<String, Option<f64>>,
+}
+
+impl Summary {
+    fn read(path: &Path) -> Result<Summary> {
+        let text = read_text(path)?;
+        let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+        let Some(h) = lines.next() else {
+            return input(format!(
+                "{}: empty file, expected a header naming the varied keys, then runs,failed,…",
+                path.display()
+            ));
+        };
+        let header_owned = quoted_fields(h);
+        let header: Vec<&str> = header_owned.iter().map(|f| f.as_str()).collect();
+        let runs = column(&header, "runs", path)?;
+        let keys: Vec<String> = header[..runs].iter().map(|k| k.to_string()).collect();
+        let mut rows = Vec::new();
+        for (k, line) in lines.enumerate() {
+            let f = quoted_fields(line);
+            if f.len() != header.len() {
+                return input(format!(
+                    "{}: line {} has {} fields, the header has {}",
+                    path.display(),
+                    k + 2,
+                    f.len(),
+                    header.len()
+                ));
+            }
+            let mut nums = BTreeMap::new();
+            for (name, v) in header.iter().zip(&f).skip(runs) {
+                let x = opt_num(v).map_err(|_| {
+                    SwarmError::BadInput(format!(
+                        "{}: line {}: `{name}` = `{v}` is not a number",
+                        path.display(),
+                        k + 2
+                    ))
+                })?;
+                nums.insert(name.to_string(), x);
+            }
+            rows.push(SummaryRow {
+                values: f[..runs].iter().map(|v| v.to_string()).collect(),
+                nums,
+            });
+        }
+        Ok(Summary { keys, rows })
+    }
+
+    /// The distinct values of key `k`, in numeric order when all are numbers.
+    fn distinct(&self, k: usize) -> Vec<String> {
+        let mut v: Vec<String> = Vec::new();
+        for r in &self.rows {
+            if !v.contains(&r.values[k]) {
+                v.push(r.values[k].clone());
+            }
+        }
+        if v.iter().all(|x| x.parse::<f64>().is_ok()) {
+            v.sort_by(|a, b| {
+                a.parse::<f64>()
+                    .unwrap()
+                    .total_cmp(&b.parse::<f64>().unwrap())
+            });
+        }
+        v
+    }
+}
+
+pub(super) fn sweep_figures(
+    dir: &Path,
+    x: Option<&str>,
+    lines: Option<&str>,
+) -> Result<Vec<PathBuf>> {
+    let path = dir.join("sweep-summary.csv");
+    let sum = Summary::read(&path)?;
+    if sum.keys.is_empty() {
+        return input(format!(
+            "{}: no varied key (no column before `runs`): nothing to plot against",
+            path.display()
+        ));
+    }
+    if sum.rows.is_empty() {
+        return input(format!(
+            "{}: no grid point (only the header)",
+            path.display()
+        ));
+    }
+    let find = |name: &str, opt: &str| -> Result<usize> {
+        sum.keys.iter().position(|k| k == name).ok_or_else(|| {
+            SwarmError::BadInput(format!(
+                "{opt} {name}: not a varied key of {}; the varied keys are: {}",
+                path.display(),
+                sum.keys.join(", ")
+            ))
+        })
+    };
+    let distinct: Vec<Vec<String>> = (0..sum.keys.len()).map(|k| sum.distinct(k)).collect();
+    let varies = |k: usize| distinct[k].len() > 1;
+    let xk = match x {
+        Some(name) => find(name, "--x")?,
+        None => (0..sum.keys.len()).find(|&k| varies(k)).unwrap_or(0),
+    };
+    let lk = match lines {
+        Some(name) => {
+            let k = find(name, "--lines")?;
+            if k == xk {
+                return input(format!(
+                    "--lines {name}: it is already the x key; choose another"
+                ));
+            }
+            Some(k)
+        }
+        None => (0..sum.keys.len()).find(|&k| k != xk && varies(k)),
+    };
+    // Remaining varied keys: one figure per combination present in the data.
+    let rest: Vec<usize> = (0..sum.keys.len())
+        .filter(|&k| k != xk && Some(k) != lk && varies(k))
+        .collect();
+    let fixed: Vec<String> = (0..sum.keys.len())
+        .filter(|&k| k != xk && Some(k) != lk && !varies(k))
+        .map(|k| key_value(&sum.keys[k], &distinct[k][0]))
+        .collect();
+    let mut groups: Vec<Vec<String>> = Vec::new();
+    for r in &sum.rows {
+        let g: Vec<String> = rest.iter().map(|&k| r.values[k].clone()).collect();
+        if !groups.contains(&g) {
+            groups.push(g);
+        }
+    }
+    let x_numeric = distinct[xk].iter().all(|v| v.parse::<f64>().is_ok());
+    let x_pos = |v: &str| -> f64 {
+        if x_numeric {
+            v.parse().unwrap_or(0.0)
+        } else {
+            distinct[xk].iter().position(|d| d == v).unwrap_or(0) as f64
+        }
+    };
+    let line_values: Vec<Option<String>> = match lk {
+        Some(k) => distinct[k].iter().cloned().map(Some).collect(),
+        None => vec![None],
+    };
+
+    let mut out = Vec::new();
+    for (metric, ylabel) in SWEEP_METRICS {
+        let (mc, sc) = (format!("{metric}_mean"), format!("{metric}_std"));
+        for g in &groups {
+            let in_group = |r: &SummaryRow| rest.iter().zip(g).all(|(&k, v)| &r.values[k] == v);
+            let mut series = Vec::new();
+            for lv in &line_values {
+                let mut pts: Vec<SweepPoint> = sum
+                    .rows
+                    .iter()
+                    .filter(|r| in_group(r))
+                    .filter(|r| lk.is_none_or(|k| Some(&r.values[k]) == lv.as_ref()))
+                    .filter_map(|r| {
+                        let m = r.nums.get(&mc).copied().flatten()?;
+                        Some((x_pos(&r.values[xk]), m, r.nums.get(&sc).copied().flatten()))
+                    })
+                    .collect();
+                pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+                let label = match (lk, lv) {
+                    (Some(k), Some(v)) => key_value(&sum.keys[k], v),
+                    _ => "mean ± std over runs".to_string(),
+                };
+                series.push((label, pts));
+            }
+            if series.iter().all(|(_, p)| p.is_empty()) {
+                continue;
+            }
+            let mut sub: Vec<String> = rest
+                .iter()
+                .zip(g)
+                .map(|(&k, v)| key_value(&sum.keys[k], v))
+                .collect();
+            sub.extend(fixed.iter().cloned());
+            let count = |name: &str| -> f64 {
+                let rows = sum.rows.iter().filter(|r| in_group(r));
+                rows.filter_map(|r| r.nums.get(name).copied().flatten())
+                    .sum()
+            };
+            let (runs, failed) = (count("runs"), count("failed"));
+            if failed > 0.0 {
+                sub.push(format!("{} of {} runs failed", num(failed), num(runs)));
+            }
+            sub.push("error bars: ± std over runs".into());
+            let mut stem = metric.to_string();
+            for (&k, v) in rest.iter().zip(g) {
+                stem.push_str(&format!("-{}={}", sum.keys[k], v));
+            }
+            let stem: String = stem
+                .chars()
+                .map(|c| {
+                    if c.is_ascii_alphanumeric() || "._=-".contains(c) {
+                        c
+                    } else {
+                        '_'
+                    }
+                })
+                .collect();
+            let fig = SweepFigure {
+                title: format!(
+                    "{metric} against {}",
+                    match key_symbol(&sum.keys[xk]).0 {
+                        "" => sum.keys[xk].as_str(),
+                        sym => sym,
+                    }
+                ),
+                subtitle: sub.join(" · "),
+                x_label: key_axis(&sum.keys[xk]),
+                y_label: ylabel.to_string(),
+                categories: if x_numeric {
+                    None
+                } else {
+                    Some(distinct[xk].clone())
+                },
+                unit_range: metric == "psi_scal_mean" || metric == "psi_scal_flocking_mean",
+                series,
+            };
+            out.extend(write_figure(&fig, dir, &stem, SWEEP_SIZE)?);
+        }
+    }
+    if out.is_empty() {
+        return input(format!(
+            "{}: no metric has a value: nothing to plot",
+            path.display()
+        ));
+    }
+    Ok(out)
+}
+
+/// (x, mean, std) of one grid point.
+type SweepPoint = (f64, f64, Option<f64>);
+
+struct SweepFigure {
+    title: String,
+    subtitle: String,
+    x_label: String,
+    y_label: String,
+    /// Names of a non-numeric x key's values, drawn at 0, 1, 2, ….
+    categories: Option<Vec<String>>,
+    /// ψ_scal: always show 0..1.
+    unit_range: bool,
+    /// (legend label, points (x, mean, std)).
+    series: Vec<(String, Vec<SweepPoint>)>,
+}
+
+impl Figure for SweepFigure {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
+        let area = page(root, &self.title, &self.subtitle)?;
+        let all = || self.series.iter().flat_map(|(_, p)| p.iter());
+        let (x0, x1) = match &self.categories {
+            Some(c) => (-0.5, c.len() as f64 - 0.5),
+            None => {
+                let (a, b) = min_max(all().map(|p| p.0)).unwrap_or((0.0, 1.0));
+                pad(a, b, 0.05)
+            }
+        };
+        let lo = all().map(|p| p.1 - p.2.unwrap_or(0.0));
+        let hi = all().map(|p| p.1 + p.2.unwrap_or(0.0));
+        let (mut y0, mut y1) = min_max(lo.chain(hi)).unwrap_or((0.0, 1.0));
+        if self.unit_range {
+            y0 = y0.min(0.0);
+            y1 = y1.max(1.0);
+        } else if y0 >= 0.0 {
+            y0 = 0.0;
+        }
+        let (y0, y1) = if y1 > y0 {
+            let (a, b) = pad(y0, y1, 0.06);
+            (if y0 == 0.0 { 0.0 } else { a }, b)
+        } else {
+            pad(y0, y1, 0.06)
+        };
+        let mut chart = ChartBuilder::on(&area)
+            .margin(20)
+            .margin_right(30)
+            .x_label_area_size(65)
+            .y_label_area_size(95)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(s)?;
+        let cat_fmt = |v: &f64| -> String {
+            let i = v.round();
+            match &self.categories {
+                Some(c) if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < c.len() => {
+                    c[i as usize].clone()
+                }
+                Some(_) => String::new(),
+                None => num(*v),
+            }
+        };
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(self.x_label.as_str())
+            .y_desc(self.y_label.as_str())
+            .label_style(font(18))
+            .axis_desc_style(font(21))
+            .bold_line_style(BLACK.mix(0.12))
+            .light_line_style(BLACK.mix(0.04))
+            .x_label_formatter(&cat_fmt)
+            .y_label_formatter(&tick);
+        if let Some(c) = &self.categories {
+            mesh.x_labels(c.len() + 1);
+        }
+        mesh.draw().map_err(s)?;
+        let n = self.series.len();
+        for (i, (label, pts)) in self.series.iter().enumerate() {
+            if pts.is_empty() {
+                continue;
+            }
+            let col = colour(i, n);
+            chart
+                .draw_series(LineSeries::new(
+                    pts.iter().map(|p| (p.0, p.1)),
+                    col.stroke_width(2),
+                ))
+                .map_err(s)?
+                .label(label)
+                .legend(move |(x, y)| {
+                    EmptyElement::at((x, y))
+                        + PathElement::new(vec![(0, 0), (24, 0)], col.stroke_width(2))
+                        + Circle::new((12, 0), 4, col.filled())
+                });
+            chart
+                .draw_series(pts.iter().filter_map(|p| {
+                    p.2.map(|sd| {
+                        ErrorBar::new_vertical(
+                            p.0,
+                            p.1 - sd,
+                            p.1,
+                            p.1 + sd,
+                            col.stroke_width(2),
+                            12,
+                        )
+                    })
+                }))
+                .map_err(s)?;
+            chart
+                .draw_series(pts.iter().map(|p| Circle::new((p.0, p.1), 5, col.filled())))
+                .map_err(s)?;
+        }
+        let mut avoid = Vec::new();
+        for (_, pts) in &self.series {
+            let line: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1)).collect();
+            avoid.extend(along(&line, 30));
+            for p in pts {
+                let sd = p.2.unwrap_or(0.0);
+                avoid.extend(along(&[(p.0, p.1 - sd), (p.0, p.1 + sd)], 10));
+            }
+        }
+        let chars = self
+            .series
+            .iter()
+            .map(|(l, _)| l.chars().count())
+            .max()
+            .unwrap_or(0);
+        legend(&mut chart, &avoid, self.series.len(), chars)
+    }
+}

@@ -1,0 +1,266 @@
+//! The time-series figure of a run (`timeseries.{png,svg}`): ψ_scal, ψ_vel, the
+//! minimum and mean nearest-neighbour distances and the collisions against time, from
+//! `metrics.csv`, one panel each.
+//! Not for: the paths (see `trajectory`).
+
+use super::figure::{along, font, legend, legend_line, page, panel, s, Drawn, Figure};
+use super::read::{column, fields, input, opt_num, read_text};
+use super::run_info::RunInfo;
+use super::style::{decimate, min_max, num};
+use crate::error::Result;
+use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// Pixel size of `timeseries.png`.
+pub const TIMESERIES_SIZE: (u32, u32) = (1200, 1400);
+/// Most vertices drawn per time series (min/max decimation keeps spikes).
+const MAX_SERIES_POINTS: usize = 4000;
+
+/// The order parameters of metrics.csv, each as (t, value) points with the empty fields
+/// left out.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Metrics {
+    psi_scal: Vec<(f64, f64)>,
+    psi_vel: Vec<(f64, f64)>,
+    min_dist: Vec<(f64, f64)>,
+    mean_nn: Vec<(f64, f64)>,
+    collisions: Vec<(f64, f64)>,
+    t_end: f64,
+}
+
+pub(super) fn read_metrics(path: &Path) -> Result<Metrics> {
+    let text = read_text(path)?;
+    let mut lines = text.lines();
+    let Some(h) = lines.next() else {
+        return input(format!(
+            "{}: empty file, expected the header t,psi_scal,psi_vel,min_dist,mean_nn_dist,collisions",
+            path.display()
+        ));
+    };
+    let header = fields(h);
+    let cols: Vec<usize> = [
+        "t",
+        "psi_scal",
+        "psi_vel",
+        "min_dist",
+        "mean_nn_dist",
+        "collisions",
+    ]
+    .iter()
+    .map(|c| column(&header, c, path))
+    .collect::<Result<_>>()?;
+    let all: Vec<&str> = lines.collect();
+    let mut m = Metrics::default();
+    for (k, line) in all.iter().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let f = fields(line);
+        let parsed = (|| -> Option<(f64, [Option<f64>; 5])> {
+            if f.len() != header.len() {
+                return None;
+            }
+            let t = opt_num(f[cols[0]]).ok()??;
+            let mut v = [None; 5];
+            for (j, slot) in v.iter_mut().enumerate() {
+                *slot = opt_num(f[cols[j + 1]]).ok()?;
+            }
+            Some((t, v))
+        })();
+        let Some((t, v)) = parsed else {
+            if k + 1 == all.len() && !text.ends_with('\n') {
+                break; // cut off by an interrupt
+            }
+            return input(format!(
+                "{}: line {} is not t,psi_scal,psi_vel,min_dist,mean_nn_dist,collisions numbers: {}",
+                path.display(),
+                k + 2,
+                line.trim()
+            ));
+        };
+        let series = [
+            &mut m.psi_scal,
+            &mut m.psi_vel,
+            &mut m.min_dist,
+            &mut m.mean_nn,
+            &mut m.collisions,
+        ];
+        for (s, x) in series.into_iter().zip(v) {
+            if let Some(x) = x {
+                s.push((t, x));
+            }
+        }
+        m.t_end = m.t_end.max(t);
+    }
+    Ok(m)
+}
+
+pub(super) struct TimeseriesFigure {
+    pub(super) info: RunInfo,
+    pub(super) m: Metrics,
+}
+
+impl Figure for TimeseriesFigure {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
+        let info = &self.info;
+        let title = format!("Order parameters against time, 0–{} s", num(self.m.t_end));
+        let area = page(root, &title, &info.describe())?;
+        let panels = area.split_evenly((4, 1));
+        let t_end = if self.m.t_end > 0.0 {
+            self.m.t_end
+        } else {
+            info.duration.max(1.0)
+        };
+        let blue = RGBColor(31, 119, 180);
+        let orange = RGBColor(255, 127, 14);
+        let grey = RGBColor(120, 120, 120);
+        let steady = info.steady_after;
+        let steady_line = move |y0: f64, y1: f64| {
+            DashedLineSeries::new(vec![(steady, y0), (steady, y1)], 6, 5, grey.stroke_width(1))
+        };
+
+        // ψ_scal
+        let psi = decimate(&self.m.psi_scal, MAX_SERIES_POINTS);
+        let mut c = panel(&panels[0], t_end, (-1.0, 1.0), "ψ_scal", false, false)?;
+        c.draw_series(LineSeries::new(psi.iter().copied(), blue.stroke_width(2)))
+            .map_err(s)?
+            .label("ψ_scal (Eq. 11)")
+            .legend(legend_line(blue.stroke_width(2)));
+        if steady > 0.0 && steady < t_end {
+            c.draw_series(steady_line(-1.0, 1.0))
+                .map_err(s)?
+                .label(format!(
+                    "averages from t = {} s (record.steady_after)",
+                    num(steady)
+                ))
+                .legend(move |(x, y)| {
+                    DashedPathElement::new(vec![(x, y), (x + 24, y)], 6, 4, grey)
+                });
+        }
+        legend(&mut c, &psi, 2, 48)?;
+
+        // ψ_vel
+        let hi = min_max(self.m.psi_vel.iter().map(|p| p.1))
+            .map_or(1.0, |r| r.1)
+            .max(info.v_flock);
+        let vel = decimate(&self.m.psi_vel, MAX_SERIES_POINTS);
+        let mut c = panel(
+            &panels[1],
+            t_end,
+            (0.0, hi * 1.08),
+            "ψ_vel (m/s)",
+            false,
+            false,
+        )?;
+        c.draw_series(LineSeries::new(vel.iter().copied(), blue.stroke_width(2)))
+            .map_err(s)?
+            .label("ψ_vel (Eq. 12)")
+            .legend(legend_line(blue.stroke_width(2)));
+        c.draw_series(DashedLineSeries::new(
+            vec![(0.0, info.v_flock), (t_end, info.v_flock)],
+            6,
+            5,
+            grey.stroke_width(1),
+        ))
+        .map_err(s)?
+        .label(format!("v_flock = {} m/s", num(info.v_flock)))
+        .legend(move |(x, y)| DashedPathElement::new(vec![(x, y), (x + 24, y)], 6, 4, grey));
+        if steady > 0.0 && steady < t_end {
+            c.draw_series(steady_line(0.0, hi * 1.08)).map_err(s)?;
+        }
+        legend(&mut c, &vel, 2, 18)?;
+
+        // Distances
+        let hi = min_max(
+            self.m
+                .min_dist
+                .iter()
+                .chain(self.m.mean_nn.iter())
+                .map(|p| p.1)
+                .chain([info.collision_distance]),
+        )
+        .map_or(1.0, |r| r.1)
+        .max(1.0);
+        let mut c = panel(
+            &panels[2],
+            t_end,
+            (0.0, hi * 1.08),
+            "minimum distance (m)",
+            false,
+            false,
+        )?;
+        if self.m.min_dist.is_empty() {
+            c.draw_series(std::iter::once(Text::new(
+                "no pairs (one agent)",
+                (t_end * 0.4, hi * 0.5),
+                font(20),
+            )))
+            .map_err(s)?;
+        }
+        let mind = decimate(&self.m.min_dist, MAX_SERIES_POINTS);
+        let nn = decimate(&self.m.mean_nn, MAX_SERIES_POINTS);
+        c.draw_series(LineSeries::new(mind.iter().copied(), blue.stroke_width(2)))
+            .map_err(s)?
+            .label("minimum pair distance")
+            .legend(legend_line(blue.stroke_width(2)));
+        c.draw_series(LineSeries::new(nn.iter().copied(), orange.stroke_width(1)))
+            .map_err(s)?
+            .label("mean nearest-neighbour distance")
+            .legend(legend_line(orange.stroke_width(2)));
+        let red = RGBColor(214, 39, 40);
+        c.draw_series(DashedLineSeries::new(
+            vec![
+                (0.0, info.collision_distance),
+                (t_end, info.collision_distance),
+            ],
+            6,
+            5,
+            red.stroke_width(1),
+        ))
+        .map_err(s)?
+        .label(format!(
+            "collision distance {} m (metrics.collision_distance)",
+            num(info.collision_distance)
+        ))
+        .legend(move |(x, y)| DashedPathElement::new(vec![(x, y), (x + 24, y)], 6, 4, red));
+        let mut avoid = mind;
+        avoid.extend(nn);
+        avoid.extend(along(
+            &[
+                (0.0, info.collision_distance),
+                (t_end, info.collision_distance),
+            ],
+            100,
+        ));
+        legend(&mut c, &avoid, 3, 50)?;
+
+        // Collisions: a step curve.
+        let hi = min_max(self.m.collisions.iter().map(|p| p.1)).map_or(0.0, |r| r.1);
+        let hi = (hi * 1.1).max(hi + 1.0);
+        let mut c = panel(
+            &panels[3],
+            t_end,
+            (0.0, hi),
+            "collisions (count)",
+            true,
+            true,
+        )?;
+        let pts = decimate(&self.m.collisions, MAX_SERIES_POINTS);
+        let mut steps = Vec::with_capacity(pts.len() * 2);
+        for (k, p) in pts.iter().enumerate() {
+            if k > 0 {
+                steps.push((p.0, pts[k - 1].1));
+            }
+            steps.push(*p);
+        }
+        let avoid = along(&steps, 4);
+        c.draw_series(LineSeries::new(steps, red.stroke_width(2)))
+            .map_err(s)?
+            .label("collisions so far")
+            .legend(legend_line(red.stroke_width(2)));
+        legend(&mut c, &avoid, 1, 18)?;
+        Ok(())
+    }
+}
