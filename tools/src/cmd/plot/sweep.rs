@@ -4,7 +4,7 @@
 //! and 4).
 //! Not for: running the sweep (see `cmd::sweep`).
 
-use super::figure::{along, font, legend, page, s, tick, write_figure, Drawn, Figure};
+use super::figure::{along, font, legend, page, s, tick, write_figure, Chart, Drawn, Figure};
 use super::read::{column, input, opt_num, quoted_fields, read_text};
 use super::style::{colour, min_max, num, pad};
 use crate::error::{Result, SwarmError};
@@ -178,13 +178,38 @@ impl Summary {
     }
 }
 
+/// Writes `<metric>.{png,svg}` (one per combination of the remaining varied keys) for
+/// every metric of `dir/sweep-summary.csv` that has a value; `x` and `lines` name varied
+/// keys as in `PlotArgs`.
 pub(super) fn sweep_figures(
     dir: &Path,
     x: Option<&str>,
     lines: Option<&str>,
 ) -> Result<Vec<PathBuf>> {
     let path = dir.join("sweep-summary.csv");
-    let sum = Summary::read(&path)?;
+    let sum = read_summary(&path)?;
+    let layout = Layout::new(&sum, &path, x, lines)?;
+    let mut out = Vec::new();
+    for (metric, ylabel) in SWEEP_METRICS {
+        for g in &layout.groups {
+            if let Some(fig) = layout.figure(metric, ylabel, g) {
+                let stem = layout.stem(metric, g);
+                out.extend(write_figure(&fig, dir, &stem, SWEEP_SIZE)?);
+            }
+        }
+    }
+    if out.is_empty() {
+        return input(format!(
+            "{}: no metric has a value: nothing to plot",
+            path.display()
+        ));
+    }
+    Ok(out)
+}
+
+/// `sweep-summary.csv`, with at least one varied key and one grid point.
+fn read_summary(path: &Path) -> Result<Summary> {
+    let sum = Summary::read(path)?;
     if sum.keys.is_empty() {
         return input(format!(
             "{}: no varied key (no column before `runs`): nothing to plot against",
@@ -197,147 +222,211 @@ pub(super) fn sweep_figures(
             path.display()
         ));
     }
-    let find = |name: &str, opt: &str| -> Result<usize> {
-        sum.keys.iter().position(|k| k == name).ok_or_else(|| {
-            SwarmError::BadInput(format!(
-                "{opt} {name}: not a varied key of {}; the varied keys are: {}",
-                path.display(),
-                sum.keys.join(", ")
-            ))
-        })
-    };
-    let distinct: Vec<Vec<String>> = (0..sum.keys.len()).map(|k| sum.distinct(k)).collect();
-    let varies = |k: usize| distinct[k].len() > 1;
-    let xk = match x {
-        Some(name) => find(name, "--x")?,
-        None => (0..sum.keys.len()).find(|&k| varies(k)).unwrap_or(0),
-    };
-    let lk = match lines {
-        Some(name) => {
-            let k = find(name, "--lines")?;
-            if k == xk {
-                return input(format!(
-                    "--lines {name}: it is already the x key; choose another"
-                ));
+    Ok(sum)
+}
+
+/// How the figures of a sweep are laid out: the key on the x axis, the key drawn as
+/// one line per value, the remaining varied keys (one figure per combination of their
+/// values present in the data, a group) and the keys with one value (named in the
+/// subtitle).
+struct Layout<'a> {
+    sum: &'a Summary,
+    /// The distinct values of each key.
+    distinct: Vec<Vec<String>>,
+    xk: usize,
+    lk: Option<usize>,
+    rest: Vec<usize>,
+    fixed: Vec<String>,
+    groups: Vec<Vec<String>>,
+    x_numeric: bool,
+    line_values: Vec<Option<String>>,
+}
+
+impl<'a> Layout<'a> {
+    /// The layout of `sum` (read from `path`) with `--x` and `--lines` if given; by
+    /// default the first varied key is x and the next one the lines.
+    fn new(
+        sum: &'a Summary,
+        path: &Path,
+        x: Option<&str>,
+        lines: Option<&str>,
+    ) -> Result<Layout<'a>> {
+        let find = |name: &str, opt: &str| -> Result<usize> {
+            sum.keys.iter().position(|k| k == name).ok_or_else(|| {
+                SwarmError::BadInput(format!(
+                    "{opt} {name}: not a varied key of {}; the varied keys are: {}",
+                    path.display(),
+                    sum.keys.join(", ")
+                ))
+            })
+        };
+        let distinct: Vec<Vec<String>> = (0..sum.keys.len()).map(|k| sum.distinct(k)).collect();
+        let varies = |k: usize| distinct[k].len() > 1;
+        let xk = match x {
+            Some(name) => find(name, "--x")?,
+            None => (0..sum.keys.len()).find(|&k| varies(k)).unwrap_or(0),
+        };
+        let lk = match lines {
+            Some(name) => {
+                let k = find(name, "--lines")?;
+                if k == xk {
+                    return input(format!(
+                        "--lines {name}: it is already the x key; choose another"
+                    ));
+                }
+                Some(k)
             }
-            Some(k)
+            None => (0..sum.keys.len()).find(|&k| k != xk && varies(k)),
+        };
+        // Remaining varied keys: one figure per combination present in the data.
+        let rest: Vec<usize> = (0..sum.keys.len())
+            .filter(|&k| k != xk && Some(k) != lk && varies(k))
+            .collect();
+        let fixed: Vec<String> = (0..sum.keys.len())
+            .filter(|&k| k != xk && Some(k) != lk && !varies(k))
+            .map(|k| key_value(&sum.keys[k], &distinct[k][0]))
+            .collect();
+        let mut groups: Vec<Vec<String>> = Vec::new();
+        for r in &sum.rows {
+            let g: Vec<String> = rest.iter().map(|&k| r.values[k].clone()).collect();
+            if !groups.contains(&g) {
+                groups.push(g);
+            }
         }
-        None => (0..sum.keys.len()).find(|&k| k != xk && varies(k)),
-    };
-    // Remaining varied keys: one figure per combination present in the data.
-    let rest: Vec<usize> = (0..sum.keys.len())
-        .filter(|&k| k != xk && Some(k) != lk && varies(k))
-        .collect();
-    let fixed: Vec<String> = (0..sum.keys.len())
-        .filter(|&k| k != xk && Some(k) != lk && !varies(k))
-        .map(|k| key_value(&sum.keys[k], &distinct[k][0]))
-        .collect();
-    let mut groups: Vec<Vec<String>> = Vec::new();
-    for r in &sum.rows {
-        let g: Vec<String> = rest.iter().map(|&k| r.values[k].clone()).collect();
-        if !groups.contains(&g) {
-            groups.push(g);
-        }
+        let x_numeric = distinct[xk].iter().all(|v| v.parse::<f64>().is_ok());
+        let line_values: Vec<Option<String>> = match lk {
+            Some(k) => distinct[k].iter().cloned().map(Some).collect(),
+            None => vec![None],
+        };
+        Ok(Layout {
+            sum,
+            distinct,
+            xk,
+            lk,
+            rest,
+            fixed,
+            groups,
+            x_numeric,
+            line_values,
+        })
     }
-    let x_numeric = distinct[xk].iter().all(|v| v.parse::<f64>().is_ok());
-    let x_pos = |v: &str| -> f64 {
-        if x_numeric {
+
+    /// Whether row `r` belongs to group `g`.
+    fn in_group(&self, r: &SummaryRow, g: &[String]) -> bool {
+        self.rest.iter().zip(g).all(|(&k, v)| &r.values[k] == v)
+    }
+
+    /// Where a value of the x key goes: itself, or its index when not every value is a
+    /// number.
+    fn x_pos(&self, v: &str) -> f64 {
+        if self.x_numeric {
             v.parse().unwrap_or(0.0)
         } else {
-            distinct[xk].iter().position(|d| d == v).unwrap_or(0) as f64
-        }
-    };
-    let line_values: Vec<Option<String>> = match lk {
-        Some(k) => distinct[k].iter().cloned().map(Some).collect(),
-        None => vec![None],
-    };
-
-    let mut out = Vec::new();
-    for (metric, ylabel) in SWEEP_METRICS {
-        let (mc, sc) = (format!("{metric}_mean"), format!("{metric}_std"));
-        for g in &groups {
-            let in_group = |r: &SummaryRow| rest.iter().zip(g).all(|(&k, v)| &r.values[k] == v);
-            let mut series = Vec::new();
-            for lv in &line_values {
-                let mut pts: Vec<SweepPoint> = sum
-                    .rows
-                    .iter()
-                    .filter(|r| in_group(r))
-                    .filter(|r| lk.is_none_or(|k| Some(&r.values[k]) == lv.as_ref()))
-                    .filter_map(|r| {
-                        let m = r.nums.get(&mc).copied().flatten()?;
-                        Some((x_pos(&r.values[xk]), m, r.nums.get(&sc).copied().flatten()))
-                    })
-                    .collect();
-                pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-                let label = match (lk, lv) {
-                    (Some(k), Some(v)) => key_value(&sum.keys[k], v),
-                    _ => "mean ± std over runs".to_string(),
-                };
-                series.push((label, pts));
-            }
-            if series.iter().all(|(_, p)| p.is_empty()) {
-                continue;
-            }
-            let mut sub: Vec<String> = rest
+            self.distinct[self.xk]
                 .iter()
-                .zip(g)
-                .map(|(&k, v)| key_value(&sum.keys[k], v))
-                .collect();
-            sub.extend(fixed.iter().cloned());
-            let count = |name: &str| -> f64 {
-                let rows = sum.rows.iter().filter(|r| in_group(r));
-                rows.filter_map(|r| r.nums.get(name).copied().flatten())
-                    .sum()
-            };
-            let (runs, failed) = (count("runs"), count("failed"));
-            if failed > 0.0 {
-                sub.push(format!("{} of {} runs failed", num(failed), num(runs)));
-            }
-            sub.push("error bars: ± std over runs".into());
-            let mut stem = metric.to_string();
-            for (&k, v) in rest.iter().zip(g) {
-                stem.push_str(&format!("-{}={}", sum.keys[k], v));
-            }
-            let stem: String = stem
-                .chars()
-                .map(|c| {
-                    if c.is_ascii_alphanumeric() || "._=-".contains(c) {
-                        c
-                    } else {
-                        '_'
-                    }
+                .position(|d| d == v)
+                .unwrap_or(0) as f64
+        }
+    }
+
+    /// The figure of `metric` for group `g`; `None` when no point has a value.
+    fn figure(&self, metric: &str, ylabel: &str, g: &[String]) -> Option<SweepFigure> {
+        let series = self.series(metric, g);
+        if series.iter().all(|(_, p)| p.is_empty()) {
+            return None;
+        }
+        let (sum, xk) = (self.sum, self.xk);
+        Some(SweepFigure {
+            title: format!(
+                "{metric} against {}",
+                match key_symbol(&sum.keys[xk]).0 {
+                    "" => sum.keys[xk].as_str(),
+                    sym => sym,
+                }
+            ),
+            subtitle: self.subtitle(g),
+            x_label: key_axis(&sum.keys[xk]),
+            y_label: ylabel.to_string(),
+            categories: if self.x_numeric {
+                None
+            } else {
+                Some(self.distinct[xk].clone())
+            },
+            unit_range: metric == "psi_scal_mean" || metric == "psi_scal_flocking_mean",
+            series,
+        })
+    }
+
+    /// One (label, points) series per line value: mean and std of `metric` at each x.
+    fn series(&self, metric: &str, g: &[String]) -> Vec<(String, Vec<SweepPoint>)> {
+        let (sum, xk, lk) = (self.sum, self.xk, self.lk);
+        let (mc, sc) = (format!("{metric}_mean"), format!("{metric}_std"));
+        let mut series = Vec::new();
+        for lv in &self.line_values {
+            let mut pts: Vec<SweepPoint> = sum
+                .rows
+                .iter()
+                .filter(|r| self.in_group(r, g))
+                .filter(|r| lk.is_none_or(|k| Some(&r.values[k]) == lv.as_ref()))
+                .filter_map(|r| {
+                    let m = r.nums.get(&mc).copied().flatten()?;
+                    Some((
+                        self.x_pos(&r.values[xk]),
+                        m,
+                        r.nums.get(&sc).copied().flatten(),
+                    ))
                 })
                 .collect();
-            let fig = SweepFigure {
-                title: format!(
-                    "{metric} against {}",
-                    match key_symbol(&sum.keys[xk]).0 {
-                        "" => sum.keys[xk].as_str(),
-                        sym => sym,
-                    }
-                ),
-                subtitle: sub.join(" · "),
-                x_label: key_axis(&sum.keys[xk]),
-                y_label: ylabel.to_string(),
-                categories: if x_numeric {
-                    None
-                } else {
-                    Some(distinct[xk].clone())
-                },
-                unit_range: metric == "psi_scal_mean" || metric == "psi_scal_flocking_mean",
-                series,
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let label = match (lk, lv) {
+                (Some(k), Some(v)) => key_value(&sum.keys[k], v),
+                _ => "mean ± std over runs".to_string(),
             };
-            out.extend(write_figure(&fig, dir, &stem, SWEEP_SIZE)?);
+            series.push((label, pts));
         }
+        series
     }
-    if out.is_empty() {
-        return input(format!(
-            "{}: no metric has a value: nothing to plot",
-            path.display()
-        ));
+
+    /// The group's values, the fixed keys, the failed runs (if any) and what the error
+    /// bars are.
+    fn subtitle(&self, g: &[String]) -> String {
+        let sum = self.sum;
+        let mut sub: Vec<String> = self
+            .rest
+            .iter()
+            .zip(g)
+            .map(|(&k, v)| key_value(&sum.keys[k], v))
+            .collect();
+        sub.extend(self.fixed.iter().cloned());
+        let count = |name: &str| -> f64 {
+            let rows = sum.rows.iter().filter(|r| self.in_group(r, g));
+            rows.filter_map(|r| r.nums.get(name).copied().flatten())
+                .sum()
+        };
+        let (runs, failed) = (count("runs"), count("failed"));
+        if failed > 0.0 {
+            sub.push(format!("{} of {} runs failed", num(failed), num(runs)));
+        }
+        sub.push("error bars: ± std over runs".into());
+        sub.join(" · ")
     }
-    Ok(out)
+
+    /// The file name (without extension) of the figure of `metric` for group `g`.
+    fn stem(&self, metric: &str, g: &[String]) -> String {
+        let mut stem = metric.to_string();
+        for (&k, v) in self.rest.iter().zip(g) {
+            stem.push_str(&format!("-{}={}", self.sum.keys[k], v));
+        }
+        stem.chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || "._=-".contains(c) {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect()
+    }
 }
 
 /// (x, mean, std) of one grid point.
@@ -359,6 +448,17 @@ struct SweepFigure {
 impl Figure for SweepFigure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let area = page(root, &self.title, &self.subtitle)?;
+        let mut chart = self.layout(&area)?;
+        self.draw_points(&mut chart)?;
+        self.draw_legend(&mut chart)
+    }
+}
+
+/// The stages of drawing a sweep figure, in order.
+impl SweepFigure {
+    /// The x range (the categories, or the data with a margin) and the y range (the
+    /// means ± std, from 0 when all are positive, at least 0..1 for ψ_scal).
+    fn ranges(&self) -> ((f64, f64), (f64, f64)) {
         let all = || self.series.iter().flat_map(|(_, p)| p.iter());
         let (x0, x1) = match &self.categories {
             Some(c) => (-0.5, c.len() as f64 - 0.5),
@@ -382,7 +482,16 @@ impl Figure for SweepFigure {
         } else {
             pad(y0, y1, 0.06)
         };
-        let mut chart = ChartBuilder::on(&area)
+        ((x0, x1), (y0, y1))
+    }
+
+    /// The chart with its axes, category names on x for a non-numeric key.
+    fn layout<'a, DB: DrawingBackend + 'a>(
+        &self,
+        area: &'a DrawingArea<DB, Shift>,
+    ) -> Drawn<Chart<'a, DB>> {
+        let ((x0, x1), (y0, y1)) = self.ranges();
+        let mut chart = ChartBuilder::on(area)
             .margin(20)
             .margin_right(30)
             .x_label_area_size(65)
@@ -412,6 +521,11 @@ impl Figure for SweepFigure {
             mesh.x_labels(c.len() + 1);
         }
         mesh.draw().map_err(s)?;
+        Ok(chart)
+    }
+
+    /// Each series: its line, error bars and points.
+    fn draw_points<'a, DB: DrawingBackend + 'a>(&self, chart: &mut Chart<'a, DB>) -> Drawn {
         let n = self.series.len();
         for (i, (label, pts)) in self.series.iter().enumerate() {
             if pts.is_empty() {
@@ -448,6 +562,11 @@ impl Figure for SweepFigure {
                 .draw_series(pts.iter().map(|p| Circle::new((p.0, p.1), 5, col.filled())))
                 .map_err(s)?;
         }
+        Ok(())
+    }
+
+    /// The legend, in the corner that covers the fewest lines and error bars.
+    fn draw_legend<'a, DB: DrawingBackend + 'a>(&self, chart: &mut Chart<'a, DB>) -> Drawn {
         let mut avoid = Vec::new();
         for (_, pts) in &self.series {
             let line: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1)).collect();
@@ -463,6 +582,6 @@ impl Figure for SweepFigure {
             .map(|(l, _)| l.chars().count())
             .max()
             .unwrap_or(0);
-        legend(&mut chart, &avoid, self.series.len(), chars)
+        legend(chart, &avoid, self.series.len(), chars)
     }
 }

@@ -3,7 +3,7 @@
 //! Fig. 2, over the arena or the target with its radii.
 //! Not for: the order parameters (see `timeseries`).
 
-use super::figure::{along, font, legend, legend_line, page, s, tick, Drawn, Figure};
+use super::figure::{along, font, legend, legend_line, page, s, tick, Chart, Drawn, Figure};
 use super::read::{column, fields, input};
 use super::run_info::RunInfo;
 use super::style::{colour, min_max, num, pad};
@@ -352,7 +352,26 @@ const TRAJ_Y_LABEL: u32 = 80;
 impl Figure for TrajectoryFigure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let area = page(root, &self.title, &self.subtitle)?;
-        // Equal axis scaling: widen the shorter data range to the plot area's aspect.
+        let (mut chart, scale) = self.layout(&area)?;
+        // What the legend should not cover.
+        let mut avoid: Vec<(f64, f64)> = Vec::new();
+        self.draw_features(&mut chart, &mut avoid)?;
+        self.draw_paths(&mut chart, &mut avoid, scale)?;
+        // Final velocities as arrows, drawn over every path.
+        self.draw_velocities(&mut chart, &mut avoid)?;
+        self.draw_target(&mut chart)?;
+        self.draw_legend(&mut chart, &avoid)
+    }
+}
+
+/// The stages of drawing the trajectories, in order.
+impl TrajectoryFigure {
+    /// The chart with its axes: equal scaling, the shorter data range widened to the
+    /// plot area's aspect. Returns it with its metres per pixel.
+    fn layout<'a, DB: DrawingBackend + 'a>(
+        &self,
+        area: &'a DrawingArea<DB, Shift>,
+    ) -> Drawn<(Chart<'a, DB>, f64)> {
         let (w, h) = area.dim_in_pixel();
         let pw = w.saturating_sub(2 * TRAJ_MARGIN + TRAJ_Y_LABEL).max(10) as f64;
         let ph = h.saturating_sub(2 * TRAJ_MARGIN + TRAJ_X_LABEL).max(10) as f64;
@@ -362,7 +381,7 @@ impl Figure for TrajectoryFigure {
         let scale = ((x1 - x0) / pw).max((y1 - y0) / ph);
         let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
         let (hx, hy) = (scale * pw / 2.0, scale * ph / 2.0);
-        let mut chart = ChartBuilder::on(&area)
+        let mut chart = ChartBuilder::on(area)
             .margin(TRAJ_MARGIN)
             .x_label_area_size(TRAJ_X_LABEL)
             .y_label_area_size(TRAJ_Y_LABEL)
@@ -380,9 +399,24 @@ impl Figure for TrajectoryFigure {
             .light_line_style(BLACK.mix(0.04))
             .draw()
             .map_err(s)?;
+        Ok((chart, scale))
+    }
 
-        // What the legend should not cover.
-        let mut avoid: Vec<(f64, f64)> = Vec::new();
+    /// Line width of the paths: thinner for many agents.
+    fn line_width(&self) -> u32 {
+        if self.tracks.len() <= 30 {
+            2
+        } else {
+            1
+        }
+    }
+
+    /// The scenery (arena, start area, target radii and path) as outlines.
+    fn draw_features<'a, DB: DrawingBackend + 'a>(
+        &self,
+        chart: &mut Chart<'a, DB>,
+        avoid: &mut Vec<(f64, f64)>,
+    ) -> Drawn {
         for f in &self.features {
             match f {
                 Feature::Square(c, _, col, dashed, label)
@@ -430,9 +464,17 @@ impl Figure for TrajectoryFigure {
                 Feature::Target(..) => {}
             }
         }
+        Ok(())
+    }
 
-        let n = self.tracks.len();
-        let width = if n <= 30 { 2 } else { 1 };
+    /// Each agent's path, with an open circle at its start.
+    fn draw_paths<'a, DB: DrawingBackend + 'a>(
+        &self,
+        chart: &mut Chart<'a, DB>,
+        avoid: &mut Vec<(f64, f64)>,
+        scale: f64,
+    ) -> Drawn {
+        let (n, width) = (self.tracks.len(), self.line_width());
         for (i, t) in self.tracks.iter().enumerate() {
             if t.samples == 0 {
                 continue;
@@ -452,7 +494,16 @@ impl Figure for TrajectoryFigure {
                 )))
                 .map_err(s)?;
         }
-        // Final velocities as arrows, drawn over every path.
+        Ok(())
+    }
+
+    /// Each agent's last position and final velocity as an outlined arrow.
+    fn draw_velocities<'a, DB: DrawingBackend + 'a>(
+        &self,
+        chart: &mut Chart<'a, DB>,
+        avoid: &mut Vec<(f64, f64)>,
+    ) -> Drawn {
+        let (n, width) = (self.tracks.len(), self.line_width());
         let mut arrow_legend = false;
         for (i, t) in self.tracks.iter().enumerate() {
             if t.samples == 0 {
@@ -508,6 +559,11 @@ impl Figure for TrajectoryFigure {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// The target point, over everything else.
+    fn draw_target<'a, DB: DrawingBackend + 'a>(&self, chart: &mut Chart<'a, DB>) -> Drawn {
         for f in &self.features {
             if let Feature::Target(c, label) = f {
                 let style = RGBColor(200, 30, 30).stroke_width(3);
@@ -518,12 +574,21 @@ impl Figure for TrajectoryFigure {
                     .legend(move |(x, y)| Cross::new((x + 12, y), 6, style));
             }
         }
+        Ok(())
+    }
+
+    /// The legend, in the corner that covers the fewest of `avoid`.
+    fn draw_legend<'a, DB: DrawingBackend + 'a>(
+        &self,
+        chart: &mut Chart<'a, DB>,
+        avoid: &[(f64, f64)],
+    ) -> Drawn {
         let chars = self
             .features
             .iter()
             .map(|f| f.label().chars().count())
             .max()
             .unwrap_or(0);
-        legend(&mut chart, &avoid, self.features.len() + 1, chars.max(36))
+        legend(chart, avoid, self.features.len() + 1, chars.max(36))
     }
 }
