@@ -3,7 +3,7 @@
 //! else; it never publishes and never creates a service (it opens the world's). It also
 //! notices the run ending (the world's last frame) or dying (its processes gone without
 //! one), and then lets go of shared memory at once.
-//! Not for: drawing, or deciding which run to watch (see `mod.rs`).
+//! Not for: drawing, or deciding which run to watch (see `target`).
 
 use super::model::{Frame, RunStatus};
 use iceoryx2::node::NodeView;
