@@ -7,7 +7,7 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 use swarm_tools::cmd::{bench, clean, plot, run, soak, sweep, view};
-use swarm_tools::error::{Result, SwarmError};
+use swarm_tools::{Result, SwarmError};
 
 #[derive(Debug, Parser)]
 #[command(

@@ -7,7 +7,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use swarm_common::config::{Config, Scenario};
 use swarm_tools::cmd::plot::{self, PlotArgs, SWEEP_SIZE, TIMESERIES_SIZE, TRAJECTORIES_SIZE};
-use swarm_tools::error::SwarmError;
+use swarm_tools::SwarmError;
 
 /// The message of a bad-input error (exit 2); any other error fails the test.
 fn bad_input(e: SwarmError) -> String {

@@ -4,7 +4,7 @@
 use swarm_common::config::{Config, Scenario};
 use swarm_tools::engine;
 
-fn run(cfg: &Config) -> swarm_tools::rundir::Summary {
+fn run(cfg: &Config) -> swarm_tools::Summary {
     let dir = tempfile::tempdir().unwrap();
     engine::run(cfg, dir.path()).expect("run completes")
 }

@@ -4,8 +4,8 @@
 
 use std::path::{Path, PathBuf};
 use swarm_tools::cmd::sweep::{self, expand_grid, SweepArgs};
-use swarm_tools::config_args::ConfigArgs;
-use swarm_tools::error::SwarmError;
+use swarm_tools::ConfigArgs;
+use swarm_tools::SwarmError;
 
 fn strings(v: &[&str]) -> Vec<String> {
     v.iter().map(|s| s.to_string()).collect()

@@ -106,7 +106,6 @@ fn launch(args: &RunArgs, cfg: &Config, dir: &Path) -> Result<Summary> {
         let opts = supervisor::Options {
             restart: args.restart == OnOff::On,
             hostile: args.hostile.clone(),
-            quiet: args.quiet,
             world_restart: args.world_restart,
         };
         supervisor::run(cfg, dir, &opts)

@@ -11,4 +11,4 @@ pub mod summary;
 
 pub use directory::{create, fresh, timestamp, EventLog};
 pub use soak_csv::{Sample, SOAK_HEADER};
-pub use summary::{Messages, Summary};
+pub use summary::Summary;

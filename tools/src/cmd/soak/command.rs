@@ -82,7 +82,6 @@ fn supervise(args: &SoakArgs, cfg: &Config, dir: &Path, soaker: &mut Soaker) -> 
     let opts = supervisor::Options {
         restart: true,
         hostile: Vec::new(),
-        quiet: args.quiet,
         world_restart: args.world_restart,
     };
     supervisor::run_watched(cfg, dir, &opts, Some(soaker))

@@ -9,7 +9,7 @@ use std::io::Write;
 use std::os::unix::process::ExitStatusExt;
 use std::path::Path;
 use std::process::{Child, ChildStdin, ExitStatus};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 use swarm_common::config::Config;
 use swarm_common::ipc::RunId;
 use swarm_world::control::ToWorld;
@@ -21,8 +21,6 @@ pub struct Options {
     pub restart: bool,
     /// Agent ids started with `--hostile` (they send malformed commands too).
     pub hostile: Vec<u32>,
-    /// Print progress and the summary.
-    pub quiet: bool,
     /// When the world dies, restart it (and every agent) from the last resume point
     /// instead of stopping the run.
     pub world_restart: bool,
@@ -84,11 +82,6 @@ impl Run<'_> {
         self.world_pid
     }
 
-    /// Whether every agent has joined (again, after a world restart).
-    pub fn joined(&self) -> bool {
-        self.joined
-    }
-
     pub fn agents(&self) -> u32 {
         self.cfg.agents
     }
@@ -99,11 +92,6 @@ impl Run<'_> {
 
     pub fn restarts(&self) -> u64 {
         self.restarts
-    }
-
-    /// Wall time since the supervisor started the run.
-    pub fn elapsed(&self) -> Duration {
-        self.started.elapsed()
     }
 
     /// Asks the world for a `Health` message.
