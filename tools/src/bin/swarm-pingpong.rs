@@ -16,6 +16,8 @@
 //!
 //! Dependencies: `iceoryx2` only (no libc): the child is spawned *before* this process creates
 //! any iceoryx2 resource, so no iceoryx2 file descriptor leaks into it.
+//! Not for: the run's own services (see `swarm_common::ipc`); `swarm bench` reports this
+//! round trip as the baseline of a lockstep agent tick.
 
 use std::process::{Child, Command, ExitCode, Stdio};
 use std::time::{Duration, Instant};

@@ -226,12 +226,31 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         processes: Vec::new(),
     };
     println!("machine: {}", report.machine);
+    report.scale = scale_table(args.quick)?;
+    if !args.quick {
+        report.reference = reference_table()?;
+    }
+    report.pingpong_p50_us = pingpong_line(args.quick);
+    report.processes = process_table(args.quick, report.pingpong_p50_us)?;
+    if let Some(path) = &args.json {
+        std::fs::write(
+            path,
+            serde_json::to_string_pretty(&report).context("cannot encode the report")?,
+        )
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    Ok(())
+}
+
+/// The in-process engine's per-step cost at growing N, printed as a table.
+fn scale_table(quick: bool) -> Result<Vec<ScaleRow>> {
+    let mut rows = Vec::new();
     println!("in-process engine, flocking at the paper's density (start square and arena scaled with sqrt(N/10)):");
     println!(
         "{:>7} {:>8} {:>9} {:>12} {:>16} {:>14} {:>8}",
         "N", "sim s", "wall s", "us/step", "ns/agent-step", "physics us", "ratio"
     );
-    let plan: &[(u32, f64)] = if args.quick {
+    let plan: &[(u32, f64)] = if quick {
         &[(10, 60.0), (100, 20.0), (1000, 2.0)]
     } else {
         &[(10, 600.0), (100, 120.0), (1000, 20.0), (10_000, 2.0)]
@@ -248,30 +267,39 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             r.physics_us_per_step,
             r.ratio_to_physics
         );
-        report.scale.push(r);
+        rows.push(r);
     }
-    if !args.quick {
-        let mut cfg = Config::default();
-        cfg.agents = 100;
-        cfg.init.size = 35.0 * 10f64.sqrt();
-        cfg.flocking.arena_size = 100.0 * 10f64.sqrt();
-        println!("reference: 100 agents, 600 simulated seconds, in-process:");
-        let full = reference_row("metrics and trajectory", &cfg)?;
-        println!(
-            "  {:<28} {:>7.2} s wall  {:>6.0}x real time",
-            full.label, full.wall_s, full.speedup
-        );
-        report.reference.push(full);
-        cfg.record.interval = 0.0;
-        let light = reference_row("metrics only", &cfg)?;
-        println!(
-            "  {:<28} {:>7.2} s wall  {:>6.0}x real time",
-            light.label, light.wall_s, light.speedup
-        );
-        report.reference.push(light);
-    }
-    report.pingpong_p50_us = pingpong(if args.quick { 3000 } else { 20_000 });
-    match report.pingpong_p50_us {
+    Ok(rows)
+}
+
+/// The reference run (100 agents, 600 s), with and without the trajectory, printed.
+fn reference_table() -> Result<Vec<ReferenceRow>> {
+    let mut rows = Vec::new();
+    let mut cfg = Config::default();
+    cfg.agents = 100;
+    cfg.init.size = 35.0 * 10f64.sqrt();
+    cfg.flocking.arena_size = 100.0 * 10f64.sqrt();
+    println!("reference: 100 agents, 600 simulated seconds, in-process:");
+    let full = reference_row("metrics and trajectory", &cfg)?;
+    println!(
+        "  {:<28} {:>7.2} s wall  {:>6.0}x real time",
+        full.label, full.wall_s, full.speedup
+    );
+    rows.push(full);
+    cfg.record.interval = 0.0;
+    let light = reference_row("metrics only", &cfg)?;
+    println!(
+        "  {:<28} {:>7.2} s wall  {:>6.0}x real time",
+        light.label, light.wall_s, light.speedup
+    );
+    rows.push(light);
+    Ok(rows)
+}
+
+/// The raw iceoryx2 round trip of `swarm-pingpong`, printed.
+fn pingpong_line(quick: bool) -> Option<f64> {
+    let p50 = pingpong(if quick { 3000 } else { 20_000 });
+    match p50 {
         Some(p) => {
             println!("raw iceoryx2 event ping-pong (swarm-pingpong), round trip p50: {p:.1} us")
         }
@@ -279,6 +307,12 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             "raw iceoryx2 event ping-pong: swarm-pingpong not found next to this executable"
         ),
     }
+    p50
+}
+
+/// Lockstep multi-process runs at growing N, printed as a table.
+fn process_table(quick: bool, pingpong_us: Option<f64>) -> Result<Vec<ProcessRow>> {
+    let mut rows = Vec::new();
     println!(
         "multi-process lockstep, random phases (wall time of the stepping loop / agent ticks):"
     );
@@ -286,13 +320,13 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "{:>7} {:>8} {:>12} {:>9} {:>14} {:>10} {:>9} {:>10}",
         "N", "sim s", "agent ticks", "wall s", "us/agent-tick", "speed-up", "join s", "/pingpong"
     );
-    let plan: &[(u32, f64)] = if args.quick {
+    let plan: &[(u32, f64)] = if quick {
         &[(10, 30.0), (100, 10.0)]
     } else {
         &[(10, 120.0), (100, 60.0), (1000, 20.0)]
     };
     for &(n, s) in plan {
-        let r = process_row(n, s, report.pingpong_p50_us)?;
+        let r = process_row(n, s, pingpong_us)?;
         let f =
             |x: Option<f64>, p: usize| x.map(|v| format!("{v:.p$}")).unwrap_or_else(|| "-".into());
         println!(
@@ -306,14 +340,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             f(r.join_s, 2),
             f(r.ratio_to_pingpong, 2)
         );
-        report.processes.push(r);
+        rows.push(r);
     }
-    if let Some(path) = &args.json {
-        std::fs::write(
-            path,
-            serde_json::to_string_pretty(&report).context("cannot encode the report")?,
-        )
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    }
-    Ok(())
+    Ok(rows)
 }

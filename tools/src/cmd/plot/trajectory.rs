@@ -161,84 +161,8 @@ pub(super) struct TrajectoryFigure {
 
 impl TrajectoryFigure {
     pub(super) fn new(info: &RunInfo, (tracks, t_end): (Vec<Track>, f64)) -> TrajectoryFigure {
-        let grey = RGBColor(110, 110, 110);
-        let mut features = Vec::new();
-        match info.scenario.as_str() {
-            "target" | "hover" => {
-                let start = info.target_at(0.0);
-                let end = info.target_at(t_end);
-                if info.scenario == "target" {
-                    let c = (
-                        info.target_position[0] - swarm_world::init::TARGET_START_DISTANCE,
-                        info.target_position[1],
-                    );
-                    features.push(Feature::Square(
-                        c,
-                        info.init_size,
-                        grey,
-                        true,
-                        format!("start area (init.size = {} m)", num(info.init_size)),
-                    ));
-                }
-                if info.target_moves() {
-                    let path = vec![start, info.target_at(info.moves_after), end];
-                    features.push(Feature::TargetPath(path, "target path".into()));
-                }
-                features.push(Feature::Circle(
-                    end,
-                    info.r_trg,
-                    RGBColor(200, 30, 30),
-                    false,
-                    format!("radius r_trg = {} m", num(info.r_trg)),
-                ));
-                features.push(Feature::Circle(
-                    end,
-                    2.0 * info.r_com,
-                    RGBColor(200, 30, 30),
-                    true,
-                    format!("radius 2·r_CoM = {} m", num(2.0 * info.r_com)),
-                ));
-                let label = if info.target_moves() {
-                    format!("target at t = {} s", num(t_end))
-                } else {
-                    "target".to_string()
-                };
-                features.push(Feature::Target(end, label));
-            }
-            _ => {
-                features.push(Feature::Square(
-                    (0.0, 0.0),
-                    info.arena_size,
-                    BLACK,
-                    false,
-                    format!("arena (R = {} m)", num(info.arena_size)),
-                ));
-                features.push(Feature::Square(
-                    (0.0, 0.0),
-                    info.init_size,
-                    grey,
-                    true,
-                    format!("start area (init.size = {} m)", num(info.init_size)),
-                ));
-            }
-        }
-        // Arrows: a round number of seconds of flight, about 10% of the picture for the
-        // fastest agent.
-        let extent = min_max(tracks.iter().flat_map(|t| t.pts.iter().map(|p| p.0)))
-            .zip(min_max(
-                tracks.iter().flat_map(|t| t.pts.iter().map(|p| p.1)),
-            ))
-            .map(|((x0, x1), (y0, y1))| (x1 - x0).max(y1 - y0))
-            .unwrap_or(info.arena_size)
-            .max(info.arena_size * 0.2)
-            .max(1.0);
-        let vmax = tracks
-            .iter()
-            .map(|t| t.last_v.0.hypot(t.last_v.1))
-            .fold(0.0f64, f64::max)
-            .max(info.v_flock * 0.25)
-            .max(1e-6);
-        let arrow_s = nice_down(0.1 * extent / vmax);
+        let features = features(info, t_end);
+        let arrow_s = arrow_scale(info, &tracks);
         let dims = if info.dims == 3 {
             " (x–y projection)"
         } else {
@@ -290,6 +214,93 @@ impl TrajectoryFigure {
         let (y0, y1) = min_max(ys).unwrap_or((-1.0, 1.0));
         (x0, x1, y0, y1)
     }
+}
+
+/// What the trajectory plot shows besides the paths: the arena and the start area, or
+/// the start area, the target (at `t_end`) with its radii and its path if it moves.
+fn features(info: &RunInfo, t_end: f64) -> Vec<Feature> {
+    let grey = RGBColor(110, 110, 110);
+    let mut features = Vec::new();
+    match info.scenario.as_str() {
+        "target" | "hover" => {
+            let start = info.target_at(0.0);
+            let end = info.target_at(t_end);
+            if info.scenario == "target" {
+                let c = (
+                    info.target_position[0] - swarm_world::init::TARGET_START_DISTANCE,
+                    info.target_position[1],
+                );
+                features.push(Feature::Square(
+                    c,
+                    info.init_size,
+                    grey,
+                    true,
+                    format!("start area (init.size = {} m)", num(info.init_size)),
+                ));
+            }
+            if info.target_moves() {
+                let path = vec![start, info.target_at(info.moves_after), end];
+                features.push(Feature::TargetPath(path, "target path".into()));
+            }
+            features.push(Feature::Circle(
+                end,
+                info.r_trg,
+                RGBColor(200, 30, 30),
+                false,
+                format!("radius r_trg = {} m", num(info.r_trg)),
+            ));
+            features.push(Feature::Circle(
+                end,
+                2.0 * info.r_com,
+                RGBColor(200, 30, 30),
+                true,
+                format!("radius 2·r_CoM = {} m", num(2.0 * info.r_com)),
+            ));
+            let label = if info.target_moves() {
+                format!("target at t = {} s", num(t_end))
+            } else {
+                "target".to_string()
+            };
+            features.push(Feature::Target(end, label));
+        }
+        _ => {
+            features.push(Feature::Square(
+                (0.0, 0.0),
+                info.arena_size,
+                BLACK,
+                false,
+                format!("arena (R = {} m)", num(info.arena_size)),
+            ));
+            features.push(Feature::Square(
+                (0.0, 0.0),
+                info.init_size,
+                grey,
+                true,
+                format!("start area (init.size = {} m)", num(info.init_size)),
+            ));
+        }
+    }
+    features
+}
+
+/// Metres drawn per m/s of the final-velocity arrows: a round number of seconds of
+/// flight, about 10% of the picture for the fastest agent.
+fn arrow_scale(info: &RunInfo, tracks: &[Track]) -> f64 {
+    let extent = min_max(tracks.iter().flat_map(|t| t.pts.iter().map(|p| p.0)))
+        .zip(min_max(
+            tracks.iter().flat_map(|t| t.pts.iter().map(|p| p.1)),
+        ))
+        .map(|((x0, x1), (y0, y1))| (x1 - x0).max(y1 - y0))
+        .unwrap_or(info.arena_size)
+        .max(info.arena_size * 0.2)
+        .max(1.0);
+    let vmax = tracks
+        .iter()
+        .map(|t| t.last_v.0.hypot(t.last_v.1))
+        .fold(0.0f64, f64::max)
+        .max(info.v_flock * 0.25)
+        .max(1e-6);
+    nice_down(0.1 * extent / vmax)
 }
 
 /// The largest of 1, 2, 5 × 10^k not above `v` (for arrow scales).

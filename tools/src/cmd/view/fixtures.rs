@@ -1,4 +1,5 @@
 //! Test fixtures of the view: a frame of a flocking run, an agent, and a buffer's text.
+//! Not for: anything but the view's unit tests (compiled only for them).
 
 use super::model::{Agent, AgentState, Frame, LiveFigures, Scenery};
 use ratatui::buffer::Buffer;

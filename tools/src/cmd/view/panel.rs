@@ -95,6 +95,12 @@ pub(super) fn draw_panel(
     r: Rect,
     buf: &mut Buffer,
 ) {
+    let y = draw_status(f, st, map, r, buf);
+    draw_figures(scene, f, r, y, buf);
+}
+
+/// The lines at the top of the panel; returns the row below them.
+fn draw_status(f: &Frame, st: &ViewState, map: Rect, r: Rect, buf: &mut Buffer) -> u16 {
     let x = r.x + 1;
     let w = r.width.saturating_sub(1);
     let mut y = r.y;
@@ -166,6 +172,15 @@ pub(super) fn draw_panel(
             Style::default().fg(Color::Yellow),
         );
     }
+    y
+}
+
+/// The four figures from row `y` down, each a label line and a sparkline of the rows
+/// left.
+fn draw_figures(scene: &Scene, f: &Frame, r: Rect, mut y: u16, buf: &mut Buffer) {
+    let x = r.x + 1;
+    let w = r.width.saturating_sub(1);
+    let label = Style::default().add_modifier(Modifier::BOLD);
     let remaining = r.bottom().saturating_sub(y);
     // Four figures, each a label line and a sparkline of the rows left.
     let spark_h = ((remaining / 4).saturating_sub(1)).clamp(0, 3);
