@@ -1,11 +1,11 @@
-//! Tests of `swarm sweep` (`swarm_tools::sweep`): grid expansion and its errors, the
+//! Tests of `swarm sweep` (`swarm_tools::cmd::sweep`): grid expansion and its errors, the
 //! sweep directory and CSV schemas, independence of `--jobs`, resuming, refusing another
 //! sweep's directory, and failed runs. Runs are short in-process experiments.
 
 use std::path::{Path, PathBuf};
-use swarm_tools::cli::ConfigArgs;
-use swarm_tools::error::SwarmError;
-use swarm_tools::sweep::{self, expand_grid, SweepArgs};
+use swarm_tools::cmd::sweep::{self, expand_grid, SweepArgs};
+use swarm_tools::ConfigArgs;
+use swarm_tools::SwarmError;
 
 fn strings(v: &[&str]) -> Vec<String> {
     v.iter().map(|s| s.to_string()).collect()
@@ -109,7 +109,7 @@ fn grid_is_the_product_in_the_given_key_order() {
 
 #[test]
 fn bad_grid_specs_are_refused_naming_them() {
-    let err = |spec: &[&str]| expand_grid(&strings(spec)).unwrap_err();
+    let err = |spec: &[&str]| bad_input(expand_grid(&strings(spec)).unwrap_err());
     let e = err(&["flocking.friction="]);
     assert!(
         e.contains("flocking.friction") && e.contains("empty"),

@@ -5,10 +5,10 @@
 
 use crate::error::{Result, SwarmError};
 use crate::rundir::EventLog;
-use crate::signals;
-use crate::summary::Summary;
+use crate::rundir::Summary;
 use std::path::Path;
 use swarm_agent::Agent;
+use swarm_ipc::signals;
 use swarm_model::protocol::RadioMsg;
 use swarm_model::Config;
 use swarm_world::driver::{self, Exchange, Status};
