@@ -61,4 +61,10 @@ impl From<swarm_world::driver::LoopError> for SwarmError {
     }
 }
 
+impl From<swarm_rundir::RunDirError> for SwarmError {
+    fn from(e: swarm_rundir::RunDirError) -> Self {
+        SwarmError::Failed(anyhow::anyhow!(e.to_string()))
+    }
+}
+
 pub type Result<T> = std::result::Result<T, SwarmError>;

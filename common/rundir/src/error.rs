@@ -19,6 +19,9 @@ pub enum RunDirError {
         found: String,
         expected: &'static str,
     },
+    /// A JSON file does not hold what this version writes.
+    #[error("{}: {detail}", path.display())]
+    Json { path: PathBuf, detail: String },
     /// A row does not parse: its line number (1-based, the header is line 1) and why.
     #[error("{}: line {line}: {what}", path.display())]
     Row {

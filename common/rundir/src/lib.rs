@@ -7,6 +7,7 @@
 //! | `trajectory.csv` (`t,agent,x,y,z,vx,vy,vz`) | [`trajectory`] |
 //! | `metrics.csv` (`t,psi_scal,psi_vel,min_dist,mean_nn_dist,collisions`) | [`metrics`] |
 //! | `aoi.csv` (`age_s,count`) | [`aoi`] |
+//! | `summary.json` and the list of summary metrics a sweep tabulates | [`summary`] |
 //!
 //! Numbers are written in Rust's shortest round-trip form and times to the precision of
 //! `clock.dt` ([`TimeFormat`]), so equal runs give byte-identical files and reading a
@@ -20,10 +21,12 @@ mod error;
 pub mod files;
 pub mod metrics;
 mod rows;
+pub mod summary;
 mod time;
 pub mod trajectory;
 
 pub use error::RunDirError;
 pub use metrics::MetricsRow;
+pub use summary::{Latency, Messages, Metric, Pacing, Summary, METRICS};
 pub use time::TimeFormat;
 pub use trajectory::TrajectoryRow;

@@ -10,6 +10,7 @@ use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
 use swarm_model::Config;
+use swarm_rundir::files;
 use swarm_world::World;
 
 #[derive(Debug, Args)]
@@ -190,9 +191,8 @@ fn process_row(n: u32, sim_s: f64, pingpong_us: Option<f64>) -> Result<ProcessRo
             anyhow::anyhow!("the multi-process run of {n} agents failed ({status})").into(),
         );
     }
-    let text = std::fs::read_to_string(dir.join("summary.json")).context("no summary.json")?;
-    let s: serde_json::Value = serde_json::from_str(&text).context("bad summary.json")?;
-    let events = std::fs::read_to_string(dir.join("events.log")).unwrap_or_default();
+    let s = swarm_rundir::Summary::read(&dir)?;
+    let events = std::fs::read_to_string(dir.join(files::EVENTS)).unwrap_or_default();
     let join_s = events
         .lines()
         .find(|l| l.contains("agents joined"))
@@ -200,8 +200,7 @@ fn process_row(n: u32, sim_s: f64, pingpong_us: Option<f64>) -> Result<ProcessRo
         .and_then(|w| w.strip_prefix("wall="))
         .and_then(|w| w.parse().ok());
     let _ = std::fs::remove_dir_all(&dir);
-    let wall_s = s["wall_s"].as_f64().unwrap_or(f64::NAN);
-    let ticks = s["agent_ticks"].as_u64().unwrap_or(0);
+    let (wall_s, ticks) = (s.wall_s, s.agent_ticks);
     let us = wall_s * 1e6 / ticks.max(1) as f64;
     Ok(ProcessRow {
         agents: n,
@@ -209,7 +208,7 @@ fn process_row(n: u32, sim_s: f64, pingpong_us: Option<f64>) -> Result<ProcessRo
         agent_ticks: ticks,
         wall_s,
         us_per_agent_tick: us,
-        speedup: s["speedup"].as_f64().unwrap_or(0.0),
+        speedup: s.speedup,
         join_s,
         ratio_to_pingpong: pingpong_us.map(|p| us / p),
     })

@@ -59,7 +59,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let dir = rundir::create(args.out.as_deref(), &cfg)?;
     let summary = launch(args, &cfg, &dir)?;
     if !args.quiet {
-        summary.print(&dir);
+        rundir::summary::print(&summary, &dir);
     }
     Ok(())
 }

@@ -135,7 +135,7 @@ pub fn run(cfg: &Config, dir: &Path) -> Result<Summary> {
         sim_s: world.time(),
         wall_s: out.wall_s,
     };
-    let summary = Summary::new(cfg, "in-process", &report, 0);
+    let summary = report.summary(cfg, "in-process", 0);
     summary.write(dir)?;
     if out.status == Status::Interrupted {
         return Err(SwarmError::Interrupted);

@@ -52,7 +52,9 @@ pub fn fresh(name: &str) -> PathBuf {
 pub fn create(out: Option<&Path>, cfg: &Config) -> Result<PathBuf> {
     let dir = match out {
         Some(p) => {
-            if p.join("summary.json").exists() || p.join("trajectory.csv").exists() {
+            if p.join(swarm_rundir::files::SUMMARY).exists()
+                || p.join(swarm_rundir::files::TRAJECTORY).exists()
+            {
                 return Err(SwarmError::BadInput(format!(
                     "{} already holds a run; choose another --out or remove it",
                     p.display()
@@ -65,7 +67,7 @@ pub fn create(out: Option<&Path>, cfg: &Config) -> Result<PathBuf> {
     std::fs::create_dir_all(&dir)
         .with_context(|| format!("cannot create run directory {}", dir.display()))
         .map_err(|e| SwarmError::BadInput(format!("{e:#}")))?;
-    std::fs::write(dir.join("config.toml"), cfg.to_toml())
+    std::fs::write(dir.join(swarm_rundir::files::CONFIG), cfg.to_toml())
         .with_context(|| format!("cannot write {}/config.toml", dir.display()))?;
     Ok(dir)
 }
@@ -77,7 +79,7 @@ pub struct EventLog {
 
 impl EventLog {
     pub fn open(dir: &Path) -> Result<EventLog> {
-        let path = dir.join("events.log");
+        let path = dir.join(swarm_rundir::files::EVENTS);
         let file = OpenOptions::new()
             .create(true)
             .append(true)

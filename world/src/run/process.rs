@@ -12,7 +12,7 @@
 use crate::run::control::{ToSupervisor, ToWorld};
 use crate::run::driver::{self, Exchange, Status};
 use crate::run::record::Recorder;
-use crate::run::report::{Health, LatencyHistogram, Pacing, WorldReport};
+use crate::run::report::{Health, LatencyHistogram, WorldReport};
 use crate::run::resume::ResumePoint;
 use crate::run::telemetry::Telemetry;
 use crate::sim::rejection::Rejection;
@@ -33,6 +33,7 @@ use swarm_model::protocol::{
     Command, RadioMsg, SenseHeader, HELLO_SEQ, PROTOCOL_VERSION, SENSE_FLAG_REJOIN,
     SENSE_FLAG_SHUTDOWN,
 };
+use swarm_rundir::Pacing;
 
 /// Arguments of the world role.
 #[derive(Debug, Clone)]
@@ -552,7 +553,7 @@ fn join_timeout(agents: u32) -> Duration {
 fn run(args: &WorldArgs) -> Result<Status, String> {
     signals::install();
     let _ = run_ipc::raise_fd_limit();
-    let path = args.run_dir.join("config.toml");
+    let path = args.run_dir.join(swarm_rundir::files::CONFIG);
     let text = std::fs::read_to_string(&path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let cfg = Config::from_toml(&text).map_err(|e| format!("{}: {e}", path.display()))?;

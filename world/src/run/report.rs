@@ -1,20 +1,14 @@
 //! What a world reports when its run ends: its counters, the radio's, the recorder's
 //! time averages and, for processes, the sense-to-command latency. Serialisable, since
 //! the world process hands it to the supervisor, which writes `summary.json`.
-//! Not for: the summary's layout (see `swarm_tools::summary`).
+//! Not for: the summary's layout (see `swarm_rundir::summary`).
 
 use crate::run::averages::RecordStats;
 use crate::sim::radio::RadioStats;
 use crate::sim::stats::WorldStats;
 use serde::{Deserialize, Serialize};
-
-/// Sense-to-command latency percentiles (µs, wall clock).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Latency {
-    pub p50: f64,
-    pub p99: f64,
-    pub max: f64,
-}
+use swarm_model::Config;
+use swarm_rundir::{Latency, Messages, Pacing, Summary};
 
 /// A latency distribution in constant memory: log-spaced bins 1 % wide from 1 µs to
 /// about 100 s, plus the exact maximum. A soak of hours keeps one of these instead of
@@ -95,15 +89,6 @@ impl LatencyHistogram {
     }
 }
 
-/// How well a realtime world kept to its clock.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Pacing {
-    /// Steps that began more than one step duration after their wall-clock start.
-    pub behind_steps: u64,
-    /// The largest delay of a step's start behind the wall clock (s).
-    pub max_lag_s: f64,
-}
-
 /// The world's health at one instant of a soak (`ToWorld::Sample`): counters since the
 /// start, and the latency of the commands since the previous sample.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -132,6 +117,51 @@ pub struct WorldReport {
     pub pacing: Option<Pacing>,
     pub sim_s: f64,
     pub wall_s: f64,
+}
+
+impl WorldReport {
+    /// The `summary.json` of a run of `cfg` by `engine` ("in-process", "lockstep",
+    /// "realtime") that this report ends, with the supervisor's restart count.
+    pub fn summary(&self, cfg: &Config, engine: &str, restarts: u64) -> Summary {
+        let r = self;
+        Summary {
+            status: r.status.clone(),
+            engine: engine.to_string(),
+            scenario: cfg.scenario.name().to_string(),
+            agents: cfg.agents,
+            seed: cfg.seed,
+            psi_scal_mean: r.record.psi_scal_mean,
+            psi_vel_mean: r.record.psi_vel_mean,
+            mean_nn_dist_mean: r.record.mean_nn_dist_mean,
+            min_dist_min: r.record.min_dist_min,
+            collisions: r.collisions,
+            agent_ticks: r.world.agent_ticks,
+            late_ticks: r.world.late_ticks,
+            latency_us: r.latency_us,
+            pacing: r.pacing,
+            messages: Messages {
+                sent: r.radio.sent,
+                delivered: r.radio.delivered,
+                lost: r.radio.lost,
+            },
+            rejected_commands: r.world.rejected_commands,
+            restarts,
+            world_restarts: 0,
+            target_reached_s: r.record.target_reached_s,
+            psi_scal_flocking_mean: r.record.psi_scal_flocking_mean,
+            psi_vel_flocking_mean: r.record.psi_vel_flocking_mean,
+            age_of_information_s: r.record.age_of_information_s,
+            steady_after: cfg.record.steady_after,
+            records: r.record.rows,
+            sim_s: r.sim_s,
+            wall_s: r.wall_s,
+            speedup: if r.wall_s > 0.0 {
+                r.sim_s / r.wall_s
+            } else {
+                0.0
+            },
+        }
+    }
 }
 
 #[cfg(test)]

@@ -103,11 +103,12 @@ fn kind(dir: &Path) -> Result<DirKind> {
             dir.display()
         ));
     }
-    if dir.join("sweep-summary.csv").is_file() {
+    if dir.join(swarm_rundir::files::SWEEP_SUMMARY_CSV).is_file() {
         return Ok(DirKind::Sweep);
     }
-    let has_data = dir.join("metrics.csv").is_file() || dir.join("trajectory.csv").is_file();
-    if dir.join("config.toml").is_file() && has_data {
+    let has_data = dir.join(swarm_rundir::files::METRICS).is_file()
+        || dir.join(swarm_rundir::files::TRAJECTORY).is_file();
+    if dir.join(swarm_rundir::files::CONFIG).is_file() && has_data {
         return Ok(DirKind::Run);
     }
     input(format!(
@@ -117,9 +118,9 @@ fn kind(dir: &Path) -> Result<DirKind> {
 }
 
 fn run_figures(dir: &Path) -> Result<Vec<PathBuf>> {
-    let info = RunInfo::read(&dir.join("config.toml"))?;
+    let info = RunInfo::read(&dir.join(swarm_rundir::files::CONFIG))?;
     let mut out = Vec::new();
-    let traj = dir.join("trajectory.csv");
+    let traj = dir.join(swarm_rundir::files::TRAJECTORY);
     if traj.is_file() {
         let tracks = read_trajectory(&traj, &info)?;
         let fig = TrajectoryFigure::new(&info, tracks);
@@ -130,10 +131,10 @@ fn run_figures(dir: &Path) -> Result<Vec<PathBuf>> {
             dir.display()
         );
     }
-    if dir.join("soak.csv").is_file() {
+    if dir.join(swarm_rundir::files::SOAK_CSV).is_file() {
         out.extend(soak_figures(dir)?);
     }
-    let metrics = dir.join("metrics.csv");
+    let metrics = dir.join(swarm_rundir::files::METRICS);
     if metrics.is_file() {
         let m = read_metrics(&metrics)?;
         let fig = TimeseriesFigure {

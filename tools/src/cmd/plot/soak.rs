@@ -156,8 +156,8 @@ impl Figure for SoakFigure {
 
 /// Writes `soak.{png,svg}` into the soak directory `dir`.
 pub(super) fn soak_figures(dir: &Path) -> Result<Vec<PathBuf>> {
-    let series = read_soak(&dir.join("soak.csv"))?;
-    let verdict = std::fs::read_to_string(dir.join("soak.json"))
+    let series = read_soak(&dir.join(swarm_rundir::files::SOAK_CSV))?;
+    let verdict = std::fs::read_to_string(dir.join(swarm_rundir::files::SOAK_JSON))
         .ok()
         .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
     let subtitle = match verdict {
@@ -204,8 +204,8 @@ mod tests {
             row(10.0, 20480, "2500"),
             row(20.0, 20480, "3000")
         );
-        std::fs::write(dir.path().join("soak.csv"), text).unwrap();
-        let d = read_soak(&dir.path().join("soak.csv")).unwrap();
+        std::fs::write(dir.path().join(swarm_rundir::files::SOAK_CSV), text).unwrap();
+        let d = read_soak(&dir.path().join(swarm_rundir::files::SOAK_CSV)).unwrap();
         assert_eq!(d.total_mb, vec![(0.0, 10.0), (10.0, 20.0), (20.0, 20.0)]);
         assert_eq!(d.world_private_mb[0], (0.0, 1.0));
         // The first sample has no latency yet: no point, not a zero.
@@ -221,8 +221,12 @@ mod tests {
                 f.display()
             );
         }
-        std::fs::write(dir.path().join("soak.csv"), "wall_s,x\n1,2\n").unwrap();
-        let e = read_soak(&dir.path().join("soak.csv")).unwrap_err();
+        std::fs::write(
+            dir.path().join(swarm_rundir::files::SOAK_CSV),
+            "wall_s,x\n1,2\n",
+        )
+        .unwrap();
+        let e = read_soak(&dir.path().join(swarm_rundir::files::SOAK_CSV)).unwrap_err();
         assert!(format!("{e:?}").contains("rss_total_kb"), "{e:?}");
     }
 }

@@ -16,29 +16,6 @@ use std::path::{Path, PathBuf};
 /// Pixel size of each sweep figure `<metric>.png`.
 pub const SWEEP_SIZE: (u32, u32) = (1100, 750);
 
-/// The metrics of `sweep-summary.csv` that get a figure, with their axis label.
-pub const SWEEP_METRICS: [(&str, &str); 10] = [
-    ("psi_scal_mean", "ψ_scal, time average"),
-    ("psi_vel_mean", "ψ_vel, time average (m/s)"),
-    (
-        "mean_nn_dist_mean",
-        "mean nearest-neighbour distance, time average (m)",
-    ),
-    ("min_dist_min", "minimum distance over the run (m)"),
-    ("collisions", "collisions (count)"),
-    ("target_reached_s", "time to reach the target (s)"),
-    (
-        "psi_scal_flocking_mean",
-        "ψ_scal, average over the flocking state",
-    ),
-    (
-        "psi_vel_flocking_mean",
-        "ψ_vel, average over the flocking state (m/s)",
-    ),
-    ("aoi_mean_s", "age of information, mean (s)"),
-    ("aoi_p99_s", "age of information, 99th percentile (s)"),
-];
-
 /// `(symbol, unit)` of a configuration key, for axis labels and legends.
 fn key_symbol(key: &str) -> (&'static str, &'static str) {
     match key {
@@ -186,11 +163,12 @@ pub(super) fn sweep_figures(
     x: Option<&str>,
     lines: Option<&str>,
 ) -> Result<Vec<PathBuf>> {
-    let path = dir.join("sweep-summary.csv");
+    let path = dir.join(swarm_rundir::files::SWEEP_SUMMARY_CSV);
     let sum = read_summary(&path)?;
     let layout = Layout::new(&sum, &path, x, lines)?;
     let mut out = Vec::new();
-    for (metric, ylabel) in SWEEP_METRICS {
+    for m in swarm_rundir::METRICS {
+        let (metric, ylabel) = (m.key, m.label);
         for g in &layout.groups {
             if let Some(fig) = layout.figure(metric, ylabel, g) {
                 let stem = layout.stem(metric, g);

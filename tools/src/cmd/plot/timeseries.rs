@@ -4,14 +4,14 @@
 //! Not for: the paths (see `trajectory`).
 
 use super::figure::{along, font, legend, legend_line, page, panel, s, Drawn, Figure};
-use super::read::{column, fields, input, opt_num, read_text};
 use super::run_info::RunInfo;
 use super::style::{decimate, min_max, num};
-use crate::error::Result;
+use crate::error::{Result, SwarmError};
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use std::path::Path;
+use swarm_rundir::metrics;
 
 /// Pixel size of `timeseries.png`.
 pub const TIMESERIES_SIZE: (u32, u32) = (1200, 1400);
@@ -31,55 +31,16 @@ pub(super) struct Metrics {
 }
 
 pub(super) fn read_metrics(path: &Path) -> Result<Metrics> {
-    let text = read_text(path)?;
-    let mut lines = text.lines();
-    let Some(h) = lines.next() else {
-        return input(format!(
-            "{}: empty file, expected the header t,psi_scal,psi_vel,min_dist,mean_nn_dist,collisions",
-            path.display()
-        ));
-    };
-    let header = fields(h);
-    let cols: Vec<usize> = [
-        "t",
-        "psi_scal",
-        "psi_vel",
-        "min_dist",
-        "mean_nn_dist",
-        "collisions",
-    ]
-    .iter()
-    .map(|c| column(&header, c, path))
-    .collect::<Result<_>>()?;
-    let all: Vec<&str> = lines.collect();
+    let rows = metrics::read(path).map_err(|e| SwarmError::BadInput(e.to_string()))?;
     let mut m = Metrics::default();
-    for (k, line) in all.iter().enumerate() {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let f = fields(line);
-        let parsed = (|| -> Option<(f64, [Option<f64>; 5])> {
-            if f.len() != header.len() {
-                return None;
-            }
-            let t = opt_num(f[cols[0]]).ok()??;
-            let mut v = [None; 5];
-            for (j, slot) in v.iter_mut().enumerate() {
-                *slot = opt_num(f[cols[j + 1]]).ok()?;
-            }
-            Some((t, v))
-        })();
-        let Some((t, v)) = parsed else {
-            if k + 1 == all.len() && !text.ends_with('\n') {
-                break; // cut off by an interrupt
-            }
-            return input(format!(
-                "{}: line {} is not t,psi_scal,psi_vel,min_dist,mean_nn_dist,collisions numbers: {}",
-                path.display(),
-                k + 2,
-                line.trim()
-            ));
-        };
+    for r in rows {
+        let v = [
+            Some(r.psi_scal),
+            Some(r.psi_vel),
+            r.min_dist,
+            r.mean_nn_dist,
+            Some(r.collisions as f64),
+        ];
         let series = [
             &mut m.psi_scal,
             &mut m.psi_vel,
@@ -89,10 +50,10 @@ pub(super) fn read_metrics(path: &Path) -> Result<Metrics> {
         ];
         for (s, x) in series.into_iter().zip(v) {
             if let Some(x) = x {
-                s.push((t, x));
+                s.push((r.t, x));
             }
         }
-        m.t_end = m.t_end.max(t);
+        m.t_end = m.t_end.max(r.t);
     }
     Ok(m)
 }

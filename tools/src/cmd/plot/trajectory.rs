@@ -4,16 +4,15 @@
 //! Not for: the order parameters (see `timeseries`).
 
 use super::figure::{along, font, legend, legend_line, page, s, tick, Chart, Drawn, Figure};
-use super::read::{column, fields, input};
+use super::read::input;
 use super::run_info::RunInfo;
 use super::style::{colour, min_max, num, pad};
 use crate::error::{Result, SwarmError};
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
-use std::fs;
-use std::io::{BufRead, BufReader};
 use std::path::Path;
+use swarm_rundir::trajectory;
 
 /// Pixel size (width, height) of `trajectories.png`.
 pub const TRAJECTORIES_SIZE: (u32, u32) = (1000, 1000);
@@ -31,31 +30,12 @@ pub(super) struct Track {
     skip: u64,
 }
 
-/// Reads trajectory.csv line by line, keeping every k-th sample of each agent so that
+/// Reads trajectory.csv row by row (`swarm_rundir::trajectory::rows`), keeping every k-th sample of each agent so that
 /// long runs of many agents stay within [`MAX_PATH_POINTS`], and each agent's last state.
 /// A truncated last line (an interrupted run) is ignored.
 pub(super) fn read_trajectory(path: &Path, info: &RunInfo) -> Result<(Vec<Track>, f64)> {
-    let file = fs::File::open(path)
-        .map_err(|e| SwarmError::BadInput(format!("{}: {e}", path.display())))?;
-    let mut r = BufReader::new(file);
-    let mut line = String::new();
-    let read = |r: &mut BufReader<fs::File>, line: &mut String| -> Result<usize> {
-        line.clear();
-        r.read_line(line)
-            .map_err(|e| SwarmError::BadInput(format!("{}: {e}", path.display())))
-    };
-    if read(&mut r, &mut line)? == 0 {
-        return input(format!(
-            "{}: empty file, expected the header t,agent,x,y,z,vx,vy,vz",
-            path.display()
-        ));
-    }
-    let header_line = line.clone();
-    let header = fields(&header_line);
-    let cols: Vec<usize> = ["t", "agent", "x", "y", "vx", "vy"]
-        .iter()
-        .map(|c| column(&header, c, path))
-        .collect::<Result<_>>()?;
+    let bad = |e: swarm_rundir::RunDirError| SwarmError::BadInput(e.to_string());
+    let rows = trajectory::rows(path).map_err(bad)?;
     let samples = if info.interval > 0.0 {
         (info.duration / info.interval).floor() + 1.0
     } else {
@@ -65,46 +45,16 @@ pub(super) fn read_trajectory(path: &Path, info: &RunInfo) -> Result<(Vec<Track>
     let stride = (samples / per_agent).ceil().max(1.0) as u64;
     let mut tracks: Vec<Track> = vec![Track::default(); info.agents as usize];
     let mut t_end = 0.0f64;
-    let mut pending: Option<String> = None;
-    let mut lineno = 1usize;
-    loop {
-        let n = read(&mut r, &mut line)?;
-        if n == 0 {
-            break;
-        }
-        lineno += 1;
-        if let Some(e) = pending.take() {
-            return input(e);
-        }
-        if line.trim().is_empty() {
-            continue;
-        }
-        let f = fields(&line);
-        let parsed = (|| -> Option<(f64, usize, f64, f64, f64, f64)> {
-            if f.len() != header.len() {
-                return None;
-            }
-            let g = |k: usize| f[cols[k]].parse::<f64>().ok();
-            Some((g(0)?, f[cols[1]].parse().ok()?, g(2)?, g(3)?, g(4)?, g(5)?))
-        })();
-        let Some((t, id, x, y, vx, vy)) = parsed else {
-            // An error unless this is the last line of the file (cut off by an interrupt).
-            pending = Some(format!(
-                "{}: line {lineno} is not t,agent,x,y,z,vx,vy,vz numbers: {}",
-                path.display(),
-                line.trim()
-            ));
-            continue;
-        };
+    for row in rows {
+        let row = row.map_err(bad)?;
+        let id = row.agent as usize;
         if id >= tracks.len() {
             if id > 10_000_000 {
-                return input(format!(
-                    "{}: line {lineno}: agent id {id} is implausible",
-                    path.display()
-                ));
+                return input(format!("{}: agent id {id} is implausible", path.display()));
             }
             tracks.resize(id + 1, Track::default());
         }
+        let (x, y) = (row.pos[0], row.pos[1]);
         let tr = &mut tracks[id];
         if tr.skip == 0 {
             tr.pts.push((x, y));
@@ -113,11 +63,8 @@ pub(super) fn read_trajectory(path: &Path, info: &RunInfo) -> Result<(Vec<Track>
         tr.skip -= 1;
         tr.samples += 1;
         tr.last = (x, y);
-        tr.last_v = (vx, vy);
-        t_end = t_end.max(t);
-    }
-    if pending.is_some() && !line.is_empty() && line.ends_with('\n') {
-        return input(pending.unwrap_or_default());
+        tr.last_v = (row.vel[0], row.vel[1]);
+        t_end = t_end.max(row.t);
     }
     for tr in tracks.iter_mut() {
         if tr.samples > 0 && tr.pts.last() != Some(&tr.last) {

@@ -107,7 +107,7 @@ fn verdict(
     result: &Result<Summary>,
     dir: &Path,
 ) -> (Verdict, bool) {
-    let events = std::fs::read_to_string(dir.join("events.log")).unwrap_or_default();
+    let events = std::fs::read_to_string(dir.join(swarm_rundir::files::EVENTS)).unwrap_or_default();
     let (outcome, status, interrupted) = ending(soaker, result);
     let alone = soaker
         .faults
@@ -195,7 +195,7 @@ fn leftovers(soaker: &Soaker, hogs: &[Child]) -> (Vec<String>, Vec<u32>) {
 
 /// Writes `soak.json`; returns its path.
 fn write_verdict(verdict: &Verdict, dir: &Path) -> Result<PathBuf> {
-    let path = dir.join("soak.json");
+    let path = dir.join(swarm_rundir::files::SOAK_JSON);
     let text = serde_json::to_string_pretty(verdict).map_err(|e| anyhow!("soak.json: {e}"))?;
     std::fs::write(&path, text + "\n")
         .with_context(|| format!("cannot write {}", path.display()))?;

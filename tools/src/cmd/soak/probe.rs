@@ -99,7 +99,7 @@ pub(super) struct Probe {
 impl Probe {
     /// A probe writing `dir/soak.csv` (created now, with its header).
     pub(super) fn new(args: &SoakArgs, cfg: &Config, dir: &Path) -> Result<Probe> {
-        let path = dir.join("soak.csv");
+        let path = dir.join(swarm_rundir::files::SOAK_CSV);
         let mut csv = std::fs::File::create(&path)
             .with_context(|| format!("cannot create {}", path.display()))?;
         writeln!(csv, "{SOAK_HEADER}")

@@ -49,8 +49,8 @@ fn report(args: &SweepArgs, plan: &Plan, done: &Execution, started: Instant) -> 
             "sweep of {} runs: {ran} run, {skipped} skipped (already completed), {failed} failed{stop}, in {:.1} s wall; results in {} and {}",
             runs.len(),
             started.elapsed().as_secs_f64(),
-            dir.join("sweep.csv").display(),
-            dir.join("sweep-summary.csv").display()
+            dir.join(swarm_rundir::files::SWEEP_CSV).display(),
+            dir.join(swarm_rundir::files::SWEEP_SUMMARY_CSV).display()
         );
     }
     if interrupted {
@@ -60,7 +60,7 @@ fn report(args: &SweepArgs, plan: &Plan, done: &Execution, started: Instant) -> 
         return Err(SwarmError::Failed(anyhow!(
             "{failed} of {} runs failed (see {})",
             runs.len(),
-            dir.join("sweep.csv").display()
+            dir.join(swarm_rundir::files::SWEEP_CSV).display()
         )));
     }
     Ok(())

@@ -5,7 +5,6 @@
 //! Not for: what to run (see `plan`) or the result CSVs (see `results`).
 
 use super::args::SweepArgs;
-use super::figures::{read_summary, Figures};
 use super::plan::{Plan, RunSpec};
 use crate::error::SwarmError;
 use crate::launch::engine;
@@ -18,11 +17,12 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 use swarm_ipc::signals;
+use swarm_rundir::Summary;
 
 /// How one run ended.
 #[derive(Debug, Clone)]
 pub(super) enum Outcome {
-    Completed(Figures),
+    Completed(Box<Summary>),
     /// The error, and the wall time of the attempt.
     Failed(String, f64),
     /// Stopped by Ctrl-C: left out of the CSVs, run again on resume.
@@ -45,7 +45,7 @@ pub(super) fn execute(plan: &Plan, args: &SweepArgs) -> Execution {
     let (runs, dir) = (&plan.runs, &plan.dir);
     let mut outcomes: Vec<Option<Outcome>> = runs
         .iter()
-        .map(|r| already_completed(r).map(Outcome::Completed))
+        .map(|r| already_completed(r).map(|s| Outcome::Completed(Box::new(s))))
         .collect();
     let skipped = outcomes.iter().filter(|o| o.is_some()).count();
     let pending: Vec<usize> = (0..runs.len()).filter(|&i| outcomes[i].is_none()).collect();
@@ -106,10 +106,15 @@ pub(super) fn execute(plan: &Plan, args: &SweepArgs) -> Execution {
 
 /// The figures of a run that completed earlier, if its directory says so and holds this
 /// run's configuration.
-fn already_completed(run: &RunSpec) -> Option<Figures> {
+fn already_completed(run: &RunSpec) -> Option<Summary> {
     let f = read_summary(&run.dir).ok()?;
-    let cfg = std::fs::read_to_string(run.dir.join("config.toml")).ok()?;
+    let cfg = std::fs::read_to_string(run.dir.join(swarm_rundir::files::CONFIG)).ok()?;
     (f.status == "completed" && cfg == run.cfg.to_toml()).then_some(f)
+}
+
+/// The `summary.json` of the run in `dir`.
+fn read_summary(dir: &std::path::Path) -> std::result::Result<Summary, String> {
+    Summary::read(dir).map_err(|e| format!("cannot read {e}"))
 }
 
 fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
@@ -144,7 +149,7 @@ fn run_child(run: &RunSpec) -> std::result::Result<Outcome, String> {
         .map_err(|e| format!("cannot create {}: {e}", log_path.display()))?;
     let mut child = Command::new(exe)
         .arg("run")
-        .arg(run.dir.join("config.toml"))
+        .arg(run.dir.join(swarm_rundir::files::CONFIG))
         .arg("--out")
         .arg(&run.dir)
         .arg("-q")
@@ -174,7 +179,7 @@ fn run_child(run: &RunSpec) -> std::result::Result<Outcome, String> {
         let _ = std::fs::remove_file(&log_path);
     }
     if status.success() {
-        return read_summary(&run.dir).map(Outcome::Completed);
+        return read_summary(&run.dir).map(|s| Outcome::Completed(Box::new(s)));
     }
     if signals::interrupted() {
         return Ok(Outcome::Interrupted);
@@ -207,7 +212,7 @@ fn run_one(run: &RunSpec, processes: bool) -> Outcome {
     match result {
         // Read back what was written, so that fresh and resumed runs give equal rows.
         Ok(Ok(_)) => read_summary(&run.dir)
-            .map(Outcome::Completed)
+            .map(|s| Outcome::Completed(Box::new(s)))
             .unwrap_or_else(failed),
         Ok(Err(SwarmError::Interrupted)) => Outcome::Interrupted,
         Ok(Err(e)) => failed(e.to_string()),

@@ -16,14 +16,13 @@
 //! not run again.
 //!
 //! The stages, one file each: `plan` (with `grid`), `sweep_dir`, `execute` (reading
-//! runs back through `figures`), `results`; `command` runs them in order.
+//! runs back through `swarm_rundir::Summary`), `results`; `command` runs them in order.
 //! Not for: running one experiment (see `launch`) or plotting the results (see
 //! `cmd::plot`).
 
 mod args;
 mod command;
 mod execute;
-mod figures;
 mod grid;
 mod plan;
 mod results;

@@ -2,14 +2,14 @@
 //! `sweep-summary.csv` (per grid point: runs, failures, mean and sample standard
 //! deviation of each metric), both in grid order then seed, each written through a
 //! temporary file so that a reader never sees half of it.
-//! Not for: reading a run's figures (see `figures`) or plotting (see `cmd::plot`).
+//! Not for: reading a run's figures (`swarm_rundir::Summary`) or plotting (see `cmd::plot`).
 
 use super::execute::Outcome;
-use super::figures::METRICS;
 use super::plan::Plan;
 use crate::error::{Result, SwarmError};
 use anyhow::Context;
 use std::path::Path;
+use swarm_rundir::METRICS;
 
 fn opt(x: Option<f64>) -> String {
     x.map(|v| v.to_string()).unwrap_or_default()
@@ -58,7 +58,7 @@ pub fn summary_header(keys: &[String]) -> Vec<String> {
     let mut h: Vec<String> = keys.to_vec();
     h.push("runs".into());
     h.push("failed".into());
-    for m in METRICS {
+    for m in METRICS.map(|m| m.key) {
         h.push(format!("{m}_mean"));
         h.push(format!("{m}_std"));
     }
@@ -118,8 +118,8 @@ pub(super) fn write_results(plan: &Plan, outcomes: &[Option<Outcome>]) -> Result
                     f.wall_s.to_string(),
                     opt(f.psi_scal_flocking_mean),
                     opt(f.psi_vel_flocking_mean),
-                    opt(f.aoi_mean_s),
-                    opt(f.aoi_p99_s),
+                    opt(f.age_of_information_s.map(|a| a.mean)),
+                    opt(f.age_of_information_s.map(|a| a.p99)),
                 ]
             }
             Some(Outcome::Failed(e, wall)) => {
@@ -138,7 +138,11 @@ pub(super) fn write_results(plan: &Plan, outcomes: &[Option<Outcome>]) -> Result
         row.extend(tail);
         rows.push(row);
     }
-    write_csv(&dir.join("sweep.csv"), &runs_header(keys), &rows)?;
+    write_csv(
+        &dir.join(swarm_rundir::files::SWEEP_CSV),
+        &runs_header(keys),
+        &rows,
+    )?;
     let summary: Vec<Vec<String>> = points
         .iter()
         .zip(&per_point)
@@ -155,7 +159,7 @@ pub(super) fn write_results(plan: &Plan, outcomes: &[Option<Outcome>]) -> Result
         })
         .collect();
     write_csv(
-        &dir.join("sweep-summary.csv"),
+        &dir.join(swarm_rundir::files::SWEEP_SUMMARY_CSV),
         &summary_header(keys),
         &summary,
     )

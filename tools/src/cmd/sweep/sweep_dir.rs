@@ -37,7 +37,7 @@ pub(super) fn sweep_dir(out: Option<&Path>) -> PathBuf {
 /// Checks that `dir` is new, empty, or holds this same sweep; then writes `sweep.toml`.
 pub(super) fn prepare_dir(dir: &Path, file: &SweepFile) -> Result<()> {
     let bad = |m: String| SwarmError::BadInput(m);
-    let toml_path = dir.join("sweep.toml");
+    let toml_path = dir.join(swarm_rundir::files::SWEEP_TOML);
     if toml_path.exists() {
         let text = std::fs::read_to_string(&toml_path)
             .map_err(|e| bad(format!("cannot read {}: {e}", toml_path.display())))?;

@@ -6,6 +6,7 @@
 use super::model::{Agent, AgentState, Frame, Scenery};
 use std::path::Path;
 use swarm_model::config::{Config, Scenario};
+use swarm_rundir::{files, metrics, trajectory};
 
 /// A recorded run.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,49 +30,20 @@ pub use swarm_rundir::MetricsRow;
 /// Frame times, agents per frame, and `[x, y, z, vx, vy, vz]` frame-major.
 pub type Trajectory = (Vec<f64>, usize, Vec<[f64; 6]>);
 
-fn num(field: &str, what: &str, line: usize) -> Result<f64, String> {
-    field
-        .trim()
-        .parse::<f64>()
-        .map_err(|_| format!("line {line}: {what} {field:?} is not a number"))
-}
-
 /// Parses `trajectory.csv` (`t,agent,x,y,z,vx,vy,vz`, every agent in id order at every
 /// recorded time). A last frame cut short (a killed world) is dropped.
 /// Returns (times, agents, states).
 pub fn parse_trajectory(text: &str) -> Result<Trajectory, String> {
-    let mut lines = text.lines().enumerate();
-    match lines.next() {
-        Some((_, h)) if h.trim() == "t,agent,x,y,z,vx,vy,vz" => {}
-        Some((_, h)) => return Err(format!("header {h:?} is not t,agent,x,y,z,vx,vy,vz")),
-        None => return Err("empty file".into()),
-    }
+    let rows = trajectory::parse(Path::new(files::TRAJECTORY), text).map_err(|e| e.to_string())?;
     let mut times: Vec<f64> = Vec::new();
     let mut states = Vec::new();
     let mut agents: Option<usize> = None;
     let mut in_frame = 0usize;
-    for (i, line) in lines {
-        let n = i + 1;
-        if line.trim().is_empty() {
-            continue;
-        }
-        let f: Vec<&str> = line.split(',').collect();
-        if f.len() != 8 {
-            // A line cut short at the end of a killed run's file.
-            if n == text.lines().count() {
-                break;
-            }
-            return Err(format!("line {n}: {} fields, expected 8", f.len()));
-        }
-        let t = num(f[0], "t", n)?;
-        let id: usize = f[1]
-            .trim()
-            .parse()
-            .map_err(|_| format!("line {n}: agent {:?} is not an id", f[1]))?;
-        let mut s = [0.0; 6];
-        for k in 0..6 {
-            s[k] = num(f[2 + k], "value", n)?;
-        }
+    for (i, r) in rows.iter().enumerate() {
+        // The line of row i (the header is line 1; run files have no blank lines).
+        let n = i + 2;
+        let (t, id) = (r.t, r.agent as usize);
+        let s = [r.pos[0], r.pos[1], r.pos[2], r.vel[0], r.vel[1], r.vel[2]];
         if id == 0 {
             if let Some(&last) = times.last() {
                 if agents.is_none() {
@@ -114,57 +86,13 @@ pub fn parse_trajectory(text: &str) -> Result<Trajectory, String> {
 
 /// Parses `metrics.csv` (`t,psi_scal,psi_vel,min_dist,mean_nn_dist,collisions`).
 pub fn parse_metrics(text: &str) -> Result<Vec<MetricsRow>, String> {
-    let mut lines = text.lines().enumerate();
-    match lines.next() {
-        Some((_, h)) if h.starts_with("t,psi_scal,psi_vel,min_dist") => {}
-        Some((_, h)) => {
-            return Err(format!(
-                "header {h:?} is not t,psi_scal,psi_vel,min_dist,mean_nn_dist,collisions"
-            ))
-        }
-        None => return Err("empty file".into()),
-    }
-    let total = text.lines().count();
-    let mut out = Vec::new();
-    for (i, line) in lines {
-        let n = i + 1;
-        if line.trim().is_empty() {
-            continue;
-        }
-        let f: Vec<&str> = line.split(',').collect();
-        if f.len() != 6 {
-            if n == total {
-                break;
-            }
-            return Err(format!("line {n}: {} fields, expected 6", f.len()));
-        }
-        let opt = |k: usize, name: &str| -> Result<Option<f64>, String> {
-            if f[k].trim().is_empty() {
-                Ok(None)
-            } else {
-                num(f[k], name, n).map(Some)
-            }
-        };
-        let min_dist = opt(3, "min_dist")?;
-        let mean_nn_dist = opt(4, "mean_nn_dist")?;
-        out.push(MetricsRow {
-            t: num(f[0], "t", n)?,
-            psi_scal: num(f[1], "psi_scal", n)?,
-            psi_vel: num(f[2], "psi_vel", n)?,
-            min_dist,
-            mean_nn_dist,
-            collisions: f[5]
-                .trim()
-                .parse()
-                .map_err(|_| format!("line {n}: collisions {:?} is not a count", f[5]))?,
-        });
-    }
-    Ok(out)
+    metrics::parse(Path::new(files::METRICS), text).map_err(|e| e.to_string())
 }
 
 /// Whether `dir` looks like a run directory.
 pub fn is_run_dir(dir: &Path) -> bool {
-    dir.join("config.toml").is_file() && dir.join("metrics.csv").is_file()
+    dir.join(swarm_rundir::files::CONFIG).is_file()
+        && dir.join(swarm_rundir::files::METRICS).is_file()
 }
 
 impl Recording {
@@ -174,19 +102,19 @@ impl Recording {
             let p = dir.join(name);
             std::fs::read_to_string(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))
         };
-        let cfg_path = dir.join("config.toml");
-        let cfg = Config::from_toml(&read("config.toml")?)
+        let cfg_path = dir.join(swarm_rundir::files::CONFIG);
+        let cfg = Config::from_toml(&read(swarm_rundir::files::CONFIG)?)
             .map_err(|e| format!("{}: {e}", cfg_path.display()))?;
-        if !dir.join("trajectory.csv").is_file() {
+        if !dir.join(swarm_rundir::files::TRAJECTORY).is_file() {
             return Err(format!(
                 "{} has no trajectory.csv (recorded with record.interval = 0?): nothing to replay",
                 dir.display()
             ));
         }
-        let (times, agents, states) = parse_trajectory(&read("trajectory.csv")?)
-            .map_err(|e| format!("{}: {e}", dir.join("trajectory.csv").display()))?;
-        let metrics = parse_metrics(&read("metrics.csv")?)
-            .map_err(|e| format!("{}: {e}", dir.join("metrics.csv").display()))?;
+        let (times, agents, states) = parse_trajectory(&read(files::TRAJECTORY)?)
+            .map_err(|e| format!("{}: {e}", dir.display()))?;
+        let metrics =
+            parse_metrics(&read(files::METRICS)?).map_err(|e| format!("{}: {e}", dir.display()))?;
         Ok(Recording {
             times,
             agents,

@@ -125,7 +125,7 @@ impl Run<'_> {
             ClockMode::Lockstep => "lockstep",
             ClockMode::Realtime => "realtime",
         };
-        let mut summary = Summary::new(self.cfg, engine, &report, self.restarts);
+        let mut summary = report.summary(self.cfg, engine, self.restarts);
         summary.world_restarts = self.world_restarts;
         summary.write(self.dir)?;
         self.event(&format!("run {}", report.status));
