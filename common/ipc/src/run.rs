@@ -3,7 +3,7 @@
 //! Not for: service names and limits (see `services`, `limits`) or finding dead runs
 //! (see `cleanup`).
 
-use crate::IpcError;
+use crate::error::IpcError;
 use iceoryx2::prelude::*;
 use std::path::PathBuf;
 

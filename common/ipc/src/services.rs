@@ -4,8 +4,8 @@
 //! Not for: the loops that use the services (see `swarm_world::process` and
 //! `swarm_agent::process`).
 
+use crate::error::IpcError;
 use crate::limits;
-use crate::IpcError;
 use iceoryx2::prelude::*;
 use swarm_model::protocol::{Command, RadioMsg, SenseHeader, TelemetryAgent, TelemetryHeader};
 

@@ -4,8 +4,8 @@
 //! Not for: measuring the ages (the world does) or their statistics
 //! (`swarm_model::aoi::AgeHistogram::stats`).
 
+use crate::error::RunDirError;
 use crate::rows::{count, data_lines, number, read_text};
-use crate::RunDirError;
 use std::io::Write;
 use std::path::Path;
 use swarm_model::aoi::AgeHistogram;

@@ -3,8 +3,9 @@
 //! true velocities; distances empty with fewer than two agents; collisions so far).
 //! Not for: computing them (the world's recorder does, with `swarm_model::order`).
 
+use crate::error::RunDirError;
 use crate::rows::{count, data_lines, number, optional, read_text};
-use crate::{RunDirError, TimeFormat};
+use crate::time::TimeFormat;
 use std::io::Write;
 use std::path::Path;
 

@@ -2,7 +2,7 @@
 //! tolerance every reader shares (the last line of a killed run's file may be cut short).
 //! Not for: any one file's columns (see its module).
 
-use crate::RunDirError;
+use crate::error::RunDirError;
 use std::path::Path;
 
 /// The data lines of `text` (1-based line numbers, blank lines skipped) after checking

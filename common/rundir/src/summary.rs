@@ -4,7 +4,8 @@
 //! Not for: computing the figures (the world and its recorder do) or the lines printed
 //! at the end of a run (the `swarm` command prints them).
 
-use crate::{files, RunDirError};
+use crate::error::RunDirError;
+use crate::files;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use swarm_model::aoi::AgeStats;

@@ -2,8 +2,9 @@
 //! recorded instant, agents in id order within an instant.
 //! Not for: what is recorded when (the world's recorder decides).
 
+use crate::error::RunDirError;
 use crate::rows::{count, data_lines, number, read_text, row_error};
-use crate::{RunDirError, TimeFormat};
+use crate::time::TimeFormat;
 use std::fs::File;
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};

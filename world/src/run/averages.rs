@@ -135,7 +135,7 @@ pub struct AverageSums {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::run::record::metrics_of;
+    use crate::sim::stats::metrics_of;
     use swarm_model::aoi::AgeHistogram;
     use swarm_model::grid::SpatialGrid;
 

@@ -12,7 +12,7 @@
 
 use crate::run::averages::{AverageSums, Averages, RecordStats};
 use crate::run::resume::ResumePoint;
-use crate::sim::stats::Snapshot;
+use crate::sim::stats::{metrics_of, Snapshot};
 use crossbeam_channel::{bounded, Sender};
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -20,23 +20,9 @@ use std::path::Path;
 use std::thread::JoinHandle;
 use swarm_model::aoi::AgeHistogram;
 use swarm_model::grid::SpatialGrid;
-use swarm_model::order::{psi_scal, psi_vel, spacing};
 use swarm_model::vecmath::arr;
 use swarm_model::Config;
-use swarm_rundir::{aoi, files, metrics, trajectory, MetricsRow, TimeFormat};
-
-/// Computes the order parameters of a snapshot from true states.
-pub fn metrics_of(s: &Snapshot, dims: usize, cell: f64, grid: &mut SpatialGrid) -> MetricsRow {
-    let sp = spacing(&s.pos, dims, cell, grid);
-    MetricsRow {
-        t: s.t,
-        psi_scal: psi_scal(&s.vel),
-        psi_vel: psi_vel(&s.vel),
-        min_dist: sp.map(|x| x.min_dist),
-        mean_nn_dist: sp.map(|x| x.mean_nn_dist),
-        collisions: s.collisions,
-    }
-}
+use swarm_rundir::{aoi, files, metrics, trajectory, TimeFormat};
 
 struct Writer {
     traj: Option<BufWriter<File>>,
