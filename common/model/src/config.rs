@@ -441,7 +441,7 @@ impl Config {
 
     /// The target position at simulated time `t`: it rests at `target.position` until
     /// `target.moves_after`, then moves at `target.velocity`.
-    pub fn target_at(&self, t: f64) -> crate::Vec3 {
+    pub fn target_at(&self, t: f64) -> crate::vecmath::Vec3 {
         let p = crate::vecmath::v3(self.target.position);
         let moving = (t - self.target.moves_after).max(0.0);
         p + crate::vecmath::v3(self.target.velocity) * moving
