@@ -3,7 +3,8 @@
 //! at least one per key, and one per kind of mistake), every one of them through
 //! `run --in-process`, `run`, `soak` and `sweep`, and command-line arguments.
 
-use swarm_e2e::{scratch, swarm_cmd};
+use swarm_e2e::run::{scratch, swarm_cmd};
+use swarm_e2e::serial::serial;
 use swarm_model::config::KEYS;
 
 /// (file contents, what the message must name).
@@ -104,6 +105,7 @@ fn every_key_has_a_bad_config_case() {
 
 #[test]
 fn every_bad_config_file_exits_2_and_names_the_key() {
+    let _g = serial();
     let tmp = scratch();
     for (i, (text, key)) in BAD_CONFIGS.iter().enumerate() {
         let name = format!("bad{i}.toml");
@@ -125,6 +127,7 @@ fn every_bad_config_file_exits_2_and_names_the_key() {
 
 #[test]
 fn the_same_bad_files_are_refused_by_soak_sweep_and_multi_process_runs() {
+    let _g = serial();
     let tmp = scratch();
     for (i, (text, key)) in BAD_CONFIGS.iter().enumerate() {
         let name = format!("bad{i}.toml");
@@ -152,6 +155,7 @@ fn the_same_bad_files_are_refused_by_soak_sweep_and_multi_process_runs() {
 
 #[test]
 fn unreadable_and_non_utf8_config_files_are_named() {
+    let _g = serial();
     let tmp = scratch();
     std::fs::write(tmp.path().join("binary.toml"), [0xffu8, 0xfe, 0x00, 0x41]).unwrap();
     assert_refused(
@@ -170,6 +174,7 @@ fn unreadable_and_non_utf8_config_files_are_named() {
 
 #[test]
 fn bad_command_line_arguments_exit_2_and_say_what_is_valid() {
+    let _g = serial();
     let tmp = scratch();
     let cases: &[(&[&str], &str)] = &[
         (&["fly"], "fly"),

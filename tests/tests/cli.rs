@@ -2,18 +2,10 @@
 //! codes, errors that name the key, and determinism of the output files.
 
 use std::path::Path;
-use swarm_e2e::{read, scratch, summary, swarm};
+use swarm_e2e::run::{read, run_ok, scratch, summary, swarm};
+use swarm_e2e::serial::serial;
 
 const FILES: &[&str] = &["config.toml", "trajectory.csv", "metrics.csv", "events.log"];
-
-fn run_ok(cwd: &Path, args: &[&str]) {
-    let out = swarm(cwd, args);
-    assert!(
-        out.status.success(),
-        "swarm {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
 
 /// summary.json without its wall-clock fields, which differ from run to run by nature.
 fn summary_without_wall_clock(dir: &Path) -> serde_json::Value {
@@ -26,6 +18,7 @@ fn summary_without_wall_clock(dir: &Path) -> serde_json::Value {
 
 #[test]
 fn run_writes_the_documented_files_and_columns() {
+    let _g = serial();
     let tmp = scratch();
     run_ok(
         tmp.path(),
@@ -77,6 +70,7 @@ fn run_writes_the_documented_files_and_columns() {
 
 #[test]
 fn same_config_gives_byte_identical_files_and_another_seed_does_not() {
+    let _g = serial();
     let tmp = scratch();
     let base = [
         "run",
@@ -124,6 +118,7 @@ fn same_config_gives_byte_identical_files_and_another_seed_does_not() {
 
 #[test]
 fn the_resolved_config_reproduces_the_run() {
+    let _g = serial();
     let tmp = scratch();
     run_ok(
         tmp.path(),
@@ -157,6 +152,7 @@ fn the_resolved_config_reproduces_the_run() {
 
 #[test]
 fn bad_input_exits_2_and_names_what_was_wrong() {
+    let _g = serial();
     let tmp = scratch();
     std::fs::write(tmp.path().join("unknown.toml"), "[robot]\ntau = 1\n").unwrap();
     std::fs::write(tmp.path().join("range.toml"), "[radio]\nloss = 1.5\n").unwrap();
@@ -254,6 +250,7 @@ fn bad_input_exits_2_and_names_what_was_wrong() {
 
 #[test]
 fn refuses_to_overwrite_a_run() {
+    let _g = serial();
     let tmp = scratch();
     run_ok(
         tmp.path(),
@@ -269,6 +266,7 @@ fn refuses_to_overwrite_a_run() {
 
 #[test]
 fn default_run_directory_is_under_runs() {
+    let _g = serial();
     let tmp = scratch();
     run_ok(
         tmp.path(),
@@ -292,6 +290,7 @@ fn default_run_directory_is_under_runs() {
 
 #[test]
 fn every_scenario_preset_is_a_valid_configuration() {
+    let _g = serial();
     let presets = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
     let mut n = 0;
     for e in std::fs::read_dir(&presets).expect("scenarios/ exists") {

@@ -6,7 +6,9 @@
 
 use std::process::{Command, Stdio};
 use std::time::Duration;
-use swarm_e2e::{leftovers_of, read, scratch, summary, swarm_cmd, wait_until_joined};
+use swarm_e2e::process::leftovers_of;
+use swarm_e2e::run::{read, scratch, summary, swarm_cmd, wait_until_joined};
+use swarm_e2e::serial::serial;
 
 const ARGS: &[&str] = &[
     "--agents",
@@ -22,6 +24,7 @@ const ARGS: &[&str] = &[
 
 #[test]
 fn an_intruder_is_refused_at_every_door_and_changes_nothing() {
+    let _g = serial();
     let tmp = scratch();
     let run_dir = tmp.path().join("attacked");
     let mut args = vec!["run", "--hostile", "4", "--out", "attacked"];

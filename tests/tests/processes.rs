@@ -3,28 +3,12 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
-use std::sync::Mutex;
 use std::time::{Duration, Instant};
-use swarm_e2e::{
-    agent_pid, leftovers_of, pids_with, read, scratch, summary, swarm_cmd, wait_until_joined,
+use swarm_e2e::process::{
+    agent_pid, leftovers_of, pids_with, signal, SIGCONT, SIGINT, SIGKILL, SIGSTOP,
 };
-
-/// These tests start many processes and some measure wall time: one at a time.
-static SERIAL: Mutex<()> = Mutex::new(());
-
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-fn run_ok(cwd: &Path, args: &[&str]) {
-    let out = swarm_cmd(cwd, args).output().expect("spawn swarm");
-    assert!(
-        out.status.success(),
-        "swarm {args:?} failed ({:?}): {}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
+use swarm_e2e::run::{read, run_ok, scratch, summary, swarm_cmd, wait_until_joined};
+use swarm_e2e::serial::serial;
 
 /// The asynchrony and noise settings of the determinism tests: random phases, clock
 /// jitter and drift, radio delay, jitter and loss, inner and outer noise.
@@ -169,8 +153,7 @@ fn ctrl_c_stops_everything_within_2_s_with_exit_130() {
         11,
         "world + 10 agents"
     );
-    // SAFETY: signalling our own child.
-    unsafe { libc_kill(pid, 2) };
+    signal(pid, SIGINT);
     let t0 = Instant::now();
     let status = child.wait().unwrap();
     let took = t0.elapsed();
@@ -192,16 +175,6 @@ fn ctrl_c_stops_everything_within_2_s_with_exit_130() {
     assert!(String::from_utf8(read(&dir, "events.log"))
         .unwrap()
         .contains("interrupted"));
-}
-
-extern "C" {
-    fn kill(pid: i32, sig: i32) -> i32;
-}
-
-/// # Safety
-/// Sends a signal to a process of this test.
-unsafe fn libc_kill(pid: u32, sig: i32) {
-    kill(pid as i32, sig);
 }
 
 #[test]
@@ -228,7 +201,7 @@ fn a_killed_agent_is_restarted_and_rejoins() {
     let dir = tmp.path().join("r");
     let victim = agent_pid(&dir, 3);
     std::thread::sleep(Duration::from_millis(1500));
-    unsafe { libc_kill(victim, 9) };
+    signal(victim, SIGKILL);
     let status = child.wait().unwrap();
     assert!(status.success(), "run failed: {status:?}");
     let s = summary(&dir);
@@ -294,7 +267,7 @@ fn killed_supervisor_leaves_nothing_after_swarm_clean() {
     let _g = serial();
     let tmp = scratch();
     let (mut child, pid, _, dir_s) = start_realtime_run(tmp.path(), Stdio::null());
-    unsafe { libc_kill(pid, 9) };
+    signal(pid, SIGKILL);
     child.wait().unwrap();
     // The world notices its supervisor's death, the agents their parent's.
     assert_no_process_of(&dir_s, Instant::now() + Duration::from_secs(3));
@@ -444,9 +417,9 @@ fn a_stalled_agent_times_out_and_the_lockstep_run_goes_on() {
     .unwrap();
     let dir = tmp.path().join("r");
     let victim = agent_pid(&dir, 5);
-    unsafe { libc_kill(victim, 19) }; // SIGSTOP
+    signal(victim, SIGSTOP);
     std::thread::sleep(Duration::from_millis(1500));
-    unsafe { libc_kill(victim, 18) }; // SIGCONT
+    signal(victim, SIGCONT);
     let until = Instant::now() + Duration::from_secs(10);
     loop {
         let ev = std::fs::read_to_string(dir.join("events.log")).unwrap_or_default();
@@ -457,7 +430,7 @@ fn a_stalled_agent_times_out_and_the_lockstep_run_goes_on() {
         assert!(Instant::now() < until, "agent 5 did not rejoin:\n{ev}");
         std::thread::sleep(Duration::from_millis(50));
     }
-    unsafe { libc_kill(child.id(), 2) };
+    signal(child.id(), SIGINT);
     assert_eq!(child.wait().unwrap().code(), Some(130));
     assert_eq!(
         summary(&dir)["restarts"],
@@ -552,7 +525,7 @@ fn a_killed_world_stops_the_run_and_keeps_what_was_recorded() {
     std::thread::sleep(Duration::from_millis(1500));
     let world = pids_with(&[" world --run-dir", &dir_s]);
     assert_eq!(world.len(), 1);
-    unsafe { libc_kill(world[0], 9) };
+    signal(world[0], SIGKILL);
     let t0 = Instant::now();
     let out = child.wait_with_output().unwrap();
     assert_eq!(out.status.code(), Some(1), "a dead world is a failure");
@@ -583,10 +556,8 @@ fn agents_exit_by_themselves_when_world_and_supervisor_die_together() {
     let (mut child, pid, _, dir_s) = start_realtime_run(tmp.path(), Stdio::null());
     let world = pids_with(&[" world --run-dir", &dir_s]);
     assert_eq!(world.len(), 1);
-    unsafe {
-        libc_kill(world[0], 9);
-        libc_kill(pid, 9);
-    }
+    signal(world[0], SIGKILL);
+    signal(pid, SIGKILL);
     let t0 = Instant::now();
     child.wait().unwrap();
     assert_no_process_of(&dir_s, t0 + Duration::from_secs(2));

@@ -3,14 +3,9 @@
 //! soak cleanly. They start real processes and take about 70 s together.
 
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
-use swarm_e2e::{leftovers_of, scratch, swarm_cmd};
-
-static SERIAL: Mutex<()> = Mutex::new(());
-
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
-}
+use swarm_e2e::process::leftovers_of;
+use swarm_e2e::run::{scratch, swarm_cmd, NAMESPACE};
+use swarm_e2e::serial::serial;
 
 fn json(dir: &Path, name: &str) -> serde_json::Value {
     let text = std::fs::read_to_string(dir.join(name))
@@ -147,7 +142,7 @@ fn a_short_soak_with_kills_and_stalls_passes_and_says_what_happened() {
     // The supervisor was this test's child: its pid prefixes the run's files.
     let run_id = events_run_id(&events);
     let pid: u32 = run_id
-        .trim_start_matches(swarm_e2e::NAMESPACE)
+        .trim_start_matches(NAMESPACE)
         .split('x')
         .next()
         .unwrap()
@@ -203,6 +198,7 @@ fn a_soak_whose_world_is_killed_stops_cleanly_and_says_so() {
 
 #[test]
 fn soak_refuses_bad_fault_options_with_exit_2() {
+    let _g = serial();
     let tmp = scratch();
     for (args, needle) in [
         (vec!["soak", "--kill-every", "0"], "--kill-every"),

@@ -4,26 +4,10 @@
 
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
-use std::sync::Mutex;
 use std::time::{Duration, Instant};
-use swarm_e2e::{
-    agent_pid, leftovers_of, pids_with, read, scratch, swarm_bin, swarm_cmd, wait_until_joined,
-};
-
-static SERIAL: Mutex<()> = Mutex::new(());
-
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-extern "C" {
-    fn kill(pid: i32, sig: i32) -> i32;
-}
-
-fn signal(pid: u32, sig: i32) {
-    // SAFETY: signalling a process this test started.
-    unsafe { kill(pid as i32, sig) };
-}
+use swarm_e2e::process::{agent_pid, leftovers_of, pids_with, signal, SIGINT, SIGKILL, SIGTERM};
+use swarm_e2e::run::{read, scratch, swarm_bin, swarm_cmd, wait_until_joined, NAMESPACE};
+use swarm_e2e::serial::serial;
 
 /// A tmux server of its own (its own socket), with one session running `command`;
 /// the server is killed when this is dropped.
@@ -51,7 +35,7 @@ impl Tmux {
                 "-s",
                 "v",
                 "-e",
-                &format!("SWARM_NAMESPACE={}", swarm_e2e::NAMESPACE),
+                &format!("SWARM_NAMESPACE={NAMESPACE}"),
                 "sh",
                 "-c",
                 &script,
@@ -125,7 +109,7 @@ impl Drop for Tmux {
 
 /// The run id of the run supervised by `pid` (once its world created its services).
 fn run_id_of(pid: u32) -> String {
-    let prefix = format!("{}{pid}x", swarm_e2e::NAMESPACE);
+    let prefix = format!("{NAMESPACE}{pid}x");
     let until = Instant::now() + Duration::from_secs(20);
     loop {
         if let Some(name) = leftovers_of(pid).first() {
@@ -148,7 +132,7 @@ struct Run(Child);
 impl Drop for Run {
     fn drop(&mut self) {
         if let Ok(None) = self.0.try_wait() {
-            signal(self.0.id(), 2);
+            signal(self.0.id(), SIGINT);
             let _ = self.0.wait();
         }
     }
@@ -323,7 +307,7 @@ fn view_shows_a_live_run_survives_resizing_and_quits_cleanly() {
     });
     // An agent that dies (no restart here) is marked, and counted.
     let victim = agent_pid(&tmp.path().join("r"), 3);
-    signal(victim, 9);
+    signal(victim, SIGKILL);
     let s = tmux.wait_for(5, "the dead agent marked", |s| {
         s.contains("alive 9/10") && s.contains("X down 1") && s.contains("(down 1)")
     });
@@ -344,7 +328,7 @@ fn view_shows_a_live_run_survives_resizing_and_quits_cleanly() {
         run.0.try_wait().unwrap().is_none(),
         "the run goes on without its viewer"
     );
-    signal(pid, 2);
+    signal(pid, SIGINT);
     assert_eq!(run.0.wait().unwrap().code(), Some(130));
     assert!(leftovers_of(pid).is_empty(), "{:?}", leftovers_of(pid));
 }
@@ -387,7 +371,7 @@ fn ten_viewers_come_and_go_without_a_trace_and_one_sees_the_run_die() {
             assert_eq!(v.len(), 1, "{v:?}");
             drop(tmux);
             let until = Instant::now() + Duration::from_secs(5);
-            while swarm_e2e::pids_with(&["view", &id]).contains(&v[0]) {
+            while pids_with(&["view", &id]).contains(&v[0]) {
                 assert!(Instant::now() < until, "the viewer outlived its terminal");
                 std::thread::sleep(Duration::from_millis(20));
             }
@@ -397,7 +381,7 @@ fn ten_viewers_come_and_go_without_a_trace_and_one_sees_the_run_die() {
             // A viewer killed outright leaves its node behind; the next viewer removes it.
             let v = viewer_pids(&id);
             assert_eq!(v.len(), 1, "{v:?}");
-            signal(v[0], 9);
+            signal(v[0], SIGKILL);
             tmux.wait_for(5, "the killed viewer's end", |s| s.contains("EXIT=137"));
             continue;
         }
@@ -405,7 +389,7 @@ fn ten_viewers_come_and_go_without_a_trace_and_one_sees_the_run_die() {
         match k % 3 {
             0 => tmux.keys(&["q"]),
             1 => tmux.keys(&["C-c"]),
-            _ => signal(viewer_pids(&id)[0], 15),
+            _ => signal(viewer_pids(&id)[0], SIGTERM),
         }
         assert_terminal_restored(&tmux.wait_exit());
     }
@@ -429,7 +413,7 @@ fn ten_viewers_come_and_go_without_a_trace_and_one_sees_the_run_die() {
     let dir_s = dir.display().to_string();
     let world = pids_with(&[" world --run-dir", &dir_s]);
     assert_eq!(world.len(), 1);
-    signal(world[0], 9);
+    signal(world[0], SIGKILL);
     let s = tmux.wait_for(10, "the run's death", |s| s.contains("RUN DIED"));
     assert!(s.contains("world process"), "{s}");
     assert_eq!(run.0.wait().unwrap().code(), Some(1));

@@ -1,0 +1,87 @@
+//! Running the real `swarm` executable: where it is, commands in the tests' namespace,
+//! scratch directories, and the files a run leaves.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The `swarm` executable under test: `$SWARM_BIN`, else `target/release/swarm` next to
+/// the test executable's profile directory.
+pub fn swarm_bin() -> PathBuf {
+    if let Ok(p) = std::env::var("SWARM_BIN") {
+        return PathBuf::from(p);
+    }
+    let exe = std::env::current_exe().expect("test executable path");
+    // target/<profile>/deps/<test> -> target/<profile>
+    let profile_dir = exe.parent().and_then(Path::parent).expect("target dir");
+    let target = profile_dir.parent().expect("target root");
+    let release = target.join("release").join("swarm");
+    assert!(
+        release.exists(),
+        "{} is missing: run `cargo build --release` before the end-to-end tests (the README's test command does)",
+        release.display()
+    );
+    release
+}
+
+/// Runs `swarm` with `args` in `cwd`, with its output captured.
+pub fn swarm(cwd: &Path, args: &[&str]) -> Output {
+    Command::new(swarm_bin())
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("spawn swarm")
+}
+
+/// The iceoryx2 namespace of the end-to-end tests: their runs never touch a user's.
+pub const NAMESPACE: &str = "etoe";
+
+/// A `swarm` command in `cwd` with the tests' namespace.
+pub fn swarm_cmd(cwd: &Path, args: &[&str]) -> Command {
+    let mut c = Command::new(swarm_bin());
+    c.args(args)
+        .current_dir(cwd)
+        .env("SWARM_NAMESPACE", NAMESPACE);
+    c
+}
+
+/// Runs `swarm args` in `cwd` (the tests' namespace) and asserts it succeeded.
+pub fn run_ok(cwd: &Path, args: &[&str]) {
+    let out = swarm_cmd(cwd, args).output().expect("spawn swarm");
+    assert!(
+        out.status.success(),
+        "swarm {args:?} failed ({:?}): {}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Reads a file of a run directory.
+pub fn read(dir: &Path, name: &str) -> Vec<u8> {
+    std::fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{}/{name}: {e}", dir.display()))
+}
+
+/// `summary.json` as JSON.
+pub fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_slice(&read(dir, "summary.json")).expect("summary.json is JSON")
+}
+
+/// A fresh temporary directory, removed when dropped.
+pub fn scratch() -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix("swarm-e2e-")
+        .tempdir()
+        .expect("temp dir")
+}
+
+/// Waits (up to 20 s) until the run in `dir` has every agent joined; panics otherwise.
+pub fn wait_until_joined(dir: &Path) {
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(20);
+    while !std::fs::read_to_string(dir.join("events.log")).is_ok_and(|s| s.contains("joined")) {
+        assert!(
+            std::time::Instant::now() < until,
+            "the run in {} did not start",
+            dir.display()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+}
