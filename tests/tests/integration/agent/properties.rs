@@ -11,65 +11,15 @@ use swarm_agent::tracking::{
     TrackingParams,
 };
 use swarm_agent::Agent;
+use swarm_e2e::strategies::{finite, log_uniform, non_negative, positive, proptest_config, vec3};
 use swarm_model::config::{Config, Phase, Scenario};
 use swarm_model::protocol::{RadioMsg, SenseHeader, PROTOCOL_VERSION};
 use swarm_model::Vec3;
-
-/// Smallest value drawn for parameters whose valid range is open at 0 (`(0, hi]`).
-const LOWEST: f64 = 1e-300;
 
 /// Smallest r_min, arena size and sigmoid widths drawn for a valid `Config`: the lower
 /// bound it enforces (1 mm, `swarm_model::config::LENGTH_FLOOR`). Below ~1e-150 m their
 /// squares would underflow and `viscous_friction` divide by 0.
 const LENGTH_FLOOR: f64 = 1e-3;
-
-/// 256 cases; no regression files (a failure prints its minimal input instead).
-fn config() -> ProptestConfig {
-    ProptestConfig {
-        cases: 256,
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
-}
-
-/// Log-uniform in `[lo, hi]`, plus both ends exactly.
-fn log_uniform(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
-    prop_oneof![
-        8 => (lo.ln()..=hi.ln()).prop_map(move |l| l.exp().clamp(lo, hi)),
-        1 => Just(lo),
-        1 => Just(hi),
-    ]
-}
-
-/// A parameter valid in `(0, hi]`.
-fn positive(hi: f64) -> impl Strategy<Value = f64> {
-    log_uniform(LOWEST, hi)
-}
-
-/// A parameter valid in `[0, hi]`: zero, log-uniform or uniform.
-fn non_negative(hi: f64) -> impl Strategy<Value = f64> {
-    prop_oneof![
-        1 => Just(0.0),
-        4 => log_uniform(1e-6, hi),
-        2 => 0.0..=hi,
-    ]
-}
-
-/// One coordinate of a vector of scale `max`: exact zeros, ordinary and tiny values.
-fn component(max: f64) -> impl Strategy<Value = f64> {
-    prop_oneof![
-        1 => Just(0.0),
-        1 => Just(-0.0),
-        6 => -max..=max,
-        2 => -1.0..=1.0f64,
-        1 => -1e-9..=1e-9f64,
-        1 => prop_oneof![Just(max), Just(-max)],
-    ]
-}
-
-fn vec3(max: f64) -> impl Strategy<Value = Vec3> {
-    (component(max), component(max), component(max)).prop_map(|(x, y, z)| Vec3::new(x, y, z))
-}
 
 /// A position (±1e4 m).
 fn position() -> impl Strategy<Value = Vec3> {
@@ -162,10 +112,6 @@ fn tracking_params() -> impl Strategy<Value = TrackingParams> {
         })
 }
 
-fn finite(v: &Vec3) -> bool {
-    v.iter().all(|c| c.is_finite())
-}
-
 /// Up to 6 neighbours: (kind, anywhere, tiny offset, velocity).
 fn neighbours() -> impl Strategy<Value = Vec<(u8, Vec3, Vec3, Vec3)>> {
     prop::collection::vec((any::<u8>(), position(), tiny(), velocity()), 0..6)
@@ -183,7 +129,7 @@ fn build_neighbours(x_i: &Vec3, raw: &[(u8, Vec3, Vec3, Vec3)], dims: usize) -> 
 }
 
 proptest! {
-    #![proptest_config(config())]
+    #![proptest_config(proptest_config())]
 
     // Guards Eq. (3)/(4) against NaN/inf at coincident, almost coincident and far points.
     #[test]
@@ -500,7 +446,7 @@ fn config_of(c: &AgentCase) -> Config {
 }
 
 proptest! {
-    #![proptest_config(config())]
+    #![proptest_config(proptest_config())]
 
     // Guards Agent::on_sense: its desired velocity is always finite and never faster than v_max.
     #[test]

@@ -3,6 +3,9 @@
 //! sweep's directory, and failed runs. Runs are short in-process experiments.
 
 use std::path::{Path, PathBuf};
+use swarm_e2e::process::{signal, SIGINT};
+use swarm_e2e::run::swarm_bin;
+use swarm_e2e::serial::serial;
 use swarm_tools::cmd::sweep::{self, expand_grid, SweepArgs};
 use swarm_tools::ConfigArgs;
 use swarm_tools::SwarmError;
@@ -467,7 +470,7 @@ fn one_value_without_vary_and_odd_values_make_valid_directory_names() {
 // The `swarm sweep` command itself: exit codes, `--processes`, Ctrl-C.
 
 fn swarm(cwd: &Path, args: &[&str]) -> std::process::Command {
-    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_swarm"));
+    let mut c = std::process::Command::new(swarm_bin());
     c.args(args)
         .current_dir(cwd)
         .env("SWARM_NAMESPACE", "sweept")
@@ -479,6 +482,7 @@ const SHORT: &[&str] = &["--duration", "10", "--set", "record.steady_after=0", "
 
 #[test]
 fn the_command_exits_2_for_bad_input_and_1_for_failed_runs() {
+    let _g = serial();
     let tmp = tempfile::tempdir().unwrap();
     let out = swarm(
         tmp.path(),
@@ -524,6 +528,7 @@ fn the_command_exits_2_for_bad_input_and_1_for_failed_runs() {
 /// sweep with `--processes` gives the same CSVs but for wall times.
 #[test]
 fn processes_give_the_same_results_as_in_process() {
+    let _g = serial();
     let tmp = tempfile::tempdir().unwrap();
     let common = [
         "sweep",
@@ -584,6 +589,7 @@ fn processes_give_the_same_results_as_in_process() {
 /// command then resumes with the runs that did not finish.
 #[test]
 fn ctrl_c_keeps_what_finished_and_the_same_command_resumes() {
+    let _g = serial();
     let tmp = tempfile::tempdir().unwrap();
     let args = [
         "sweep",
@@ -613,8 +619,7 @@ fn ctrl_c_keeps_what_finished_and_the_same_command_resumes() {
         std::thread::sleep(std::time::Duration::from_millis(10));
     }
     assert!(first.exists(), "the first run finished");
-    // SAFETY: signalling our own child.
-    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
+    signal(child.id(), SIGINT);
     let out = child.wait_with_output().unwrap();
     assert_eq!(out.status.code(), Some(130));
     assert!(String::from_utf8_lossy(&out.stderr).contains("interrupted"));

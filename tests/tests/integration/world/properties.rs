@@ -5,54 +5,12 @@
 
 use proptest::prelude::*;
 use swarm_agent::Agent;
+use swarm_e2e::strategies::{finite, log_uniform, positive, proptest_config, vec3};
 use swarm_model::config::{Config, Phase, Scenario};
 use swarm_model::protocol::RadioMsg;
 use swarm_model::Vec3;
 use swarm_world::World;
 use swarm_world::{controller_acceleration, integrate, IntegrationParameters};
-
-/// 256 cases; no regression files (a failure prints its minimal input instead).
-fn config() -> ProptestConfig {
-    ProptestConfig {
-        cases: 256,
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
-}
-
-/// Log-uniform in `[lo, hi]`, plus both ends exactly.
-fn log_uniform(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
-    prop_oneof![
-        8 => (lo.ln()..=hi.ln()).prop_map(move |l| l.exp().clamp(lo, hi)),
-        1 => Just(lo),
-        1 => Just(hi),
-    ]
-}
-
-/// A parameter valid in `(0, hi]`.
-fn positive(hi: f64) -> impl Strategy<Value = f64> {
-    log_uniform(1e-300, hi)
-}
-
-/// One coordinate of a vector of scale `max`: exact zeros, ordinary and tiny values.
-fn component(max: f64) -> impl Strategy<Value = f64> {
-    prop_oneof![
-        1 => Just(0.0),
-        1 => Just(-0.0),
-        6 => -max..=max,
-        2 => -1.0..=1.0f64,
-        1 => -1e-9..=1e-9f64,
-        1 => prop_oneof![Just(max), Just(-max)],
-    ]
-}
-
-fn vec3(max: f64) -> impl Strategy<Value = Vec3> {
-    (component(max), component(max), component(max)).prop_map(|(x, y, z)| Vec3::new(x, y, z))
-}
-
-fn finite(v: &Vec3) -> bool {
-    v.iter().all(|c| c.is_finite())
-}
 
 /// One world step driven exactly as the engines drive it: sense every due agent, let its
 /// `Agent` answer, submit, advance.
@@ -70,7 +28,7 @@ fn step(w: &mut World, agents: &mut [Agent], due: &mut Vec<u32>, msgs: &mut Vec<
 }
 
 proptest! {
-    #![proptest_config(config())]
+    #![proptest_config(proptest_config())]
 
     // Guards Eq. (1)'s controller: finite, never above a_max, (v_d − v)/τ below the cap.
     #[test]
@@ -177,7 +135,7 @@ fn world_case() -> impl Strategy<Value = WorldCase> {
 }
 
 proptest! {
-    #![proptest_config(config())]
+    #![proptest_config(proptest_config())]
 
     // Guards Eq. (1) end to end: without outer noise no true |Δv| per step exceeds a_max dt.
     #[test]
@@ -298,7 +256,7 @@ fn lone_agent_reaches_v_flock_with_time_constant_tau() {
 }
 
 proptest! {
-    #![proptest_config(config())]
+    #![proptest_config(proptest_config())]
 
     // Guards the same relaxation law for random τ_CTRL, v_flock and starting speed.
     #[test]

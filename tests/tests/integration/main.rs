@@ -1,0 +1,39 @@
+//! Every integration test of the workspace, in one binary: one module per crate, one
+//! file per area. The helpers they share are the `swarm_e2e` library's.
+//!
+//! The tests that start processes or need the machine quiet hold
+//! `swarm_e2e::serial::serial()` for their whole length, so they run one at a time across
+//! all modules; the tests that only compute in this process run in parallel. The `e2e`
+//! tests run the release `swarm` executable: `cargo build --release` first (the README's
+//! test command does).
+
+/// The agent's equations and `Agent::on_sense`.
+mod agent {
+    mod properties;
+}
+
+/// The world: Eq. (1), resume points, the noise and clock statistics.
+mod world {
+    mod properties;
+    mod resume;
+    mod statistics;
+}
+
+/// The tools library: age of information, plots, the paper's scenarios, sweeps.
+mod tools {
+    mod aoi;
+    mod plot;
+    mod scenarios;
+    mod sweep;
+}
+
+/// The real `swarm` executable end to end: bad input, the command's contract, hostile
+/// processes, multi-process runs, soaks, the terminal view.
+mod e2e {
+    mod bad_input;
+    mod cli;
+    mod intruder;
+    mod processes;
+    mod soak;
+    mod view;
+}
