@@ -11,7 +11,7 @@
 //! command now never names an instant that has already passed. Ticks are skipped only
 //! for a tick served late (the computer was busy), never for the served tick's jitter.
 //! Not for: mapping ticks to world steps (the world serves a tick at the first step at
-//! or after it, DESIGN §4).
+//! or after it, docs/DESIGN.md §4).
 
 use rand::RngExt;
 use rand_distr::StandardNormal;

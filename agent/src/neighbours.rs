@@ -3,7 +3,7 @@
 //! addition is not associative: order is part of determinism).
 //!
 //! A neighbour is forgotten when its last message *arrived* more than
-//! `radio.neighbour_timeout` ago (DESIGN §3). Not for: deciding who is in range; the
+//! `radio.neighbour_timeout` ago (docs/DESIGN.md §3). Not for: deciding who is in range; the
 //! radio medium does that.
 
 use swarm_model::protocol::RadioMsg;

@@ -8,7 +8,7 @@ use std::f64::consts::PI;
 ///
 /// The paper prints the middle branch without the factor 0.5, which would run from 0 to
 /// 2 and jump at `R + d`; the halved form is the continuous smooth step the text
-/// describes (DESIGN §4). `d` must be positive.
+/// describes (docs/DESIGN.md §4). `d` must be positive.
 #[inline]
 pub fn sigmoid(x: f64, r: f64, d: f64) -> f64 {
     if x <= r {

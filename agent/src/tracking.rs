@@ -24,7 +24,7 @@ pub struct TrackingParams {
 }
 
 /// The local centre of mass: the mean of the agent's own measured position and the
-/// positions of the neighbours it currently holds (DESIGN §4).
+/// positions of the neighbours it currently holds (docs/DESIGN.md §4).
 pub fn local_centre_of_mass<'a>(x_i: &Vec3, neighbours: impl Iterator<Item = &'a Vec3>) -> Vec3 {
     let mut sum = *x_i;
     let mut n = 1.0;

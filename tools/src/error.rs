@@ -1,4 +1,4 @@
-//! The errors the `swarm` command ends with, and their exit codes (DESIGN §6):
+//! The errors the `swarm` command ends with, and their exit codes (docs/DESIGN.md §6):
 //! 2 bad input, 1 anything else, 130 interrupted. Not for: error text of the model
 //! crates (they bring their own).
 

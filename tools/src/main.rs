@@ -1,4 +1,4 @@
-//! The `swarm` command: parses the command line (DESIGN §6) and hands each subcommand
+//! The `swarm` command: parses the command line (docs/DESIGN.md §6) and hands each subcommand
 //! to its entry point in `swarm_tools::cmd`, one module per subcommand, then turns the
 //! outcome into the exit code (0, 1 failed, 2 bad input, 130 interrupted). Also the
 //! hidden roles that a multi-process run re-executes this executable in.

@@ -1,4 +1,4 @@
-//! The run configuration: every key of DESIGN §5 with the paper's defaults, strict
+//! The run configuration: every key of docs/DESIGN.md §5 with the paper's defaults, strict
 //! validation, `--set key=value` overrides, and the resolved TOML that reproduces a run.
 //!
 //! Validation is table-driven ([`KEYS`]): each key has one kind and one valid range, and
@@ -38,7 +38,7 @@ impl Scenario {
     }
 }
 
-/// How simulated time relates to the wall clock (DESIGN §2).
+/// How simulated time relates to the wall clock (docs/DESIGN.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ClockMode {
@@ -56,7 +56,7 @@ pub enum Phase {
     Random,
 }
 
-/// When a robot's radio broadcast leaves, and what it carries (DESIGN §3).
+/// When a robot's radio broadcast leaves, and what it carries (docs/DESIGN.md §3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum BroadcastAt {
@@ -109,7 +109,7 @@ impl Default for Robot {
     }
 }
 
-/// The radio medium (DESIGN §3).
+/// The radio medium (docs/DESIGN.md §3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Radio {
@@ -211,7 +211,7 @@ impl Default for Target {
     }
 }
 
-/// Time model and sensor clocks (DESIGN §2).
+/// Time model and sensor clocks (docs/DESIGN.md §2).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Clock {
@@ -478,7 +478,7 @@ impl Config {
     }
 
     /// The first world step at or after simulated time `t` (never before `after + 1` if
-    /// given): ticks fall on the step grid (DESIGN §4).
+    /// given): ticks fall on the step grid (docs/DESIGN.md §4).
     pub fn step_at_or_after(&self, t: f64) -> u64 {
         let k = (t / self.clock.dt - 1e-9).ceil();
         if k <= 0.0 {

@@ -2,7 +2,7 @@
 //!
 //! ψ_scal (Eq. 11), ψ_vel (Eq. 12), minimum pair distance, mean nearest-neighbour
 //! distance, and the collision tracker (onsets of a pair closer than
-//! `metrics.collision_distance`, DESIGN §4). Not for: time averaging or files (the
+//! `metrics.collision_distance`, docs/DESIGN.md §4). Not for: time averaging or files (the
 //! recorder in `swarm-tools` does that).
 
 use crate::grid::{max_displacement, SpatialGrid};

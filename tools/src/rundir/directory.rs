@@ -1,4 +1,4 @@
-//! The run directory of DESIGN §7: where it goes, `config.toml`, and `events.log`.
+//! The run directory of docs/DESIGN.md §7: where it goes, `config.toml`, and `events.log`.
 //! Not for: the trajectory and metrics files (see `record`) or the summary (see
 //! `summary`).
 

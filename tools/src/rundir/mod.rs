@@ -1,4 +1,4 @@
-//! The files of a run directory (DESIGN §7) that the tools write: where the directory
+//! The files of a run directory (docs/DESIGN.md §7) that the tools write: where the directory
 //! goes with its `config.toml` and `events.log` ([`directory`]), `summary.json`
 //! ([`summary`]) and a soak's `soak.csv` ([`soak_csv`]). One place for these formats, so
 //! that their writers (and, later, their readers) have one owner.

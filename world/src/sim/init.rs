@@ -1,4 +1,4 @@
-//! Initial conditions of the three scenarios (DESIGN §4), drawn from the run's `Init`
+//! Initial conditions of the three scenarios (docs/DESIGN.md §4), drawn from the run's `Init`
 //! random stream.
 //!
 //! * `flocking`: uniform in a square (cube) of side `init.size` centred on the arena

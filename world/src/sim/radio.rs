@@ -1,4 +1,4 @@
-//! The radio medium (DESIGN §3): who hears a broadcast, and when.
+//! The radio medium (docs/DESIGN.md §3): who hears a broadcast, and when.
 //!
 //! A broadcast reaches every other agent whose **true** position is within `r_c` of
 //! the sender's at send time (a spatial grid, not all pairs), each copy is lost with

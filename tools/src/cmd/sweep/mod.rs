@@ -4,7 +4,7 @@
 //!
 //! * `sweep.toml`: the base resolved configuration, the grid (`--vary`) and `--seeds`;
 //!   a rerun with the same `--out` must describe the same sweep;
-//! * `<point>/seed=<seed>/`: one ordinary run directory per run (DESIGN §7), where
+//! * `<point>/seed=<seed>/`: one ordinary run directory per run (docs/DESIGN.md §7), where
 //!   `<point>` is `key=value,key=value` in `--vary` order (characters other than
 //!   letters, digits and `.+-_` become `_`; `base` when nothing is varied);
 //! * `sweep.csv`: one row per finished run, `sweep-summary.csv`: one row per grid
