@@ -233,6 +233,8 @@ impl Recorder {
                 // burst), at most 5 times a second: a killed world loses little.
                 let mut flushed = std::time::Instant::now();
                 for s in rx.iter() {
+                    // On an error the writer is dropped, and dropping it flushes every
+                    // file that still takes writes: what was taken is kept.
                     w.write(&s)?;
                     if w.resume_dir.is_some() {
                         w.last = Some(s);
@@ -275,5 +277,131 @@ impl Recorder {
         h.join()
             .map_err(|_| RecordError::Panicked)?
             .map_err(RecordError::Write)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::radio::RadioStats;
+    use crate::sim::stats::WorldStats;
+    use swarm_model::Vec3;
+
+    fn config(agents: u32) -> Config {
+        let mut c = Config::default();
+        c.agents = agents;
+        c.duration = 1000.0;
+        c
+    }
+
+    fn snapshot(step: u64, agents: usize) -> Snapshot {
+        let t = step as f64 * 0.01;
+        Snapshot {
+            step,
+            t,
+            pos: (0..agents)
+                .map(|i| Vec3::new(i as f64 * 10.0, t, 0.0))
+                .collect(),
+            vel: vec![Vec3::new(1.0, 0.0, 0.0); agents],
+            collisions: 0,
+            aoi: AgeHistogram::default(),
+            world: WorldStats::default(),
+            radio: RadioStats::default(),
+        }
+    }
+
+    #[test]
+    fn a_slow_reader_loses_nothing_the_world_waits_for_it() {
+        // trajectory.csv is a FIFO read by a deliberately slow reader: the bounded
+        // channel fills and `record` blocks, but every row arrives, in order.
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join(files::TRAJECTORY);
+        let ok = std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap();
+        assert!(ok.success());
+        let reader = std::thread::spawn(move || {
+            use std::io::Read;
+            let mut f = File::open(&fifo).unwrap();
+            let (mut text, mut buf) = (Vec::new(), [0u8; 4096]);
+            loop {
+                let n = f.read(&mut buf).unwrap();
+                if n == 0 {
+                    break text;
+                }
+                text.extend_from_slice(&buf[..n]);
+                std::thread::sleep(std::time::Duration::from_micros(300));
+            }
+        });
+        let (agents, rows) = (50, 400u64);
+        let cfg = config(agents as u32);
+        let rec = Recorder::start(dir.path(), &cfg).unwrap();
+        for k in 0..rows {
+            rec.record(snapshot(k * rec.every(), agents)).unwrap();
+        }
+        let stats = rec.finish().unwrap();
+        let text = String::from_utf8(reader.join().unwrap()).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(stats.rows, rows);
+        assert_eq!(lines.len() as u64, 1 + rows * agents as u64);
+        // Rows in order: instant k, agent i at line 1 + k·agents + i.
+        for k in [0, 1, rows / 2, rows - 1] {
+            for i in [0, agents - 1] {
+                let line = lines[1 + k as usize * agents + i];
+                let t = TimeFormat::for_step(0.01).show(k as f64 * rec_every(&cfg) as f64 * 0.01);
+                assert!(line.starts_with(&format!("{t},{i},")), "{line}");
+            }
+        }
+    }
+
+    fn rec_every(cfg: &Config) -> u64 {
+        cfg.record_every().unwrap()
+    }
+
+    #[test]
+    fn a_full_disk_is_a_clear_error_and_the_other_file_keeps_its_rows() {
+        // metrics.csv is /dev/full: the first flush fails with ENOSPC. The error says
+        // so, and the trajectory rows taken before it are on disk.
+        let dir = tempfile::tempdir().unwrap();
+        std::os::unix::fs::symlink("/dev/full", dir.path().join(files::METRICS)).unwrap();
+        let cfg = config(3);
+        let rec = Recorder::start(dir.path(), &cfg).unwrap();
+        let mut refused = None;
+        // metrics.csv buffers 1 MiB (about 21 000 rows) before its first write fails.
+        for k in 0..200_000u64 {
+            if let Err(e) = rec.record(snapshot(k * rec.every(), 3)) {
+                refused = Some((k, e));
+                break;
+            }
+        }
+        let e = rec.finish().unwrap_err();
+        assert!(matches!(e, RecordError::Write(_)), "{e:?}");
+        let msg = e.to_string();
+        assert!(
+            msg.contains("cannot write the run directory") && msg.contains("No space left"),
+            "{msg}"
+        );
+        let (k, e) = refused.expect("the recorder stops taking snapshots once it failed");
+        assert!(matches!(e, RecordError::Stopped), "{e:?}");
+        let traj = std::fs::read_to_string(dir.path().join(files::TRAJECTORY)).unwrap();
+        let rows = traj.lines().count() as u64 - 1;
+        // The rows of every snapshot the recorder took before it failed are there, whole:
+        // it took all but the ones still queued (the channel holds 64) when it stopped,
+        // so at least k − 65 instants of 3 rows. (Dropping the failed writer flushes the
+        // trajectory's buffer, up to 1 MiB or ~14 000 instants, which would be lost else.)
+        assert!(traj.ends_with('\n'));
+        assert_eq!(rows % 3, 0, "{rows} rows");
+        let instants = rows / 3;
+        assert!(instants + 65 >= k && instants <= k, "{instants} instants on disk, {k} sent");
+    }
+
+    #[test]
+    fn a_vanished_run_directory_is_a_clear_error_at_start() {
+        let dir = tempfile::tempdir().unwrap();
+        let gone = dir.path().join("gone");
+        let e = Recorder::start(&gone, &config(2)).map(|_| ()).unwrap_err();
+        assert!(matches!(e, RecordError::Open { .. }), "{e:?}");
+        assert!(e.to_string().contains("gone/trajectory.csv"), "{e}");
     }
 }
