@@ -263,4 +263,29 @@ mod tests {
         }
         assert!(skipped > 100, "{skipped} skipped");
     }
+
+    #[test]
+    fn jitter_is_gaussian_with_its_standard_deviation() {
+        // σ = 0.01 s against t_s = 0.2 s (20 σ): no draw comes near the clamp. Each
+        // tick served on time, the offsets from the nominal grid are σ z, z standard
+        // normal: mean 0 (se 0.007), variance 1 (se 1 %), kurtosis 3 (se 0.035; a
+        // uniform law of the same variance has 1.8, a Laplace law 6).
+        let mut cfg = Config::default();
+        cfg.clock.phase = Phase::Sync;
+        cfg.clock.jitter = 0.01;
+        let mut c = SensorClock::new(&cfg, 4);
+        let mut t = c.first_tick();
+        let n = 20_000;
+        let mut z = Vec::with_capacity(n);
+        for k in 1..=n {
+            t = c.next_tick(t);
+            z.push((t - k as f64 * 0.2) / 0.01);
+        }
+        let mean = z.iter().sum::<f64>() / n as f64;
+        let var = z.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
+        let kurt = z.iter().map(|x| (x - mean).powi(4)).sum::<f64>() / n as f64 / var.powi(2);
+        assert!(mean.abs() < 0.03, "mean {mean}");
+        assert!((var - 1.0).abs() < 0.04, "variance {var}");
+        assert!((kurt - 3.0).abs() < 0.15, "kurtosis {kurt}");
+    }
 }

@@ -393,7 +393,10 @@ mod tests {
         assert!(traj.ends_with('\n'));
         assert_eq!(rows % 3, 0, "{rows} rows");
         let instants = rows / 3;
-        assert!(instants + 65 >= k && instants <= k, "{instants} instants on disk, {k} sent");
+        assert!(
+            instants + 65 >= k && instants <= k,
+            "{instants} instants on disk, {k} sent"
+        );
     }
 
     #[test]

@@ -381,4 +381,59 @@ mod tests {
         assert_eq!(r.unread(), 0);
         assert_eq!(r.stats.dropped_down, 1);
     }
+
+    #[test]
+    fn radio_jitter_is_uniform_over_its_whole_range() {
+        // t_del = 0.5 s, jitter 0.2 s = 20 steps: a copy sent at step 0 arrives at the
+        // first step at or after 0.5 + u·0.2 s, u uniform in [0, 1): steps 51..=70 (u = 0
+        // exactly, step 50, has probability 0), each with probability 1/20.
+        let n = 20_001;
+        let pos: Vec<Vec3> = (0..n)
+            .map(|i| Vec3::new(i as f64 * 1e-3, 0.0, 0.0))
+            .collect();
+        let mut r = RadioMedium::new(params(0.5, 0.2, 0.0), 11, n);
+        r.broadcast(0, 0.0, 0, msg(0), &pos);
+        let mut per_step = vec![0u64; 80];
+        let mut buf = Vec::new();
+        for k in 0..80u64 {
+            r.deliver(k, k as f64 * 0.01);
+            for j in 1..n as u32 {
+                r.take_inbox(j, &mut buf);
+                per_step[k as usize] += buf.len() as u64;
+            }
+        }
+        assert_eq!(per_step.iter().sum::<u64>(), 20_000);
+        assert!(per_step[..51].iter().all(|&c| c == 0), "{per_step:?}");
+        assert!(per_step[71..].iter().all(|&c| c == 0), "{per_step:?}");
+        // 1000 expected per step, standard deviation sqrt(1000 · 0.95) ≈ 31: ±12 % is
+        // about 4 standard deviations, and both end steps are reached.
+        for (k, &c) in per_step.iter().enumerate().take(71).skip(51) {
+            assert!(
+                (880..=1120).contains(&c),
+                "step {k}: {c} copies, {per_step:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn loss_takes_its_rate_at_several_rates() {
+        // 100 broadcasts to 400 recipients: 40 000 copies per rate. The lost fraction
+        // has standard deviation sqrt(p(1 − p)/40 000) ≤ 0.0025; ±0.01 is 4 of them.
+        let n = 401;
+        let pos: Vec<Vec3> = (0..n)
+            .map(|i| Vec3::new(i as f64 * 0.1, 0.0, 0.0))
+            .collect();
+        for p in [0.05, 0.5, 0.9] {
+            let mut r = RadioMedium::new(params(0.0, 0.0, p), 5, n);
+            for k in 0..100 {
+                r.deliver(k, k as f64 * 0.01);
+                r.broadcast(k, k as f64 * 0.01, 0, msg(0), &pos);
+            }
+            let s = r.stats;
+            assert_eq!(s.sent, 40_000);
+            assert_eq!(s.lost + s.delivered, s.sent);
+            let rate = s.lost as f64 / s.sent as f64;
+            assert!((rate - p).abs() < 0.01, "loss {p}: measured {rate}");
+        }
+    }
 }

@@ -426,3 +426,49 @@ fn late_commands_are_counted() {
     assert_eq!(w.stats().late_ticks, 1);
     assert_eq!(w.next_step_of(0), Some(26));
 }
+
+#[test]
+fn a_sensed_fix_is_the_true_state_plus_the_gps_error_process() {
+    // The error process rebuilt independently from its law and its stream: the
+    // stationary draw at t = 0, then one Euler–Maruyama step (Appendix B) per world step
+    // with the next dims normals of the robot's own GPS stream. Every fix the world
+    // hands out over 60 s is true state + that error, to the bit.
+    let mut cfg = quiet(3);
+    cfg.robot.gps_sigma = 0.005;
+    cfg.robot.outer_noise = 0.2;
+    cfg.seed = 9;
+    let dims = cfg.dims();
+    let p = GpsParams::from_sigma(cfg.robot.gps_sigma);
+    let mut rng: Vec<SimRng> = (0..3).map(|i| stream(cfg.seed, Stream::Gps, i)).collect();
+    let mut err: Vec<GpsError> = rng
+        .iter_mut()
+        .map(|r| stationary_gps_error(&p, dims, r))
+        .collect();
+    let mut w = World::new(&cfg).unwrap();
+    for i in 0..3 {
+        w.join(i, 0.0);
+    }
+    let (mut due, mut buf, mut checked) = (Vec::new(), Vec::new(), 0);
+    while w.step() < 6000 {
+        w.due_agents(&mut due);
+        for &id in &due.clone() {
+            let h = w.sense(id, &mut buf);
+            let i = id as usize;
+            let e = &err[i];
+            assert_eq!(h.pos, arr(&(w.positions()[i] + e.pos)), "step {}", h.step);
+            assert_eq!(h.vel, arr(&(w.velocities()[i] + e.vel)), "step {}", h.step);
+            assert_ne!(e.pos, Vec3::zeros());
+            checked += 1;
+            w.submit(id, &answer(&h, [0.0; 3], h.t + 0.2)).unwrap();
+        }
+        w.advance();
+        for (e, r) in err.iter_mut().zip(&mut rng) {
+            let mut z = [0.0; 3];
+            for x in z.iter_mut().take(dims) {
+                *x = r.sample(StandardNormal);
+            }
+            gps_step(e, &p, cfg.clock.dt, &z, dims);
+        }
+    }
+    assert_eq!(checked, 3 * 300);
+}
