@@ -37,6 +37,9 @@ enum Command {
     Soak(soak::SoakArgs),
     /// Remove the iceoryx2 files of runs whose supervisor is gone.
     Clean,
+    /// (internal) The source id of this build, which the integration tests check.
+    #[command(hide = true)]
+    SourceId,
     /// (internal) A busy process competing for a core (`swarm soak --hog`).
     #[command(hide = true)]
     Hog,
@@ -58,7 +61,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     if !matches!(
         cli.command,
-        Command::World { .. } | Command::Agent { .. } | Command::Hog
+        Command::World { .. } | Command::Agent { .. } | Command::Hog | Command::SourceId
     ) {
         // A user's command piped into `head` ends quietly, as Unix tools do, instead of
         // panicking on a closed stdout. (The world keeps Rust's default: a write to a
@@ -75,6 +78,10 @@ fn main() -> ExitCode {
         Command::Soak(a) => soak::run(a),
         Command::Clean => clean::run(),
         Command::Hog => soak::hog(),
+        Command::SourceId => {
+            println!("{}", env!("SWARM_SOURCE_ID"));
+            Ok(())
+        }
         Command::World { args } => return world(args),
         Command::Agent { args } => return agent(args),
     };
