@@ -62,3 +62,12 @@ impl ToWorld {
         serde_json::to_string(self).expect("control messages serialise")
     }
 }
+
+/// Writes one line to the supervisor (the world's stdout). A supervisor that is gone is
+/// noticed on stdin; nothing to do here.
+pub fn emit(msg: &ToSupervisor) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(out, "{}", msg.to_line());
+    let _ = out.flush();
+}

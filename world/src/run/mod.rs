@@ -6,6 +6,8 @@
 pub mod averages;
 pub mod control;
 pub mod driver;
+mod exchange;
+mod ports;
 pub mod process;
 pub mod record;
 pub mod report;
