@@ -5,22 +5,40 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// The `swarm` executable under test: `$SWARM_BIN`, else `target/release/swarm` next to
-/// the test executable's profile directory.
+/// the test executable's profile directory. Without `$SWARM_BIN` it must have been built
+/// from the sources these tests were built from (its `swarm source-id` equals theirs):
+/// a stale executable is refused instead of tested.
 pub fn swarm_bin() -> PathBuf {
+    static CHECKED: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
     if let Ok(p) = std::env::var("SWARM_BIN") {
         return PathBuf::from(p);
     }
-    let exe = std::env::current_exe().expect("test executable path");
-    // target/<profile>/deps/<test> -> target/<profile>
-    let profile_dir = exe.parent().and_then(Path::parent).expect("target dir");
-    let target = profile_dir.parent().expect("target root");
-    let release = target.join("release").join("swarm");
-    assert!(
-        release.exists(),
-        "{} is missing: run `cargo build --release` before the end-to-end tests (the README's test command does)",
-        release.display()
-    );
-    release
+    CHECKED
+        .get_or_init(|| {
+            let exe = std::env::current_exe().expect("test executable path");
+            // target/<profile>/deps/<test> -> target/<profile>
+            let profile_dir = exe.parent().and_then(Path::parent).expect("target dir");
+            let target = profile_dir.parent().expect("target root");
+            let release = target.join("release").join("swarm");
+            assert!(
+                release.exists(),
+                "{} is missing: run `cargo build --release` before the end-to-end tests (the README's test command does)",
+                release.display()
+            );
+            let out = Command::new(&release)
+                .arg("source-id")
+                .output()
+                .expect("run swarm source-id");
+            let id = String::from_utf8_lossy(&out.stdout).trim().to_string();
+            assert_eq!(
+                id,
+                env!("SWARM_SOURCE_ID"),
+                "{} was built from other sources than these tests: run `cargo build --release` first (the README's test command does)",
+                release.display()
+            );
+            release
+        })
+        .clone()
 }
 
 /// Runs `swarm` with `args` in `cwd`, with its output captured.

@@ -22,7 +22,17 @@ fn run_writes_the_documented_files_and_columns() {
     let tmp = scratch();
     run_ok(
         tmp.path(),
-        &["run", "--in-process", "--duration", "5", "--out", "r", "-q"],
+        &[
+            "run",
+            "--in-process",
+            "--duration",
+            "5",
+            "--set",
+            "clock.phase=sync",
+            "--out",
+            "r",
+            "-q",
+        ],
     );
     let dir = tmp.path().join("r");
     let traj = String::from_utf8(read(&dir, "trajectory.csv")).unwrap();
@@ -57,10 +67,10 @@ fn run_writes_the_documented_files_and_columns() {
     }
     assert_eq!(s["sim_s"], 5.0);
     assert!(s["latency_us"].is_null(), "no latency in-process");
-    assert!(
-        s["agent_ticks"].as_u64().unwrap() >= 240,
-        "10 agents at 5 Hz for 5 s"
-    );
+    // Sync clocks tick at 0, 0.2, ..., 4.8 s: 25 ticks each in [0, 5), so 10 × 25.
+    // (With random phases an agent whose phase is above 0.19 s has its 25th tick at
+    // or after 4.99 s, served at step 500, which is the end: 24.)
+    assert_eq!(s["agent_ticks"], 250, "10 agents at 5 Hz for 5 s");
     let cfg = String::from_utf8(read(&dir, "config.toml")).unwrap();
     assert!(
         cfg.contains("seed = 1") && cfg.contains("duration = 5.0"),

@@ -19,6 +19,9 @@ const ARGS: &[&str] = &[
     "11",
     "--set",
     "radio.delay=0.5",
+    // The byte-equality with the clean run must not depend on the machine's load.
+    "--set",
+    "clock.agent_timeout=600",
     "-q",
 ];
 
@@ -122,7 +125,12 @@ fn an_intruder_is_refused_at_every_door_and_changes_nothing() {
             "{f}: the attacks changed the run"
         );
     }
-    std::thread::sleep(Duration::from_millis(100));
+    // The supervisor removed its files before it exited; poll only to ride out a slow
+    // file system, with a cap that catches a leak.
+    let until = std::time::Instant::now() + Duration::from_secs(30);
+    while !leftovers_of(supervisor).is_empty() && std::time::Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(20));
+    }
     assert!(
         leftovers_of(supervisor).is_empty(),
         "{:?}",

@@ -13,6 +13,10 @@ use swarm_e2e::serial::serial;
 /// The asynchrony and noise settings of the determinism tests: random phases, clock
 /// jitter and drift, radio delay, jitter and loss, inner and outer noise.
 const EVERYTHING_ON: &[&str] = &[
+    // A byte-equality check must not depend on how fast a loaded machine answers: no
+    // agent may time out (1 s wall by default).
+    "--set",
+    "clock.agent_timeout=600",
     "--set",
     "clock.phase=random",
     "--set",
@@ -120,7 +124,7 @@ fn lockstep_processes_reproduce_in_process_bit_for_bit() {
 }
 
 #[test]
-fn ctrl_c_stops_everything_within_2_s_with_exit_130() {
+fn ctrl_c_stops_every_process_keeps_what_was_recorded_and_exits_130() {
     let _g = serial();
     let tmp = scratch();
     let mut child = swarm_cmd(
@@ -154,11 +158,10 @@ fn ctrl_c_stops_everything_within_2_s_with_exit_130() {
         "world + 10 agents"
     );
     signal(pid, SIGINT);
-    let t0 = Instant::now();
-    let status = child.wait().unwrap();
-    let took = t0.elapsed();
+    // How fast it stops is measured in docs/RELIABILITY.md, not asserted here: the wait
+    // only guards against a hang.
+    let status = wait_or_kill(&mut child, Duration::from_secs(120));
     assert_eq!(status.code(), Some(130));
-    assert!(took < Duration::from_secs(2), "took {took:?}");
     assert!(
         pids_with(&["--run-dir", &dir_s]).is_empty(),
         "processes left behind"
@@ -200,7 +203,8 @@ fn a_killed_agent_is_restarted_and_rejoins() {
     .unwrap();
     let dir = tmp.path().join("r");
     let victim = agent_pid(&dir, 3);
-    std::thread::sleep(Duration::from_millis(1500));
+    // Kill it once the run is under way (rows are being recorded), not after a fixed time.
+    wait_for_metrics_rows(&dir, 10);
     signal(victim, SIGKILL);
     let status = child.wait().unwrap();
     assert!(status.success(), "run failed: {status:?}");
@@ -219,12 +223,55 @@ fn a_killed_agent_is_restarted_and_rejoins() {
             "events.log lacks {needle:?}:\n{events}"
         );
     }
-    // The new process is a different one, and it flew on: agent 3 ticked after the kill.
-    assert!(s["agent_ticks"].as_u64().unwrap() > 10 * 5 * 11, "{s}");
+    // The new process is a different one, started after the kill, and it flew on: its
+    // rejoin comes after its start, and the run ticked all agents to the end.
+    let starts: Vec<u32> = events
+        .lines()
+        .filter_map(|l| l.split("process start agent 3 pid=").nth(1))
+        .map(|p| p.trim().parse().unwrap())
+        .collect();
+    assert_eq!(starts.len(), 2, "agent 3 started twice:\n{events}");
+    assert_eq!(starts[0], victim);
+    assert_ne!(starts[1], victim, "the restarted agent is a new process");
+    let at = |needle: &str| events.find(needle).unwrap();
+    assert!(
+        at("process exit agent 3 signal 9")
+            < at(&format!("process start agent 3 pid={}", starts[1]))
+    );
+    assert!(at(&format!("process start agent 3 pid={}", starts[1])) < at("agent 3 rejoined"));
+    // 12 s at t_s = 0.2 s: 60 ticks per agent; agent 3 misses at most those of its
+    // restart, which takes well under the 6 s of simulated time left after the kill.
+    assert!(s["agent_ticks"].as_u64().unwrap() > 10 * 60 - 30, "{s}");
     assert!(leftovers_of(child.id()).is_empty());
 }
 
-/// Waits until no process has `dir_s` on its command line; panics at `until`.
+/// Waits for `child` to exit; kills it and panics after `guard` (a hang, not slowness).
+fn wait_or_kill(child: &mut std::process::Child, guard: Duration) -> std::process::ExitStatus {
+    let until = Instant::now() + guard;
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        if Instant::now() >= until {
+            let _ = child.kill();
+            panic!("swarm did not exit within {guard:?}: a hang");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Polls until `dir/metrics.csv` has `rows` data rows (a run under way); a hang guard
+/// of 120 s only catches a run that never starts.
+fn wait_for_metrics_rows(dir: &Path, rows: usize) {
+    let until = Instant::now() + Duration::from_secs(120);
+    while std::fs::read_to_string(dir.join("metrics.csv")).map_or(0, |s| s.lines().count()) <= rows
+    {
+        assert!(Instant::now() < until, "the run did not get under way");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Waits until no process has `dir_s` on its command line; `until` is only a hang guard.
 fn assert_no_process_of(dir_s: &str, until: Instant) {
     while !pids_with(&["--run-dir", dir_s]).is_empty() {
         assert!(
@@ -270,7 +317,7 @@ fn killed_supervisor_leaves_nothing_after_swarm_clean() {
     signal(pid, SIGKILL);
     child.wait().unwrap();
     // The world notices its supervisor's death, the agents their parent's.
-    assert_no_process_of(&dir_s, Instant::now() + Duration::from_secs(3));
+    assert_no_process_of(&dir_s, Instant::now() + Duration::from_secs(60));
     let out = swarm_cmd(tmp.path(), &["clean"]).output().unwrap();
     assert!(out.status.success());
     assert!(
@@ -418,9 +465,17 @@ fn a_stalled_agent_times_out_and_the_lockstep_run_goes_on() {
     let dir = tmp.path().join("r");
     let victim = agent_pid(&dir, 5);
     signal(victim, SIGSTOP);
-    std::thread::sleep(Duration::from_millis(1500));
+    // Stalled until the world gives up on it (clock.agent_timeout, 0.5 s wall).
+    let until = Instant::now() + Duration::from_secs(120);
+    while !std::fs::read_to_string(dir.join("events.log"))
+        .unwrap_or_default()
+        .contains("agent 5 timed out")
+    {
+        assert!(Instant::now() < until, "agent 5 never timed out");
+        std::thread::sleep(Duration::from_millis(20));
+    }
     signal(victim, SIGCONT);
-    let until = Instant::now() + Duration::from_secs(10);
+    let until = Instant::now() + Duration::from_secs(120);
     loop {
         let ev = std::fs::read_to_string(dir.join("events.log")).unwrap_or_default();
         if ev.contains("agent 5 rejoined") {
@@ -458,6 +513,10 @@ fn a_thousand_agent_processes_run_60_simulated_seconds() {
             "flocking.arena_size=1000",
             "--set",
             "record.interval=1",
+            // 1 000 processes on 2 cores: the exact tick count below must not depend on
+            // the load (no agent may time out).
+            "--set",
+            "clock.agent_timeout=600",
             "--out",
             "r",
         ],
@@ -480,10 +539,10 @@ fn a_thousand_agent_processes_run_60_simulated_seconds() {
 }
 
 #[test]
-fn a_realtime_run_reports_latency_and_late_ticks() {
+fn a_realtime_run_reports_latency_and_counts_the_lateness_it_was_given() {
     let _g = serial();
     let tmp = scratch();
-    run_ok(
+    let mut child = swarm_cmd(
         tmp.path(),
         &[
             "run",
@@ -492,13 +551,44 @@ fn a_realtime_run_reports_latency_and_late_ticks() {
             "realtime",
             "--set",
             "clock.speed=4",
+            "--set",
+            "clock.agent_timeout=30",
             "--duration",
-            "12",
+            "20",
             "--out",
             "r",
         ],
+    )
+    .spawn()
+    .unwrap();
+    let dir = tmp.path().join("r");
+    let agent = agent_pid(&dir, 2);
+    wait_for_metrics_rows(&dir, 10);
+    // Faults of known size (the sleeps are their durations, not waits for a condition):
+    // agent 2 stopped for 0.4 s wall (1.6 s simulated, 8 of its ticks: its answer comes
+    // after its next tick was due, a late tick, long before the 30 s timeout), then the
+    // world stopped for 0.3 s (it falls behind its clock by about that).
+    signal(agent, SIGSTOP);
+    std::thread::sleep(Duration::from_millis(400));
+    signal(agent, SIGCONT);
+    let dir_s = dir.display().to_string();
+    let world = pids_with(&[" world --run-dir", &dir_s]);
+    assert_eq!(world.len(), 1);
+    signal(world[0], SIGSTOP);
+    std::thread::sleep(Duration::from_millis(300));
+    signal(world[0], SIGCONT);
+    let status = wait_or_kill(&mut child, Duration::from_secs(300));
+    assert!(status.success(), "{status:?}");
+    let s = summary(&dir);
+    assert!(s["late_ticks"].as_u64().unwrap() >= 1, "{s}");
+    assert!(s["pacing"]["behind_steps"].as_u64().unwrap() >= 1, "{s}");
+    let lag = s["pacing"]["max_lag_s"].as_f64().unwrap();
+    // A 0.3 s stop anywhere in a step leaves the next one at least 0.3 s − 2 steps late.
+    assert!(
+        lag >= 0.25,
+        "max_lag_s {lag} after a 0.3 s stop of the world"
     );
-    let s = summary(&tmp.path().join("r"));
+    assert_eq!(s["restarts"], 0);
     assert_eq!(s["engine"], "realtime");
     let l = &s["latency_us"];
     let (p50, p99, max) = (
@@ -508,10 +598,10 @@ fn a_realtime_run_reports_latency_and_late_ticks() {
     );
     assert!(0.0 < p50 && p50 <= p99 && p99 <= max, "{l}");
     assert!(s["late_ticks"].is_u64());
-    // Paced: 12 simulated seconds at speed 4 take about 3 wall seconds.
+    // Paced: 20 simulated seconds at speed 4 take at least 5 wall seconds.
     let wall = s["wall_s"].as_f64().unwrap();
     assert!(
-        wall >= 2.9,
+        wall >= 4.9,
         "a realtime run may not outrun its clock: {wall} s"
     );
     assert!(s["messages"]["delivered"].as_u64().unwrap() > 0);
@@ -522,7 +612,7 @@ fn a_killed_world_stops_the_run_and_keeps_what_was_recorded() {
     let _g = serial();
     let tmp = scratch();
     let (child, pid, dir, dir_s) = start_realtime_run(tmp.path(), Stdio::piped());
-    std::thread::sleep(Duration::from_millis(1500));
+    wait_for_metrics_rows(&dir, 6);
     let world = pids_with(&[" world --run-dir", &dir_s]);
     assert_eq!(world.len(), 1);
     signal(world[0], SIGKILL);
@@ -531,8 +621,8 @@ fn a_killed_world_stops_the_run_and_keeps_what_was_recorded() {
     assert_eq!(out.status.code(), Some(1), "a dead world is a failure");
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("world process died"), "{err}");
-    // Every agent noticed and is gone, well within 2 s.
-    assert_no_process_of(&dir_s, t0 + Duration::from_secs(2));
+    // Every agent noticed and is gone (how fast: docs/RELIABILITY.md).
+    assert_no_process_of(&dir_s, t0 + Duration::from_secs(60));
     assert!(
         leftovers_of(pid).is_empty(),
         "shared memory left: {:?}",
@@ -560,7 +650,7 @@ fn agents_exit_by_themselves_when_world_and_supervisor_die_together() {
     signal(pid, SIGKILL);
     let t0 = Instant::now();
     child.wait().unwrap();
-    assert_no_process_of(&dir_s, t0 + Duration::from_secs(2));
+    assert_no_process_of(&dir_s, t0 + Duration::from_secs(60));
     let out = swarm_cmd(tmp.path(), &["clean"]).output().unwrap();
     assert!(out.status.success());
     assert!(leftovers_of(pid).is_empty(), "{:?}", leftovers_of(pid));

@@ -438,6 +438,10 @@ fn a_lockstep_run_is_byte_identical_with_a_viewer_attached_and_replays() {
             "radio.loss=0.1",
             "--set",
             "clock.jitter=0.02",
+            // A byte-equality check must not depend on how fast a loaded machine
+            // answers: no agent may time out (1 s wall by default).
+            "--set",
+            "clock.agent_timeout=600",
             "--out",
             out,
         ]

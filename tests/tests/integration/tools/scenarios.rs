@@ -58,7 +58,8 @@ fn hover_settles_around_the_target() {
         let v = s.psi_vel_mean.unwrap();
         assert!(v < 0.2, "seed {seed}: <psi_vel> after 120 s = {v} m/s");
         assert_eq!(s.collisions, 0, "seed {seed}");
-        assert!(s.target_reached_s.is_some());
+        // The hover start (a disc of radius r_trg = 6.5 m) is within 2 r_CoM = 24.6 m.
+        assert_eq!(s.target_reached_s, Some(0.0), "seed {seed}");
     }
 }
 
@@ -72,10 +73,10 @@ fn target_tracking_reaches_the_target() {
         cfg.duration = 300.0;
         let s = run(&cfg);
         let t = s.target_reached_s.expect("target reached");
-        assert!(
-            t <= 300.0 && t > 20.0,
-            "seed {seed}: reached at {t} s (100 m at <= 2 m/s takes > 20 s)"
-        );
+        // The farthest start is ~117 m from the target, 92 m outside 2 r_CoM: at most
+        // v_max = 4 m/s that takes 23 s; the paper's Fig. 4 (right) has ~50 s at
+        // C_frict = 20 m², t_del = 1 s, so 120 s catches a flock that barely moves.
+        assert!(t > 20.0 && t < 120.0, "seed {seed}: reached at {t} s");
     }
 }
 
@@ -115,9 +116,19 @@ fn three_dimensional_flocking_runs() {
     let s = engine::run(&cfg, dir.path()).unwrap();
     assert!(s.psi_scal_mean.is_some_and(f64::is_finite));
     let traj = std::fs::read_to_string(dir.path().join("trajectory.csv")).unwrap();
-    let z_moves = traj
-        .lines()
-        .skip(1)
-        .any(|l| l.split(',').nth(4).unwrap().parse::<f64>().unwrap() != 0.0);
-    assert!(z_moves);
+    // The start draws z too, so z being non-zero proves nothing: every agent's z must
+    // have changed between t = 0 and t = 60 s.
+    let z_at = |t: &str| -> Vec<f64> {
+        traj.lines()
+            .skip(1)
+            .filter(|l| l.starts_with(&format!("{t},")))
+            .map(|l| l.split(',').nth(4).unwrap().parse().unwrap())
+            .collect()
+    };
+    let (z0, z1) = (z_at("0.00"), z_at("60.00"));
+    assert_eq!((z0.len(), z1.len()), (10, 10));
+    assert!(
+        z0.iter().zip(&z1).all(|(a, b)| (a - b).abs() > 1e-6),
+        "{z0:?} -> {z1:?}"
+    );
 }
