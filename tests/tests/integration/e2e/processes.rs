@@ -655,3 +655,122 @@ fn agents_exit_by_themselves_when_world_and_supervisor_die_together() {
     assert!(out.status.success());
     assert!(leftovers_of(pid).is_empty(), "{:?}", leftovers_of(pid));
 }
+
+/// Polls (hang guard 120 s) until agent `id` of `dir` runs as a process other than
+/// `old`; returns its pid.
+fn next_agent_pid(dir: &Path, id: u32, old: u32) -> u32 {
+    let dir_s = dir.display().to_string();
+    let needle = format!("--id {id} ");
+    let until = Instant::now() + Duration::from_secs(120);
+    loop {
+        let pids = pids_with(&["agent", "--run-dir", &dir_s, &needle]);
+        if let [p] = pids[..] {
+            if p != old {
+                return p;
+            }
+        }
+        assert!(Instant::now() < until, "agent {id} was not restarted");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// Polls (hang guard 120 s) until `dir/events.log` contains `needle`; returns the log.
+fn wait_for_event(dir: &Path, needle: &str) -> String {
+    let until = Instant::now() + Duration::from_secs(120);
+    loop {
+        let ev = std::fs::read_to_string(dir.join("events.log")).unwrap_or_default();
+        if ev.contains(needle) {
+            return ev;
+        }
+        assert!(Instant::now() < until, "no {needle:?} in events.log:\n{ev}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn an_agent_in_a_crash_loop_is_restarted_five_times_then_left_on_failsafe() {
+    // The supervisor's cap: 5 restarts within 10 s, then the robot stays on failsafe
+    // and the run goes on without it.
+    let _g = serial();
+    let tmp = scratch();
+    let mut child = swarm_cmd(
+        tmp.path(),
+        &["run", "-q", "--mode", "realtime", "--duration", "600", "--out", "r"],
+    )
+    .spawn()
+    .unwrap();
+    let dir = tmp.path().join("r");
+    let mut pid = agent_pid(&dir, 3);
+    for _ in 0..5 {
+        signal(pid, SIGKILL);
+        pid = next_agent_pid(&dir, 3, pid);
+    }
+    signal(pid, SIGKILL);
+    let ev = wait_for_event(&dir, "agent 3 died 5 times within 10 s");
+    assert!(ev.contains("robot stays on failsafe"), "{ev}");
+    assert_eq!(ev.matches("restart agent 3").count(), 5, "{ev}");
+    // No sixth process: nobody runs as agent 3 any more, the others fly on.
+    let dir_s = dir.display().to_string();
+    assert!(pids_with(&["agent", "--run-dir", &dir_s, "--id 3 "]).is_empty());
+    assert_eq!(pids_with(&["agent", "--run-dir", &dir_s]).len(), 9);
+    signal(child.id(), SIGINT);
+    assert_eq!(wait_or_kill(&mut child, Duration::from_secs(120)).code(), Some(130));
+    assert_eq!(summary(&dir)["restarts"], 5);
+}
+
+#[test]
+fn a_world_that_keeps_dying_is_restarted_three_times_then_the_run_stops() {
+    // The world-restart cap: 3 restarts from the resume point, then the run stops,
+    // keeps what was recorded and fails.
+    let _g = serial();
+    let tmp = scratch();
+    let mut child = swarm_cmd(
+        tmp.path(),
+        &[
+            "run",
+            "-q",
+            "--mode",
+            "realtime",
+            "--world-restart",
+            "--duration",
+            "600",
+            "--out",
+            "r",
+        ],
+    )
+    .stderr(Stdio::null())
+    .spawn()
+    .unwrap();
+    let dir = tmp.path().join("r");
+    let dir_s = dir.display().to_string();
+    wait_until_joined(&dir);
+    let mut killed = Vec::new();
+    for round in 0..4 {
+        // A resume point exists once the recorder flushed; wait for the world of this
+        // round (a new pid) to be flying, then kill it.
+        let until = Instant::now() + Duration::from_secs(120);
+        let world = loop {
+            let w = pids_with(&[" world --run-dir", &dir_s]);
+            if let [p] = w[..] {
+                if !killed.contains(&p) && dir.join("resume.json").exists() {
+                    break p;
+                }
+            }
+            assert!(Instant::now() < until, "round {round}: no new world");
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        if round > 0 {
+            wait_for_event(&dir, &format!("(restart {round} of at most 3)"));
+        }
+        wait_for_metrics_rows(&dir, 5 + 10 * round);
+        signal(world, SIGKILL);
+        killed.push(world);
+    }
+    let status = wait_or_kill(&mut child, Duration::from_secs(120));
+    assert_eq!(status.code(), Some(1), "a world that keeps dying fails the run");
+    let ev = std::fs::read_to_string(dir.join("events.log")).unwrap();
+    assert!(ev.contains("the world died 4 times: not restarted again"), "{ev}");
+    assert_eq!(ev.matches("restart world pid=").count(), 3, "{ev}");
+    assert_no_process_of(&dir_s, Instant::now() + Duration::from_secs(60));
+    assert!(leftovers_of(child.id()).is_empty(), "{:?}", leftovers_of(child.id()));
+}
