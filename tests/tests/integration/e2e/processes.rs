@@ -695,7 +695,16 @@ fn an_agent_in_a_crash_loop_is_restarted_five_times_then_left_on_failsafe() {
     let tmp = scratch();
     let mut child = swarm_cmd(
         tmp.path(),
-        &["run", "-q", "--mode", "realtime", "--duration", "600", "--out", "r"],
+        &[
+            "run",
+            "-q",
+            "--mode",
+            "realtime",
+            "--duration",
+            "600",
+            "--out",
+            "r",
+        ],
     )
     .spawn()
     .unwrap();
@@ -714,7 +723,10 @@ fn an_agent_in_a_crash_loop_is_restarted_five_times_then_left_on_failsafe() {
     assert!(pids_with(&["agent", "--run-dir", &dir_s, "--id 3 "]).is_empty());
     assert_eq!(pids_with(&["agent", "--run-dir", &dir_s]).len(), 9);
     signal(child.id(), SIGINT);
-    assert_eq!(wait_or_kill(&mut child, Duration::from_secs(120)).code(), Some(130));
+    assert_eq!(
+        wait_or_kill(&mut child, Duration::from_secs(120)).code(),
+        Some(130)
+    );
     assert_eq!(summary(&dir)["restarts"], 5);
 }
 
@@ -767,10 +779,57 @@ fn a_world_that_keeps_dying_is_restarted_three_times_then_the_run_stops() {
         killed.push(world);
     }
     let status = wait_or_kill(&mut child, Duration::from_secs(120));
-    assert_eq!(status.code(), Some(1), "a world that keeps dying fails the run");
+    assert_eq!(
+        status.code(),
+        Some(1),
+        "a world that keeps dying fails the run"
+    );
     let ev = std::fs::read_to_string(dir.join("events.log")).unwrap();
-    assert!(ev.contains("the world died 4 times: not restarted again"), "{ev}");
+    assert!(
+        ev.contains("the world died 4 times: not restarted again"),
+        "{ev}"
+    );
     assert_eq!(ev.matches("restart world pid=").count(), 3, "{ev}");
     assert_no_process_of(&dir_s, Instant::now() + Duration::from_secs(60));
-    assert!(leftovers_of(child.id()).is_empty(), "{:?}", leftovers_of(child.id()));
+    assert!(
+        leftovers_of(child.id()).is_empty(),
+        "{:?}",
+        leftovers_of(child.id())
+    );
+}
+
+#[test]
+fn swarm_clean_leaves_a_live_run_alone() {
+    let _g = serial();
+    let tmp = scratch();
+    let (mut child, pid, dir, dir_s) = start_realtime_run(tmp.path(), Stdio::null());
+    wait_for_metrics_rows(&dir, 5);
+    let before = leftovers_of(pid);
+    assert!(!before.is_empty(), "a live run has its shared memory");
+    let out = swarm_cmd(tmp.path(), &["clean"]).output().unwrap();
+    assert!(out.status.success());
+    // (Stale runs of other tests may be removed; what matters is this one.) Nothing of
+    // the live run went: every file is still there, every process runs,
+    // and it goes on recording.
+    let after = leftovers_of(pid);
+    assert!(
+        before.iter().all(|f| after.contains(f)),
+        "removed: {before:?} -> {after:?}"
+    );
+    assert_eq!(
+        pids_with(&["--run-dir", &dir_s]).len(),
+        11,
+        "world + 10 agents"
+    );
+    let rows = std::fs::read_to_string(dir.join("metrics.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    wait_for_metrics_rows(&dir, rows + 5);
+    signal(pid, SIGINT);
+    assert_eq!(
+        wait_or_kill(&mut child, Duration::from_secs(120)).code(),
+        Some(130)
+    );
+    assert_eq!(summary(&dir)["status"], "interrupted");
 }
