@@ -8,6 +8,7 @@
 //! | `metrics.csv` (`t,psi_scal,psi_vel,min_dist,mean_nn_dist,collisions`) | [`metrics`] |
 //! | `aoi.csv` (`age_s,count`) | [`aoi`] |
 //! | `summary.json` and the list of summary metrics a sweep tabulates | [`summary`] |
+//! | `sweep.csv`, `sweep-summary.csv` | [`sweep`] |
 //!
 //! Numbers are written in Rust's shortest round-trip form and times to the precision of
 //! `clock.dt` ([`TimeFormat`]), so equal runs give byte-identical files and reading a
@@ -22,6 +23,7 @@ pub mod files;
 pub mod metrics;
 mod rows;
 pub mod summary;
+pub mod sweep;
 mod time;
 pub mod trajectory;
 

@@ -24,28 +24,6 @@ pub(super) fn fields(line: &str) -> Vec<&str> {
         .collect()
 }
 
-/// The fields of one CSV line with RFC 4180 quoting (a varied value such as
-/// `[100,0,0]` is written quoted, and `""` inside quotes is one `"`).
-pub(super) fn quoted_fields(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut quoted = false;
-    let mut chars = line.trim_end_matches(['\r', '\n']).chars().peekable();
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut cur).trim().to_string()),
-            _ => cur.push(c),
-        }
-    }
-    out.push(cur.trim().to_string());
-    out
-}
-
 /// An optional number: an empty field is `None`, as is a non-finite one.
 pub(super) fn opt_num(f: &str) -> std::result::Result<Option<f64>, ()> {
     if f.is_empty() {
@@ -53,14 +31,4 @@ pub(super) fn opt_num(f: &str) -> std::result::Result<Option<f64>, ()> {
     }
     let v: f64 = f.parse().map_err(|_| ())?;
     Ok(v.is_finite().then_some(v))
-}
-
-pub(super) fn column(header: &[&str], name: &str, path: &Path) -> Result<usize> {
-    header.iter().position(|h| *h == name).ok_or_else(|| {
-        SwarmError::BadInput(format!(
-            "{}: no column `{name}` in the header `{}`",
-            path.display(),
-            header.join(",")
-        ))
-    })
 }

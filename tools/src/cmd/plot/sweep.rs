@@ -5,13 +5,13 @@
 //! Not for: running the sweep (see `cmd::sweep`).
 
 use super::figure::{along, font, legend, page, s, tick, write_figure, Chart, Drawn, Figure};
-use super::read::{column, input, opt_num, quoted_fields, read_text};
+use super::read::input;
 use super::style::{colour, min_max, num, pad};
 use crate::error::{Result, SwarmError};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use swarm_rundir::sweep::{SweepSummary, SweepSummaryRow};
 
 /// Pixel size of each sweep figure `<metric>.png`.
 pub const SWEEP_SIZE: (u32, u32) = (1100, 750);
@@ -80,62 +80,16 @@ fn key_value(key: &str, value: &str) -> String {
     }
 }
 
-/// sweep-summary.csv: the varied keys, and per row their values and the metric fields.
-struct Summary {
-    keys: Vec<String>,
-    rows: Vec<SummaryRow>,
+/// `sweep-summary.csv` as `swarm_rundir` reads it.
+type Summary = SweepSummary;
+type SummaryRow = SweepSummaryRow;
+
+/// The distinct values of a key of the summary.
+trait Distinct {
+    fn distinct(&self, k: usize) -> Vec<String>;
 }
 
-struct SummaryRow {
-    values: Vec<String>,
-    nums: BTreeMap<String, Option<f64>>,
-}
-
-impl Summary {
-    fn read(path: &Path) -> Result<Summary> {
-        let text = read_text(path)?;
-        let mut lines = text.lines().filter(|l| !l.trim().is_empty());
-        let Some(h) = lines.next() else {
-            return input(format!(
-                "{}: empty file, expected a header naming the varied keys, then runs,failed,…",
-                path.display()
-            ));
-        };
-        let header_owned = quoted_fields(h);
-        let header: Vec<&str> = header_owned.iter().map(|f| f.as_str()).collect();
-        let runs = column(&header, "runs", path)?;
-        let keys: Vec<String> = header[..runs].iter().map(|k| k.to_string()).collect();
-        let mut rows = Vec::new();
-        for (k, line) in lines.enumerate() {
-            let f = quoted_fields(line);
-            if f.len() != header.len() {
-                return input(format!(
-                    "{}: line {} has {} fields, the header has {}",
-                    path.display(),
-                    k + 2,
-                    f.len(),
-                    header.len()
-                ));
-            }
-            let mut nums = BTreeMap::new();
-            for (name, v) in header.iter().zip(&f).skip(runs) {
-                let x = opt_num(v).map_err(|_| {
-                    SwarmError::BadInput(format!(
-                        "{}: line {}: `{name}` = `{v}` is not a number",
-                        path.display(),
-                        k + 2
-                    ))
-                })?;
-                nums.insert(name.to_string(), x);
-            }
-            rows.push(SummaryRow {
-                values: f[..runs].iter().map(|v| v.to_string()).collect(),
-                nums,
-            });
-        }
-        Ok(Summary { keys, rows })
-    }
-
+impl Distinct for SweepSummary {
     /// The distinct values of key `k`, in numeric order when all are numbers.
     fn distinct(&self, k: usize) -> Vec<String> {
         let mut v: Vec<String> = Vec::new();
@@ -187,7 +141,7 @@ pub(super) fn sweep_figures(
 
 /// `sweep-summary.csv`, with at least one varied key and one grid point.
 fn read_summary(path: &Path) -> Result<Summary> {
-    let sum = Summary::read(path)?;
+    let sum = Summary::read(path).map_err(|e| SwarmError::BadInput(e.to_string()))?;
     if sum.keys.is_empty() {
         return input(format!(
             "{}: no varied key (no column before `runs`): nothing to plot against",

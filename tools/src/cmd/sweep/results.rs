@@ -7,8 +7,8 @@
 use super::execute::Outcome;
 use super::plan::Plan;
 use crate::error::{Result, SwarmError};
-use anyhow::Context;
 use std::path::Path;
+use swarm_rundir::sweep::{self, runs_header, summary_header};
 use swarm_rundir::METRICS;
 
 fn opt(x: Option<f64>) -> String {
@@ -27,61 +27,10 @@ fn mean_std(xs: &[f64]) -> (Option<f64>, Option<f64>) {
     (Some(mean), std)
 }
 
-/// The header of `sweep.csv` for these varied keys.
-pub fn runs_header(keys: &[String]) -> Vec<String> {
-    let mut h: Vec<String> = keys.to_vec();
-    h.extend(
-        [
-            "seed",
-            "status",
-            "error",
-            "psi_scal_mean",
-            "psi_vel_mean",
-            "mean_nn_dist_mean",
-            "min_dist_min",
-            "collisions",
-            "target_reached_s",
-            "sim_s",
-            "wall_s",
-            "psi_scal_flocking_mean",
-            "psi_vel_flocking_mean",
-            "aoi_mean_s",
-            "aoi_p99_s",
-        ]
-        .map(String::from),
-    );
-    h
-}
-
-/// The header of `sweep-summary.csv` for these varied keys.
-pub fn summary_header(keys: &[String]) -> Vec<String> {
-    let mut h: Vec<String> = keys.to_vec();
-    h.push("runs".into());
-    h.push("failed".into());
-    for m in METRICS.map(|m| m.key) {
-        h.push(format!("{m}_mean"));
-        h.push(format!("{m}_std"));
-    }
-    h
-}
-
-/// Writes a CSV through a temporary file, so that a reader never sees half of it.
+/// Writes a table through a temporary file (`swarm_rundir::sweep::write_table`).
 fn write_csv(path: &Path, header: &[String], rows: &[Vec<String>]) -> Result<()> {
-    let tmp = path.with_extension("csv.tmp");
-    let write = || -> anyhow::Result<()> {
-        let mut w = csv::Writer::from_path(&tmp)?;
-        w.write_record(header)?;
-        for r in rows {
-            w.write_record(r)?;
-        }
-        w.flush()?;
-        drop(w);
-        std::fs::rename(&tmp, path)?;
-        Ok(())
-    };
-    write()
-        .with_context(|| format!("cannot write {}", path.display()))
-        .map_err(SwarmError::Failed)
+    sweep::write_table(path, header, rows)
+        .map_err(|e| SwarmError::Failed(anyhow::anyhow!("cannot write {e}")))
 }
 
 /// Writes `sweep.csv` and `sweep-summary.csv` of `plan` from the outcomes of its runs

@@ -1,0 +1,187 @@
+//! The two tables of a sweep directory: `sweep.csv`, one row per finished run (the
+//! varied keys, then [`RUN_COLUMNS`]), and `sweep-summary.csv`, one row per grid point
+//! (the varied keys, `runs`, `failed`, then `<metric>_mean` and `<metric>_std` for each
+//! of [`METRICS`](crate::METRICS)). Both are written through a temporary file renamed
+//! over the old one, so that a reader never sees half of a table.
+//! Not for: what goes in the rows (the sweep command computes them).
+
+use crate::error::RunDirError;
+use crate::summary::METRICS;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The columns of `sweep.csv` after the varied keys.
+pub const RUN_COLUMNS: [&str; 15] = [
+    "seed",
+    "status",
+    "error",
+    "psi_scal_mean",
+    "psi_vel_mean",
+    "mean_nn_dist_mean",
+    "min_dist_min",
+    "collisions",
+    "target_reached_s",
+    "sim_s",
+    "wall_s",
+    "psi_scal_flocking_mean",
+    "psi_vel_flocking_mean",
+    "aoi_mean_s",
+    "aoi_p99_s",
+];
+
+/// The header of `sweep.csv` for these varied keys.
+pub fn runs_header(keys: &[String]) -> Vec<String> {
+    let mut h: Vec<String> = keys.to_vec();
+    h.extend(RUN_COLUMNS.map(String::from));
+    h
+}
+
+/// The header of `sweep-summary.csv` for these varied keys.
+pub fn summary_header(keys: &[String]) -> Vec<String> {
+    let mut h: Vec<String> = keys.to_vec();
+    h.push("runs".into());
+    h.push("failed".into());
+    for m in METRICS.map(|m| m.key) {
+        h.push(format!("{m}_mean"));
+        h.push(format!("{m}_std"));
+    }
+    h
+}
+
+/// Writes a table (either of the two) through `<path>.tmp`, renamed over `path`.
+pub fn write_table(
+    path: &Path,
+    header: &[String],
+    rows: &[Vec<String>],
+) -> Result<(), RunDirError> {
+    let tmp = path.with_extension("csv.tmp");
+    let fail = |e: csv::Error| RunDirError::Io {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(e),
+    };
+    let mut w = csv::Writer::from_path(&tmp).map_err(fail)?;
+    w.write_record(header).map_err(fail)?;
+    for r in rows {
+        w.write_record(r).map_err(fail)?;
+    }
+    w.flush().map_err(RunDirError::io(path))?;
+    drop(w);
+    std::fs::rename(&tmp, path).map_err(RunDirError::io(path))
+}
+
+/// `sweep-summary.csv` read back: the varied keys, and per grid point their values and
+/// every other column as a number (`None` where empty).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepSummary {
+    pub keys: Vec<String>,
+    pub rows: Vec<SweepSummaryRow>,
+}
+
+/// One grid point of `sweep-summary.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepSummaryRow {
+    /// The values of the varied keys, as written.
+    pub values: Vec<String>,
+    /// `runs`, `failed` and the metric columns by name (`None` where empty or not finite).
+    pub nums: BTreeMap<String, Option<f64>>,
+}
+
+impl SweepSummary {
+    /// Reads `path`. The varied keys are the columns before `runs`.
+    pub fn read(path: &Path) -> Result<SweepSummary, RunDirError> {
+        let bad = |line: usize, what: String| RunDirError::Row {
+            path: path.to_path_buf(),
+            line,
+            what,
+        };
+        let mut r = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .from_path(path)
+            .map_err(|e| bad(1, e.to_string()))?;
+        let header: Vec<String> = r
+            .headers()
+            .map_err(|e| bad(1, e.to_string()))?
+            .iter()
+            .map(String::from)
+            .collect();
+        let runs = header
+            .iter()
+            .position(|h| h == "runs")
+            .ok_or_else(|| RunDirError::Header {
+                path: path.to_path_buf(),
+                found: header.join(","),
+                expected: "the varied keys, then runs,failed,<metric>_mean,<metric>_std,...",
+            })?;
+        let mut rows = Vec::new();
+        for (k, rec) in r.records().enumerate() {
+            let line = k + 2;
+            let rec = rec.map_err(|e| bad(line, e.to_string()))?;
+            let mut nums = BTreeMap::new();
+            for (name, v) in header.iter().zip(rec.iter()).skip(runs) {
+                let x = if v.is_empty() {
+                    None
+                } else {
+                    let x = v
+                        .parse::<f64>()
+                        .map_err(|_| bad(line, format!("`{name}` = `{v}` is not a number")))?;
+                    x.is_finite().then_some(x)
+                };
+                nums.insert(name.clone(), x);
+            }
+            rows.push(SweepSummaryRow {
+                values: rec.iter().take(runs).map(String::from).collect(),
+                nums,
+            });
+        }
+        Ok(SweepSummary {
+            keys: header[..runs].to_vec(),
+            rows,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_summary_table_written_reads_back_with_its_keys_and_empty_fields() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("sweep-summary.csv");
+        let keys = vec!["flocking.friction".to_string(), "clock.phase".to_string()];
+        let header = summary_header(&keys);
+        assert_eq!(header.len(), 2 + 2 + 2 * METRICS.len());
+        assert_eq!(&header[2..5], ["runs", "failed", "psi_scal_mean_mean"]);
+        let mut row = vec!["20".to_string(), "a,b".to_string(), "3".into(), "1".into()];
+        row.extend((0..2 * METRICS.len()).map(|i| {
+            if i == 1 {
+                String::new()
+            } else {
+                format!("{}", i as f64 / 3.0)
+            }
+        }));
+        write_table(&path, &header, std::slice::from_ref(&row)).unwrap();
+        assert!(!dir.path().join("sweep-summary.csv.tmp").exists());
+        let s = SweepSummary::read(&path).unwrap();
+        assert_eq!(s.keys, keys);
+        assert_eq!(s.rows[0].values, ["20", "a,b"]);
+        assert_eq!(s.rows[0].nums["runs"], Some(3.0));
+        assert_eq!(s.rows[0].nums["psi_scal_mean_std"], None);
+        assert_eq!(s.rows[0].nums["psi_vel_mean_mean"], Some(2.0 / 3.0));
+        std::fs::write(&path, "a,b\n1,2\n").unwrap();
+        assert!(matches!(
+            SweepSummary::read(&path),
+            Err(RunDirError::Header { .. })
+        ));
+        std::fs::write(&path, "k,runs\n1,x\n").unwrap();
+        let e = SweepSummary::read(&path).unwrap_err().to_string();
+        assert!(e.contains("line 2") && e.contains("`runs` = `x`"), "{e}");
+    }
+
+    #[test]
+    fn the_runs_table_has_the_varied_keys_then_its_columns() {
+        let h = runs_header(&["agents".to_string()]);
+        assert_eq!(h[0], "agents");
+        assert_eq!(h[1..], RUN_COLUMNS.map(String::from));
+    }
+}
