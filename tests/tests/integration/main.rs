@@ -4,8 +4,9 @@
 //! The tests that start processes or need the machine quiet hold
 //! `swarm_e2e::serial::serial()` for their whole length, so they run one at a time across
 //! all modules; the tests that only compute in this process run in parallel. The `e2e`
-//! tests run the release `swarm` executable: `cargo build --release` first (the README's
-//! test command does).
+//! tests and the command tests of `tools::sweep` run the release `swarm` executable
+//! (`swarm_e2e::run::swarm_bin`): `cargo build --release` first, as the README's test
+//! command does.
 
 /// The agent's equations and `Agent::on_sense`.
 mod agent {
