@@ -5,10 +5,5 @@
 include!("../tools/source_id.rs");
 
 fn main() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let (id, watch) = source_id(&root);
-    for p in watch {
-        println!("cargo:rerun-if-changed={}", p.display());
-    }
-    println!("cargo:rustc-env=SWARM_SOURCE_ID={id}");
+    emit_source_id(env!("CARGO_MANIFEST_DIR"));
 }

@@ -58,3 +58,14 @@ fn source_id(root: &std::path::Path) -> (String, Vec<std::path::PathBuf>) {
     watch.push(root.join("Cargo.lock"));
     (format!("{h:016x}"), watch)
 }
+
+/// The build script's work: the source id of the workspace at `manifest_dir/..` as the
+/// compile-time variable `SWARM_SOURCE_ID`, recomputed when any source changes.
+fn emit_source_id(manifest_dir: &str) {
+    let root = std::path::Path::new(manifest_dir).join("..");
+    let (id, watch) = source_id(&root);
+    for p in watch {
+        println!("cargo:rerun-if-changed={}", p.display());
+    }
+    println!("cargo:rustc-env=SWARM_SOURCE_ID={id}");
+}
