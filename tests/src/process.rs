@@ -1,8 +1,11 @@
-//! The processes of the tests' runs: finding them by command line, signalling them, and
-//! the shared memory they leave.
+//! The processes of the tests' runs: starting a realtime run, finding processes by
+//! command line, signalling them, waiting for conditions with hang guards only, and the
+//! shared memory they leave.
 
-use crate::run::{wait_until_joined, NAMESPACE};
-use std::path::Path;
+use crate::run::{swarm_cmd, wait_until_joined, NAMESPACE};
+use std::path::{Path, PathBuf};
+use std::process::Stdio;
+use std::time::{Duration, Instant};
 
 pub use libc::{SIGCONT, SIGINT, SIGKILL, SIGSTOP, SIGTERM};
 
@@ -59,4 +62,102 @@ pub fn agent_pid(dir: &Path, id: u32) -> u32 {
     let pids = pids_with(&["agent", "--run-dir", &dir_s, &needle]);
     assert_eq!(pids.len(), 1, "agent {id} of {dir_s}: pids {pids:?}");
     pids[0]
+}
+
+/// Waits for `child` to exit; kills it and panics after `guard` (a hang, not slowness).
+pub fn wait_or_kill(child: &mut std::process::Child, guard: Duration) -> std::process::ExitStatus {
+    let until = Instant::now() + guard;
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        if Instant::now() >= until {
+            let _ = child.kill();
+            panic!("swarm did not exit within {guard:?}: a hang");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Polls until `dir/metrics.csv` has `rows` data rows (a run under way); a hang guard
+/// of 120 s only catches a run that never starts.
+pub fn wait_for_metrics_rows(dir: &Path, rows: usize) {
+    let until = Instant::now() + Duration::from_secs(120);
+    while std::fs::read_to_string(dir.join("metrics.csv")).map_or(0, |s| s.lines().count()) <= rows
+    {
+        assert!(Instant::now() < until, "the run did not get under way");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Waits until no process has `dir_s` on its command line; `until` is only a hang guard.
+pub fn assert_no_process_of(dir_s: &str, until: Instant) {
+    while !pids_with(&["--run-dir", dir_s]).is_empty() {
+        assert!(
+            Instant::now() < until,
+            "orphans: {:?}",
+            pids_with(&["--run-dir", dir_s])
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Starts a 120 s realtime run in `tmp/r` and waits until every agent joined; returns
+/// the supervisor, its pid, the run directory and that directory as a string.
+pub fn start_realtime_run(
+    tmp: &Path,
+    stderr: Stdio,
+) -> (std::process::Child, u32, PathBuf, String) {
+    let child = swarm_cmd(
+        tmp,
+        &[
+            "run",
+            "-q",
+            "--mode",
+            "realtime",
+            "--duration",
+            "120",
+            "--out",
+            "r",
+        ],
+    )
+    .stderr(stderr)
+    .spawn()
+    .unwrap();
+    let pid = child.id();
+    let dir = tmp.join("r");
+    let dir_s = dir.display().to_string();
+    wait_until_joined(&dir);
+    (child, pid, dir, dir_s)
+}
+
+/// Polls (hang guard 120 s) until agent `id` of `dir` runs as a process other than
+/// `old`; returns its pid.
+pub fn next_agent_pid(dir: &Path, id: u32, old: u32) -> u32 {
+    let dir_s = dir.display().to_string();
+    let needle = format!("--id {id} ");
+    let until = Instant::now() + Duration::from_secs(120);
+    loop {
+        let pids = pids_with(&["agent", "--run-dir", &dir_s, &needle]);
+        if let [p] = pids[..] {
+            if p != old {
+                return p;
+            }
+        }
+        assert!(Instant::now() < until, "agent {id} was not restarted");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// Polls (hang guard 120 s) until `dir/events.log` contains `needle`; returns the log.
+pub fn wait_for_event(dir: &Path, needle: &str) -> String {
+    let until = Instant::now() + Duration::from_secs(120);
+    loop {
+        let ev = std::fs::read_to_string(dir.join("events.log")).unwrap_or_default();
+        if ev.contains(needle) {
+            return ev;
+        }
+        assert!(Instant::now() < until, "no {needle:?} in events.log:\n{ev}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
 }

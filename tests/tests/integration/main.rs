@@ -36,5 +36,6 @@ mod e2e {
     mod intruder;
     mod processes;
     mod soak;
+    mod supervision;
     mod view;
 }
