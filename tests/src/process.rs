@@ -2,7 +2,7 @@
 //! command line, signalling them, waiting for conditions with hang guards only, and the
 //! shared memory they leave.
 
-use crate::run::{swarm_cmd, wait_until_joined, NAMESPACE};
+use crate::run::{poll, swarm_cmd, wait_until_joined, NAMESPACE};
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
 use std::time::{Duration, Instant};
@@ -79,27 +79,13 @@ pub fn wait_or_kill(child: &mut std::process::Child, guard: Duration) -> std::pr
     }
 }
 
-/// Polls until `dir/metrics.csv` has `rows` data rows (a run under way); a hang guard
-/// of 120 s only catches a run that never starts.
-pub fn wait_for_metrics_rows(dir: &Path, rows: usize) {
-    let until = Instant::now() + Duration::from_secs(120);
-    while std::fs::read_to_string(dir.join("metrics.csv")).map_or(0, |s| s.lines().count()) <= rows
-    {
-        assert!(Instant::now() < until, "the run did not get under way");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
 /// Waits until no process has `dir_s` on its command line; `until` is only a hang guard.
 pub fn assert_no_process_of(dir_s: &str, until: Instant) {
-    while !pids_with(&["--run-dir", dir_s]).is_empty() {
-        assert!(
-            Instant::now() < until,
-            "orphans: {:?}",
-            pids_with(&["--run-dir", dir_s])
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    poll(
+        until.saturating_duration_since(Instant::now()),
+        || format!("orphans: {:?}", pids_with(&["--run-dir", dir_s])),
+        || pids_with(&["--run-dir", dir_s]).is_empty().then_some(()),
+    )
 }
 
 /// Starts a 120 s realtime run in `tmp/r` and waits until every agent joined; returns
@@ -136,28 +122,12 @@ pub fn start_realtime_run(
 pub fn next_agent_pid(dir: &Path, id: u32, old: u32) -> u32 {
     let dir_s = dir.display().to_string();
     let needle = format!("--id {id} ");
-    let until = Instant::now() + Duration::from_secs(120);
-    loop {
-        let pids = pids_with(&["agent", "--run-dir", &dir_s, &needle]);
-        if let [p] = pids[..] {
-            if p != old {
-                return p;
-            }
-        }
-        assert!(Instant::now() < until, "agent {id} was not restarted");
-        std::thread::sleep(Duration::from_millis(10));
-    }
-}
-
-/// Polls (hang guard 120 s) until `dir/events.log` contains `needle`; returns the log.
-pub fn wait_for_event(dir: &Path, needle: &str) -> String {
-    let until = Instant::now() + Duration::from_secs(120);
-    loop {
-        let ev = std::fs::read_to_string(dir.join("events.log")).unwrap_or_default();
-        if ev.contains(needle) {
-            return ev;
-        }
-        assert!(Instant::now() < until, "no {needle:?} in events.log:\n{ev}");
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    poll(
+        Duration::from_secs(120),
+        || format!("agent {id} was not restarted"),
+        || match pids_with(&["agent", "--run-dir", &dir_s, &needle])[..] {
+            [p] if p != old => Some(p),
+            _ => None,
+        },
+    )
 }

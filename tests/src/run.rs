@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use std::time::{Duration, Instant};
 
 /// The `swarm` executable under test: `$SWARM_BIN`, else `target/release/swarm` next to
 /// the test executable's profile directory. Without `$SWARM_BIN` it must have been built
@@ -91,15 +92,46 @@ pub fn scratch() -> tempfile::TempDir {
         .expect("temp dir")
 }
 
-/// Waits (up to 20 s) until the run in `dir` has every agent joined; panics otherwise.
-pub fn wait_until_joined(dir: &Path) {
-    let until = std::time::Instant::now() + std::time::Duration::from_secs(20);
-    while !std::fs::read_to_string(dir.join("events.log")).is_ok_and(|s| s.contains("joined")) {
-        assert!(
-            std::time::Instant::now() < until,
-            "the run in {} did not start",
-            dir.display()
-        );
-        std::thread::sleep(std::time::Duration::from_millis(50));
+/// Polls `ready` every 20 ms until it gives a value and returns it; after `guard`
+/// panics with `what()`. The guard only catches a hang: it is never a speed bound.
+pub fn poll<T>(
+    guard: Duration,
+    what: impl Fn() -> String,
+    mut ready: impl FnMut() -> Option<T>,
+) -> T {
+    let until = Instant::now() + guard;
+    loop {
+        if let Some(v) = ready() {
+            return v;
+        }
+        assert!(Instant::now() < until, "{}", what());
+        std::thread::sleep(Duration::from_millis(20));
     }
+}
+
+/// Waits (hang guard 120 s) until `dir/events.log` contains `needle`; returns the log.
+pub fn wait_for_event(dir: &Path, needle: &str) -> String {
+    let log = || std::fs::read_to_string(dir.join("events.log")).unwrap_or_default();
+    poll(
+        Duration::from_secs(120),
+        || format!("no {needle:?} in {}/events.log:\n{}", dir.display(), log()),
+        || Some(log()).filter(|ev| ev.contains(needle)),
+    )
+}
+
+/// Waits until the run in `dir` has started (every agent joined).
+pub fn wait_until_joined(dir: &Path) {
+    wait_for_event(dir, "joined");
+}
+
+/// Waits (hang guard 120 s) until `dir/metrics.csv` has more than `rows` lines, header
+/// included: a run under way.
+pub fn wait_for_metrics_rows(dir: &Path, rows: usize) {
+    let lines =
+        || std::fs::read_to_string(dir.join("metrics.csv")).map_or(0, |s| s.lines().count());
+    poll(
+        Duration::from_secs(120),
+        || format!("the run in {} did not get under way", dir.display()),
+        || (lines() > rows).then_some(()),
+    )
 }

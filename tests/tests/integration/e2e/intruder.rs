@@ -127,13 +127,9 @@ fn an_intruder_is_refused_at_every_door_and_changes_nothing() {
     }
     // The supervisor removed its files before it exited; poll only to ride out a slow
     // file system, with a cap that catches a leak.
-    let until = std::time::Instant::now() + Duration::from_secs(30);
-    while !leftovers_of(supervisor).is_empty() && std::time::Instant::now() < until {
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    assert!(
-        leftovers_of(supervisor).is_empty(),
-        "{:?}",
-        leftovers_of(supervisor)
+    swarm_e2e::run::poll(
+        Duration::from_secs(30),
+        || format!("{:?}", leftovers_of(supervisor)),
+        || leftovers_of(supervisor).is_empty().then_some(()),
     );
 }

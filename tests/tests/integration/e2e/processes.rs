@@ -6,9 +6,11 @@ use std::process::Stdio;
 use std::time::{Duration, Instant};
 use swarm_e2e::process::{
     agent_pid, assert_no_process_of, leftovers_of, pids_with, signal, start_realtime_run,
-    wait_for_metrics_rows, wait_or_kill, SIGCONT, SIGINT, SIGKILL, SIGSTOP,
+    wait_or_kill, SIGCONT, SIGINT, SIGKILL, SIGSTOP,
 };
-use swarm_e2e::run::{read, run_ok, scratch, summary, swarm_cmd};
+use swarm_e2e::run::{
+    read, run_ok, scratch, summary, swarm_cmd, wait_for_event, wait_for_metrics_rows,
+};
 use swarm_e2e::serial::serial;
 
 /// The asynchrony and noise settings of the determinism tests: random phases, clock
@@ -403,14 +405,7 @@ fn a_stalled_agent_times_out_and_the_lockstep_run_goes_on() {
     let victim = agent_pid(&dir, 5);
     signal(victim, SIGSTOP);
     // Stalled until the world gives up on it (clock.agent_timeout, 0.5 s wall).
-    let until = Instant::now() + Duration::from_secs(120);
-    while !std::fs::read_to_string(dir.join("events.log"))
-        .unwrap_or_default()
-        .contains("agent 5 timed out")
-    {
-        assert!(Instant::now() < until, "agent 5 never timed out");
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    wait_for_event(&dir, "agent 5 timed out");
     signal(victim, SIGCONT);
     let until = Instant::now() + Duration::from_secs(120);
     loop {

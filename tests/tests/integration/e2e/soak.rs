@@ -308,7 +308,8 @@ fn hog_processes_compete_for_every_core_and_are_gone_after_the_soak() {
 
 #[test]
 fn ctrl_c_during_a_soak_gives_the_verdict_interrupted_and_stops_the_hogs() {
-    use std::time::{Duration, Instant};
+    use std::time::Duration;
+    use swarm_e2e::run::poll;
     let _g = serial();
     let tmp = scratch();
     let out = tmp.path().join("soak");
@@ -333,34 +334,31 @@ fn ctrl_c_during_a_soak_gives_the_verdict_interrupted_and_stops_the_hogs() {
     .unwrap();
     // Under way: two samples taken and every hog started.
     let cores = std::thread::available_parallelism().unwrap().get();
-    let until = Instant::now() + Duration::from_secs(120);
-    let hogs: Vec<u32> = loop {
-        let ev = std::fs::read_to_string(out.join("events.log")).unwrap_or_default();
-        let rows = std::fs::read_to_string(out.join("soak.csv")).map_or(0, |s| s.lines().count());
-        let hogs: Vec<u32> = ev
-            .lines()
-            .filter_map(|l| l.split("fault: hog process pid=").nth(1))
-            .map(|p| p.split_whitespace().next().unwrap().parse().unwrap())
-            .collect();
-        if hogs.len() == cores && rows >= 3 {
-            break hogs;
-        }
-        assert!(Instant::now() < until, "the soak did not get under way");
-        std::thread::sleep(Duration::from_millis(50));
-    };
+    let hogs: Vec<u32> = poll(
+        Duration::from_secs(120),
+        || "the soak did not get under way".to_string(),
+        || {
+            let ev = std::fs::read_to_string(out.join("events.log")).unwrap_or_default();
+            let rows =
+                std::fs::read_to_string(out.join("soak.csv")).map_or(0, |s| s.lines().count());
+            let hogs: Vec<u32> = ev
+                .lines()
+                .filter_map(|l| l.split("fault: hog process pid=").nth(1))
+                .map(|p| p.split_whitespace().next().unwrap().parse().unwrap())
+                .collect();
+            (hogs.len() == cores && rows >= 3).then_some(hogs)
+        },
+    );
     for &h in &hogs {
         assert!(Path::new(&format!("/proc/{h}")).exists(), "hog {h} running");
     }
     // SAFETY: signalling our own child.
     unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
-    let until = Instant::now() + Duration::from_secs(120);
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        assert!(Instant::now() < until, "the soak did not stop: a hang");
-        std::thread::sleep(Duration::from_millis(20));
-    };
+    let status = poll(
+        Duration::from_secs(120),
+        || "the soak did not stop: a hang".to_string(),
+        || child.try_wait().unwrap(),
+    );
     assert_eq!(status.code(), Some(130));
     let v = json(&out, "soak.json");
     assert_eq!(v["status"], "interrupted", "{v}");

@@ -5,9 +5,11 @@ use std::process::Stdio;
 use std::time::{Duration, Instant};
 use swarm_e2e::process::{
     agent_pid, assert_no_process_of, leftovers_of, next_agent_pid, pids_with, signal,
-    start_realtime_run, wait_for_event, wait_for_metrics_rows, wait_or_kill, SIGINT, SIGKILL,
+    start_realtime_run, wait_or_kill, SIGINT, SIGKILL,
 };
-use swarm_e2e::run::{scratch, summary, swarm_cmd, wait_until_joined};
+use swarm_e2e::run::{
+    poll, scratch, summary, swarm_cmd, wait_for_event, wait_for_metrics_rows, wait_until_joined,
+};
 use swarm_e2e::serial::serial;
 
 #[test]
@@ -83,17 +85,14 @@ fn a_world_that_keeps_dying_is_restarted_three_times_then_the_run_stops() {
     for round in 0..4 {
         // A resume point exists once the recorder flushed; wait for the world of this
         // round (a new pid) to be flying, then kill it.
-        let until = Instant::now() + Duration::from_secs(120);
-        let world = loop {
-            let w = pids_with(&[" world --run-dir", &dir_s]);
-            if let [p] = w[..] {
-                if !killed.contains(&p) && dir.join("resume.json").exists() {
-                    break p;
-                }
-            }
-            assert!(Instant::now() < until, "round {round}: no new world");
-            std::thread::sleep(Duration::from_millis(20));
-        };
+        let world = poll(
+            Duration::from_secs(120),
+            || format!("round {round}: no new world"),
+            || match pids_with(&[" world --run-dir", &dir_s])[..] {
+                [p] if !killed.contains(&p) && dir.join("resume.json").exists() => Some(p),
+                _ => None,
+            },
+        );
         if round > 0 {
             wait_for_event(&dir, &format!("(restart {round} of at most 3)"));
         }
