@@ -123,12 +123,25 @@ impl Agent {
             desired_vel: [0.0; 3],
             next_tick: self.first_tick(),
             broadcast: Broadcast::default(),
+            ..Default::default()
         }
     }
 
     /// Sense samples answered so far.
     pub fn ticks(&self) -> u64 {
         self.ticks
+    }
+
+    /// The index of this agent's last sensor tick on its clock's schedule (served or
+    /// skipped): two commands apart by more than one skipped the ticks between.
+    pub fn clock_index(&self) -> u64 {
+        self.clock.index()
+    }
+
+    /// Fast-forwards the clock to the first tick after `now` (s), skipping those that
+    /// passed: what a free-running agent does when it starts or rejoins mid-run.
+    pub fn skip_to(&mut self, now: f64) -> f64 {
+        self.clock.next_tick(now)
     }
 
     /// The neighbour table as it stands.
@@ -185,6 +198,8 @@ impl Agent {
                 enabled: 1,
                 _reserved: 0,
             },
+            tick_at: s.t,
+            ..Default::default()
         })
     }
 }

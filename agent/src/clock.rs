@@ -110,6 +110,12 @@ impl SensorClock {
         self.at
     }
 
+    /// The index of the last tick handed out (0 for the first): how many ticks of its
+    /// schedule this clock has passed, served or skipped.
+    pub fn index(&self) -> u64 {
+        self.k
+    }
+
     /// This clock's own period (s).
     pub fn period(&self) -> f64 {
         self.period

@@ -22,6 +22,7 @@
 pub mod agent;
 pub mod clock;
 pub mod flocking;
+mod free;
 pub mod neighbours;
 pub mod pair;
 pub mod process;

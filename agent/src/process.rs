@@ -1,6 +1,7 @@
 //! The agent as an OS process (`swarm agent` / `swarm-agent`): the robot's on-board
 //! computer, talking to the world only through iceoryx2. It says hello with its first
-//! tick, then answers every `Sense` sample with a `Command` and notifies the world.
+//! tick. In lockstep and realtime it then answers every `Sense` sample with a `Command`
+//! and notifies the world; in free mode it runs on its own timer (see [`crate::free`]).
 //!
 //! It exits on the world's shutdown flag, on SIGINT/SIGTERM, when its parent dies, or
 //! when the world process is gone. A `--hostile` agent sends a burst of malformed
@@ -17,7 +18,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 use swarm_ipc::signals;
 use swarm_ipc::{self as run_ipc, err, limits, RunId, Side};
-use swarm_model::config::Config;
+use swarm_model::config::{ClockMode, Config};
 use swarm_model::protocol::{
     Command, RadioMsg, SenseHeader, SENSE_FLAG_REJOIN, SENSE_FLAG_SHUTDOWN,
 };
@@ -83,18 +84,21 @@ pub fn main(args: AgentArgs) -> i32 {
     }
 }
 
-struct Ports {
-    sense: Subscriber<ipc::Service, [RadioMsg], SenseHeader>,
+pub(crate) struct Ports {
+    pub(crate) sense: Subscriber<ipc::Service, [RadioMsg], SenseHeader>,
     command: Publisher<ipc::Service, Command, ()>,
-    wake: Listener<ipc::Service>,
+    /// Lockstep and realtime only: free mode is never woken.
+    wake: Option<Listener<ipc::Service>>,
     answered: Notifier<ipc::Service>,
 }
 
 impl Ports {
-    fn open(node: &Node<ipc::Service>, id: u32, agents: usize) -> Result<Ports, String> {
-        let sense = run_ipc::sense_service(node, id, Side::Agent)?
+    fn open(node: &Node<ipc::Service>, id: u32, cfg: &Config) -> Result<Ports, String> {
+        let agents = cfg.agents as usize;
+        let buffer = limits::sense_buffer(cfg);
+        let sense = run_ipc::sense_service(node, id, buffer, Side::Agent)?
             .subscriber_builder()
-            .buffer_size(limits::SENSE_BUFFER)
+            .buffer_size(buffer)
             .create()
             .map_err(err("cannot subscribe to my sense service"))?;
         let command = run_ipc::command_service(node, id, Side::Agent)?
@@ -104,10 +108,16 @@ impl Ports {
             .map_err(err(
                 "cannot publish on my command service (another process holds it?)",
             ))?;
-        let wake = run_ipc::wake_service(node, id, Side::Agent)?
-            .listener_builder()
-            .create()
-            .map_err(err("cannot listen on my wake event"))?;
+        let wake = if cfg.clock.mode == ClockMode::Free {
+            None
+        } else {
+            Some(
+                run_ipc::wake_service(node, id, Side::Agent)?
+                    .listener_builder()
+                    .create()
+                    .map_err(err("cannot listen on my wake event"))?,
+            )
+        };
         let answered = run_ipc::answered_service(node, agents, Side::Agent)?
             .notifier_builder()
             .default_event_id(EventId::new(id as usize))
@@ -121,19 +131,28 @@ impl Ports {
         })
     }
 
-    fn send(&self, c: &Command) -> Result<(), String> {
-        self.command
-            .send_copy(*c)
-            .map_err(err("cannot send a command"))?;
+    /// Sends a command and notifies the world.
+    pub(crate) fn send(&self, c: &Command) -> Result<(), String> {
+        self.publish(c)?;
         self.answered
             .notify()
             .map_err(err("cannot notify the world"))?;
         Ok(())
     }
+
+    /// Sends a command without notifying anyone (free mode: the world reads its
+    /// commands every step).
+    pub(crate) fn publish(&self, c: &Command) -> Result<(), String> {
+        self.command
+            .send_copy(*c)
+            .map_err(err("cannot send a command"))?;
+        Ok(())
+    }
 }
 
-/// The malformed commands a hostile agent sends before each valid answer.
-fn garbage(valid: &Command, v_max: f64) -> Vec<Command> {
+/// The malformed commands a hostile agent sends before each valid answer (`free`: the
+/// free-mode rules, where a seq must only grow and `tick_at` is checked too).
+pub(crate) fn garbage(valid: &Command, v_max: f64, free: bool) -> Vec<Command> {
     let mut out = Vec::new();
     let mut c = *valid;
     c.desired_vel[0] = f64::NAN;
@@ -148,11 +167,22 @@ fn garbage(valid: &Command, v_max: f64) -> Vec<Command> {
     c.agent = valid.agent.wrapping_add(1);
     out.push(c);
     let mut c = *valid;
-    c.seq = valid.seq.saturating_sub(1).max(1);
-    if c.seq == valid.seq {
-        c.seq += 7;
+    if free {
+        // A repeated seq (seq 0 would be a hello).
+        if valid.seq > 1 {
+            c.seq = valid.seq - 1;
+            out.push(c);
+        }
+        let mut c = *valid;
+        c.tick_at = f64::NAN;
+        out.push(c);
+    } else {
+        c.seq = valid.seq.saturating_sub(1).max(1);
+        if c.seq == valid.seq {
+            c.seq += 7;
+        }
+        out.push(c);
     }
-    out.push(c);
     let mut c = *valid;
     c.version = 0xdead;
     out.push(c);
@@ -184,14 +214,20 @@ fn run(args: &AgentArgs) -> Result<(), String> {
         .config(&iox)
         .create::<ipc::Service>()
         .map_err(err("cannot create my iceoryx2 node"))?;
-    let ports = Ports::open(&node, args.id, cfg.agents as usize)?;
+    let ports = Ports::open(&node, args.id, &cfg)?;
+    if cfg.clock.mode == ClockMode::Free {
+        return crate::free::run(args, &cfg, &node, &ports);
+    }
+    let Some(wake) = &ports.wake else {
+        return Err("no wake event outside free mode".into());
+    };
     let mut agent = Agent::new(args.id, &cfg);
     ports.send(&agent.hello())?;
     loop {
         if signals::interrupted() {
             return Ok(());
         }
-        let woken = ports.wake.timed_wait(|_| {}, Duration::from_millis(500));
+        let woken = wake.timed_wait(|_| {}, Duration::from_millis(500));
         let mut got = false;
         while let Some(sample) = ports
             .sense
@@ -212,7 +248,7 @@ fn run(args: &AgentArgs) -> Result<(), String> {
             match agent.on_sense(&h, sample.payload()) {
                 Ok(c) => {
                     if args.hostile {
-                        for g in garbage(&c, cfg.robot.v_max) {
+                        for g in garbage(&c, cfg.robot.v_max, false) {
                             ports.send(&g)?;
                         }
                     }

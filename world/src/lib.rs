@@ -36,5 +36,5 @@ pub use sim::radio::{RadioMedium, RadioParams, RadioStats};
 pub use sim::rejection::Rejection;
 pub use sim::robot::{controller_acceleration, integrate, outer_noise_std, IntegrationParameters};
 pub use sim::stats::{metrics_of, Snapshot, WorldStats};
-pub use sim::step::{RestoreError, SlotState, World};
+pub use sim::step::{FreeStats, RestoreError, SlotState, Taken, World};
 pub use swarm_rundir::{Latency, Pacing};

@@ -4,10 +4,11 @@
 //! * [`RunId`] names a run; [`iceoryx_config`] is the iceoryx2 configuration of its
 //!   processes (own prefix and root in `/dev/shm`, no dead-node scans);
 //! * the services of a run ([`sense_service`], [`command_service`], [`wake_service`],
-//!   [`answered_service`], [`telemetry_service`]) with every limit spelled out once in
+//!   [`answered_service`], [`telemetry_service`], and in free mode [`fixes_service`]) with every limit spelled out once in
 //!   [`limits`] and used on both sides, since iceoryx2 refuses to open a service whose
 //!   requested limits exceed the created ones;
 //! * stale-run cleanup ([`find_runs`], [`remove_run_files`], [`active_runs`]);
+//! * [`timer`], the run's shared monotonic clock with absolute-deadline sleeps;
 //! * [`signals`] (SIGINT/SIGTERM as a polled flag) and process helpers
 //!   ([`raise_fd_limit`], [`die_with_parent`], [`process_alive`]).
 //!
@@ -26,6 +27,7 @@ mod process;
 mod run;
 mod services;
 pub mod signals;
+pub mod timer;
 #[cfg(test)]
 mod wire_names;
 
@@ -34,7 +36,8 @@ pub use error::IpcError;
 pub use process::{die_with_parent, process_alive, raise_fd_limit};
 pub use run::{iceoryx_config, iceoryx_config_at, namespace, RunId, DEFAULT_NAMESPACE, SHM_DIR};
 pub use services::{
-    answered_service, command_name, command_service, err, sense_name, sense_service,
-    telemetry_service, wake_name, wake_service, CommandService, EventService, SenseService, Side,
-    TelemetryService, ANSWERED_NAME, TELEMETRY_NAME, VIEWER_NODE_NAME,
+    answered_service, command_name, command_service, err, fixes_service, sense_name, sense_service,
+    telemetry_service, wake_name, wake_service, CommandService, EventService, FixesService,
+    SenseService, Side, TelemetryService, ANSWERED_NAME, FIXES_NAME, TELEMETRY_NAME,
+    VIEWER_NODE_NAME,
 };

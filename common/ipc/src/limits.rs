@@ -1,11 +1,35 @@
 //! Limits of the per-agent and telemetry services, identical on both sides.
 //! Not for: iceoryx2's global settings (see `run::iceoryx_config`).
 
+use swarm_model::config::{ClockMode, Config};
+
 /// One world; one agent process (a restart happens only after the world removed the
 /// dead one's ports, so a second publisher is always refused).
 pub const SENSE_PUBLISHERS: usize = 1;
 pub const SENSE_SUBSCRIBERS: usize = 2;
+/// Lockstep and realtime: one outstanding sample (and a shutdown behind it).
 pub const SENSE_BUFFER: usize = 2;
+/// Free mode: the most inbox samples an agent's subscriber holds.
+pub const FREE_SENSE_BUFFER_MAX: usize = 256;
+
+/// The sense subscriber's buffer of a run. Free mode: the world sends an inbox sample
+/// at each step that delivers radio copies to the agent, which reads them all when its
+/// timer fires, so the buffer holds the steps of a tick period with its drift and
+/// jitter (three sigma) and 4 to spare; an agent that falls further behind loses the
+/// oldest (as a radio whose receive buffer overflows does).
+pub fn sense_buffer(cfg: &Config) -> usize {
+    if cfg.clock.mode != ClockMode::Free {
+        return SENSE_BUFFER;
+    }
+    let period = cfg.robot.sensor_period * (1.0 + cfg.clock.drift_ppm * 1e-6);
+    let steps = ((period + 3.0 * cfg.clock.jitter) / cfg.clock.dt).ceil();
+    (steps.min(FREE_SENSE_BUFFER_MAX as f64) as usize + 4).clamp(8, FREE_SENSE_BUFFER_MAX)
+}
+
+/// Free mode: readers of the fixes blackboard, every agent plus room for restarts.
+pub fn fixes_readers(agents: usize) -> usize {
+    answered_notifiers(agents)
+}
 pub const COMMAND_PUBLISHERS: usize = 1;
 pub const COMMAND_SUBSCRIBERS: usize = 1;
 /// Room for a burst of bad commands before the valid answer.
@@ -16,6 +40,18 @@ pub const WAKE_NOTIFIERS: usize = 1;
 pub const WAKE_LISTENERS: usize = 2;
 /// Initial room for radio messages in one sense sample; grows by powers of two.
 pub const SENSE_INITIAL_SLICE: usize = 64;
+/// Free mode: an inbox sample holds one step's deliveries, so it starts smaller (its
+/// buffer is deeper, see [`sense_buffer`]).
+pub const FREE_SENSE_INITIAL_SLICE: usize = 16;
+
+/// The initial room for radio messages in one sense sample of a run.
+pub fn sense_initial_slice(cfg: &Config) -> usize {
+    if cfg.clock.mode == ClockMode::Free {
+        FREE_SENSE_INITIAL_SLICE
+    } else {
+        SENSE_INITIAL_SLICE
+    }
+}
 /// Notifiers on the shared answered event: every agent, plus headroom for restarts.
 pub fn answered_notifiers(agents: usize) -> usize {
     agents + agents / 4 + 8

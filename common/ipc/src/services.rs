@@ -7,7 +7,7 @@
 use crate::error::IpcError;
 use crate::limits;
 use iceoryx2::prelude::*;
-use swarm_model::protocol::{Command, RadioMsg, SenseHeader, TelemetryAgent, TelemetryHeader};
+use swarm_model::protocol::{Command, Fix, RadioMsg, SenseHeader, TelemetryAgent, TelemetryHeader};
 
 /// Service names of a run. Names are relative to the run's prefix.
 pub fn sense_name(agent: u32) -> String {
@@ -23,6 +23,8 @@ pub fn wake_name(agent: u32) -> String {
 pub const ANSWERED_NAME: &str = "swarm/answered";
 /// The world's true state for viewers (`swarm view`), see [`telemetry_service`].
 pub const TELEMETRY_NAME: &str = "swarm/telemetry";
+/// Free mode: the blackboard of every robot's newest fix, keyed by agent id.
+pub const FIXES_NAME: &str = "swarm/fixes";
 /// The node name every viewer takes, so that a viewer can tell dead viewers' nodes
 /// (which it may clean) from the run's own.
 pub const VIEWER_NODE_NAME: &str = "viewer";
@@ -43,6 +45,7 @@ pub type SenseService = iceoryx2::service::port_factory::publish_subscribe::Port
 pub type CommandService =
     iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, Command, ()>;
 pub type EventService = iceoryx2::service::port_factory::event::PortFactory<ipc::Service>;
+pub type FixesService = iceoryx2::service::port_factory::blackboard::PortFactory<ipc::Service, u32>;
 pub type TelemetryService = iceoryx2::service::port_factory::publish_subscribe::PortFactory<
     ipc::Service,
     [TelemetryAgent],
@@ -69,10 +72,13 @@ fn opened<T, E: std::fmt::Debug>(r: Result<T, E>, side: Side, what: &str) -> Res
     })
 }
 
-/// Agent `id`'s sense service, with the settings both sides use.
+/// Agent `id`'s sense service, with the settings both sides use: subscribers may buffer
+/// up to `buffer` samples ([`limits::sense_buffer`] of the run's configuration; an
+/// opener asking for fewer is accepted).
 pub fn sense_service(
     node: &Node<ipc::Service>,
     id: u32,
+    buffer: usize,
     side: Side,
 ) -> Result<SenseService, IpcError> {
     let b = node
@@ -82,7 +88,7 @@ pub fn sense_service(
         .max_publishers(limits::SENSE_PUBLISHERS)
         .max_subscribers(limits::SENSE_SUBSCRIBERS)
         .max_nodes(limits::PER_AGENT_NODES)
-        .subscriber_max_buffer_size(limits::SENSE_BUFFER)
+        .subscriber_max_buffer_size(buffer)
         .history_size(0)
         .enable_safe_overflow(true);
     let what = format!("the sense service of agent {id}");
@@ -154,6 +160,40 @@ pub fn answered_service(
             "the answered event",
         ),
         Side::Agent => opened(b.open(), side, "the answered event"),
+    }
+}
+
+/// Free mode: the blackboard of every robot's newest [`Fix`], one entry per agent id
+/// `0..agents`, written by the world every step and read by the agents when their
+/// timers fire (a read is a copy out of shared memory: no syscall, nothing notified).
+/// The world is its only writer, so an agent can never write a fix.
+pub fn fixes_service(
+    node: &Node<ipc::Service>,
+    agents: usize,
+    side: Side,
+) -> Result<FixesService, IpcError> {
+    let readers = limits::fixes_readers(agents);
+    match side {
+        Side::World => {
+            let mut b = node
+                .service_builder(&name(FIXES_NAME)?)
+                .blackboard_creator::<u32>()
+                .max_readers(readers)
+                .max_nodes(readers + 2);
+            for i in 0..agents as u32 {
+                b = b.add::<Fix>(i, Fix::default());
+            }
+            opened(b.create(), side, "the fixes blackboard")
+        }
+        Side::Agent => opened(
+            node.service_builder(&name(FIXES_NAME)?)
+                .blackboard_opener::<u32>()
+                .max_readers(readers)
+                .max_nodes(readers + 2)
+                .open(),
+            side,
+            "the fixes blackboard",
+        ),
     }
 }
 

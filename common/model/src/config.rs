@@ -42,8 +42,31 @@ impl Scenario {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ClockMode {
+    /// The world waits for every due agent's answer: simulated time only.
     Lockstep,
+    /// The world wakes each agent at its tick, paced to the wall clock, and takes what
+    /// has arrived by the end of the step.
     Realtime,
+    /// Free-running: every agent process ticks on its own OS timer and reads its fix
+    /// and radio inbox when it fires; the world, paced to the wall clock, never wakes
+    /// or waits for an agent and takes each agent's newest command every step.
+    Free,
+}
+
+impl ClockMode {
+    /// The name used in config files and in `summary.json`'s `engine`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ClockMode::Lockstep => "lockstep",
+            ClockMode::Realtime => "realtime",
+            ClockMode::Free => "free",
+        }
+    }
+
+    /// Whether simulated time is paced to the wall clock (realtime and free).
+    pub fn is_paced(self) -> bool {
+        self != ClockMode::Lockstep
+    }
 }
 
 /// Phase of the agents' sensor clocks.
@@ -218,14 +241,15 @@ pub struct Clock {
     pub mode: ClockMode,
     /// World integration step (s).
     pub dt: f64,
-    /// Realtime pacing: simulated seconds per wall second.
+    /// Realtime and free pacing: simulated seconds per wall second.
     pub speed: f64,
     pub phase: Phase,
     /// Per-agent clock rate error, drawn once, uniform in `[-drift_ppm, drift_ppm]`.
     pub drift_ppm: f64,
     /// Per-tick Gaussian noise on the tick instant, standard deviation (s).
     pub jitter: f64,
-    /// Lockstep: wall seconds the world waits for an agent before it goes on without it.
+    /// Wall seconds an agent may stay silent before its robot goes on failsafe (lockstep:
+    /// how long the world waits for an answer; realtime and free: since its last one).
     pub agent_timeout: f64,
 }
 

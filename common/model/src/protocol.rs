@@ -13,7 +13,7 @@
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Bumped whenever a field of any message changes.
-pub const PROTOCOL_VERSION: u32 = 1;
+pub const PROTOCOL_VERSION: u32 = 2;
 
 /// One radio message as delivered to an agent: the sender's broadcast plus the time at
 /// which the medium delivered it.
@@ -85,13 +85,14 @@ pub const HELLO_SEQ: u64 = 0;
 #[cfg_attr(
     feature = "zero-copy",
     derive(ZeroCopySend),
-    type_name("swarm::Command::v1")
+    type_name("swarm::Command::v2")
 )]
 pub struct Command {
     pub version: u32,
     /// The agent that sends it; must match the service it arrives on.
     pub agent: u32,
-    /// The `seq` of the sense sample this command answers.
+    /// Lockstep and realtime: the `seq` of the sense sample this command answers. Free
+    /// mode: the agent's own tick counter since its hello, strictly increasing.
     pub seq: u64,
     /// Desired velocity `v_i^d` (m/s); the world holds it until the next command.
     pub desired_vel: [f64; 3],
@@ -99,6 +100,56 @@ pub struct Command {
     pub next_tick: f64,
     /// The broadcast the radio carries to the others.
     pub broadcast: Broadcast,
+    /// Simulated time at which the agent sensed for this command (s): the sample's `t`
+    /// in lockstep and realtime, the instant its own timer woke it in free mode.
+    pub tick_at: f64,
+    /// Free mode: how late the agent's OS timer woke it for this tick, actual minus
+    /// nominal wake instant (wall ns). 0 in the other modes.
+    pub wake_late_ns: u64,
+    /// Free mode: wall time from the wake-up to the send (ns). 0 in the other modes.
+    pub compute_ns: u64,
+    /// Free mode: ticks the agent's clock skipped since its previous command because it
+    /// woke too late to serve them. 0 in the other modes.
+    pub skipped_ticks: u32,
+    pub _reserved: u32,
+}
+
+/// What the world publishes for each robot every step in free mode (`clock.mode =
+/// "free"`), one entry per agent of a blackboard the agents only read: the robot's
+/// newest GPS fix and the run's clock. An agent reads its own entry when its timer
+/// fires; nothing notifies it.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(
+    feature = "zero-copy",
+    derive(ZeroCopySend),
+    type_name("swarm::Fix::v2")
+)]
+pub struct Fix {
+    pub version: u32,
+    /// The agent this entry is for.
+    pub agent: u32,
+    /// World step of this fix.
+    pub step: u64,
+    /// Simulated time of this fix (`step * dt`).
+    pub t: f64,
+    /// The robot's GPS fix: true position + inner noise.
+    pub pos: [f64; 3],
+    /// The robot's GPS velocity: true velocity + inner noise.
+    pub vel: [f64; 3],
+    /// Target position broadcast by the ground station (target scenarios).
+    pub target: [f64; 3],
+    /// The run's clock: simulated time `epoch_t` fell at the `CLOCK_MONOTONIC` instant
+    /// `epoch_ns` (ns), and simulated time `t` falls at `epoch_ns + (t - epoch_t) /
+    /// clock.speed` s. `epoch_ns` is 0 until the run starts stepping: an agent that has
+    /// said hello waits for it.
+    pub epoch_t: f64,
+    pub epoch_ns: u64,
+    /// Counts the times the world put this robot on failsafe (the agent was silent for
+    /// `clock.agent_timeout`): when it changes, the agent starts over and says hello again.
+    pub rejoin: u32,
+    /// Bit flags, see `SENSE_FLAG_*` (only `SENSE_FLAG_SHUTDOWN` is used here).
+    pub flags: u32,
 }
 
 /// An agent's radio broadcast: its measured state, stamped with its tick time.
@@ -189,7 +240,7 @@ pub struct TelemetryHeader {
     pub dims: u32,
     /// One of `SCENARIO_*`.
     pub scenario: u32,
-    /// 0 lockstep, 1 realtime.
+    /// 0 lockstep, 1 realtime, 2 free.
     pub mode: u32,
     /// Side R of the square (cube) arena centred on the origin (flocking).
     pub arena_size: f64,
@@ -282,15 +333,39 @@ mod tests {
     #[test]
     fn command_layout() {
         offsets!(Command {
-            version: 0,      // u32
-            agent: 4,        // u32
-            seq: 8,          // u64
-            desired_vel: 16, // [f64; 3]
-            next_tick: 40,   // f64
-            broadcast: 48,   // Broadcast, 64 bytes, to 112
+            version: 0,         // u32
+            agent: 4,           // u32
+            seq: 8,             // u64
+            desired_vel: 16,    // [f64; 3]
+            next_tick: 40,      // f64
+            broadcast: 48,      // Broadcast, 64 bytes, to 112
+            tick_at: 112,       // f64
+            wake_late_ns: 120,  // u64
+            compute_ns: 128,    // u64
+            skipped_ticks: 136, // u32
+            _reserved: 140,     // u32 to 144
         });
-        assert_eq!(size_of::<Command>(), 112);
+        assert_eq!(size_of::<Command>(), 144);
         assert_eq!(align_of::<Command>(), 8);
+    }
+
+    #[test]
+    fn fix_layout() {
+        offsets!(Fix {
+            version: 0,    // u32
+            agent: 4,      // u32
+            step: 8,       // u64
+            t: 16,         // f64
+            pos: 24,       // [f64; 3]
+            vel: 48,       // [f64; 3]
+            target: 72,    // [f64; 3] to 96
+            epoch_t: 96,   // f64
+            epoch_ns: 104, // u64
+            rejoin: 112,   // u32
+            flags: 116,    // u32 to 120
+        });
+        assert_eq!(size_of::<Fix>(), 120);
+        assert_eq!(align_of::<Fix>(), 8);
     }
 
     #[test]
@@ -339,7 +414,7 @@ mod tests {
 
     #[test]
     fn version_and_flag_values() {
-        assert_eq!(PROTOCOL_VERSION, 1);
+        assert_eq!(PROTOCOL_VERSION, 2);
         assert_eq!(HELLO_SEQ, 0);
         assert_eq!(SENSE_FLAG_SHUTDOWN, 1);
         assert_eq!(SENSE_FLAG_REJOIN, 2);

@@ -29,6 +29,6 @@ pub mod trajectory;
 
 pub use error::RunDirError;
 pub use metrics::MetricsRow;
-pub use summary::{Latency, Messages, Metric, Pacing, Summary, METRICS};
+pub use summary::{FreeTiming, Latency, Messages, Metric, Pacing, Summary, METRICS};
 pub use time::TimeFormat;
 pub use trajectory::TrajectoryRow;

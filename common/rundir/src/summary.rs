@@ -10,12 +10,37 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 use swarm_model::aoi::AgeStats;
 
-/// Sense-to-command latency percentiles (µs, wall clock).
+/// Percentiles of a distribution: sense-to-command latency (µs, wall clock) and, in
+/// [`FreeTiming`], the units its field names say.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Latency {
     pub p50: f64,
     pub p99: f64,
     pub max: f64,
+}
+
+/// What a free-mode run (`clock.mode = "free"`) measured, agents and world together.
+/// `late_ticks` and `agent_ticks` of the summary count free mode's ticks: a tick is late
+/// when its command had not taken effect by the agent's next nominal tick (superseded,
+/// or taken after it) or the agent skipped it (its timer woke it too late).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FreeTiming {
+    /// The agents' timer lateness: actual minus nominal wake instant (wall µs).
+    pub timer_late_us: Option<Latency>,
+    /// The agents' wake-to-send time (wall µs).
+    pub compute_us: Option<Latency>,
+    /// A command's age when it took effect: the world step's time minus the agent's tick
+    /// time (simulated s).
+    pub command_age_s: Option<Latency>,
+    /// The age of the fix a command was computed from: tick time minus fix time
+    /// (simulated s).
+    pub fix_age_s: Option<Latency>,
+    /// Valid commands the world received (one per tick served).
+    pub commands: u64,
+    /// Commands replaced by a newer one of their agent before they took effect.
+    pub superseded: u64,
+    /// Ticks the agents skipped because their timers woke them too late.
+    pub skipped_ticks: u64,
 }
 
 /// How well a realtime world kept to its clock.
@@ -85,6 +110,9 @@ pub struct Summary {
     pub sim_s: f64,
     pub wall_s: f64,
     pub speedup: f64,
+    /// Free mode only (absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub free: Option<FreeTiming>,
 }
 
 /// A summary metric that sweeps tabulate (`sweep.csv`, `sweep-summary.csv`) and plot.
@@ -229,6 +257,7 @@ mod tests {
             sim_s: 600.0,
             wall_s: 0.123456789,
             speedup: 600.0 / 0.123456789,
+            free: None,
         }
     }
 

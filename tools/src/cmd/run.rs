@@ -21,6 +21,7 @@ pub enum OnOff {
 pub enum Mode {
     Lockstep,
     Realtime,
+    Free,
 }
 
 #[derive(Debug, Args)]
@@ -69,14 +70,12 @@ pub fn run(args: &RunArgs) -> Result<()> {
 fn config(args: &RunArgs) -> Result<Config> {
     let mut extra = Vec::new();
     if let Some(m) = args.mode {
-        extra.push(format!(
-            "clock.mode={}",
-            if m == Mode::Lockstep {
-                "lockstep"
-            } else {
-                "realtime"
-            }
-        ));
+        let name = match m {
+            Mode::Lockstep => "lockstep",
+            Mode::Realtime => "realtime",
+            Mode::Free => "free",
+        };
+        extra.push(format!("clock.mode={name}"));
     }
     let cfg = args.cfg.resolve(&extra)?;
     if let Some(&bad) = args.hostile.iter().find(|&&h| h >= cfg.agents) {

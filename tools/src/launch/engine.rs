@@ -90,13 +90,15 @@ impl Engine {
 }
 
 /// Refuses what the in-process engine cannot do: it has no wall clock, so
-/// `clock.mode = "realtime"` (which measures the processes' own latency) needs processes.
+/// `clock.mode = "realtime"` and `"free"` (which measure the processes' own timing)
+/// need processes.
 pub fn check_in_process(cfg: &Config) -> std::result::Result<(), String> {
-    if cfg.clock.mode == swarm_model::config::ClockMode::Realtime {
-        return Err(
-            "clock.mode = \"realtime\" needs the multi-process emulator: the in-process engine runs in simulated time only"
-                .into(),
-        );
+    let mode = cfg.clock.mode;
+    if mode.is_paced() {
+        return Err(format!(
+            "clock.mode = \"{}\" needs the multi-process emulator: the in-process engine runs in simulated time only (clock.mode = \"lockstep\")",
+            mode.name()
+        ));
     }
     Ok(())
 }
@@ -134,6 +136,7 @@ pub fn run(cfg: &Config, dir: &Path) -> Result<Summary> {
         pacing: None,
         sim_s: world.time(),
         wall_s: out.wall_s,
+        free: None,
     };
     let summary = report.summary(cfg, "in-process", 0);
     summary.write(dir)?;

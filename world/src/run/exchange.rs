@@ -6,6 +6,7 @@
 
 use crate::run::control::{emit, ToSupervisor, ToWorld};
 use crate::run::driver::Exchange;
+use crate::run::free::FreeRun;
 use crate::run::ports::{clean_dead_nodes, Ports};
 use crate::run::report::{Health, LatencyHistogram};
 use crate::run::telemetry::Telemetry;
@@ -45,6 +46,8 @@ pub(super) struct IpcExchange {
     pub(super) last_progress: Instant,
     pub(super) last_stall_scan: Instant,
     pub(super) telemetry: Telemetry,
+    /// Free mode only.
+    pub(super) free: Option<FreeRun>,
 }
 
 /// Shorter waits are polled: iceoryx2's timed wait turns a timeout that rounds to
@@ -99,12 +102,23 @@ impl IpcExchange {
                 let was = world.slot_state(id);
                 world.join(id, c.next_tick);
                 self.stop_waiting_for(id);
+                if let Some(f) = &mut self.free {
+                    f.heard(id);
+                }
                 if was != Some(SlotState::Waiting) {
                     self.telemetry.rejoined();
                     emit(&ToSupervisor::Rejoined {
                         agent: id,
                         t: world.time(),
                     });
+                }
+                continue;
+            }
+            if self.free.is_some() {
+                match world.offer(id, c) {
+                    Ok(true) => self.free.as_mut().map_or((), |f| f.heard(id)),
+                    Ok(false) => {}
+                    Err(r) => self.report_rejection(world, id, &r),
                 }
                 continue;
             }
@@ -139,7 +153,7 @@ impl IpcExchange {
         }
     }
 
-    fn poll_control(&mut self, world: &mut World) {
+    pub(super) fn poll_control(&mut self, world: &mut World) {
         while let Ok(m) = self.control.try_recv() {
             match m {
                 ToWorld::Stop => self.stop = true,
@@ -178,11 +192,14 @@ impl IpcExchange {
     }
 
     /// An agent that has not answered for `clock.agent_timeout` goes on failsafe.
-    fn time_out(&mut self, world: &mut World, id: u32) {
+    pub(super) fn time_out(&mut self, world: &mut World, id: u32) {
         world.set_down(id);
         self.telemetry.stalled(id);
         self.stop_waiting_for(id);
-        self.rejoin_request(world, id);
+        match &mut self.free {
+            Some(f) => f.request_rejoin(id),
+            None => self.rejoin_request(world, id),
+        }
         emit(&ToSupervisor::AgentTimeout {
             agent: id,
             t: world.time(),
@@ -250,7 +267,7 @@ impl IpcExchange {
         }
     }
 
-    fn progress(&mut self, world: &World) {
+    pub(super) fn progress(&mut self, world: &World) {
         if self.last_progress.elapsed() >= Duration::from_millis(500) {
             self.last_progress = Instant::now();
             emit(&ToSupervisor::Progress { t: world.time() });
@@ -261,6 +278,9 @@ impl IpcExchange {
 impl Exchange for IpcExchange {
     fn exchange(&mut self, world: &mut World, due: &[u32]) -> Result<(), String> {
         self.telemetry.step(world);
+        if self.free.is_some() {
+            return self.free_step(world);
+        }
         let now = Instant::now();
         for &id in due {
             let h = world.sense(id, &mut self.buf);
@@ -291,7 +311,7 @@ impl Exchange for IpcExchange {
                     }
                 }
             }
-            ClockMode::Realtime => {
+            ClockMode::Realtime | ClockMode::Free => {
                 let (t0, k0, per_step) = *self.pace.get_or_insert((now, world.step(), 0.0));
                 let per_step = if per_step > 0.0 {
                     per_step

@@ -7,6 +7,7 @@ pub mod averages;
 pub mod control;
 pub mod driver;
 mod exchange;
+mod free;
 mod ports;
 pub mod process;
 pub mod record;

@@ -1,6 +1,7 @@
 //! The world's iceoryx2 ports of a run: per agent a sense publisher, a command
-//! subscriber and a wake notifier, the shared answered listener; and removing the ports
-//! of dead agent nodes.
+//! subscriber and a wake notifier, the shared answered listener, in free mode the
+//! writer of the fixes blackboard with an entry per agent; and removing the ports of
+//! dead agent nodes.
 //! Not for: what travels through them (see `exchange`).
 
 use crate::sim::step::World;
@@ -10,12 +11,49 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use swarm_ipc::{self as run_ipc, err, limits, Side};
+use swarm_model::config::{ClockMode, Config};
 use swarm_model::protocol::{
-    Command, RadioMsg, SenseHeader, PROTOCOL_VERSION, SENSE_FLAG_SHUTDOWN,
+    Command, Fix, RadioMsg, SenseHeader, PROTOCOL_VERSION, SENSE_FLAG_SHUTDOWN,
 };
 
 type SensePub = Publisher<ipc::Service, [RadioMsg], SenseHeader>;
 type CommandSub = Subscriber<ipc::Service, Command, ()>;
+type FixEntry = iceoryx2::port::writer::EntryHandleMut<ipc::Service, u32, Fix>;
+
+/// Free mode: the world's writer of the fixes blackboard and its handle on each entry.
+pub(super) struct FixWriter {
+    pub(super) entries: Vec<FixEntry>,
+    // Declared after the entries, so that they are dropped first.
+    _writer: iceoryx2::port::writer::Writer<ipc::Service, u32>,
+    _service: swarm_ipc::FixesService,
+}
+
+impl FixWriter {
+    fn create(node: &Node<ipc::Service>, n: usize) -> Result<FixWriter, String> {
+        let service = run_ipc::fixes_service(node, n, Side::World)?;
+        let writer = service
+            .writer_builder()
+            .create()
+            .map_err(err("cannot create the fixes writer"))?;
+        let entries = (0..n as u32)
+            .map(|i| {
+                writer
+                    .entry::<Fix>(&i)
+                    .map_err(err("cannot get a fixes blackboard entry"))
+            })
+            .collect::<Result<Vec<_>, String>>()?;
+        Ok(FixWriter {
+            entries,
+            _writer: writer,
+            _service: service,
+        })
+    }
+
+    /// Publishes agent `id`'s fix (a copy into shared memory; nobody is notified).
+    pub(super) fn write(&self, id: u32, fix: Fix) {
+        self.entries[id as usize].update_with_copy(fix);
+    }
+}
 
 /// The world's end of every service.
 pub(super) struct Ports {
@@ -23,10 +61,13 @@ pub(super) struct Ports {
     pub(super) command: Vec<CommandSub>,
     pub(super) wake: Vec<Notifier<ipc::Service>>,
     pub(super) answered: Listener<ipc::Service>,
+    /// Free mode only.
+    pub(super) fixes: Option<FixWriter>,
 }
 
 impl Ports {
-    pub(super) fn create(node: &Node<ipc::Service>, n: usize) -> Result<Ports, String> {
+    pub(super) fn create(node: &Node<ipc::Service>, cfg: &Config) -> Result<Ports, String> {
+        let n = cfg.agents as usize;
         let answered = run_ipc::answered_service(node, n, Side::World)?
             .listener_builder()
             .create()
@@ -36,11 +77,13 @@ impl Ports {
             command: Vec::with_capacity(n),
             wake: Vec::with_capacity(n),
             answered,
+            fixes: None,
         };
+        let buffer = limits::sense_buffer(cfg);
         for i in 0..n as u32 {
-            let sense = run_ipc::sense_service(node, i, Side::World)?
+            let sense = run_ipc::sense_service(node, i, buffer, Side::World)?
                 .publisher_builder()
-                .initial_max_slice_len(limits::SENSE_INITIAL_SLICE)
+                .initial_max_slice_len(limits::sense_initial_slice(cfg))
                 .allocation_strategy(AllocationStrategy::PowerOfTwo)
                 .backpressure_strategy(BackpressureStrategy::DiscardData)
                 .create()
@@ -58,7 +101,27 @@ impl Ports {
             ports.command.push(command);
             ports.wake.push(wake);
         }
+        if cfg.clock.mode == ClockMode::Free {
+            ports.fixes = Some(FixWriter::create(node, n)?);
+        }
         Ok(ports)
+    }
+
+    /// Publishes a sense sample to agent `id` without waking it (free mode's inbox).
+    /// Returns whether it reached a subscriber.
+    pub(super) fn publish(
+        &self,
+        id: u32,
+        h: &SenseHeader,
+        msgs: &[RadioMsg],
+    ) -> Result<bool, String> {
+        let mut sample = self.sense[id as usize]
+            .loan_slice_uninit(msgs.len())
+            .map_err(err("cannot loan a sense sample"))?;
+        *sample.user_header_mut() = *h;
+        let sample = sample.write_from_fn(|k| msgs[k]);
+        let delivered = sample.send().map_err(err("cannot send a sense sample"))?;
+        Ok(delivered > 0)
     }
 
     /// Publishes a sense sample to agent `id` and wakes it.
@@ -66,20 +129,27 @@ impl Ports {
     /// iceoryx2 reports a connection it could not establish (for instance when file
     /// descriptors ran out) only as zero deliveries.
     pub(super) fn send(&self, id: u32, h: &SenseHeader, msgs: &[RadioMsg]) -> Result<bool, String> {
-        let i = id as usize;
-        let mut sample = self.sense[i]
-            .loan_slice_uninit(msgs.len())
-            .map_err(err("cannot loan a sense sample"))?;
-        *sample.user_header_mut() = *h;
-        let sample = sample.write_from_fn(|k| msgs[k]);
-        let delivered = sample.send().map_err(err("cannot send a sense sample"))?;
-        let woken = self.wake[i].notify().map_err(err("cannot wake an agent"))?;
-        Ok(delivered > 0 && woken > 0)
+        let delivered = self.publish(id, h, msgs)?;
+        let woken = self.wake[id as usize]
+            .notify()
+            .map_err(err("cannot wake an agent"))?;
+        Ok(delivered && woken > 0)
     }
 
-    /// Tells every agent the run is over.
+    /// Tells every agent the run is over (in free mode on its fix too).
     pub(super) fn shutdown_all(&self, world: &World) {
         for i in 0..self.sense.len() as u32 {
+            if let Some(f) = &self.fixes {
+                f.write(
+                    i,
+                    Fix {
+                        version: PROTOCOL_VERSION,
+                        agent: i,
+                        flags: SENSE_FLAG_SHUTDOWN,
+                        ..world.fix_of(i)
+                    },
+                );
+            }
             let h = SenseHeader {
                 version: PROTOCOL_VERSION,
                 agent: i,

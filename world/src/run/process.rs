@@ -12,6 +12,7 @@
 use crate::run::control::{emit, ToSupervisor, ToWorld};
 use crate::run::driver::{self, Status};
 use crate::run::exchange::IpcExchange;
+use crate::run::free::FreeRun;
 use crate::run::ports::Ports;
 use crate::run::record::Recorder;
 use crate::run::report::{LatencyHistogram, WorldReport};
@@ -133,7 +134,7 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         .create::<ipc::Service>()
         .map_err(err("cannot create the world's iceoryx2 node"))?;
     let n = cfg.agents as usize;
-    let ports = Ports::create(&node, n)?;
+    let ports = Ports::create(&node, &cfg)?;
     let mut world = World::new(&cfg).map_err(|e| e.to_string())?;
     let resume = if args.resume {
         let p = ResumePoint::read(&args.run_dir).map_err(|e| e.to_string())?;
@@ -167,6 +168,7 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         last_progress: Instant::now(),
         last_stall_scan: Instant::now(),
         telemetry,
+        free: (cfg.clock.mode == ClockMode::Free).then(|| FreeRun::new(n, cfg.clock.speed)),
     };
 
     // Join: every agent says hello with its first tick before step 0.
@@ -221,9 +223,10 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         collisions: world.collisions(),
         record: out.record,
         latency_us: ex.latency.latency(),
-        pacing: (cfg.clock.mode == ClockMode::Realtime).then_some(ex.pacing),
+        pacing: cfg.clock.mode.is_paced().then_some(ex.pacing),
         sim_s: world.time(),
         wall_s: out.wall_s,
+        free: ex.free.as_ref().map(|f| f.timing(&world)),
     };
     emit(&ToSupervisor::Done {
         report: Box::new(report),

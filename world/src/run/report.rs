@@ -8,7 +8,7 @@ use crate::sim::radio::RadioStats;
 use crate::sim::stats::WorldStats;
 use serde::{Deserialize, Serialize};
 use swarm_model::Config;
-use swarm_rundir::{Latency, Messages, Pacing, Summary};
+use swarm_rundir::{FreeTiming, Latency, Messages, Pacing, Summary};
 
 /// A latency distribution in constant memory: log-spaced bins 1 % wide from 1 µs to
 /// about 100 s, plus the exact maximum. A soak of hours keeps one of these instead of
@@ -113,10 +113,13 @@ pub struct WorldReport {
     pub collisions: u64,
     pub record: RecordStats,
     pub latency_us: Option<Latency>,
-    /// Realtime runs only.
+    /// Realtime and free runs only.
     pub pacing: Option<Pacing>,
     pub sim_s: f64,
     pub wall_s: f64,
+    /// Free runs only.
+    #[serde(default)]
+    pub free: Option<FreeTiming>,
 }
 
 impl WorldReport {
@@ -160,6 +163,7 @@ impl WorldReport {
             } else {
                 0.0
             },
+            free: r.free,
         }
     }
 }

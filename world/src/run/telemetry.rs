@@ -210,6 +210,7 @@ impl Telemetry {
             mode: match cfg.clock.mode {
                 ClockMode::Lockstep => 0,
                 ClockMode::Realtime => 1,
+                ClockMode::Free => 2,
             },
             arena_size: cfg.flocking.arena_size,
             target: [trg.x, trg.y, trg.z],

@@ -41,6 +41,12 @@ pub enum Rejection {
     BadNextTick {
         next_tick: f64,
     },
+    /// Free mode: `tick_at` is before 0, absurdly far in the future, or after
+    /// `next_tick`.
+    BadTickTime {
+        tick_at: f64,
+        next_tick: f64,
+    },
 }
 
 impl std::fmt::Display for Rejection {
@@ -70,6 +76,10 @@ impl std::fmt::Display for Rejection {
             Rejection::BadNextTick { next_tick } => {
                 write!(f, "next_tick {next_tick} s is out of range")
             }
+            Rejection::BadTickTime { tick_at, next_tick } => write!(
+                f,
+                "tick_at {tick_at} s is out of range (it must be in [0, now + 10000 s] and not after next_tick {next_tick} s)"
+            ),
         }
     }
 }

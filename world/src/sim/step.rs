@@ -96,6 +96,8 @@ pub struct World {
     /// awaiting an answer.
     aoi_sent: Vec<Vec<(u32, u64)>>,
     aoi: AgeHistogram,
+    /// Free mode's per-agent state (empty in the other modes).
+    free: free::FreeSlots,
 }
 
 impl World {
@@ -152,6 +154,7 @@ impl World {
             stats: WorldStats::default(),
             aoi_sent: vec![Vec::new(); n],
             aoi: AgeHistogram::default(),
+            free: free::FreeSlots::new(cfg),
             cfg: cfg.clone(),
         })
     }
@@ -192,8 +195,14 @@ impl World {
         };
         slot.state = SlotState::Active;
         slot.awaiting = false;
-        slot.next_step = at.max(self.step);
+        // Free mode: the world never senses an agent; it keeps its own clock.
+        slot.next_step = if self.free.on {
+            u64::MAX
+        } else {
+            at.max(self.step)
+        };
         self.pending[id as usize] = None;
+        self.free.reset(id);
         self.radio.set_listening(id, true);
     }
 
@@ -207,6 +216,7 @@ impl World {
         slot.awaiting = false;
         slot.next_step = u64::MAX;
         self.pending[id as usize] = None;
+        self.free.reset(id);
         self.desired[id as usize] = Vec3::zeros();
         self.radio.set_listening(id, false);
     }
@@ -349,6 +359,11 @@ impl World {
                 got: c.seq,
             });
         }
+        self.check_values(c)
+    }
+
+    /// The checks of a command's values, the same in every mode.
+    fn check_values(&self, c: &Command) -> Result<(), Rejection> {
         let finite = |a: &[f64; 3]| a.iter().all(|x| x.is_finite());
         if !finite(&c.desired_vel) {
             return Err(Rejection::NonFinite {
@@ -403,6 +418,10 @@ impl World {
 
     /// Commits held commands in agent-id order, so arrival order never matters.
     fn commit(&mut self) {
+        if self.free.on {
+            self.commit_free();
+            return;
+        }
         if !self.any_pending {
             return;
         }
@@ -574,5 +593,8 @@ impl World {
     }
 }
 
+mod free;
 #[cfg(test)]
 mod tests;
+
+pub use free::{FreeStats, Taken};

@@ -214,7 +214,7 @@ pub const KEYS: &[KeySpec] = &[
     },
     KeySpec {
         key: "clock.mode",
-        kind: Kind::Choice(&["lockstep", "realtime"]),
+        kind: Kind::Choice(&["lockstep", "realtime", "free"]),
         meaning: "time model",
     },
     KeySpec {
@@ -245,7 +245,7 @@ pub const KEYS: &[KeySpec] = &[
     KeySpec {
         key: "clock.agent_timeout",
         kind: positive(3600.0),
-        meaning: "lockstep wait (wall s)",
+        meaning: "silence before failsafe (wall s)",
     },
     KeySpec {
         key: "record.interval",

@@ -308,7 +308,10 @@ const VALID: &[(&str, Valid)] = &[
     ),
     (
         "clock.mode",
-        Valid::Choice(&["lockstep", "realtime"], "one of lockstep, realtime"),
+        Valid::Choice(
+            &["lockstep", "realtime", "free"],
+            "one of lockstep, realtime, free",
+        ),
     ),
     ("clock.dt", open(0.0, 1.0, "a number in (0, 1]")),
     ("clock.speed", open(0.0, 1e6, "a number in (0, 1000000]")),

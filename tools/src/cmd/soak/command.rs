@@ -14,6 +14,7 @@ use anyhow::{anyhow, Context};
 use std::path::{Path, PathBuf};
 use std::process::Child;
 use swarm_ipc::{self as ipc, signals};
+use swarm_model::config::ClockMode;
 use swarm_model::Config;
 
 /// `swarm soak`: exit 0 when the verdict passes, 1 when it fails, 2 for bad input
@@ -44,10 +45,13 @@ pub fn run(args: &SoakArgs) -> Result<()> {
     }
 }
 
-/// The run's configuration, in realtime, checked against the options and against an
-/// impossible start.
+/// The run's configuration, in realtime unless it asks for free mode, checked against
+/// the options and against an impossible start.
 fn config(args: &SoakArgs) -> Result<Config> {
-    let cfg = args.cfg.resolve(&["clock.mode=realtime".to_string()])?;
+    let mut cfg = args.cfg.resolve(&[])?;
+    if cfg.clock.mode != ClockMode::Free {
+        cfg = args.cfg.resolve(&["clock.mode=realtime".to_string()])?;
+    }
     let wall = cfg.duration / cfg.clock.speed;
     if let Some(at) = args.world_kill_at {
         if at >= wall {

@@ -22,7 +22,7 @@ pub(super) fn frame(agents: Vec<Agent>) -> Frame {
             rejoins: 1,
             late_ticks: 7,
             wall_s: 2.5,
-            realtime: false,
+            mode: "lockstep",
             joining: false,
         }),
     }

@@ -46,7 +46,8 @@ pub struct LiveFigures {
     pub rejoins: u32,
     pub late_ticks: u64,
     pub wall_s: f64,
-    pub realtime: bool,
+    /// The clock mode's name: lockstep, realtime or free.
+    pub mode: &'static str,
     pub joining: bool,
 }
 
@@ -114,7 +115,12 @@ impl Frame {
                 rejoins: h.rejoins,
                 late_ticks: h.late_ticks,
                 wall_s: h.wall_s,
-                realtime: h.mode == 1,
+                mode: match h.mode {
+                    0 => "lockstep",
+                    1 => "realtime",
+                    2 => "free",
+                    _ => "?",
+                },
                 joining: h.flags & TELEMETRY_FLAG_JOINING != 0,
             }),
         }

@@ -127,10 +127,7 @@ fn draw_status(f: &Frame, st: &ViewState, map: Rect, r: Rect, buf: &mut Buffer) 
             };
             line(
                 &mut y,
-                format!(
-                    "speed-up {speedup} {}",
-                    if l.realtime { "realtime" } else { "lockstep" }
-                ),
+                format!("speed-up {speedup} {}", l.mode),
                 Style::default(),
             );
             line(

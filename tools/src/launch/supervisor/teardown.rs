@@ -9,7 +9,6 @@ use crate::error::{Result, SwarmError};
 use crate::rundir::Summary;
 use std::time::{Duration, Instant};
 use swarm_ipc as ipc;
-use swarm_model::config::ClockMode;
 use swarm_world::WorldReport;
 
 impl Run<'_> {
@@ -121,10 +120,7 @@ impl Run<'_> {
     /// event, and the outcome (the summary, or why there is none).
     pub(super) fn summarise(&mut self, result: Result<(WorldReport, bool)>) -> Result<Summary> {
         let (report, interrupted) = result?;
-        let engine = match self.cfg.clock.mode {
-            ClockMode::Lockstep => "lockstep",
-            ClockMode::Realtime => "realtime",
-        };
+        let engine = self.cfg.clock.mode.name();
         let mut summary = report.summary(self.cfg, engine, self.restarts);
         summary.world_restarts = self.world_restarts;
         summary.write(self.dir)?;

@@ -28,6 +28,8 @@ fn answer(h: &SenseHeader, v: [f64; 3], next: f64) -> Command {
             enabled: 1,
             _reserved: 0,
         },
+        tick_at: h.t,
+        ..Default::default()
     }
 }
 
