@@ -78,6 +78,7 @@ pub(crate) fn run(
     node: &Node<ipc::Service>,
     ports: &Ports,
 ) -> Result<(), String> {
+    swarm_ipc::timer::set_timer_slack_ns(1);
     let fixes = FixReader::open(node, args.id, cfg.agents as usize)?;
     let rejoin = fixes.get().rejoin;
     let mut a = FreeAgent {

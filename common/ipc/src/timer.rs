@@ -16,6 +16,14 @@ pub fn monotonic_ns() -> u64 {
     ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
 }
 
+/// Asks the kernel to wake this thread at most `ns` after a deadline (its timer slack,
+/// 50 µs by default, lets it batch wake-ups). Free-running processes set 1 ns: their
+/// timer lateness is what the experiment measures.
+pub fn set_timer_slack_ns(ns: u64) {
+    // SAFETY: PR_SET_TIMERSLACK takes an unsigned long and touches nothing else.
+    unsafe { libc::prctl(libc::PR_SET_TIMERSLACK, ns as libc::c_ulong, 0, 0, 0) };
+}
+
 /// How a sleep until a deadline ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Wake {

@@ -111,7 +111,7 @@ fn main() {
             e.to_string(),
         ),
     }
-    match run_ipc::sense_service(&node, victim, Side::Agent) {
+    match run_ipc::sense_service(&node, victim, swarm_ipc::limits::SENSE_BUFFER, Side::Agent) {
         Ok(s) => outcome(
             "second publisher on an agent's sense service",
             s.publisher_builder().create(),

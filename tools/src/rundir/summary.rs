@@ -26,7 +26,26 @@ pub fn print(s: &Summary, dir: &Path) {
             a.p50, a.p99, a.max
         );
     }
-    if let Some(l) = s.latency_us {
+    if let Some(fr) = &s.free {
+        let ms = |l: Option<swarm_rundir::Latency>, scale: f64| {
+            l.map(|l| {
+                format!(
+                    "p50 {:.3}  p99 {:.3}  max {:.3} ms",
+                    l.p50 * scale,
+                    l.p99 * scale,
+                    l.max * scale
+                )
+            })
+            .unwrap_or_else(|| "-".into())
+        };
+        println!("  agents' timer lateness {}", ms(fr.timer_late_us, 1e-3));
+        println!("  agents' compute time   {}", ms(fr.compute_us, 1e-3));
+        println!("  command age at effect  {} (simulated)", ms(fr.command_age_s, 1e3));
+        println!(
+            "  late ticks {} of {} ({} superseded, {} skipped)",
+            s.late_ticks, s.agent_ticks, fr.superseded, fr.skipped_ticks
+        );
+    } else if let Some(l) = s.latency_us {
         println!(
             "  sense-to-command latency p50 {:.1} us  p99 {:.1} us  max {:.1} us  late ticks {}",
             l.p50, l.p99, l.max, s.late_ticks
@@ -34,7 +53,7 @@ pub fn print(s: &Summary, dir: &Path) {
     }
     if let Some(p) = s.pacing {
         println!(
-            "  realtime pacing: {} step(s) began more than a step late, worst lag {:.1} ms",
+            "  pacing: {} step(s) began more than a step late, worst lag {:.1} ms",
             p.behind_steps,
             p.max_lag_s * 1e3
         );

@@ -65,6 +65,7 @@ pub(super) struct FreeRun {
 
 impl FreeRun {
     pub(super) fn new(agents: usize, speed: f64) -> FreeRun {
+        swarm_ipc::timer::set_timer_slack_ns(1);
         FreeRun {
             epoch: None,
             speed,
