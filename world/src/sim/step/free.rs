@@ -273,3 +273,228 @@ impl World {
         self.free.stats
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! Free mode's rules, step by step on a world of two or three robots at rest
+    //! (no noise, dt = 0.01 s, t_s = 0.2 s).
+    use super::*;
+    use swarm_model::config::Phase;
+    use swarm_model::protocol::Broadcast;
+
+    fn free_world(n: u32, delay: f64) -> World {
+        let mut c = Config::default();
+        c.agents = n;
+        c.robot.gps_sigma = 0.0;
+        c.robot.outer_noise = 0.0;
+        c.clock.phase = Phase::Sync;
+        c.clock.mode = ClockMode::Free;
+        c.radio.delay = delay;
+        let mut w = World::new(&c).unwrap();
+        for i in 0..n {
+            w.join(i, 0.0);
+        }
+        w
+    }
+
+    /// Agent `id`'s command of tick `seq`, sensed at `tick_at` from the fix of `fix_t`.
+    fn cmd(id: u32, seq: u64, tick_at: f64, vx: f64) -> Command {
+        Command {
+            version: PROTOCOL_VERSION,
+            agent: id,
+            seq,
+            desired_vel: [vx, 0.0, 0.0],
+            next_tick: tick_at + 0.2,
+            broadcast: Broadcast {
+                stamp: tick_at,
+                enabled: 1,
+                ..Default::default()
+            },
+            tick_at,
+            wake_late_ns: 1_000 * seq,
+            compute_ns: 20_000,
+            ..Default::default()
+        }
+    }
+
+    fn run_to(w: &mut World, step: u64) {
+        while w.step() < step {
+            w.advance();
+        }
+    }
+
+    #[test]
+    fn a_free_world_never_senses_anyone() {
+        let mut w = free_world(3, 1.0);
+        let mut due = vec![7];
+        for _ in 0..50 {
+            w.due_agents(&mut due);
+            assert!(due.is_empty(), "step {}: {due:?}", w.step());
+            w.advance();
+        }
+        assert_eq!(w.stats().agent_ticks, 0);
+    }
+
+    #[test]
+    fn the_newest_due_command_takes_effect_and_older_ones_are_superseded() {
+        let mut w = free_world(2, 1.0);
+        let held = w.desired()[1];
+        run_to(&mut w, 10); // t = 0.1 s
+                            // Two ticks of agent 0 arrived before this step (a world that was late).
+        assert_eq!(w.offer(0, &cmd(0, 1, 0.02, 1.0)), Ok(true));
+        assert_eq!(w.offer(0, &cmd(0, 2, 0.07, 2.0)), Ok(true));
+        w.advance();
+        assert_eq!(w.desired()[0].x, 2.0);
+        assert_eq!(
+            w.desired()[1],
+            held,
+            "agent 1 said nothing: its velocity holds"
+        );
+        let s = w.free_stats();
+        assert_eq!((s.commands, s.superseded), (2, 1));
+        // The superseded tick is late (it never took effect before its successor); the
+        // taken one took effect at 0.1 s, before its next tick at 0.27 s: on time.
+        assert_eq!(w.stats().late_ticks, 1);
+        assert_eq!(w.stats().commands, 1);
+        let mut taken = Vec::new();
+        w.drain_taken(&mut taken);
+        assert_eq!(taken.len(), 1);
+        assert_eq!(taken[0].agent, 0);
+        assert!((taken[0].age_s - 0.03).abs() < 1e-12, "{:?}", taken[0]);
+        assert_eq!(taken[0].fix_age_s, 0.0);
+        assert_eq!(taken[0].wake_late_ns, 2_000);
+        assert_eq!(taken[0].compute_ns, 20_000);
+        // A zero-order hold: nothing new, nothing changes.
+        w.advance();
+        assert_eq!(w.desired()[0].x, 2.0);
+        w.drain_taken(&mut taken);
+        assert!(taken.is_empty());
+    }
+
+    #[test]
+    fn a_command_from_a_tick_after_the_step_waits_for_its_step() {
+        // A world catching up after a stall holds commands whose ticks it has not reached.
+        let mut w = free_world(1, 1.0);
+        let initial = w.desired()[0];
+        run_to(&mut w, 10);
+        assert_eq!(w.offer(0, &cmd(0, 1, 0.125, 1.0)), Ok(true));
+        w.advance(); // step 10, t = 0.10: not yet
+        assert_eq!(w.desired()[0], initial);
+        run_to(&mut w, 12);
+        w.advance(); // step 12, t = 0.12: still before 0.125
+        assert_eq!(w.desired()[0], initial);
+        w.advance(); // step 13, t = 0.13: its step (the first at or after 0.125)
+        assert_eq!(w.desired()[0].x, 1.0);
+        assert_eq!(w.stats().late_ticks, 0);
+    }
+
+    #[test]
+    fn a_command_taken_after_the_next_nominal_tick_is_late_and_skipped_ticks_count() {
+        let mut w = free_world(1, 1.0);
+        run_to(&mut w, 30); // t = 0.3 s
+        let mut c = cmd(0, 1, 0.05, 1.0); // next tick 0.25 s, already past
+        c.skipped_ticks = 3;
+        assert_eq!(w.offer(0, &c), Ok(true));
+        w.advance();
+        assert_eq!(w.desired()[0].x, 1.0);
+        // One late take and three ticks its timer skipped; all four are agent ticks.
+        assert_eq!(w.stats().late_ticks, 4);
+        assert_eq!(w.stats().agent_ticks, 4);
+        assert_eq!(w.free_stats().skipped_ticks, 3);
+    }
+
+    #[test]
+    fn sequences_must_grow_and_bad_values_are_refused_and_counted() {
+        let mut w = free_world(2, 1.0);
+        assert_eq!(w.offer(0, &cmd(0, 5, 0.0, 1.0)), Ok(true));
+        let stale = w.offer(0, &cmd(0, 5, 0.0, 1.0));
+        assert_eq!(
+            stale,
+            Err(Rejection::StaleSequence {
+                expected: 6,
+                got: 5
+            })
+        );
+        let mut c = cmd(0, 6, 0.0, 1.0);
+        c.agent = 1;
+        assert!(matches!(w.offer(0, &c), Err(Rejection::WrongAgent { .. })));
+        let mut c = cmd(0, 6, 0.0, 1.0);
+        c.tick_at = f64::NAN;
+        assert_eq!(
+            w.offer(0, &c),
+            Err(Rejection::NonFinite { field: "tick_at" })
+        );
+        let mut c = cmd(0, 6, 0.0, 1.0);
+        c.next_tick = -0.1;
+        assert!(matches!(w.offer(0, &c), Err(Rejection::BadNextTick { .. })));
+        let mut c = cmd(0, 6, 0.3, 1.0);
+        c.next_tick = 0.2;
+        assert!(matches!(w.offer(0, &c), Err(Rejection::BadTickTime { .. })));
+        let c = cmd(0, 6, 0.0, 1e6);
+        assert!(matches!(w.offer(0, &c), Err(Rejection::TooFast { .. })));
+        assert!(matches!(
+            w.offer(7, &cmd(7, 1, 0.0, 0.0)),
+            Err(Rejection::UnknownAgent { slot: 7 })
+        ));
+        assert_eq!(w.stats().rejected_commands, 7);
+        // None of them was held: the one valid command takes effect.
+        w.advance();
+        assert_eq!(w.desired()[0].x, 1.0);
+        assert_eq!(w.free_stats().commands, 1);
+    }
+
+    #[test]
+    fn a_robot_on_failsafe_ignores_its_agents_late_words_until_it_joins_again() {
+        let mut w = free_world(1, 1.0);
+        w.set_down(0);
+        assert_eq!(w.offer(0, &cmd(0, 1, 0.0, 1.0)), Ok(false));
+        w.advance();
+        assert_eq!(w.desired()[0].x, 0.0);
+        assert_eq!(w.stats().rejected_commands, 0);
+        // After a hello the agent counts from 1 again.
+        w.join(0, 0.0);
+        assert_eq!(w.offer(0, &cmd(0, 1, 0.01, 1.0)), Ok(true));
+        w.advance();
+        assert_eq!(w.desired()[0].x, 1.0);
+    }
+
+    #[test]
+    fn a_broadcast_leaves_when_its_command_takes_effect_and_reaches_the_inbox() {
+        // Zero delay: a copy sent at step 10's commit reaches the neighbour's inbox in
+        // step 11, stamped with the fix time the sender measured.
+        let mut w = free_world(2, 0.0);
+        run_to(&mut w, 10);
+        let mut c = cmd(0, 1, 0.095, 0.5);
+        c.broadcast.stamp = 0.09;
+        c.broadcast.pos = [1.0, 2.0, 0.0];
+        w.offer(0, &c).unwrap();
+        w.advance();
+        let mut msgs = Vec::new();
+        w.free_inbox(1, &mut msgs);
+        assert_eq!(msgs.len(), 1);
+        assert_eq!(msgs[0].sender, 0);
+        assert_eq!(msgs[0].sent_at, 0.09);
+        assert_eq!(msgs[0].pos, [1.0, 2.0, 0.0]);
+        w.free_inbox(0, &mut msgs);
+        assert!(msgs.is_empty(), "a robot does not hear itself");
+        // Agent 1 read it at its tick at 0.115 s; its command takes effect at step 12:
+        // the message is 12 - 9 = 3 steps old (emitted at the step of 0.09 s).
+        run_to(&mut w, 12);
+        w.offer(1, &cmd(1, 1, 0.115, 0.0)).unwrap();
+        w.advance();
+        let a = w.age_histogram().stats(|k| k as f64).expect("one age");
+        assert_eq!((a.count, a.max), (1, 3.0));
+    }
+
+    #[test]
+    fn the_fix_is_the_true_state_now_without_gps_noise() {
+        let mut w = free_world(2, 1.0);
+        run_to(&mut w, 7);
+        let f = w.fix_of(1);
+        assert_eq!((f.version, f.agent, f.step), (PROTOCOL_VERSION, 1, 7));
+        assert!((f.t - 0.07).abs() < 1e-12);
+        assert_eq!(f.pos, arr(&w.positions()[1]));
+        assert_eq!(f.vel, arr(&w.velocities()[1]));
+        assert_eq!((f.epoch_ns, f.rejoin, f.flags), (0, 0, 0));
+    }
+}
