@@ -225,7 +225,7 @@ pub const KEYS: &[KeySpec] = &[
     KeySpec {
         key: "clock.speed",
         kind: positive(1e6),
-        meaning: "realtime pacing",
+        meaning: "realtime and free pacing",
     },
     KeySpec {
         key: "clock.phase",
