@@ -2,7 +2,7 @@
 //! one run so that a noisy, shared machine still gives comparable numbers.
 //! Not for: pass/fail assertions (tests never time anything).
 
-use crate::error::Result;
+use crate::error::{Result, SwarmError};
 use crate::launch::engine::{self, Engine};
 use anyhow::Context;
 use clap::Args;
@@ -21,6 +21,33 @@ pub struct BenchArgs {
     /// Write the report as JSON to this file as well.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Only free-mode runs (`clock.mode = free`, speed 1) at these agent counts,
+    /// e.g. `--free 100,500,1000`: timer lateness, command age, late ticks, pacing, PSS.
+    #[arg(long, value_delimiter = ',')]
+    pub free: Vec<u32>,
+    /// Simulated (= wall) seconds of each free-mode run.
+    #[arg(long, default_value_t = 60.0)]
+    pub free_duration: f64,
+}
+
+/// A free-mode run at one N, speed 1: what the agents' timers and the world's pacing did.
+#[derive(Debug, Clone, Serialize)]
+pub struct FreeRow {
+    pub agents: u32,
+    pub sim_s: f64,
+    pub timer_late_p99_ms: Option<f64>,
+    pub timer_late_max_ms: Option<f64>,
+    pub command_age_p99_ms: Option<f64>,
+    pub agent_ticks: u64,
+    pub late_ticks: u64,
+    pub late_pct: f64,
+    pub behind_steps: Option<u64>,
+    pub max_lag_ms: Option<f64>,
+    /// Proportional set size of the world and of agent 0, halfway through (MB).
+    pub world_pss_mb: Option<f64>,
+    pub agent_pss_mb: Option<f64>,
+    /// p99 timer lateness <= 2 ms and late ticks <= 0.1 %.
+    pub meets_target: bool,
 }
 
 /// Per-step cost of the in-process engine at one N.
@@ -69,6 +96,7 @@ pub struct Report {
     /// Raw iceoryx2 event ping-pong, round trip p50 (µs), from `swarm-pingpong`.
     pub pingpong_p50_us: Option<f64>,
     pub processes: Vec<ProcessRow>,
+    pub free: Vec<FreeRow>,
 }
 
 /// A configuration at the paper's density, scaled to `n` agents: the start square and
@@ -214,6 +242,148 @@ fn process_row(n: u32, sim_s: f64, pingpong_us: Option<f64>) -> Result<ProcessRo
     })
 }
 
+/// The PSS (kB) of a process, from `/proc/<pid>/smaps_rollup`.
+fn pss_kb(pid: u32) -> Option<u64> {
+    let s = std::fs::read_to_string(format!("/proc/{pid}/smaps_rollup")).ok()?;
+    let line = s.lines().find(|l| l.starts_with("Pss:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+/// The pid of the process whose command line holds every one of `words`.
+fn pid_with(words: &[&str]) -> Option<u32> {
+    for e in std::fs::read_dir("/proc").ok()?.flatten() {
+        let Some(pid) = e.file_name().to_str().and_then(|s| s.parse::<u32>().ok()) else {
+            continue;
+        };
+        let Ok(raw) = std::fs::read(format!("/proc/{pid}/cmdline")) else {
+            continue;
+        };
+        let args: Vec<String> = raw
+            .split(|&b| b == 0)
+            .map(|a| String::from_utf8_lossy(a).into_owned())
+            .collect();
+        if words.iter().all(|w| args.iter().any(|a| a == w)) {
+            return Some(pid);
+        }
+    }
+    None
+}
+
+/// A free-mode run of `n` agents at speed 1 for `sim_s` seconds (random phases, no
+/// trajectory), with the world's and agent 0's PSS taken halfway through.
+fn free_row(n: u32, sim_s: f64) -> Result<FreeRow> {
+    let dir = std::env::temp_dir().join(format!("swarm-bench-{}-free-{n}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let cfg = scaled_config(n);
+    let exe = std::env::current_exe().context("cannot find my own executable")?;
+    let mut child = std::process::Command::new(exe)
+        .args(["run", "-q", "--mode", "free", "--out"])
+        .arg(&dir)
+        .args(["--agents", &n.to_string(), "--duration", &sim_s.to_string()])
+        .args(["--set", &format!("init.size={}", cfg.init.size)])
+        .args([
+            "--set",
+            &format!("flocking.arena_size={}", cfg.flocking.arena_size),
+        ])
+        .args(["--set", "record.interval=0", "--set", "clock.phase=random"])
+        .spawn()
+        .context("cannot start a free-mode run")?;
+    // Halfway through the stepping (joining takes up to a few seconds).
+    let started = Instant::now();
+    let events = dir.join(files::EVENTS);
+    let mut joined_at = None;
+    let mut pss = (None, None);
+    let run_dir = dir.to_string_lossy().into_owned();
+    while child
+        .try_wait()
+        .context("cannot wait for the run")?
+        .is_none()
+    {
+        std::thread::sleep(std::time::Duration::from_millis(100));
+        if joined_at.is_none()
+            && std::fs::read_to_string(&events).is_ok_and(|e| e.contains("agents joined"))
+        {
+            joined_at = Some(Instant::now());
+        }
+        if let Some(j) = joined_at {
+            if pss.0.is_none() && j.elapsed().as_secs_f64() >= sim_s / 2.0 {
+                let world = pid_with(&["world", &run_dir]);
+                let agent = pid_with(&["agent", &run_dir, "--id", "0"]);
+                pss = (world.and_then(pss_kb), agent.and_then(pss_kb));
+            }
+        }
+        if started.elapsed().as_secs_f64() > sim_s * 3.0 + 120.0 {
+            let _ = child.kill();
+        }
+    }
+    let status = child.wait().context("cannot wait for the run")?;
+    if !status.success() {
+        return Err(anyhow::anyhow!("the free-mode run of {n} agents failed ({status})").into());
+    }
+    let s = swarm_rundir::Summary::read(&dir)?;
+    let _ = std::fs::remove_dir_all(&dir);
+    let free = s.free.context("a free-mode run without its free figures")?;
+    let ms = |x: Option<f64>| x.map(|v| v * 1e-3);
+    let late_pct = 100.0 * s.late_ticks as f64 / s.agent_ticks.max(1) as f64;
+    let p99 = ms(free.timer_late_us.map(|l| l.p99));
+    Ok(FreeRow {
+        agents: n,
+        sim_s,
+        timer_late_p99_ms: p99,
+        timer_late_max_ms: ms(free.timer_late_us.map(|l| l.max)),
+        command_age_p99_ms: free.command_age_s.map(|l| l.p99 * 1e3),
+        agent_ticks: s.agent_ticks,
+        late_ticks: s.late_ticks,
+        late_pct,
+        behind_steps: s.pacing.map(|p| p.behind_steps),
+        max_lag_ms: s.pacing.map(|p| p.max_lag_s * 1e3),
+        world_pss_mb: pss.0.map(|k| k as f64 / 1024.0),
+        agent_pss_mb: pss.1.map(|k| k as f64 / 1024.0),
+        meets_target: p99.is_some_and(|p| p <= 2.0) && late_pct <= 0.1,
+    })
+}
+
+/// Free-mode runs at each N, printed as a table.
+fn free_table(plan: &[u32], sim_s: f64) -> Result<Vec<FreeRow>> {
+    let mut rows = Vec::new();
+    println!("free mode, speed 1, random phases, {sim_s} s each (target: timer lateness p99 <= 2 ms, late ticks <= 0.1 %):");
+    println!(
+        "{:>6} {:>10} {:>10} {:>10} {:>10} {:>8} {:>7} {:>9} {:>9} {:>9} {:>5}",
+        "N",
+        "late p99",
+        "late max",
+        "age p99",
+        "ticks",
+        "late %",
+        "behind",
+        "lag ms",
+        "world MB",
+        "agent MB",
+        "ok"
+    );
+    for &n in plan {
+        let r = free_row(n, sim_s)?;
+        let f =
+            |x: Option<f64>, p: usize| x.map(|v| format!("{v:.p$}")).unwrap_or_else(|| "-".into());
+        println!(
+            "{:>6} {:>10} {:>10} {:>10} {:>10} {:>8.3} {:>7} {:>9} {:>9} {:>9} {:>5}",
+            r.agents,
+            f(r.timer_late_p99_ms, 3),
+            f(r.timer_late_max_ms, 3),
+            f(r.command_age_p99_ms, 2),
+            r.agent_ticks,
+            r.late_pct,
+            r.behind_steps.map_or("-".into(), |b| b.to_string()),
+            f(r.max_lag_ms, 1),
+            f(r.world_pss_mb, 1),
+            f(r.agent_pss_mb, 2),
+            if r.meets_target { "yes" } else { "no" }
+        );
+        rows.push(r);
+    }
+    Ok(rows)
+}
+
 /// `swarm bench`: prints the figures as they are measured, and writes them as JSON
 /// with `--json`.
 pub fn run(args: &BenchArgs) -> Result<()> {
@@ -223,14 +393,33 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         reference: Vec::new(),
         pingpong_p50_us: None,
         processes: Vec::new(),
+        free: Vec::new(),
     };
-    println!("machine: {}", report.machine);
-    report.scale = scale_table(args.quick)?;
-    if !args.quick {
-        report.reference = reference_table()?;
+    if args.free.contains(&0) {
+        return Err(SwarmError::BadInput(
+            "--free: every agent count must be at least 1, e.g. --free 100,1000".into(),
+        ));
     }
-    report.pingpong_p50_us = pingpong_line(args.quick);
-    report.processes = process_table(args.quick, report.pingpong_p50_us)?;
+    if !(args.free_duration.is_finite() && args.free_duration > 0.0) {
+        return Err(SwarmError::BadInput(format!(
+            "--free-duration {}: must be a positive number of seconds",
+            args.free_duration
+        )));
+    }
+    println!("machine: {}", report.machine);
+    if !args.free.is_empty() {
+        report.free = free_table(&args.free, args.free_duration)?;
+    } else {
+        report.scale = scale_table(args.quick)?;
+        if !args.quick {
+            report.reference = reference_table()?;
+        }
+        report.pingpong_p50_us = pingpong_line(args.quick);
+        report.processes = process_table(args.quick, report.pingpong_p50_us)?;
+        if !args.quick {
+            report.free = free_table(&[100, 1000], args.free_duration)?;
+        }
+    }
     if let Some(path) = &args.json {
         std::fs::write(
             path,
