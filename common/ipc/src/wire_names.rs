@@ -7,7 +7,7 @@
 
 use iceoryx2::prelude::ZeroCopySend;
 use swarm_model::protocol::{
-    Broadcast, Command, RadioMsg, SenseHeader, TelemetryAgent, TelemetryHeader,
+    Broadcast, Command, Fix, RadioMsg, SenseHeader, TelemetryAgent, TelemetryHeader,
 };
 
 /// The name iceoryx2 sees for `T`.
@@ -21,7 +21,8 @@ fn name<T: ZeroCopySend>() -> &'static str {
 fn every_wire_type_has_its_versioned_name() {
     assert_eq!(name::<RadioMsg>(), "swarm::RadioMsg::v1");
     assert_eq!(name::<SenseHeader>(), "swarm::SenseHeader::v1");
-    assert_eq!(name::<Command>(), "swarm::Command::v1");
+    assert_eq!(name::<Command>(), "swarm::Command::v2");
+    assert_eq!(name::<Fix>(), "swarm::Fix::v2");
     assert_eq!(name::<Broadcast>(), "swarm::Broadcast::v1");
     assert_eq!(name::<TelemetryAgent>(), "swarm::TelemetryAgent::v1");
     assert_eq!(name::<TelemetryHeader>(), "swarm::TelemetryHeader::v1");

@@ -2,6 +2,8 @@
 //! one run so that a noisy, shared machine still gives comparable numbers.
 //! Not for: pass/fail assertions (tests never time anything).
 
+mod fixes;
+
 use crate::error::{Result, SwarmError};
 use crate::launch::engine::{self, Engine};
 use anyhow::Context;
@@ -97,6 +99,8 @@ pub struct Report {
     pub pingpong_p50_us: Option<f64>,
     pub processes: Vec<ProcessRow>,
     pub free: Vec<FreeRow>,
+    /// Free mode's fixes: one blackboard against a pub/sub service per agent.
+    pub fix_transport: Vec<fixes::FixCost>,
 }
 
 /// A configuration at the paper's density, scaled to `n` agents: the start square and
@@ -343,6 +347,32 @@ fn free_row(n: u32, sim_s: f64) -> Result<FreeRow> {
     })
 }
 
+/// The cost of the fixes' transport at each N, printed as a table. Its iceoryx2
+/// resources are gone before any run is spawned.
+fn fix_table(plan: &[u32]) -> Result<Vec<fixes::FixCost>> {
+    println!(
+        "free mode's fixes, ns per agent and step: one blackboard vs a pub/sub service per agent:"
+    );
+    println!(
+        "{:>6} {:>14} {:>14} {:>14} {:>14}",
+        "N", "bb write", "bb read", "pubsub send", "pubsub recv"
+    );
+    let mut rows = Vec::new();
+    for &n in plan {
+        let r = fixes::measure(n, 200).map_err(|e| anyhow::anyhow!("fix transport: {e}"))?;
+        println!(
+            "{:>6} {:>14.1} {:>14.1} {:>14.1} {:>14.1}",
+            r.agents,
+            r.blackboard_write_ns,
+            r.blackboard_read_ns,
+            r.pubsub_send_ns,
+            r.pubsub_receive_ns
+        );
+        rows.push(r);
+    }
+    Ok(rows)
+}
+
 /// Free-mode runs at each N, printed as a table.
 fn free_table(plan: &[u32], sim_s: f64) -> Result<Vec<FreeRow>> {
     let mut rows = Vec::new();
@@ -394,6 +424,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         pingpong_p50_us: None,
         processes: Vec::new(),
         free: Vec::new(),
+        fix_transport: Vec::new(),
     };
     if args.free.contains(&0) {
         return Err(SwarmError::BadInput(
@@ -408,6 +439,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     }
     println!("machine: {}", report.machine);
     if !args.free.is_empty() {
+        report.fix_transport = fix_table(&args.free)?;
         report.free = free_table(&args.free, args.free_duration)?;
     } else {
         report.scale = scale_table(args.quick)?;
@@ -417,6 +449,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         report.pingpong_p50_us = pingpong_line(args.quick);
         report.processes = process_table(args.quick, report.pingpong_p50_us)?;
         if !args.quick {
+            report.fix_transport = fix_table(&[100, 1000])?;
             report.free = free_table(&[100, 1000], args.free_duration)?;
         }
     }
