@@ -13,7 +13,8 @@
 //! Not for: the lockstep and realtime loop (see `process`).
 
 use crate::agent::Agent;
-use crate::process::{garbage, AgentArgs, Ports};
+use crate::hostile::garbage;
+use crate::ports::Ports;
 use iceoryx2::prelude::*;
 use std::time::{Duration, Instant};
 use swarm_ipc::timer::{monotonic_ns, sleep_until, Epoch, Wake};
@@ -27,6 +28,13 @@ type FixEntry = iceoryx2::port::reader::EntryHandle<ipc::Service, u32, Fix>;
 const EPOCH_POLL: Duration = Duration::from_millis(1);
 /// How often the agent checks that the world process is still there.
 const WORLD_CHECK: Duration = Duration::from_millis(500);
+
+/// Who this agent is: its id, the world it belongs to, and whether it is hostile.
+pub(crate) struct Me {
+    pub(crate) id: u32,
+    pub(crate) world_pid: u32,
+    pub(crate) hostile: bool,
+}
 
 /// The agent's reader of the fixes blackboard, on its own entry.
 struct FixReader {
@@ -58,7 +66,7 @@ impl FixReader {
 }
 
 struct FreeAgent<'a> {
-    args: &'a AgentArgs,
+    args: &'a Me,
     cfg: &'a Config,
     ports: &'a Ports,
     fixes: FixReader,
@@ -73,7 +81,7 @@ struct FreeAgent<'a> {
 
 /// Runs the free-mode loop until the run ends.
 pub(crate) fn run(
-    args: &AgentArgs,
+    args: &Me,
     cfg: &Config,
     node: &Node<ipc::Service>,
     ports: &Ports,

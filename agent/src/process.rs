@@ -9,19 +9,15 @@
 //! Not for: anything the world decides (range, delay, physics).
 
 use crate::agent::Agent;
-use iceoryx2::port::listener::Listener;
-use iceoryx2::port::notifier::Notifier;
-use iceoryx2::port::publisher::Publisher;
-use iceoryx2::port::subscriber::Subscriber;
+use crate::hostile::garbage;
+use crate::ports::Ports;
 use iceoryx2::prelude::*;
 use std::path::PathBuf;
 use std::time::Duration;
 use swarm_ipc::signals;
-use swarm_ipc::{self as run_ipc, err, limits, RunId, Side};
+use swarm_ipc::{self as run_ipc, err, RunId};
 use swarm_model::config::{ClockMode, Config};
-use swarm_model::protocol::{
-    Command, RadioMsg, SenseHeader, SENSE_FLAG_REJOIN, SENSE_FLAG_SHUTDOWN,
-};
+use swarm_model::protocol::{SENSE_FLAG_REJOIN, SENSE_FLAG_SHUTDOWN};
 
 /// Arguments of the agent role.
 #[derive(Debug, Clone)]
@@ -84,117 +80,6 @@ pub fn main(args: AgentArgs) -> i32 {
     }
 }
 
-pub(crate) struct Ports {
-    pub(crate) sense: Subscriber<ipc::Service, [RadioMsg], SenseHeader>,
-    command: Publisher<ipc::Service, Command, ()>,
-    /// Lockstep and realtime only: free mode is never woken.
-    wake: Option<Listener<ipc::Service>>,
-    answered: Notifier<ipc::Service>,
-}
-
-impl Ports {
-    fn open(node: &Node<ipc::Service>, id: u32, cfg: &Config) -> Result<Ports, String> {
-        let agents = cfg.agents as usize;
-        let buffer = limits::sense_buffer(cfg);
-        let sense = run_ipc::sense_service(node, id, buffer, Side::Agent)?
-            .subscriber_builder()
-            .buffer_size(buffer)
-            .create()
-            .map_err(err("cannot subscribe to my sense service"))?;
-        let command = run_ipc::command_service(node, id, Side::Agent)?
-            .publisher_builder()
-            .backpressure_strategy(BackpressureStrategy::DiscardData)
-            .create()
-            .map_err(err(
-                "cannot publish on my command service (another process holds it?)",
-            ))?;
-        let wake = if cfg.clock.mode == ClockMode::Free {
-            None
-        } else {
-            Some(
-                run_ipc::wake_service(node, id, Side::Agent)?
-                    .listener_builder()
-                    .create()
-                    .map_err(err("cannot listen on my wake event"))?,
-            )
-        };
-        let answered = run_ipc::answered_service(node, agents, Side::Agent)?
-            .notifier_builder()
-            .default_event_id(EventId::new(id as usize))
-            .create()
-            .map_err(err("cannot notify on the answered event"))?;
-        Ok(Ports {
-            sense,
-            command,
-            wake,
-            answered,
-        })
-    }
-
-    /// Sends a command and notifies the world.
-    pub(crate) fn send(&self, c: &Command) -> Result<(), String> {
-        self.publish(c)?;
-        self.answered
-            .notify()
-            .map_err(err("cannot notify the world"))?;
-        Ok(())
-    }
-
-    /// Sends a command without notifying anyone (free mode: the world reads its
-    /// commands every step).
-    pub(crate) fn publish(&self, c: &Command) -> Result<(), String> {
-        self.command
-            .send_copy(*c)
-            .map_err(err("cannot send a command"))?;
-        Ok(())
-    }
-}
-
-/// The malformed commands a hostile agent sends before each valid answer (`free`: the
-/// free-mode rules, where a seq must only grow and `tick_at` is checked too).
-pub(crate) fn garbage(valid: &Command, v_max: f64, free: bool) -> Vec<Command> {
-    let mut out = Vec::new();
-    let mut c = *valid;
-    c.desired_vel[0] = f64::NAN;
-    out.push(c);
-    let mut c = *valid;
-    c.desired_vel[1] = f64::INFINITY;
-    out.push(c);
-    let mut c = *valid;
-    c.desired_vel = [v_max * 1e6, 0.0, 0.0];
-    out.push(c);
-    let mut c = *valid;
-    c.agent = valid.agent.wrapping_add(1);
-    out.push(c);
-    let mut c = *valid;
-    if free {
-        // A repeated seq (seq 0 would be a hello).
-        if valid.seq > 1 {
-            c.seq = valid.seq - 1;
-            out.push(c);
-        }
-        let mut c = *valid;
-        c.tick_at = f64::NAN;
-        out.push(c);
-    } else {
-        c.seq = valid.seq.saturating_sub(1).max(1);
-        if c.seq == valid.seq {
-            c.seq += 7;
-        }
-        out.push(c);
-    }
-    let mut c = *valid;
-    c.version = 0xdead;
-    out.push(c);
-    let mut c = *valid;
-    c.next_tick = f64::NAN;
-    out.push(c);
-    let mut c = *valid;
-    c.broadcast.pos = [f64::NEG_INFINITY, 0.0, 0.0];
-    out.push(c);
-    out
-}
-
 fn run(args: &AgentArgs) -> Result<(), String> {
     let path = args.run_dir.join("config.toml");
     let text = std::fs::read_to_string(&path)
@@ -216,7 +101,12 @@ fn run(args: &AgentArgs) -> Result<(), String> {
         .map_err(err("cannot create my iceoryx2 node"))?;
     let ports = Ports::open(&node, args.id, &cfg)?;
     if cfg.clock.mode == ClockMode::Free {
-        return crate::free::run(args, &cfg, &node, &ports);
+        let me = crate::free::Me {
+            id: args.id,
+            world_pid: args.world_pid,
+            hostile: args.hostile,
+        };
+        return crate::free::run(&me, &cfg, &node, &ports);
     }
     let Some(wake) = &ports.wake else {
         return Err("no wake event outside free mode".into());

@@ -6,7 +6,7 @@
 
 use crate::run::control::{emit, ToSupervisor, ToWorld};
 use crate::run::driver::Exchange;
-use crate::run::free::FreeRun;
+use crate::run::free_state::FreeRun;
 use crate::run::ports::{clean_dead_nodes, Ports};
 use crate::run::report::{Health, LatencyHistogram};
 use crate::run::telemetry::Telemetry;

@@ -13,107 +13,12 @@
 //! Not for: the rules of taking commands (see `sim::step::free`) or the agents' timers.
 
 use super::exchange::IpcExchange;
-use super::report::LatencyHistogram;
-use crate::sim::step::{SlotState, Taken, World};
-use std::time::{Duration, Instant};
+use super::free_state::{FreeRun, STALL_SCAN};
+use crate::sim::step::{SlotState, World};
+use std::time::Instant;
 use swarm_ipc::signals;
 use swarm_ipc::timer::{monotonic_ns, sleep_until, Epoch, Wake};
-use swarm_model::protocol::{Fix, RadioMsg, SenseHeader, PROTOCOL_VERSION};
-use swarm_rundir::{FreeTiming, Latency};
-
-/// How often the world looks for agents that fell silent.
-const STALL_SCAN: Duration = Duration::from_millis(100);
-
-/// Free mode's distributions, as the world measures them and the agents report them.
-#[derive(Debug, Clone, Default)]
-pub(super) struct FreeHistograms {
-    /// Agents' timer lateness (wall µs).
-    wake_late_us: LatencyHistogram,
-    /// Agents' wake-to-send time (wall µs).
-    compute_us: LatencyHistogram,
-    /// Command age at its effect step (simulated µs).
-    age_us: LatencyHistogram,
-    /// The age of the fix a command was computed from (simulated µs).
-    fix_age_us: LatencyHistogram,
-}
-
-impl FreeHistograms {
-    fn add(&mut self, t: &Taken) {
-        self.wake_late_us.add(t.wake_late_ns as f64 * 1e-3);
-        self.compute_us.add(t.compute_ns as f64 * 1e-3);
-        self.age_us.add(t.age_s * 1e6);
-        self.fix_age_us.add(t.fix_age_s * 1e6);
-    }
-}
-
-/// Free mode's state in the world process.
-pub(super) struct FreeRun {
-    /// Set at the first step.
-    epoch: Option<Epoch>,
-    speed: f64,
-    /// Per agent: how often its robot was put on failsafe (the fix carries it).
-    rejoin: Vec<u32>,
-    /// Per agent: inbox samples published.
-    inbox_seq: Vec<u64>,
-    /// Per agent: when the world last heard a valid command or hello.
-    last_heard: Vec<Instant>,
-    last_stall_scan: Instant,
-    taken: Vec<Taken>,
-    msgs: Vec<RadioMsg>,
-    hist: FreeHistograms,
-}
-
-impl FreeRun {
-    pub(super) fn new(agents: usize, speed: f64) -> FreeRun {
-        swarm_ipc::timer::set_timer_slack_ns(1);
-        FreeRun {
-            epoch: None,
-            speed,
-            rejoin: vec![0; agents],
-            inbox_seq: vec![0; agents],
-            last_heard: vec![Instant::now(); agents],
-            last_stall_scan: Instant::now(),
-            taken: Vec::new(),
-            msgs: Vec::new(),
-            hist: FreeHistograms::default(),
-        }
-    }
-
-    /// A valid command or hello of agent `id` arrived.
-    pub(super) fn heard(&mut self, id: u32) {
-        if let Some(t) = self.last_heard.get_mut(id as usize) {
-            *t = Instant::now();
-        }
-    }
-
-    /// Agent `id`'s robot went on failsafe: its next fix tells it to say hello again.
-    pub(super) fn request_rejoin(&mut self, id: u32) {
-        if let Some(r) = self.rejoin.get_mut(id as usize) {
-            *r = r.wrapping_add(1);
-        }
-    }
-
-    /// The figures for `summary.json`.
-    pub(super) fn timing(&self, world: &World) -> FreeTiming {
-        let s = world.free_stats();
-        let seconds = |l: Option<Latency>| {
-            l.map(|l| Latency {
-                p50: l.p50 * 1e-6,
-                p99: l.p99 * 1e-6,
-                max: l.max * 1e-6,
-            })
-        };
-        FreeTiming {
-            timer_late_us: self.hist.wake_late_us.latency(),
-            compute_us: self.hist.compute_us.latency(),
-            command_age_s: seconds(self.hist.age_us.latency()),
-            fix_age_s: seconds(self.hist.fix_age_us.latency()),
-            commands: s.commands,
-            superseded: s.superseded,
-            skipped_ticks: s.skipped_ticks,
-        }
-    }
-}
+use swarm_model::protocol::{Fix, SenseHeader, PROTOCOL_VERSION};
 
 impl IpcExchange {
     fn free_run(&mut self) -> &mut FreeRun {

@@ -8,6 +8,7 @@ pub mod control;
 pub mod driver;
 mod exchange;
 mod free;
+mod free_state;
 mod ports;
 pub mod process;
 pub mod record;

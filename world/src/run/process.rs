@@ -12,7 +12,7 @@
 use crate::run::control::{emit, ToSupervisor, ToWorld};
 use crate::run::driver::{self, Status};
 use crate::run::exchange::IpcExchange;
-use crate::run::free::FreeRun;
+use crate::run::free_state::FreeRun;
 use crate::run::ports::Ports;
 use crate::run::record::Recorder;
 use crate::run::report::{LatencyHistogram, WorldReport};

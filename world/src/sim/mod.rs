@@ -2,6 +2,7 @@
 //! pure state and stages with no clocks, processes or files.
 //! Not for: running it (see `run`).
 
+pub mod free;
 pub mod gps;
 pub mod init;
 pub mod radio;

@@ -19,6 +19,7 @@
 //! the information each committed command was computed from ([`AgeHistogram`]).
 //! Not for: waiting, clocks, files.
 
+use crate::sim::free::FreeSlots;
 use crate::sim::gps::{gps_step, stationary_gps_error, GpsError, GpsParams};
 use crate::sim::init::{initial_state, InitError};
 use crate::sim::radio::{RadioMedium, RadioParams, RadioStats};
@@ -97,7 +98,7 @@ pub struct World {
     aoi_sent: Vec<Vec<(u32, u64)>>,
     aoi: AgeHistogram,
     /// Free mode's per-agent state (empty in the other modes).
-    free: free::FreeSlots,
+    free: FreeSlots,
 }
 
 impl World {
@@ -154,7 +155,7 @@ impl World {
             stats: WorldStats::default(),
             aoi_sent: vec![Vec::new(); n],
             aoi: AgeHistogram::default(),
-            free: free::FreeSlots::new(cfg),
+            free: FreeSlots::new(cfg),
             cfg: cfg.clone(),
         })
     }
@@ -596,5 +597,3 @@ impl World {
 mod free;
 #[cfg(test)]
 mod tests;
-
-pub use free::{FreeStats, Taken};

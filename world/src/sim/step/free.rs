@@ -14,83 +14,10 @@
 //! Not for: timers and pacing (the world process and the agents keep them).
 
 use super::{SlotState, World};
+use crate::sim::free::{Taken, MAX_HELD};
 use crate::sim::rejection::Rejection;
-use serde::{Deserialize, Serialize};
-use swarm_model::config::{ClockMode, Config};
 use swarm_model::protocol::{Command, Fix, RadioMsg, PROTOCOL_VERSION};
 use swarm_model::vecmath::{arr, v3};
-
-/// Commands of one agent held before their tick's step (a world catching up after a
-/// stall); the oldest beyond it are dropped as superseded.
-const MAX_HELD: usize = 64;
-
-/// Free mode's counters.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub struct FreeStats {
-    /// Valid commands offered (one per tick the agents served).
-    pub commands: u64,
-    /// Commands replaced by a newer one of the same agent before they took effect.
-    pub superseded: u64,
-    /// Ticks the agents skipped because their timers woke them too late.
-    pub skipped_ticks: u64,
-}
-
-/// A command that took effect, with what it measured (the world process folds these
-/// into its distributions).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Taken {
-    pub agent: u32,
-    /// Effect time minus the agent's tick time (simulated s).
-    pub age_s: f64,
-    /// The agent's tick time minus the time of the fix it read (simulated s).
-    pub fix_age_s: f64,
-    /// The agent's own measurements, as it sent them.
-    pub wake_late_ns: u64,
-    pub compute_ns: u64,
-}
-
-/// Per-agent state of free mode.
-#[derive(Debug, Clone, Default)]
-pub(super) struct FreeSlots {
-    pub(super) on: bool,
-    /// Offered commands not yet taken, in arrival (= seq) order.
-    held: Vec<Vec<Command>>,
-    /// The last accepted seq since the agent's hello.
-    last_seq: Vec<u64>,
-    /// Radio copies handed to the agent and not yet used by a taken command:
-    /// (sender, emission step, step of delivery to the agent).
-    delivered: Vec<Vec<(u32, u64, u64)>>,
-    taken: Vec<Taken>,
-    stats: FreeStats,
-}
-
-impl FreeSlots {
-    pub(super) fn new(cfg: &Config) -> FreeSlots {
-        let n = cfg.agents as usize;
-        if cfg.clock.mode != ClockMode::Free {
-            return FreeSlots::default();
-        }
-        FreeSlots {
-            on: true,
-            held: vec![Vec::new(); n],
-            last_seq: vec![0; n],
-            delivered: vec![Vec::new(); n],
-            taken: Vec::new(),
-            stats: FreeStats::default(),
-        }
-    }
-
-    /// Forgets agent `id`'s held commands and sequence (it joined or went down).
-    pub(super) fn reset(&mut self, id: u32) {
-        if !self.on {
-            return;
-        }
-        let i = id as usize;
-        self.held[i].clear();
-        self.last_seq[i] = 0;
-        self.delivered[i].clear();
-    }
-}
 
 impl World {
     /// Robot `id`'s fix now, as free mode publishes it (the run's clock fields, which
@@ -269,7 +196,7 @@ impl World {
     }
 
     /// Free mode's counters.
-    pub fn free_stats(&self) -> FreeStats {
+    pub fn free_stats(&self) -> crate::sim::free::FreeStats {
         self.free.stats
     }
 }
@@ -279,7 +206,7 @@ mod tests {
     //! Free mode's rules, step by step on a world of two or three robots at rest
     //! (no noise, dt = 0.01 s, t_s = 0.2 s).
     use super::*;
-    use swarm_model::config::Phase;
+    use swarm_model::config::{ClockMode, Config, Phase};
     use swarm_model::protocol::Broadcast;
 
     fn free_world(n: u32, delay: f64) -> World {

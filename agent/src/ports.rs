@@ -1,0 +1,79 @@
+//! The agent's end of its services: its sense subscriber (the world's samples, or in
+//! free mode its radio inbox), its command publisher, its wake listener (not in free
+//! mode) and its notifier on the shared answered event.
+//! Not for: what goes through them (see `process` and `free`).
+
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use swarm_ipc::{self as run_ipc, err, limits, Side};
+use swarm_model::config::{ClockMode, Config};
+use swarm_model::protocol::{Command, RadioMsg, SenseHeader};
+
+pub(crate) struct Ports {
+    pub(crate) sense: Subscriber<ipc::Service, [RadioMsg], SenseHeader>,
+    command: Publisher<ipc::Service, Command, ()>,
+    /// Lockstep and realtime only: free mode is never woken.
+    pub(crate) wake: Option<Listener<ipc::Service>>,
+    answered: Notifier<ipc::Service>,
+}
+
+impl Ports {
+    pub(crate) fn open(node: &Node<ipc::Service>, id: u32, cfg: &Config) -> Result<Ports, String> {
+        let agents = cfg.agents as usize;
+        let buffer = limits::sense_buffer(cfg);
+        let sense = run_ipc::sense_service(node, id, buffer, Side::Agent)?
+            .subscriber_builder()
+            .buffer_size(buffer)
+            .create()
+            .map_err(err("cannot subscribe to my sense service"))?;
+        let command = run_ipc::command_service(node, id, Side::Agent)?
+            .publisher_builder()
+            .backpressure_strategy(BackpressureStrategy::DiscardData)
+            .create()
+            .map_err(err(
+                "cannot publish on my command service (another process holds it?)",
+            ))?;
+        let wake = if cfg.clock.mode == ClockMode::Free {
+            None
+        } else {
+            Some(
+                run_ipc::wake_service(node, id, Side::Agent)?
+                    .listener_builder()
+                    .create()
+                    .map_err(err("cannot listen on my wake event"))?,
+            )
+        };
+        let answered = run_ipc::answered_service(node, agents, Side::Agent)?
+            .notifier_builder()
+            .default_event_id(EventId::new(id as usize))
+            .create()
+            .map_err(err("cannot notify on the answered event"))?;
+        Ok(Ports {
+            sense,
+            command,
+            wake,
+            answered,
+        })
+    }
+
+    /// Sends a command and notifies the world.
+    pub(crate) fn send(&self, c: &Command) -> Result<(), String> {
+        self.publish(c)?;
+        self.answered
+            .notify()
+            .map_err(err("cannot notify the world"))?;
+        Ok(())
+    }
+
+    /// Sends a command without notifying anyone (free mode: the world reads its
+    /// commands every step).
+    pub(crate) fn publish(&self, c: &Command) -> Result<(), String> {
+        self.command
+            .send_copy(*c)
+            .map_err(err("cannot send a command"))?;
+        Ok(())
+    }
+}
