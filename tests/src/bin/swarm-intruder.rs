@@ -1,7 +1,8 @@
 //! `swarm-intruder RUN_ID AGENTS`: a hostile process for the end-to-end tests. It opens a
 //! running run's iceoryx2 services the wrong way (wrong payload or header types, a
 //! second publisher or notifier where the run allows one, an event opened as
-//! publish-subscribe) and floods the shared answered event with spurious and
+//! publish-subscribe; in free mode a second writer on the fixes blackboard and wrong key
+//! and value types) and floods the shared answered event with spurious and
 //! out-of-range event ids. It prints one JSON line per attack with what happened, and
 //! exits 0 once every attack ran. Not for: anything but tests; it never writes a sample.
 
@@ -121,6 +122,33 @@ fn main() {
             true,
             e.to_string(),
         ),
+    }
+
+    // Free mode only (the run has a fixes blackboard): a second writer where the world
+    // holds the only one, the blackboard opened with another key type, and a reader's
+    // entry of the wrong value type.
+    if let Ok(s) = run_ipc::fixes_service(&node, agents, Side::Agent) {
+        outcome(
+            "second writer on the fixes blackboard",
+            s.writer_builder().create(),
+        );
+        outcome(
+            "fixes blackboard opened with key type u64",
+            node.service_builder(&service(run_ipc::FIXES_NAME))
+                .blackboard_opener::<u64>()
+                .open(),
+        );
+        match s.reader_builder().create() {
+            Ok(r) => outcome(
+                "fixes blackboard entry read as u64",
+                r.entry::<u64>(&victim),
+            ),
+            Err(e) => report(
+                "fixes blackboard entry read as u64",
+                true,
+                format!("no reader: {e:?}"),
+            ),
+        }
     }
 
     // Flood the answered event: spurious ids (the world reads those agents and finds

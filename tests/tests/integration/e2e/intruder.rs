@@ -133,3 +133,78 @@ fn an_intruder_is_refused_at_every_door_and_changes_nothing() {
         || leftovers_of(supervisor).is_empty().then_some(()),
     );
 }
+
+#[test]
+fn in_free_mode_no_intruder_can_write_a_fix_and_the_run_flies_on() {
+    let _g = serial();
+    let tmp = scratch();
+    let run_dir = tmp.path().join("free");
+    let mut run = swarm_cmd(
+        tmp.path(),
+        &[
+            "run",
+            "--mode",
+            "free",
+            "--agents",
+            "4",
+            "--duration",
+            "20",
+            "--out",
+            "free",
+            "-q",
+        ],
+    )
+    .stdout(Stdio::null())
+    .spawn()
+    .expect("spawn swarm run");
+    let supervisor = run.id();
+    wait_until_joined(&run_dir);
+    let events = String::from_utf8(read(&run_dir, "events.log")).unwrap();
+    let run_id = events
+        .split_whitespace()
+        .find_map(|w| w.strip_prefix("run_id="))
+        .expect("events.log names the run id")
+        .to_string();
+    let o = Command::new(env!("CARGO_BIN_EXE_swarm-intruder"))
+        .args([run_id.as_str(), "4"])
+        .output()
+        .expect("spawn the intruder");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "intruder: {out}");
+    assert!(
+        run.try_wait().unwrap().is_none(),
+        "the run ended before the intruder finished: make it longer"
+    );
+    let attacks: Vec<serde_json::Value> = out
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).expect("JSON line"))
+        .filter(|l| l.get("attack").is_some())
+        .collect();
+    // The nine doors of every mode, and the blackboard's three.
+    assert_eq!(attacks.len(), 12, "{out}");
+    let why = |name: &str| {
+        let a = attacks
+            .iter()
+            .find(|a| a["attack"] == name)
+            .unwrap_or_else(|| panic!("no attack {name}: {out}"));
+        assert_eq!(a["refused"], true, "accepted: {a}");
+        a["detail"].as_str().unwrap().to_string()
+    };
+    assert!(why("second writer on the fixes blackboard").contains("ExceedsMaxSupportedWriters"));
+    assert!(why("fixes blackboard opened with key type u64").contains("IncompatibleKeys"));
+    assert!(why("fixes blackboard entry read as u64").contains("EntryDoesNotExist"));
+    assert!(why("second publisher on an agent's sense service")
+        .contains("ExceedsMaxSupportedPublishers"));
+    let status = run.wait().unwrap();
+    assert!(status.success(), "the attacked run failed: {status:?}");
+    let s = summary(&run_dir);
+    assert_eq!(s["status"], "completed");
+    assert_eq!(s["engine"], "free");
+    assert_eq!(s["restarts"], 0, "no agent was lost");
+    assert_eq!(s["rejected_commands"], 0);
+    swarm_e2e::run::poll(
+        Duration::from_secs(30),
+        || format!("{:?}", leftovers_of(supervisor)),
+        || leftovers_of(supervisor).is_empty().then_some(()),
+    );
+}
