@@ -4,10 +4,14 @@
 
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 use swarm_e2e::process::{agent_pid, leftovers_of, pids_with, signal, SIGINT, SIGKILL, SIGTERM};
-use swarm_e2e::run::{read, scratch, swarm_bin, swarm_cmd, wait_until_joined, NAMESPACE};
+use swarm_e2e::run::{poll, read, scratch, swarm_bin, swarm_cmd, wait_until_joined, NAMESPACE};
 use swarm_e2e::serial::serial;
+
+/// The hang guard of every wait of these tests: it only catches a hang, and is never a
+/// bound on how fast the machine is.
+const GUARD: Duration = Duration::from_secs(60);
 
 /// A tmux server of its own (its own socket), with one session running `command`;
 /// the server is killed when this is dropped.
@@ -79,23 +83,19 @@ impl Tmux {
             .success());
     }
 
-    /// Waits (up to `secs`) until the screen satisfies `ok`; returns it, or panics with
-    /// the last screen.
-    fn wait_for(&self, secs: u64, what: &str, ok: impl Fn(&str) -> bool) -> String {
-        let until = Instant::now() + Duration::from_secs(secs);
-        loop {
-            let s = self.screen();
-            if ok(&s) {
-                return s;
-            }
-            assert!(Instant::now() < until, "screen never showed {what}:\n{s}");
-            std::thread::sleep(Duration::from_millis(50));
-        }
+    /// Waits (hang guard [`GUARD`]) until the screen satisfies `ok`; returns it, or
+    /// panics with the last screen.
+    fn wait_for(&self, what: &str, ok: impl Fn(&str) -> bool) -> String {
+        poll(
+            GUARD,
+            || format!("screen never showed {what}:\n{}", self.screen()),
+            || Some(self.screen()).filter(|s| ok(s)),
+        )
     }
 
     /// Waits for the viewer to exit; returns the screen after it.
     fn wait_exit(&self) -> String {
-        self.wait_for(10, "the viewer's exit", |s| {
+        self.wait_for("the viewer's exit", |s| {
             s.contains("EXIT=") && (s.contains("icanon") || s.contains("echo"))
         })
     }
@@ -110,16 +110,36 @@ impl Drop for Tmux {
 /// The run id of the run supervised by `pid` (once its world created its services).
 fn run_id_of(pid: u32) -> String {
     let prefix = format!("{NAMESPACE}{pid}x");
-    let until = Instant::now() + Duration::from_secs(20);
-    loop {
-        if let Some(name) = leftovers_of(pid).first() {
-            let name = name.trim_start_matches("/dev/shm/");
-            assert!(name.starts_with(&prefix));
-            return name.split('_').next().unwrap().to_string();
-        }
-        assert!(Instant::now() < until, "run of {pid} has no shared memory");
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let name = poll(
+        GUARD,
+        || format!("run of {pid} has no shared memory"),
+        || leftovers_of(pid).first().cloned(),
+    );
+    let name = name.trim_start_matches("/dev/shm/");
+    assert!(name.starts_with(&prefix));
+    name.split('_').next().unwrap().to_string()
+}
+
+/// The simulated time of the newest complete row of `dir/metrics.csv`: how far the run
+/// has got, as its world recorded it.
+fn recorded_t(dir: &Path) -> Option<f64> {
+    let s = std::fs::read_to_string(dir.join("metrics.csv")).ok()?;
+    let complete = &s[..s.rfind('\n')?];
+    complete.lines().last()?.split(',').next()?.parse().ok()
+}
+
+/// Waits (hang guard) until the run in `dir` has recorded simulated time `t`.
+fn wait_for_recorded_t(dir: &Path, t: f64) {
+    poll(
+        GUARD,
+        || {
+            format!(
+                "the run got no further than {:?} s, not to {t} s",
+                recorded_t(dir)
+            )
+        },
+        || recorded_t(dir).filter(|&r| r >= t),
+    );
 }
 
 fn view_command(target: &str, extra: &str) -> String {
@@ -201,6 +221,36 @@ fn files_of_run(id: &str) -> Vec<String> {
     out
 }
 
+/// The run's files once the run has settled: the same list before and after the run
+/// recorded one more simulated second (every agent answered several sense samples, so
+/// every connection of the run exists).
+fn settled_files_of_run(id: &str, dir: &Path) -> Vec<String> {
+    poll(
+        GUARD,
+        || format!("the files of run {id} never settled"),
+        || {
+            let t = recorded_t(dir)?;
+            let a = files_of_run(id);
+            wait_for_recorded_t(dir, t + 1.0);
+            (files_of_run(id) == a).then_some(a)
+        },
+    )
+}
+
+/// Waits (hang guard) until the run's files are exactly `expected` again.
+fn wait_for_files_of_run(id: &str, expected: &[String]) {
+    poll(
+        GUARD,
+        || {
+            format!(
+                "viewers left files behind:\nbefore {expected:#?}\nnow {:#?}",
+                files_of_run(id)
+            )
+        },
+        || (files_of_run(id) == expected).then_some(()),
+    );
+}
+
 fn assert_terminal_restored(screen: &str) {
     assert!(screen.contains("EXIT=0"), "viewer exit status:\n{screen}");
     assert!(
@@ -236,7 +286,7 @@ fn view_shows_a_live_run_survives_resizing_and_quits_cleanly() {
     wait_until_joined(&tmp.path().join("r"));
     let id = run_id_of(pid);
     let tmux = Tmux::start("live", 80, 24, &view_command(&id, ""));
-    let s = tmux.wait_for(10, "a live frame with figures", |s| {
+    let s = tmux.wait_for("a live frame with figures", |s| {
         s.contains("LIVE") && s.contains("ψ_scal") && s.contains("alive 10/10")
     });
     assert_eq!(
@@ -278,22 +328,28 @@ fn view_shows_a_live_run_survives_resizing_and_quits_cleanly() {
             .unwrap()
     };
     let t0 = t_of(&s);
-    tmux.wait_for(5, "time moving on", |s| {
+    tmux.wait_for("time moving on", |s| {
         s.contains(" / 60 s") && t_of(s) > t0 + 0.5
     });
     // Pausing freezes the display, not the run.
     tmux.keys(&["p"]);
-    let s = tmux.wait_for(3, "the pause banner", |s| s.contains("DISPLAY PAUSED"));
+    let s = tmux.wait_for("the pause banner", |s| s.contains("DISPLAY PAUSED"));
     let frozen = t_of(&s);
-    std::thread::sleep(Duration::from_millis(700));
-    assert_eq!(t_of(&tmux.screen()), frozen, "paused display moved");
+    // The run goes on: its world records 3 simulated seconds beyond the frozen frame
+    // (it published every one of them to the viewer), while the screen stays put.
+    let ahead = frozen + 3.0;
+    wait_for_recorded_t(&tmp.path().join("r"), ahead);
+    let s = tmux.screen();
+    assert!(s.contains("DISPLAY PAUSED"), "{s}");
+    assert_eq!(t_of(&s), frozen, "paused display moved:\n{s}");
+    // Unpaused, it shows the run where it is now, beyond where the pause held it.
     tmux.keys(&["p"]);
-    tmux.wait_for(3, "the display going on", |s| {
-        !s.contains("DISPLAY PAUSED") && t_of(s) > frozen
+    tmux.wait_for("the display going on", |s| {
+        !s.contains("DISPLAY PAUSED") && t_of(s) >= ahead
     });
     // A large terminal, then a small one again.
     tmux.resize(160, 48);
-    let s = tmux.wait_for(5, "the view redrawn at 160x48", |s| {
+    let s = tmux.wait_for("the view redrawn at 160x48", |s| {
         s.lines()
             .next()
             .is_some_and(|l| l.trim_end().ends_with("LIVE") && l.chars().count() > 100)
@@ -301,14 +357,14 @@ fn view_shows_a_live_run_survives_resizing_and_quits_cleanly() {
     });
     assert!(agent_glyphs(&s, 160 - 26) >= 6, "{s}");
     tmux.resize(80, 24);
-    tmux.wait_for(5, "the view redrawn at 80x24", |s| {
+    tmux.wait_for("the view redrawn at 80x24", |s| {
         s.lines().nth(23).is_some_and(|l| l.contains("q quit"))
             && s.lines().all(|l| l.chars().count() <= 80)
     });
     // An agent that dies (no restart here) is marked, and counted.
     let victim = agent_pid(&tmp.path().join("r"), 3);
     signal(victim, SIGKILL);
-    let s = tmux.wait_for(5, "the dead agent marked", |s| {
+    let s = tmux.wait_for("the dead agent marked", |s| {
         s.contains("alive 9/10") && s.contains("X down 1") && s.contains("(down 1)")
     });
     assert!(
@@ -319,7 +375,7 @@ fn view_shows_a_live_run_survives_resizing_and_quits_cleanly() {
     );
     // Zoom, trails, follow and fit keys keep a drawable view.
     tmux.keys(&["+", "+", "t", "c", "0"]);
-    tmux.wait_for(3, "the view after keys", |s| s.contains("LIVE"));
+    tmux.wait_for("the view after keys", |s| s.contains("LIVE"));
     tmux.keys(&["q"]);
     let s = tmux.wait_exit();
     assert_terminal_restored(&s);
@@ -357,12 +413,11 @@ fn ten_viewers_come_and_go_without_a_trace_and_one_sees_the_run_die() {
     wait_until_joined(&dir);
     let id = run_id_of(pid);
     // The world's and agents' files, before any viewer.
-    std::thread::sleep(Duration::from_millis(300));
-    let before = files_of_run(&id);
+    let before = settled_files_of_run(&id, &dir);
     assert!(!before.is_empty());
     for k in 0..10 {
         let tmux = Tmux::start(&format!("cycle{k}"), 80, 24, &view_command(&id, ""));
-        tmux.wait_for(10, "a live frame", |s| {
+        tmux.wait_for("a live frame", |s| {
             s.contains("LIVE") && s.contains("ψ_scal")
         });
         if k == 7 {
@@ -370,11 +425,11 @@ fn ten_viewers_come_and_go_without_a_trace_and_one_sees_the_run_die() {
             let v = viewer_pids(&id);
             assert_eq!(v.len(), 1, "{v:?}");
             drop(tmux);
-            let until = Instant::now() + Duration::from_secs(5);
-            while pids_with(&["view", &id]).contains(&v[0]) {
-                assert!(Instant::now() < until, "the viewer outlived its terminal");
-                std::thread::sleep(Duration::from_millis(20));
-            }
+            poll(
+                GUARD,
+                || format!("the viewer {} outlived its terminal", v[0]),
+                || (!pids_with(&["view", &id]).contains(&v[0])).then_some(()),
+            );
             continue;
         }
         if k == 4 {
@@ -382,7 +437,7 @@ fn ten_viewers_come_and_go_without_a_trace_and_one_sees_the_run_die() {
             let v = viewer_pids(&id);
             assert_eq!(v.len(), 1, "{v:?}");
             signal(v[0], SIGKILL);
-            tmux.wait_for(5, "the killed viewer's end", |s| s.contains("EXIT=137"));
+            tmux.wait_for("the killed viewer's end", |s| s.contains("EXIT=137"));
             continue;
         }
         // The others quit with q, or Ctrl-C, or SIGTERM.
@@ -395,26 +450,15 @@ fn ten_viewers_come_and_go_without_a_trace_and_one_sees_the_run_die() {
     }
     // What the viewers' nodes and connections made is gone again (the world drops a
     // connection when it next publishes).
-    let until = Instant::now() + Duration::from_secs(5);
-    loop {
-        let now = files_of_run(&id);
-        if now == before {
-            break;
-        }
-        assert!(
-            Instant::now() < until,
-            "viewers left files behind:\nbefore {before:#?}\nnow {now:#?}"
-        );
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    wait_for_files_of_run(&id, &before);
     // One more watches the world die.
     let tmux = Tmux::start("death", 80, 24, &view_command(&id, ""));
-    tmux.wait_for(10, "a live frame", |s| s.contains("LIVE"));
+    tmux.wait_for("a live frame", |s| s.contains("LIVE"));
     let dir_s = dir.display().to_string();
     let world = pids_with(&[" world --run-dir", &dir_s]);
     assert_eq!(world.len(), 1);
     signal(world[0], SIGKILL);
-    let s = tmux.wait_for(10, "the run's death", |s| s.contains("RUN DIED"));
+    let s = tmux.wait_for("the run's death", |s| s.contains("RUN DIED"));
     assert!(s.contains("world process"), "{s}");
     assert_eq!(run.0.wait().unwrap().code(), Some(1));
     tmux.keys(&["q"]);
@@ -453,18 +497,13 @@ fn a_lockstep_run_is_byte_identical_with_a_viewer_attached_and_replays() {
     let tmux = Tmux::start("lockstep", 80, 24, &view_command(&id, ""));
     // How long the run takes depends on the machine's load: wait for it to end (a hung
     // run fails here), then for the viewer to show that end.
-    let until = Instant::now() + Duration::from_secs(180);
-    let status = loop {
-        if let Some(st) = run.0.try_wait().unwrap() {
-            break st;
-        }
-        assert!(Instant::now() < until, "the watched run did not end");
-        std::thread::sleep(Duration::from_millis(100));
-    };
+    let status = poll(
+        Duration::from_secs(300),
+        || "the watched run did not end: a hang".to_string(),
+        || run.0.try_wait().unwrap(),
+    );
     assert!(status.success());
-    let s = tmux.wait_for(10, "the end of the watched run", |s| {
-        s.contains("RUN ENDED")
-    });
+    let s = tmux.wait_for("the end of the watched run", |s| s.contains("RUN ENDED"));
     assert!(s.contains("RUN ENDED (completed)"), "{s}");
     assert!(
         s.contains("t 1500.0 / 1500 s"),
@@ -495,19 +534,19 @@ fn a_lockstep_run_is_byte_identical_with_a_viewer_attached_and_replays() {
         24,
         &view_command(&format!("'{}'", dir.display()), "--speed 2"),
     );
-    let s = tmux.wait_for(10, "the replay", |s| s.contains("REPLAY playing x2"));
+    let s = tmux.wait_for("the replay", |s| s.contains("REPLAY playing x2"));
     assert!(s.contains("space play") && s.contains("seek"), "{s}");
     assert!(agent_glyphs(&s, 80 - 26) >= 6, "{s}");
     tmux.keys(&["End"]);
-    tmux.wait_for(5, "the end", |s| {
+    tmux.wait_for("the end", |s| {
         s.contains("t 1500.0 / 1500 s") && s.contains("REPLAY paused")
     });
     tmux.keys(&["Home"]);
-    tmux.wait_for(5, "the start", |s| s.contains("t 0.0 / 1500 s"));
+    tmux.wait_for("the start", |s| s.contains("t 0.0 / 1500 s"));
     tmux.keys(&["Right", "Right"]);
-    tmux.wait_for(5, "a seek by 10 s", |s| s.contains("t 10.0 / 1500 s"));
+    tmux.wait_for("a seek by 10 s", |s| s.contains("t 10.0 / 1500 s"));
     tmux.keys(&["]", " "]);
-    tmux.wait_for(5, "faster play", |s| s.contains("REPLAY playing x4"));
+    tmux.wait_for("faster play", |s| s.contains("REPLAY playing x4"));
     tmux.keys(&["q"]);
     assert_terminal_restored(&tmux.wait_exit());
 }
