@@ -183,6 +183,15 @@ fn agent_glyphs(screen: &str, map_cols: usize) -> usize {
         .sum()
 }
 
+/// The simulated time the panel shows (`t 12.3 / <duration> s`), if it shows one.
+fn shown_t(screen: &str, duration: u32) -> Option<f64> {
+    let l = screen
+        .lines()
+        .find(|l| l.contains(&format!(" / {duration} s")))?;
+    let i = l.find("t ")?;
+    l[i + 2..].split_whitespace().next()?.parse().ok()
+}
+
 /// Pids of `swarm view` processes watching run `id`.
 fn viewer_pids(id: &str) -> Vec<u32> {
     let bin = swarm_bin().display().to_string();
@@ -317,16 +326,7 @@ fn view_shows_a_live_run_survives_resizing_and_quits_cleanly() {
     assert!((6..=10).contains(&n), "{n} agent glyphs:\n{s}");
     assert!(s.lines().count() <= 24 && s.lines().all(|l| l.chars().count() <= 80));
     // Time moves on screen.
-    let t_of = |s: &str| -> f64 {
-        let l = s.lines().find(|l| l.contains(" / 60 s")).unwrap();
-        let i = l.find("t ").unwrap();
-        l[i + 2..]
-            .split_whitespace()
-            .next()
-            .unwrap()
-            .parse()
-            .unwrap()
-    };
+    let t_of = |s: &str| shown_t(s, 60).unwrap();
     let t0 = t_of(&s);
     tmux.wait_for("time moving on", |s| {
         s.contains(" / 60 s") && t_of(s) > t0 + 0.5
@@ -465,6 +465,96 @@ fn ten_viewers_come_and_go_without_a_trace_and_one_sees_the_run_die() {
     let s = tmux.wait_exit();
     assert_terminal_restored(&s);
     assert!(s.contains("died"), "the viewer says so on exit too:\n{s}");
+    assert!(leftovers_of(pid).is_empty(), "{:?}", leftovers_of(pid));
+}
+
+#[test]
+fn eight_viewers_watch_one_run_at_once_a_ninth_is_told_why_not_and_all_leave_no_trace() {
+    let _g = serial();
+    let tmp = scratch();
+    // Three agents, 100 simulated seconds at speed 4: 25 s of wall time at the least,
+    // room for nine viewers to come and go while it runs.
+    let mut run = start_run(
+        tmp.path(),
+        &[
+            "run",
+            "-q",
+            "--mode",
+            "realtime",
+            "--agents",
+            "3",
+            "--set",
+            "clock.speed=4",
+            "--duration",
+            "100",
+            "--out",
+            "r",
+        ],
+    );
+    let pid = run.0.id();
+    let dir = tmp.path().join("r");
+    wait_until_joined(&dir);
+    let id = run_id_of(pid);
+    let before = settled_files_of_run(&id, &dir);
+    let t_of = |s: &str| shown_t(s, 100);
+    // Each of the eight, the others attached, shows frames whose time moves on.
+    let all_live = |viewers: &[Tmux]| {
+        for (k, v) in viewers.iter().enumerate() {
+            let s = v.wait_for(&format!("viewer {k}'s live frame"), |s| {
+                s.contains("LIVE") && s.contains("alive 3/3") && t_of(s).is_some()
+            });
+            let t0 = t_of(&s).unwrap();
+            v.wait_for(&format!("viewer {k}'s time moving on"), |s| {
+                t_of(s).is_some_and(|t| t > t0)
+            });
+        }
+    };
+    let viewers: Vec<Tmux> = (0..8)
+        .map(|k| Tmux::start(&format!("eight{k}"), 80, 24, &view_command(&id, "")))
+        .collect();
+    all_live(&viewers);
+    assert_eq!(viewer_pids(&id).len(), 8, "{:?}", viewer_pids(&id));
+    // A ninth is refused with the limit named, exit 1 (a failure, not bad input),
+    // before it touched the terminal. A wide terminal keeps the message on one line.
+    let ninth = Tmux::start("ninth", 250, 24, &view_command(&id, ""));
+    let s = ninth.wait_exit();
+    assert!(s.contains("EXIT=1"), "the ninth viewer's exit status:\n{s}");
+    assert!(
+        s.contains(&format!(
+            "swarm: run {id} has 8 viewers already, the most that can watch a run at once"
+        )),
+        "{s}"
+    );
+    assert!(!s.contains("panic"), "{s}");
+    assert!(!s.contains("-icanon"), "the ninth left raw mode on:\n{s}");
+    assert_eq!(ninth.query("#{alternate_on}"), "0");
+    drop(ninth);
+    // The eight did not notice.
+    all_live(&viewers);
+    assert_eq!(viewer_pids(&id).len(), 8, "{:?}", viewer_pids(&id));
+    for v in &viewers {
+        v.keys(&["q"]);
+    }
+    for v in &viewers {
+        assert_terminal_restored(&v.wait_exit());
+    }
+    assert!(viewer_pids(&id).is_empty(), "{:?}", viewer_pids(&id));
+    // Every viewer's node and connection, the refused one's too, is gone.
+    wait_for_files_of_run(&id, &before);
+    // The run went on without them, and goes on to its end.
+    assert!(
+        run.0.try_wait().unwrap().is_none() && recorded_t(&dir).is_some_and(|t| t < 100.0),
+        "the run ended while viewers still watched it (25 s for nine viewers: a hang?)"
+    );
+    let status = poll(
+        Duration::from_secs(120),
+        || "the run did not end: a hang".to_string(),
+        || run.0.try_wait().unwrap(),
+    );
+    assert!(status.success(), "{status:?}");
+    let sum = swarm_e2e::run::summary(&dir);
+    assert_eq!(sum["status"], "completed", "{sum}");
+    assert_eq!(recorded_t(&dir), Some(100.0));
     assert!(leftovers_of(pid).is_empty(), "{:?}", leftovers_of(pid));
 }
 

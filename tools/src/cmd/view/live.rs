@@ -7,7 +7,7 @@
 
 use super::model::{Frame, RunStatus};
 use iceoryx2::node::NodeView;
-use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::subscriber::{Subscriber, SubscriberCreateError};
 use iceoryx2::prelude::*;
 use std::time::{Duration, Instant};
 use swarm_ipc::{self as run_ipc, err, RunId, Side, VIEWER_NODE_NAME};
@@ -92,11 +92,18 @@ impl Live {
             .buffer_size(run_ipc::limits::TELEMETRY_BUFFER)
             .create()
             .map_err(|e| {
-                format!(
-                    "run {}: cannot subscribe to its telemetry ({} viewers at most): {e:?}",
-                    run.0,
-                    run_ipc::limits::TELEMETRY_SUBSCRIBERS
-                )
+                let most = run_ipc::limits::TELEMETRY_SUBSCRIBERS;
+                match e {
+                    SubscriberCreateError::ExceedsMaxSupportedSubscribers => format!(
+                        "run {} has {most} viewers already, the most that can watch a run at \
+                         once: quit one of them and try again",
+                        run.0
+                    ),
+                    e => format!(
+                        "run {}: cannot subscribe to its telemetry ({most} viewers at most): {e:?}",
+                        run.0
+                    ),
+                }
             })?;
         drop(service);
         Ok(Live {
