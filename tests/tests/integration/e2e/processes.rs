@@ -149,11 +149,7 @@ fn ctrl_c_stops_every_process_keeps_what_was_recorded_and_exits_130() {
     let pid = child.id();
     let dir = tmp.path().join("r");
     // Wait until the run is under way (metrics rows are being written).
-    let until = Instant::now() + Duration::from_secs(20);
-    while std::fs::read_to_string(dir.join("metrics.csv")).map_or(0, |s| s.lines().count()) < 10 {
-        assert!(Instant::now() < until, "the run did not start");
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    wait_for_metrics_rows(&dir, 9);
     let dir_s = dir.display().to_string();
     assert_eq!(
         pids_with(&["--run-dir", &dir_s]).len(),
@@ -407,16 +403,8 @@ fn a_stalled_agent_times_out_and_the_lockstep_run_goes_on() {
     // Stalled until the world gives up on it (clock.agent_timeout, 0.5 s wall).
     wait_for_event(&dir, "agent 5 timed out");
     signal(victim, SIGCONT);
-    let until = Instant::now() + Duration::from_secs(120);
-    loop {
-        let ev = std::fs::read_to_string(dir.join("events.log")).unwrap_or_default();
-        if ev.contains("agent 5 rejoined") {
-            assert!(ev.contains("agent 5 timed out"), "{ev}");
-            break;
-        }
-        assert!(Instant::now() < until, "agent 5 did not rejoin:\n{ev}");
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    let ev = wait_for_event(&dir, "agent 5 rejoined");
+    assert!(ev.contains("agent 5 timed out"), "{ev}");
     signal(child.id(), SIGINT);
     assert_eq!(child.wait().unwrap().code(), Some(130));
     assert_eq!(
