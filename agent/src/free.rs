@@ -24,8 +24,10 @@ use swarm_model::protocol::{Fix, RadioMsg, SenseHeader, PROTOCOL_VERSION, SENSE_
 
 type FixEntry = iceoryx2::port::reader::EntryHandle<ipc::Service, u32, Fix>;
 
-/// How often a waiting agent (before the epoch) looks at its fix again.
-const EPOCH_POLL: Duration = Duration::from_millis(1);
+/// How often a waiting agent (before the epoch) looks at its fix again. The world puts
+/// its first step 50 ms after it publishes the epoch, so an agent sees it in time; a
+/// thousand agents polling cost 100 000 wake-ups a second while they join.
+const EPOCH_POLL: Duration = Duration::from_millis(10);
 /// How often the agent checks that the world process is still there.
 const WORLD_CHECK: Duration = Duration::from_millis(500);
 

@@ -13,7 +13,7 @@
 //! Not for: the rules of taking commands (see `sim::step::free`) or the agents' timers.
 
 use super::exchange::IpcExchange;
-use super::free_state::{FreeRun, STALL_SCAN};
+use super::free_state::{FreeRun, STALL_SCAN, START_LEAD};
 use crate::sim::step::{SlotState, World};
 use std::time::Instant;
 use swarm_ipc::signals;
@@ -23,6 +23,24 @@ use swarm_model::protocol::{Fix, SenseHeader, PROTOCOL_VERSION};
 impl IpcExchange {
     fn free_run(&mut self) -> &mut FreeRun {
         self.free.as_mut().expect("free mode")
+    }
+
+    /// Writes every robot's fix now, with the run's epoch and its rejoin counter.
+    fn write_fixes(&self, world: &World, epoch: Epoch) {
+        let (Some(w), Some(f)) = (&self.ports.fixes, &self.free) else {
+            return;
+        };
+        for id in 0..world.agents() as u32 {
+            w.write(
+                id,
+                Fix {
+                    epoch_t: epoch.t,
+                    epoch_ns: epoch.ns,
+                    rejoin: f.rejoin[id as usize],
+                    ..world.fix_of(id)
+                },
+            );
+        }
     }
 
     /// One step of free mode (see the module doc).
@@ -37,14 +55,28 @@ impl IpcExchange {
             self.latency_window.add(us);
         }
         self.free_run().taken = taken;
-        // Pace: sleep until this step's wall instant.
+        // Pace: sleep until this step's wall instant. The first step falls START_LEAD
+        // from now, and its fixes (with the epoch) go out at once, so that every agent
+        // waiting for the epoch has it before its first tick.
         let t = world.time();
         let speed = self.free_run().speed;
-        let epoch = *self.free_run().epoch.get_or_insert(Epoch {
-            ns: monotonic_ns(),
-            t,
-            speed,
-        });
+        let epoch = match self.free_run().epoch {
+            Some(e) => e,
+            None => {
+                let e = Epoch {
+                    ns: monotonic_ns() + START_LEAD.as_nanos() as u64,
+                    t,
+                    speed,
+                };
+                let f = self.free_run();
+                f.epoch = Some(e);
+                // Agents joined over a while: their silence counts from now.
+                let now = Instant::now();
+                f.last_heard.iter_mut().for_each(|h| *h = now);
+                self.write_fixes(world, e);
+                e
+            }
+        };
         let deadline = epoch.wall_of(t);
         while sleep_until(deadline) == Wake::Signal {
             if signals::interrupted() {
@@ -59,21 +91,9 @@ impl IpcExchange {
         }
         self.poll_control(world);
         // Every robot's fix, and the copies delivered to each since the last step.
+        self.write_fixes(world, epoch);
         let n = world.agents() as u32;
         let f = self.free.as_mut().expect("free mode");
-        if let Some(w) = &self.ports.fixes {
-            for id in 0..n {
-                w.write(
-                    id,
-                    Fix {
-                        epoch_t: epoch.t,
-                        epoch_ns: epoch.ns,
-                        rejoin: f.rejoin[id as usize],
-                        ..world.fix_of(id)
-                    },
-                );
-            }
-        }
         for id in 0..n {
             world.free_inbox(id, &mut f.msgs);
             if f.msgs.is_empty() {
