@@ -12,11 +12,12 @@ mod keys;
 mod validate;
 
 pub use error::ConfigError;
-pub use keys::{KeySpec, Kind, KEYS, LENGTH_FLOOR};
+pub use keys::{KeySpec, Kind, CONTROLLERS, KEYS, LENGTH_FLOOR};
 pub use validate::apply_override;
 use validate::check_table;
 
-/// Which experiment to run; decides the controller and the initial condition.
+/// Which experiment to run; decides the initial condition, and the controller when
+/// `agent.controller = "paper"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Scenario {
@@ -234,6 +235,25 @@ impl Default for Target {
     }
 }
 
+/// The agents' on-board software (the `[agent]` table).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AgentSection {
+    /// Which controller every agent runs, by its name in the agent crate's registry
+    /// (`swarm_agent::controllers`): `paper` (the scenario's controller of the paper:
+    /// flocking for `flocking`, target tracking for `target` and `hover`) or one
+    /// controller by name. The names are the choices of `agent.controller` in [`KEYS`].
+    pub controller: String,
+}
+
+impl Default for AgentSection {
+    fn default() -> Self {
+        AgentSection {
+            controller: "paper".to_string(),
+        }
+    }
+}
+
 /// Time model and sensor clocks (docs/DESIGN.md §2).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -341,6 +361,7 @@ pub struct Config {
     pub radio: Radio,
     pub flocking: Flocking,
     pub target: Target,
+    pub agent: AgentSection,
     pub clock: Clock,
     pub record: Record,
     pub space: Space,
@@ -359,6 +380,7 @@ impl Default for Config {
             radio: Radio::default(),
             flocking: Flocking::default(),
             target: Target::default(),
+            agent: AgentSection::default(),
             clock: Clock::default(),
             record: Record::default(),
             space: Space::default(),

@@ -52,6 +52,11 @@ const fn positive(hi: f64) -> Kind {
 /// 1e-150 m their squares underflow and Eq. (4) or the sigmoids would divide by zero.
 pub const LENGTH_FLOOR: f64 = 1e-3;
 
+/// The values of `agent.controller`: `paper`, then every controller of the agent crate's
+/// registry (`swarm_agent::controllers::REGISTRY`, whose unit test checks that the two
+/// lists agree name for name).
+pub const CONTROLLERS: &[&str] = &["paper", "flocking", "tracking", "boids"];
+
 /// Every configuration key with its valid range: the single source of validation.
 pub const KEYS: &[KeySpec] = &[
     KeySpec {
@@ -213,6 +218,11 @@ pub const KEYS: &[KeySpec] = &[
         meaning: "time the target starts moving",
     },
     KeySpec {
+        key: "agent.controller",
+        kind: Kind::Choice(CONTROLLERS),
+        meaning: "the agents' controller",
+    },
+    KeySpec {
         key: "clock.mode",
         kind: Kind::Choice(&["lockstep", "realtime", "free"]),
         meaning: "time model",
@@ -275,7 +285,7 @@ pub const KEYS: &[KeySpec] = &[
 ];
 
 pub(super) const SECTIONS: &[&str] = &[
-    "robot", "radio", "flocking", "target", "clock", "record", "space", "init", "metrics",
+    "robot", "radio", "flocking", "target", "agent", "clock", "record", "space", "init", "metrics",
 ];
 
 impl fmt::Display for Kind {

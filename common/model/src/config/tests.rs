@@ -122,6 +122,28 @@ fn broadcast_at_defaults_to_the_sensing_instant_and_takes_command() {
 }
 
 #[test]
+fn the_controller_defaults_to_the_papers_and_a_bad_name_lists_the_valid_ones() {
+    assert_eq!(Config::default().agent.controller, "paper");
+    let c = Config::from_toml("[agent]\ncontroller = \"boids\"\n").unwrap();
+    assert_eq!(c.agent.controller, "boids");
+    let c = Config::from_toml_with_overrides("", &["agent.controller=tracking".into()]).unwrap();
+    assert_eq!(c.agent.controller, "tracking");
+    let e = err("[agent]\ncontroller = \"vicsek\"\n");
+    assert!(
+        e.contains("agent.controller")
+            && e.contains("\"vicsek\"")
+            && e.contains("paper, flocking, tracking, boids"),
+        "{e}"
+    );
+    let e = Config::from_toml_with_overrides("", &["agent.controller=none".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("agent.controller") && e.contains("paper"), "{e}");
+    let e = err("[agent]\nctrl = \"paper\"\n");
+    assert!(e.contains("agent.ctrl") && e.contains("controller"), "{e}");
+}
+
+#[test]
 fn errors_name_key_value_and_range() {
     let e = err("[robot]\ntau_ctrl = -1.0\n");
     assert!(
@@ -305,6 +327,13 @@ const VALID: &[(&str, Valid)] = &[
     (
         "target.moves_after",
         shut(0.0, 1e7, "a number in [0, 10000000]"),
+    ),
+    (
+        "agent.controller",
+        Valid::Choice(
+            &["paper", "flocking", "tracking", "boids"],
+            "one of paper, flocking, tracking, boids",
+        ),
     ),
     (
         "clock.mode",
