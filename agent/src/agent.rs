@@ -1,56 +1,18 @@
 //! The agent: turns each `Sense` sample into a `Command`. It merges the delivered radio
-//! messages into its neighbour table, evaluates its scenario's controller on measured
-//! states, caps the result at v_max, broadcasts its own fix and says when its clock
-//! fires next. Not for: transport (the multi-process agent loop and the in-process
+//! messages into its neighbour table, evaluates its controller (`agent.controller`, the
+//! scenario's controller of the paper by default) on measured states, caps the result at
+//! v_max, broadcasts its own fix and says when its clock fires next. Not for: transport (the multi-process agent loop and the in-process
 //! engine both call [`Agent::on_sense`]) or physics.
 
 use crate::clock::SensorClock;
-use crate::flocking::{flocking_velocity, FlockingParams};
+use crate::controller::{Controller, Measured};
+use crate::controllers;
 use crate::neighbours::NeighbourTable;
-use crate::pair::PairParams;
-use crate::tracking::{tracking_velocity, TrackingParams};
-use swarm_model::config::{Config, Scenario};
+use std::sync::Arc;
+use swarm_model::config::Config;
 use swarm_model::protocol::{Broadcast, Command, RadioMsg, SenseHeader, PROTOCOL_VERSION};
 use swarm_model::vecmath::{arr, saturate, v3};
 use swarm_model::Vec3;
-
-/// Which controller an agent runs, with its parameters.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Controller {
-    /// Eq. (2)–(7).
-    Flocking(FlockingParams),
-    /// Eq. (8)–(10).
-    Tracking(TrackingParams),
-}
-
-impl Controller {
-    /// The controller the configuration's scenario calls for.
-    pub fn from_config(cfg: &Config) -> Self {
-        let pair = PairParams {
-            repulsion: cfg.flocking.repulsion,
-            r0: cfg.flocking.r0,
-            friction: cfg.flocking.friction,
-            r_min: cfg.flocking.r_min,
-        };
-        match cfg.scenario {
-            Scenario::Flocking => Controller::Flocking(FlockingParams {
-                v_flock: cfg.flocking.v_flock,
-                pair,
-                arena_size: cfg.flocking.arena_size,
-                shill: cfg.flocking.shill,
-                wall_width: cfg.flocking.wall_width,
-                dims: cfg.dims(),
-            }),
-            Scenario::Target | Scenario::Hover => Controller::Tracking(TrackingParams {
-                v0: cfg.target.v0,
-                r_com: cfg.target.r_com,
-                r_trg: cfg.target.r_trg,
-                transition: cfg.target.transition,
-                pair,
-            }),
-        }
-    }
-}
 
 /// Why a sense sample was refused.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -84,7 +46,7 @@ impl std::fmt::Display for SenseError {
 #[derive(Debug, Clone)]
 pub struct Agent {
     id: u32,
-    controller: Controller,
+    controller: Arc<dyn Controller>,
     v_max: f64,
     neighbour_timeout: f64,
     table: NeighbourTable,
@@ -93,10 +55,11 @@ pub struct Agent {
 }
 
 impl Agent {
+    /// Agent `id` of a validated configuration, running the controller it names.
     pub fn new(id: u32, cfg: &Config) -> Self {
         Agent {
             id,
-            controller: Controller::from_config(cfg),
+            controller: controllers::from_config(cfg),
             v_max: cfg.robot.v_max,
             neighbour_timeout: cfg.radio.neighbour_timeout,
             table: NeighbourTable::new(),
@@ -149,15 +112,18 @@ impl Agent {
         &self.table
     }
 
+    /// The controller this agent runs.
+    pub fn controller(&self) -> &dyn Controller {
+        self.controller.as_ref()
+    }
+
     /// The desired velocity for the agent's measured state, from its neighbour table,
     /// capped at v_max.
-    pub fn desired_velocity(&self, x_i: &Vec3, v_i: &Vec3, target: &Vec3) -> Vec3 {
-        let neighbours = self.table.iter().map(|n| (&n.pos, &n.vel));
-        let v_d = match &self.controller {
-            Controller::Flocking(p) => flocking_velocity(x_i, v_i, neighbours, p),
-            Controller::Tracking(p) => tracking_velocity(x_i, v_i, target, neighbours, p),
-        };
-        saturate(&v_d, self.v_max)
+    pub fn desired_velocity(&self, own: &Measured) -> Vec3 {
+        saturate(
+            &self.controller.desired_velocity(own, &self.table),
+            self.v_max,
+        )
     }
 
     /// Answers one sense sample.
@@ -182,8 +148,12 @@ impl Agent {
         }
         self.table.merge(self.id, msgs);
         self.table.expire(s.t, self.neighbour_timeout);
-        let (x_i, v_i) = (v3(s.pos), v3(s.vel));
-        let v_d = self.desired_velocity(&x_i, &v_i, &v3(s.target));
+        let v_d = self.desired_velocity(&Measured {
+            t: s.t,
+            pos: v3(s.pos),
+            vel: v3(s.vel),
+            target: v3(s.target),
+        });
         self.ticks += 1;
         Ok(Command {
             version: PROTOCOL_VERSION,
@@ -207,7 +177,7 @@ impl Agent {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use swarm_model::config::Phase;
+    use swarm_model::config::{Phase, Scenario};
 
     fn sense(id: u32, t: f64, pos: [f64; 3], vel: [f64; 3]) -> SenseHeader {
         SenseHeader {
@@ -287,5 +257,118 @@ mod tests {
         // 1.5 s later with nothing new the neighbour has timed out.
         let c = a.on_sense(&sense(0, 2.5, [0.0; 3], [0.0; 3]), &[]).unwrap();
         assert_eq!(c.desired_vel, [0.0; 3]);
+    }
+
+    /// The scripted run of [`script`]: agent 3 of a synchronous run in an arena of side 20
+    /// (the shill wall acts), eight ticks 0.2 s apart, moving, with neighbours 1, 2 and 5
+    /// (one far, two within r_0) heard on a rotating two of three ticks and a target
+    /// that moves.
+    fn script(cfg: &Config) -> Vec<[f64; 3]> {
+        let mut a = Agent::new(3, cfg);
+        let mut out = Vec::new();
+        for k in 0..8u64 {
+            let t = 0.2 * k as f64;
+            let f = k as f64;
+            let pos = [10.0 + 1.5 * f, -4.0 + 0.5 * f, 0.0];
+            let vel = [1.0 - 0.3 * f, 0.2 * f, 0.0];
+            let msgs: Vec<RadioMsg> = [(1u32, 4.0, 3.0), (2, -6.0, 1.0), (5, 30.0, -20.0)]
+                .iter()
+                .map(|&(sender, dx, dy)| RadioMsg {
+                    sender,
+                    sent_at: t,
+                    arrived_at: t,
+                    pos: [pos[0] + dx + 0.1 * f, pos[1] + dy - 0.2 * f, 0.0],
+                    vel: [0.5 * sender as f64, 1.0 - 0.1 * f, 0.0],
+                    ..Default::default()
+                })
+                .filter(|m| k % 3 != m.sender as u64 % 3)
+                .collect();
+            let s = SenseHeader {
+                version: PROTOCOL_VERSION,
+                agent: 3,
+                seq: k + 1,
+                t,
+                pos,
+                vel,
+                target: [100.0 - 5.0 * f, 3.0 * f, 0.0],
+                ..Default::default()
+            };
+            out.push(a.on_sense(&s, &msgs).unwrap().desired_vel);
+        }
+        out
+    }
+
+    fn script_config(scenario: Scenario, controller: &str) -> Config {
+        let mut cfg = Config::default();
+        cfg.clock.phase = Phase::Sync;
+        cfg.flocking.arena_size = 20.0;
+        cfg.scenario = scenario;
+        cfg.agent.controller = controller.to_string();
+        cfg
+    }
+
+    fn bits(v: &[[f64; 3]]) -> Vec<[u64; 3]> {
+        v.iter().map(|d| d.map(f64::to_bits)).collect()
+    }
+
+    // The commands of `script`, bit for bit, as the agent gave them before controllers
+    // had a trait (the `Controller` enum chosen by scenario, commit f562653): flocking
+    // (Eq. 7) for scenario flocking, tracking (Eq. 10) for target and hover.
+    const ENUM_FLOCKING: [[u64; 3]; 8] = [
+        [0x3ff1d3e1117c3dbe, 0xbfe84be9c481ba3c, 0x0000000000000000],
+        [0xc00fbbb36387f4f6, 0xbfe07e830040943b, 0x0000000000000000],
+        [0xc00fe5dd3919df04, 0x3fd46ed77af959e1, 0x0000000000000000],
+        [0xc00a690dd376cd35, 0xbfaf655d77237b00, 0x0000000000000000],
+        [0xc00b2d38c50660ec, 0xc000e509028011c7, 0x0000000000000000],
+        [0xc00de2d9c775672e, 0xbff6e00e4d182ba4, 0x0000000000000000],
+        [0xbff69c8b64fbf7ea, 0xc0061477d2f9ea92, 0x0000000000000000],
+        [0xbfc99b57fd697335, 0xc00ff5bf85cc33ae, 0x0000000000000000],
+    ];
+    const ENUM_TRACKING: [[u64; 3]; 8] = [
+        [0x3ff1ae16f83fd484, 0xbfe228046396a041, 0x0000000000000000],
+        [0x3fe74c1fb50c5c82, 0xbff783bd0f82b24e, 0x0000000000000000],
+        [0x3fd29706494b1a00, 0xbfe7c3d56a541978, 0x0000000000000000],
+        [0x40039bd08c98008f, 0xbff065e7dd2a55dc, 0x0000000000000000],
+        [0x400405d61df17c80, 0xc002e3020095cfcb, 0x0000000000000000],
+        [0x3ff643c3e4398728, 0xbff0378651ce3bd7, 0x0000000000000000],
+        [0x400e612f79379262, 0xbff41b861e6a076d, 0x0000000000000000],
+        [0x400a72e191abbbe4, 0xc002034b464d185b, 0x0000000000000000],
+    ];
+
+    #[test]
+    fn paper_gives_the_commands_the_scenario_enum_gave() {
+        assert_ne!(
+            ENUM_FLOCKING, ENUM_TRACKING,
+            "the script tells the two apart"
+        );
+        for (scenario, expect) in [
+            (Scenario::Flocking, &ENUM_FLOCKING),
+            (Scenario::Target, &ENUM_TRACKING),
+            (Scenario::Hover, &ENUM_TRACKING),
+        ] {
+            let got = bits(&script(&script_config(scenario, "paper")));
+            assert_eq!(got, expect.to_vec(), "paper, scenario {scenario:?}");
+        }
+        // The default configuration runs `paper`.
+        let mut cfg = script_config(Scenario::Target, "paper");
+        cfg.agent = Default::default();
+        assert_eq!(bits(&script(&cfg)), ENUM_TRACKING.to_vec());
+    }
+
+    #[test]
+    fn a_named_controller_runs_whatever_the_scenario() {
+        for scenario in [Scenario::Flocking, Scenario::Target, Scenario::Hover] {
+            let flocking = bits(&script(&script_config(scenario, "flocking")));
+            assert_eq!(flocking, ENUM_FLOCKING.to_vec(), "flocking, {scenario:?}");
+            let tracking = bits(&script(&script_config(scenario, "tracking")));
+            assert_eq!(tracking, ENUM_TRACKING.to_vec(), "tracking, {scenario:?}");
+            let boids = bits(&script(&script_config(scenario, "boids")));
+            assert!(
+                boids != flocking && boids != tracking,
+                "boids, {scenario:?}"
+            );
+            let a = Agent::new(0, &script_config(scenario, "boids"));
+            assert_eq!(a.controller().name(), "boids");
+        }
     }
 }

@@ -21,6 +21,8 @@
 
 pub mod agent;
 pub mod clock;
+pub mod controller;
+pub mod controllers;
 pub mod flocking;
 mod free;
 pub mod neighbours;

@@ -2,7 +2,7 @@
 //! (Eq. 3) and viscous friction (Eq. 4). Pure functions of measured states.
 //! Not for: summing over neighbours (see `flocking` and `tracking`).
 
-use swarm_model::Vec3;
+use swarm_model::{Config, Vec3};
 
 /// Parameters of the pair terms (Table 2).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -15,6 +15,18 @@ pub struct PairParams {
     pub friction: f64,
     /// r_min (m).
     pub r_min: f64,
+}
+
+impl PairParams {
+    /// D, r_0, C_frict and r_min of the `[flocking]` table (both algorithms use them).
+    pub fn from_config(cfg: &Config) -> Self {
+        PairParams {
+            repulsion: cfg.flocking.repulsion,
+            r0: cfg.flocking.r0,
+            friction: cfg.flocking.friction,
+            r_min: cfg.flocking.r_min,
+        }
+    }
 }
 
 /// Eq. (3): `v_ij^rep = D (|d_ij| − r_0) / |d_ij| · d_ij · θ(r_0 − |d_ij|)` with
