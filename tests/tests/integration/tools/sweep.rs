@@ -294,6 +294,35 @@ fn results_do_not_depend_on_jobs() {
     );
 }
 
+#[test]
+fn the_controller_is_a_grid_key() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("sw");
+    let e =
+        bad_input(sweep::run(&args(&out, &["agent.controller=paper,vicsek"], 1, 1)).unwrap_err());
+    assert!(
+        e.contains("agent.controller") && e.contains("vicsek") && e.contains("boids"),
+        "{e}"
+    );
+    assert!(!out.exists());
+    sweep::run(&args(
+        &out,
+        &["agent.controller=paper,flocking,boids"],
+        1,
+        1,
+    ))
+    .expect("sweep");
+    let rows = records(&out.join("sweep.csv"), &["wall_s", "speedup"]);
+    assert_eq!(
+        column(&rows, "agent.controller"),
+        ["paper", "flocking", "boids"]
+    );
+    // In scenario flocking `paper` is `flocking`: the same results; `boids` is another
+    // controller.
+    assert_eq!(rows[1][1..], rows[2][1..]);
+    assert_ne!(rows[1][1..], rows[3][1..]);
+}
+
 fn run_dirs(out: &Path) -> Vec<PathBuf> {
     let mut v = Vec::new();
     for p in std::fs::read_dir(out).unwrap() {
