@@ -14,10 +14,23 @@
 //! | Eq. (9) saturation at v_0 | [`tracking::saturated_attraction`] |
 //! | Eq. (10) tracking desired velocity | [`tracking::tracking_velocity`] |
 //!
-//! The [`Agent`] wires them to a [`neighbours::NeighbourTable`] and a
-//! [`clock::SensorClock`]: it turns a `Sense` sample into a `Command`. Not for: physics,
-//! true positions or transport. The agent only ever sees what its sensors and its radio
-//! give it.
+//! The [`Agent`] turns a `Sense` sample into a `Command`: it keeps a
+//! [`neighbours::NeighbourTable`] and a [`clock::SensorClock`], and asks its
+//! [`controller::Controller`] for the desired velocity, which it caps at v_max.
+//!
+//! A controller is a trait ([`controller`]); the registry [`controllers`] maps each value
+//! of `agent.controller` to one:
+//!
+//! | `agent.controller` | controller |
+//! | --- | --- |
+//! | `paper` (default) | the paper's for the scenario: `flocking` for `flocking`, `tracking` for `target` and `hover` |
+//! | `flocking` | [`controllers::flocking::Flocking`], Eq. (7) |
+//! | `tracking` | [`controllers::tracking::Tracking`], Eq. (10) |
+//! | `boids` | [`controllers::boids::Boids`], an example that is not the paper's |
+//!
+//! Adding one is a file in `controllers/` and its row in the registry
+//! (docs/ARCHITECTURE.md, *Adding a controller*). Not for: physics, true positions or
+//! transport. The agent only ever sees what its sensors and its radio give it.
 
 pub mod agent;
 pub mod clock;
