@@ -1,7 +1,7 @@
 //! The agent as an OS process (`swarm agent` / `swarm-agent`): the robot's on-board
 //! computer, talking to the world only through iceoryx2. It says hello with its first
 //! tick. In lockstep and realtime it then answers every `Sense` sample with a `Command`
-//! and notifies the world; in free mode it runs on its own timer (see [`crate::free`]).
+//! and notifies the world; in free mode it runs on its own timer (module `free`).
 //!
 //! It exits on the world's shutdown flag, on SIGINT/SIGTERM, when its parent dies, or
 //! when the world process is gone. A `--hostile` agent sends a burst of malformed
