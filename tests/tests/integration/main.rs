@@ -29,10 +29,11 @@ mod tools {
 }
 
 /// The real `swarm` executable end to end: bad input, the command's contract, hostile
-/// processes, multi-process runs, soaks, the terminal view.
+/// processes, multi-process runs, free mode, soaks, the terminal view.
 mod e2e {
     mod bad_input;
     mod cli;
+    mod free;
     mod intruder;
     mod processes;
     mod soak;

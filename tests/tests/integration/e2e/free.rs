@@ -1,0 +1,210 @@
+//! End-to-end tests of free mode (`clock.mode = "free"`): every agent process ticks on
+//! its own OS timer, reads its fix from the fixes blackboard and publishes its command
+//! without waking anyone; the world paces itself and never waits. Faults done to real
+//! processes (a kill, a stop of an agent or of the world, Ctrl-C, a hostile agent) and
+//! what `summary.json`'s figures must then say.
+//!
+//! No wall-time bound is asserted except the hang guards: the figures are checked
+//! against each other and against what the clock allows (the world's own lag, the
+//! agents' own compute times), not against how fast a loaded machine answers.
+
+use serde_json::Value;
+use std::path::Path;
+use std::process::{Child, Stdio};
+use std::time::{Duration, Instant};
+use swarm_e2e::process::{assert_no_process_of, leftovers_of, wait_or_kill};
+use swarm_e2e::run::{read, scratch, summary, swarm_cmd};
+use swarm_e2e::serial::serial;
+
+/// The defaults the figures are checked against: t_s (s) and dt (s).
+const T_S: f64 = 0.2;
+const DT: f64 = 0.01;
+
+/// What the checks of a free run need to know of it.
+#[derive(Debug, Clone, Copy)]
+struct Free {
+    agents: u32,
+    /// Simulated seconds.
+    duration: f64,
+    speed: f64,
+}
+
+impl Free {
+    /// Starts `swarm run --mode free` in `tmp/r` with `extra` options.
+    fn start(&self, tmp: &Path, extra: &[&str]) -> Child {
+        let agents = self.agents.to_string();
+        let duration = self.duration.to_string();
+        let speed = format!("clock.speed={}", self.speed);
+        let mut args = vec![
+            "run",
+            "-q",
+            "--mode",
+            "free",
+            "--agents",
+            &agents,
+            "--duration",
+            &duration,
+            "--set",
+            &speed,
+            "--out",
+            "r",
+        ];
+        args.extend_from_slice(extra);
+        swarm_cmd(tmp, &args).stderr(Stdio::null()).spawn().unwrap()
+    }
+
+    /// Ticks every agent's clock has in the run: t_s apart, the first in [0, t_s).
+    fn ticks(&self) -> f64 {
+        self.agents as f64 * self.duration / T_S
+    }
+}
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+fn u(v: &Value) -> u64 {
+    v.as_u64().unwrap_or_else(|| panic!("not a count: {v}"))
+}
+
+/// Waits (hang guard 120 s) for `child` to exit successfully; returns the summary of
+/// `dir`, with the checks every completed free run passes (see [`check_free_figures`]).
+fn completes(child: &mut Child, dir: &Path) -> Value {
+    let status = wait_or_kill(child, Duration::from_secs(120));
+    assert!(status.success(), "the free run failed: {status:?}");
+    let s = summary(dir);
+    assert_eq!(s["status"], "completed", "{s}");
+    let dir_s = dir.display().to_string();
+    assert_no_process_of(&dir_s, Instant::now() + Duration::from_secs(60));
+    let left = leftovers_of(child.id());
+    assert!(left.is_empty(), "shared memory left: {left:?}");
+    s
+}
+
+/// The figures of free mode in `s`, checked against each other and against the clock of
+/// run `r`. `min_ticks` is the fewest agent ticks the run's faults leave.
+///
+/// - Every distribution is ordered: 0 ≤ p50 ≤ p99 ≤ max.
+/// - Ticks: each valid command counts its tick and the ticks its agent skipped before
+///   it (`agent_ticks = commands + skipped_ticks`); late ticks include the skipped and
+///   the superseded. No agent ticks more often than its clock: at most `duration / t_s`
+///   ticks each, plus one, plus the ticks of the world's own lag at the end (a late world
+///   still reads commands of ticks after the last step).
+/// - A command's age at its effect step: it takes effect at the first step whose read
+///   comes after it was sent, and its tick time is the instant its agent woke, so the age
+///   is under one step plus the agent's compute time (in simulated s), with a margin for
+///   the unmeasured send itself.
+/// - A fix's age at the tick that read it: the world writes every fix each step after
+///   its pacing sleep, so a fix is at most one step plus the world's largest lag old
+///   (with the same margin).
+/// - The world's latency figure in free mode is the agents' compute time.
+/// - Paced: the world's steps follow the wall clock × clock.speed, so the run takes at
+///   least its duration / speed (less a step).
+fn check_free_figures(s: &Value, r: Free, min_ticks: f64) {
+    assert_eq!(s["engine"], "free", "{s}");
+    let fr = &s["free"];
+    assert!(fr.is_object(), "no free figures: {s}");
+    for k in ["timer_late_us", "compute_us", "command_age_s", "fix_age_s"] {
+        let l = &fr[k];
+        let (p50, p99, max) = (f(&l["p50"]), f(&l["p99"]), f(&l["max"]));
+        assert!(
+            0.0 <= p50 && p50 <= p99 && p99 <= max && max.is_finite(),
+            "free.{k}: {l}"
+        );
+    }
+    assert_eq!(
+        s["latency_us"], fr["compute_us"],
+        "free mode's latency is the agents' compute time"
+    );
+    let (commands, skipped, superseded) = (
+        u(&fr["commands"]),
+        u(&fr["skipped_ticks"]),
+        u(&fr["superseded"]),
+    );
+    let (ticks, late) = (u(&s["agent_ticks"]), u(&s["late_ticks"]));
+    assert_eq!(ticks, commands + skipped, "{s}");
+    assert!(late >= skipped + superseded, "{s}");
+    assert!(superseded <= commands, "{s}");
+    let lag = f(&s["pacing"]["max_lag_s"]);
+    let max_ticks = r.ticks() + r.agents as f64 * (1.0 + (r.speed * lag / T_S).ceil());
+    assert!(
+        (min_ticks..=max_ticks).contains(&(ticks as f64)),
+        "agent ticks {ticks}, expected {min_ticks}..={max_ticks} ({} agents, {} s, t_s {T_S} s): {s}",
+        r.agents,
+        r.duration
+    );
+    let margin = 2.0 * DT + 0.1 * r.speed;
+    let compute_s = f(&fr["compute_us"]["max"]) * 1e-6;
+    let age = f(&fr["command_age_s"]["max"]);
+    assert!(
+        age <= DT + r.speed * compute_s + margin,
+        "command age {age} s with compute times up to {compute_s} s: {s}"
+    );
+    let fix_age = f(&fr["fix_age_s"]["max"]);
+    assert!(
+        fix_age <= DT + r.speed * lag + margin,
+        "fix age {fix_age} s with the world at most {lag} s late: {s}"
+    );
+    assert_eq!(f(&s["sim_s"]), r.duration, "{s}");
+    let wall = f(&s["wall_s"]);
+    assert!(
+        wall >= (r.duration - DT) / r.speed - 0.01,
+        "a free run may not outrun its clock: {wall} s for {} s at speed {}",
+        r.duration,
+        r.speed
+    );
+}
+
+/// Agent `id`'s speed (m/s) in the last row of the run's trajectory.
+fn final_speed(dir: &Path, id: u32) -> f64 {
+    let text = String::from_utf8(read(dir, "trajectory.csv")).unwrap();
+    let row = text
+        .lines()
+        .rev()
+        .find(|l| l.split(',').nth(1) == Some(&id.to_string()))
+        .unwrap_or_else(|| panic!("agent {id} is not in the trajectory"));
+    let v: Vec<f64> = row.split(',').skip(5).map(|x| x.parse().unwrap()).collect();
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+#[test]
+fn a_free_run_completes_with_consistent_timing_figures() {
+    let _g = serial();
+    let tmp = scratch();
+    let r = Free {
+        agents: 4,
+        duration: 10.0,
+        speed: 2.0,
+    };
+    // No agent may time out here: the tick count below allows no rejoin.
+    let mut child = r.start(tmp.path(), &["--set", "clock.agent_timeout=30"]);
+    let dir = tmp.path().join("r");
+    let s = completes(&mut child, &dir);
+    // The agents' clocks drove the run: `duration / t_s` ticks each, less what a late
+    // start or end may lose (never once per world step, which would be 20 times more).
+    check_free_figures(&s, r, 0.8 * r.ticks());
+    assert_eq!(s["restarts"], 0);
+    assert_eq!(s["rejected_commands"], 0);
+    let events = String::from_utf8(read(&dir, "events.log")).unwrap();
+    assert!(events.contains("all 4 agents joined"), "{events}");
+    assert!(!events.contains("timed out"), "{events}");
+    // Messages flowed between the robots: radio copies are sent when commands take
+    // effect, so the agents' commands were committed.
+    assert!(u(&s["messages"]["delivered"]) > 0, "{s}");
+    // What was recorded: every 0.1 s, every agent, to the end.
+    let records = (r.duration / 0.1).round() as usize + 1;
+    assert_eq!(u(&s["records"]) as usize, records, "{s}");
+    let traj = String::from_utf8(read(&dir, "trajectory.csv")).unwrap();
+    assert_eq!(traj.lines().count(), 1 + records * r.agents as usize);
+    assert!(
+        traj.lines().last().unwrap().starts_with("10.00,3,"),
+        "{traj}"
+    );
+    let metrics = String::from_utf8(read(&dir, "metrics.csv")).unwrap();
+    assert_eq!(metrics.lines().count(), 1 + records);
+    assert!(!read(&dir, "aoi.csv").is_empty());
+    for id in 0..r.agents {
+        let v = final_speed(&dir, id);
+        assert!(v > 0.5, "agent {id} does not fly: {v} m/s");
+    }
+}
