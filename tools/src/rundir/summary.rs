@@ -40,7 +40,10 @@ pub fn print(s: &Summary, dir: &Path) {
         };
         println!("  agents' timer lateness {}", ms(fr.timer_late_us, 1e-3));
         println!("  agents' compute time   {}", ms(fr.compute_us, 1e-3));
-        println!("  command age at effect  {} (simulated)", ms(fr.command_age_s, 1e3));
+        println!(
+            "  command age at effect  {} (simulated)",
+            ms(fr.command_age_s, 1e3)
+        );
         println!(
             "  late ticks {} of {} ({} superseded, {} skipped)",
             s.late_ticks, s.agent_ticks, fr.superseded, fr.skipped_ticks
