@@ -12,8 +12,11 @@ use serde_json::Value;
 use std::path::Path;
 use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
-use swarm_e2e::process::{assert_no_process_of, leftovers_of, wait_or_kill};
-use swarm_e2e::run::{read, scratch, summary, swarm_cmd};
+use swarm_e2e::process::{
+    agent_pid, assert_no_process_of, leftovers_of, next_agent_pid, pids_with, signal, wait_or_kill,
+    SIGCONT, SIGINT, SIGKILL, SIGSTOP,
+};
+use swarm_e2e::run::{read, scratch, summary, swarm_cmd, wait_for_event, wait_for_metrics_rows};
 use swarm_e2e::serial::serial;
 
 /// The defaults the figures are checked against: t_s (s) and dt (s).
@@ -167,6 +170,18 @@ fn final_speed(dir: &Path, id: u32) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
+/// The simulated time of the first line of `events` containing `needle`.
+fn event_t(events: &str, needle: &str) -> f64 {
+    let line = events
+        .lines()
+        .find(|l| l.contains(needle))
+        .unwrap_or_else(|| panic!("no {needle:?} in events.log:\n{events}"));
+    line.strip_prefix("t=")
+        .and_then(|l| l.split_whitespace().next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("no time in {line:?}"))
+}
+
 #[test]
 fn a_free_run_completes_with_consistent_timing_figures() {
     let _g = serial();
@@ -206,5 +221,274 @@ fn a_free_run_completes_with_consistent_timing_figures() {
     for id in 0..r.agents {
         let v = final_speed(&dir, id);
         assert!(v > 0.5, "agent {id} does not fly: {v} m/s");
+    }
+}
+
+#[test]
+fn a_killed_free_agent_is_restarted_and_rejoins() {
+    let _g = serial();
+    let tmp = scratch();
+    let r = Free {
+        agents: 4,
+        duration: 12.0,
+        speed: 1.0,
+    };
+    let mut child = r.start(tmp.path(), &["--set", "clock.agent_timeout=3"]);
+    let dir = tmp.path().join("r");
+    let victim = agent_pid(&dir, 1);
+    wait_for_metrics_rows(&dir, 10);
+    signal(victim, SIGKILL);
+    let new = next_agent_pid(&dir, 1, victim);
+    wait_for_event(&dir, "agent 1 rejoined");
+    let s = completes(&mut child, &dir);
+    assert_eq!(s["restarts"], 1, "{s}");
+    let events = String::from_utf8(read(&dir, "events.log")).unwrap();
+    // In this order: the kill, the restart, the new process, its hello taken.
+    let at = |needle: &str| {
+        events
+            .find(needle)
+            .unwrap_or_else(|| panic!("events.log lacks {needle:?}:\n{events}"))
+    };
+    let order = [
+        format!("process start agent 1 pid={victim}"),
+        "process exit agent 1 signal 9".to_string(),
+        "restart agent 1".to_string(),
+        format!("process start agent 1 pid={new}"),
+        "agent 1 rejoined".to_string(),
+    ];
+    for w in order.windows(2) {
+        assert!(
+            at(&w[0]) < at(&w[1]),
+            "{:?} before {:?}:\n{events}",
+            w[0],
+            w[1]
+        );
+    }
+    // It flew on to the end under its new process: never silent again, and its robot
+    // is not hovering on failsafe.
+    let rejoined = at("agent 1 rejoined");
+    assert!(
+        !events[rejoined..].contains("agent 1 timed out"),
+        "{events}"
+    );
+    let v = final_speed(&dir, 1);
+    assert!(
+        v > 0.5,
+        "agent 1's robot does not fly after its restart: {v} m/s"
+    );
+    // The ticks lost are those of agent 1 between its death and its rejoin.
+    let gone = event_t(&events, "agent 1 rejoined") - event_t(&events, "process exit agent 1");
+    check_free_figures(&s, r, 0.8 * (r.ticks() - gone / T_S - 1.0));
+}
+
+#[test]
+fn a_stopped_free_agent_times_out_and_rejoins() {
+    let _g = serial();
+    let tmp = scratch();
+    let r = Free {
+        agents: 4,
+        duration: 10.0,
+        speed: 1.0,
+    };
+    let mut child = r.start(tmp.path(), &["--set", "clock.agent_timeout=0.5"]);
+    let dir = tmp.path().join("r");
+    let victim = agent_pid(&dir, 2);
+    wait_for_metrics_rows(&dir, 5);
+    // Stopped until the world gives up on it (0.5 s wall of silence), then let go: its
+    // timer fires late, its fix says it was put on failsafe, it says hello again.
+    signal(victim, SIGSTOP);
+    wait_for_event(&dir, "agent 2 timed out");
+    signal(victim, SIGCONT);
+    wait_for_event(&dir, "agent 2 rejoined");
+    let s = completes(&mut child, &dir);
+    assert_eq!(s["restarts"], 0, "stopped, not dead: no restart: {s}");
+    let events = String::from_utf8(read(&dir, "events.log")).unwrap();
+    assert_eq!(
+        events.matches("process start agent 2 ").count(),
+        1,
+        "the same process rejoined:\n{events}"
+    );
+    let t_out = event_t(&events, "agent 2 timed out");
+    let t_back = event_t(&events, "agent 2 rejoined");
+    assert!(t_out < t_back, "{events}");
+    // (A loaded machine may stall it again briefly; whatever happens, each time-out is
+    // followed by a rejoin and the robot flies at the end.)
+    let outs = events.matches("agent 2 timed out").count();
+    assert_eq!(outs, events.matches("agent 2 rejoined").count(), "{events}");
+    let last = events.rfind("agent 2 rejoined").unwrap();
+    assert!(
+        last > events.rfind("agent 2 timed out").unwrap(),
+        "{events}"
+    );
+    let v = final_speed(&dir, 2);
+    assert!(
+        v > 0.5,
+        "agent 2's robot does not fly after its rejoin: {v} m/s"
+    );
+    check_free_figures(&s, r, 0.8 * (r.ticks() - (t_back - t_out) / T_S - 10.0));
+}
+
+#[test]
+fn a_stopped_world_does_not_stop_the_free_agents_and_catches_up() {
+    let _g = serial();
+    let tmp = scratch();
+    let r = Free {
+        agents: 4,
+        duration: 10.0,
+        speed: 1.0,
+    };
+    // The default agent_timeout (1 s), shorter than the world's stop: the world must not
+    // blame the agents for its own silence.
+    let mut child = r.start(tmp.path(), &[]);
+    let dir = tmp.path().join("r");
+    let dir_s = dir.display().to_string();
+    wait_for_metrics_rows(&dir, 10);
+    let world = pids_with(&[" world --run-dir", &dir_s]);
+    assert_eq!(world.len(), 1);
+    // A fault of known size (the sleep is its duration, not a wait for a condition).
+    let stall = 2.0;
+    signal(world[0], SIGSTOP);
+    std::thread::sleep(Duration::from_secs_f64(stall));
+    signal(world[0], SIGCONT);
+    let s = completes(&mut child, &dir);
+    check_free_figures(&s, r, 0.8 * r.ticks());
+    let events = String::from_utf8(read(&dir, "events.log")).unwrap();
+    assert!(!events.contains("timed out"), "{events}");
+    assert_eq!(s["restarts"], 0);
+    // The agents ticked on meanwhile, on the last fix the world wrote: the commands of
+    // those ticks took effect as the world caught up, computed from fixes nearly the
+    // whole stop old (the last tick of the stop is within t_s of its end).
+    let fix_age = f(&s["free"]["fix_age_s"]["max"]);
+    assert!(
+        fix_age >= 0.75 * stall * r.speed,
+        "the agents did not tick while the world was stopped: fix age {fix_age} s: {s}"
+    );
+    // The world caught up step by step: every step of the stop started late.
+    let per_step = DT / r.speed;
+    let behind = u(&s["pacing"]["behind_steps"]) as f64;
+    assert!(
+        behind >= 0.75 * stall / per_step,
+        "{behind} steps behind after a {stall} s stop: {s}"
+    );
+    let lag = f(&s["pacing"]["max_lag_s"]);
+    assert!(
+        lag >= 0.75 * stall,
+        "max_lag_s {lag} after a {stall} s stop: {s}"
+    );
+}
+
+#[test]
+fn ctrl_c_stops_a_free_run_keeps_what_was_recorded_and_exits_130() {
+    let _g = serial();
+    let tmp = scratch();
+    let r = Free {
+        agents: 4,
+        duration: 120.0,
+        speed: 1.0,
+    };
+    let mut child = r.start(tmp.path(), &[]);
+    let pid = child.id();
+    let dir = tmp.path().join("r");
+    let dir_s = dir.display().to_string();
+    wait_for_metrics_rows(&dir, 10);
+    assert_eq!(
+        pids_with(&["--run-dir", &dir_s]).len(),
+        5,
+        "world + 4 agents"
+    );
+    signal(pid, SIGINT);
+    let status = wait_or_kill(&mut child, Duration::from_secs(120));
+    assert_eq!(status.code(), Some(130));
+    // The supervisor exits after its processes, and cleans the shared memory.
+    assert!(
+        pids_with(&["--run-dir", &dir_s]).is_empty(),
+        "processes left behind: {:?}",
+        pids_with(&["--run-dir", &dir_s])
+    );
+    assert!(
+        leftovers_of(pid).is_empty(),
+        "shared memory left: {:?}",
+        leftovers_of(pid)
+    );
+    let s = summary(&dir);
+    assert_eq!(s["status"], "interrupted", "{s}");
+    assert_eq!(s["engine"], "free", "{s}");
+    let sim = f(&s["sim_s"]);
+    assert!(0.9 <= sim && sim < r.duration, "{s}");
+    // What the run measured until then is kept.
+    let fr = &s["free"];
+    assert!(u(&fr["commands"]) > 0, "{s}");
+    assert_eq!(
+        u(&s["agent_ticks"]),
+        u(&fr["commands"]) + u(&fr["skipped_ticks"]),
+        "{s}"
+    );
+    let metrics = String::from_utf8(read(&dir, "metrics.csv")).unwrap();
+    assert!(metrics.lines().count() > 10, "what was recorded is kept");
+    let events = String::from_utf8(read(&dir, "events.log")).unwrap();
+    assert!(events.contains("interrupted"), "{events}");
+}
+
+#[test]
+fn a_hostile_free_agent_is_refused_and_its_valid_commands_are_taken() {
+    let _g = serial();
+    let tmp = scratch();
+    let r = Free {
+        agents: 3,
+        duration: 8.0,
+        speed: 1.0,
+    };
+    let mut child = r.start(
+        tmp.path(),
+        &["--hostile", "0", "--set", "clock.agent_timeout=3"],
+    );
+    let dir = tmp.path().join("r");
+    let s = completes(&mut child, &dir);
+    check_free_figures(&s, r, 0.8 * r.ticks());
+    assert_eq!(s["restarts"], 0);
+    // Before each valid command, agent 0 sends 9 malformed ones (8 at its first tick,
+    // which has no earlier seq to repeat): all refused, the valid one not. Its ticks are
+    // those of its clock (see check_free_figures); a refused valid command would add one
+    // rejection per tick and the robot would time out after 3 s, which stops the count.
+    let per_agent = r.duration / T_S;
+    let lag = f(&s["pacing"]["max_lag_s"]);
+    let most = per_agent + 1.0 + (r.speed * lag / T_S).ceil();
+    let rejected = u(&s["rejected_commands"]) as f64;
+    assert!(
+        (9.0 * 0.8 * per_agent - 1.0..=9.0 * most).contains(&rejected),
+        "rejected {rejected}, expected 9 per tick of agent 0 (at most {most} ticks): {s}"
+    );
+    let events = String::from_utf8(read(&dir, "events.log")).unwrap();
+    for reason in [
+        "desired_vel is not finite",
+        "exceeds v_max",
+        "claims to be from agent 1",
+        "seq 1, expected 2",
+        "tick_at is not finite",
+        "protocol version",
+        "next_tick is not finite",
+        "broadcast is not finite",
+    ] {
+        assert!(
+            events.contains(reason),
+            "events.log lacks a rejection for {reason:?}:\n{events}"
+        );
+    }
+    // Only agent 0 was refused; nobody went silent; every robot flies.
+    let refused: Vec<&str> = events
+        .lines()
+        .filter(|l| l.contains("rejected command from agent"))
+        .collect();
+    assert!(!refused.is_empty());
+    assert!(
+        refused
+            .iter()
+            .all(|l| l.contains("rejected command from agent 0:")),
+        "{events}"
+    );
+    assert!(!events.contains("timed out"), "{events}");
+    for id in 0..r.agents {
+        let v = final_speed(&dir, id);
+        assert!(v > 0.5, "agent {id}'s robot does not fly: {v} m/s");
     }
 }
