@@ -8,6 +8,7 @@
 //! against each other and against what the clock allows (the world's own lag, the
 //! agents' own compute times), not against how fast a loaded machine answers.
 
+use super::view::{assert_terminal_restored, run_id_of, view_command, Tmux};
 use serde_json::Value;
 use std::path::Path;
 use std::process::{Child, Stdio};
@@ -16,7 +17,9 @@ use swarm_e2e::process::{
     agent_pid, assert_no_process_of, leftovers_of, next_agent_pid, pids_with, signal, wait_or_kill,
     SIGCONT, SIGINT, SIGKILL, SIGSTOP,
 };
-use swarm_e2e::run::{read, scratch, summary, swarm_cmd, wait_for_event, wait_for_metrics_rows};
+use swarm_e2e::run::{
+    read, scratch, summary, swarm_cmd, wait_for_event, wait_for_metrics_rows, wait_until_joined,
+};
 use swarm_e2e::serial::serial;
 
 /// The defaults the figures are checked against: t_s (s) and dt (s).
@@ -491,4 +494,54 @@ fn a_hostile_free_agent_is_refused_and_its_valid_commands_are_taken() {
         let v = final_speed(&dir, id);
         assert!(v > 0.5, "agent {id}'s robot does not fly: {v} m/s");
     }
+}
+
+#[test]
+fn a_viewer_of_a_free_run_says_free_and_follows_it() {
+    let _g = serial();
+    let tmp = scratch();
+    let r = Free {
+        agents: 3,
+        duration: 120.0,
+        speed: 1.0,
+    };
+    let mut child = r.start(tmp.path(), &[]);
+    let pid = child.id();
+    wait_until_joined(&tmp.path().join("r"));
+    let id = run_id_of(pid);
+    let tmux = Tmux::start("free", 80, 24, &view_command(&id, ""));
+    // The waits on the screen are hang guards.
+    let s = tmux.wait_for(60, "a live frame of the free run", |s| {
+        s.contains("LIVE") && s.contains("alive 3/3") && s.contains(" / 120 s")
+    });
+    let mode = s
+        .lines()
+        .find(|l| l.contains("speed-up"))
+        .unwrap_or_else(|| panic!("no speed-up line:\n{s}"));
+    assert!(
+        mode.trim_end().ends_with(" free"),
+        "the clock mode: {mode:?}\n{s}"
+    );
+    // Time moves on screen: the world publishes its frames in free mode too.
+    let t_of = |s: &str| -> Option<f64> {
+        let l = s.lines().find(|l| l.contains(" / 120 s"))?;
+        let i = l.find("t ")?;
+        l[i + 2..].split_whitespace().next()?.parse().ok()
+    };
+    let t0 = t_of(&s).unwrap();
+    tmux.wait_for(60, "time moving on", |s| {
+        t_of(s).is_some_and(|t| t > t0 + 0.5)
+    });
+    tmux.keys(&["q"]);
+    assert_terminal_restored(&tmux.wait_exit());
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the run goes on without its viewer"
+    );
+    signal(pid, SIGINT);
+    assert_eq!(
+        wait_or_kill(&mut child, Duration::from_secs(120)).code(),
+        Some(130)
+    );
+    assert!(leftovers_of(pid).is_empty(), "{:?}", leftovers_of(pid));
 }

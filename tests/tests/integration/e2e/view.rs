@@ -10,15 +10,15 @@ use swarm_e2e::run::{read, scratch, swarm_bin, swarm_cmd, wait_until_joined, NAM
 use swarm_e2e::serial::serial;
 
 /// A tmux server of its own (its own socket), with one session running `command`;
-/// the server is killed when this is dropped.
-struct Tmux {
+/// the server is killed when this is dropped. (The free-mode tests drive one too.)
+pub(super) struct Tmux {
     socket: String,
 }
 
 impl Tmux {
     /// Starts `sh -c command` in a `cols` x `rows` terminal. After the command ends the
     /// shell prints `EXIT=<code>` and the terminal's modes, then waits.
-    fn start(name: &str, cols: u16, rows: u16, command: &str) -> Tmux {
+    pub(super) fn start(name: &str, cols: u16, rows: u16, command: &str) -> Tmux {
         let socket = format!("swarm-view-test-{}-{name}", std::process::id());
         let t = Tmux { socket };
         let script = format!(
@@ -60,7 +60,7 @@ impl Tmux {
         String::from_utf8_lossy(&self.tmux(&["capture-pane", "-p", "-t", "v"]).stdout).into_owned()
     }
 
-    fn keys(&self, keys: &[&str]) {
+    pub(super) fn keys(&self, keys: &[&str]) {
         let mut a = vec!["send-keys", "-t", "v"];
         a.extend_from_slice(keys);
         assert!(self.tmux(&a).status.success());
@@ -81,7 +81,7 @@ impl Tmux {
 
     /// Waits (up to `secs`) until the screen satisfies `ok`; returns it, or panics with
     /// the last screen.
-    fn wait_for(&self, secs: u64, what: &str, ok: impl Fn(&str) -> bool) -> String {
+    pub(super) fn wait_for(&self, secs: u64, what: &str, ok: impl Fn(&str) -> bool) -> String {
         let until = Instant::now() + Duration::from_secs(secs);
         loop {
             let s = self.screen();
@@ -94,7 +94,7 @@ impl Tmux {
     }
 
     /// Waits for the viewer to exit; returns the screen after it.
-    fn wait_exit(&self) -> String {
+    pub(super) fn wait_exit(&self) -> String {
         self.wait_for(10, "the viewer's exit", |s| {
             s.contains("EXIT=") && (s.contains("icanon") || s.contains("echo"))
         })
@@ -108,7 +108,7 @@ impl Drop for Tmux {
 }
 
 /// The run id of the run supervised by `pid` (once its world created its services).
-fn run_id_of(pid: u32) -> String {
+pub(super) fn run_id_of(pid: u32) -> String {
     let prefix = format!("{NAMESPACE}{pid}x");
     let until = Instant::now() + Duration::from_secs(20);
     loop {
@@ -122,7 +122,7 @@ fn run_id_of(pid: u32) -> String {
     }
 }
 
-fn view_command(target: &str, extra: &str) -> String {
+pub(super) fn view_command(target: &str, extra: &str) -> String {
     format!("'{}' view {target} {extra}", swarm_bin().display())
 }
 
@@ -201,7 +201,7 @@ fn files_of_run(id: &str) -> Vec<String> {
     out
 }
 
-fn assert_terminal_restored(screen: &str) {
+pub(super) fn assert_terminal_restored(screen: &str) {
     assert!(screen.contains("EXIT=0"), "viewer exit status:\n{screen}");
     assert!(
         screen.contains(" icanon") || screen.contains("icanon "),
