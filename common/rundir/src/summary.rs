@@ -35,7 +35,9 @@ pub struct FreeTiming {
     /// The age of the fix a command was computed from: tick time minus fix time
     /// (simulated s).
     pub fix_age_s: Option<Latency>,
-    /// Valid commands the world received (one per tick served).
+    /// Valid commands the agents sent (one per tick served); those a full command
+    /// buffer dropped while the world was stopped are counted from the gaps in their
+    /// sequence numbers, as superseded.
     pub commands: u64,
     /// Commands replaced by a newer one of their agent before they took effect.
     pub superseded: u64,

@@ -27,9 +27,11 @@ const MAX_HELD: usize = 64;
 /// Free mode's counters.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FreeStats {
-    /// Valid commands offered (one per tick the agents served).
+    /// Valid commands offered (one per tick the agents served), with those an agent's
+    /// full command buffer dropped (see [`World::offer`]).
     pub commands: u64,
-    /// Commands replaced by a newer one of the same agent before they took effect.
+    /// Commands replaced by a newer one of the same agent before they took effect (in
+    /// the world, or in a full command buffer).
     pub superseded: u64,
     /// Ticks the agents skipped because their timers woke them too late.
     pub skipped_ticks: u64,
@@ -132,6 +134,15 @@ impl World {
         match r {
             Ok(true) => {
                 let i = slot as usize;
+                // An agent numbers its valid commands 1, 2, … since its hello: a gap is
+                // commands its full command buffer dropped (the world was stopped for
+                // longer than the buffer holds). Their ticks were served, and replaced
+                // by newer commands before they could take effect: superseded.
+                let lost = c.seq - self.free.last_seq[i] - 1;
+                self.free.stats.commands += lost;
+                self.free.stats.superseded += lost;
+                self.stats.agent_ticks += lost;
+                self.stats.late_ticks += lost;
                 self.free.last_seq[i] = c.seq;
                 self.free.stats.commands += 1;
                 self.free.stats.skipped_ticks += c.skipped_ticks as u64;
