@@ -21,6 +21,7 @@ use swarm_e2e::run::{
     read, scratch, summary, swarm_cmd, wait_for_event, wait_for_metrics_rows, wait_until_joined,
 };
 use swarm_e2e::serial::serial;
+use swarm_ipc::limits::COMMAND_BUFFER;
 
 /// The defaults the figures are checked against: t_s (s) and dt (s).
 const T_S: f64 = 0.2;
@@ -335,13 +336,15 @@ fn a_stopped_free_agent_times_out_and_rejoins() {
 fn a_stopped_world_does_not_stop_the_free_agents_and_catches_up() {
     let _g = serial();
     let tmp = scratch();
+    // At speed 2 the 2 s stop lasts 20 ticks of each agent, more than its command buffer
+    // holds.
     let r = Free {
         agents: 4,
-        duration: 10.0,
-        speed: 1.0,
+        duration: 16.0,
+        speed: 2.0,
     };
-    // The default agent_timeout (1 s), shorter than the world's stop: the world must not
-    // blame the agents for its own silence.
+    // The default agent_timeout (1 s wall), shorter than the world's stop: the world must
+    // not blame the agents for its own silence.
     let mut child = r.start(tmp.path(), &[]);
     let dir = tmp.path().join("r");
     let dir_s = dir.display().to_string();
@@ -365,6 +368,16 @@ fn a_stopped_world_does_not_stop_the_free_agents_and_catches_up() {
     assert!(
         fix_age >= 0.75 * stall * r.speed,
         "the agents did not tick while the world was stopped: fix age {fix_age} s: {s}"
+    );
+    // Every tick of the stop is counted: each agent's command buffer kept the newest
+    // `COMMAND_BUFFER` commands; the older ones were replaced by newer ones before they
+    // could take effect (superseded, so late ticks).
+    let stop_ticks = stall * r.speed / T_S;
+    let lost = r.agents as f64 * (stop_ticks - 2.0 - COMMAND_BUFFER as f64);
+    let superseded = u(&s["free"]["superseded"]) as f64;
+    assert!(
+        superseded >= lost,
+        "{superseded} commands superseded; {stop_ticks} ticks of each agent during the stop, {COMMAND_BUFFER} buffered: {s}"
     );
     // The world caught up step by step: every step of the stop started late.
     let per_step = DT / r.speed;
