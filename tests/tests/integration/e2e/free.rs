@@ -558,3 +558,43 @@ fn a_viewer_of_a_free_run_says_free_and_follows_it() {
     );
     assert!(leftovers_of(pid).is_empty(), "{:?}", leftovers_of(pid));
 }
+
+#[test]
+fn a_free_agent_stopped_briefly_skips_ticks_and_says_so() {
+    let _g = serial();
+    let tmp = scratch();
+    let r = Free {
+        agents: 3,
+        duration: 8.0,
+        speed: 1.0,
+    };
+    // Well below the timeout: the agent is late, not gone.
+    let mut child = r.start(tmp.path(), &["--set", "clock.agent_timeout=30"]);
+    let dir = tmp.path().join("r");
+    let victim = agent_pid(&dir, 1);
+    wait_for_metrics_rows(&dir, 10);
+    // A fault of known size (the sleep is its duration): 1 s, 5 of its ticks. Its timer
+    // fires that late; it serves the tick it woke for and skips those that passed.
+    let stop = 1.0;
+    signal(victim, SIGSTOP);
+    std::thread::sleep(Duration::from_secs_f64(stop));
+    signal(victim, SIGCONT);
+    let s = completes(&mut child, &dir);
+    check_free_figures(&s, r, 0.8 * r.ticks());
+    let events = String::from_utf8(read(&dir, "events.log")).unwrap();
+    assert!(!events.contains("timed out"), "{events}");
+    assert_eq!(s["restarts"], 0);
+    let fr = &s["free"];
+    let skipped = u(&fr["skipped_ticks"]) as f64;
+    assert!(
+        skipped >= stop * r.speed / T_S - 2.0,
+        "{skipped} ticks skipped after a {stop} s stop: {s}"
+    );
+    let late_us = f(&fr["timer_late_us"]["max"]);
+    assert!(
+        late_us >= 0.5 * stop * 1e6,
+        "the agent's timer was at most {late_us} µs late after a {stop} s stop: {s}"
+    );
+    // Skipped ticks are late ticks (check_free_figures: and agent ticks).
+    assert!(u(&s["late_ticks"]) as f64 >= skipped, "{s}");
+}
