@@ -1,8 +1,8 @@
 //! End-to-end tests of free mode (`clock.mode = "free"`): every agent process ticks on
 //! its own OS timer, reads its fix from the fixes blackboard and publishes its command
 //! without waking anyone; the world paces itself and never waits. Faults done to real
-//! processes (a kill, a stop of an agent or of the world, Ctrl-C, a hostile agent) and
-//! what `summary.json`'s figures must then say.
+//! processes (a kill; a stop of an agent, brief or past its timeout, or of the world;
+//! Ctrl-C; a hostile agent), a viewer, and what `summary.json`'s figures must then say.
 //!
 //! No wall-time bound is asserted except the hang guards: the figures are checked
 //! against each other and against what the clock allows (the world's own lag, the
