@@ -14,9 +14,11 @@ pub(crate) const MAX_HELD: usize = 64;
 /// Free mode's counters.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FreeStats {
-    /// Valid commands offered (one per tick the agents served).
+    /// Valid commands offered (one per tick the agents served), with those an agent's
+    /// full command buffer dropped (see `World::offer`).
     pub commands: u64,
-    /// Commands replaced by a newer one of the same agent before they took effect.
+    /// Commands replaced by a newer one of the same agent before they took effect (in
+    /// the world, or in a full command buffer).
     pub superseded: u64,
     /// Ticks the agents skipped because their timers woke them too late.
     pub skipped_ticks: u64,

@@ -14,15 +14,15 @@ use swarm_e2e::serial::serial;
 const GUARD: Duration = Duration::from_secs(60);
 
 /// A tmux server of its own (its own socket), with one session running `command`;
-/// the server is killed when this is dropped.
-struct Tmux {
+/// the server is killed when this is dropped. (The free-mode tests drive one too.)
+pub(super) struct Tmux {
     socket: String,
 }
 
 impl Tmux {
     /// Starts `sh -c command` in a `cols` x `rows` terminal. After the command ends the
     /// shell prints `EXIT=<code>` and the terminal's modes, then waits.
-    fn start(name: &str, cols: u16, rows: u16, command: &str) -> Tmux {
+    pub(super) fn start(name: &str, cols: u16, rows: u16, command: &str) -> Tmux {
         let socket = format!("swarm-view-test-{}-{name}", std::process::id());
         let t = Tmux { socket };
         let script = format!(
@@ -64,7 +64,7 @@ impl Tmux {
         String::from_utf8_lossy(&self.tmux(&["capture-pane", "-p", "-t", "v"]).stdout).into_owned()
     }
 
-    fn keys(&self, keys: &[&str]) {
+    pub(super) fn keys(&self, keys: &[&str]) {
         let mut a = vec!["send-keys", "-t", "v"];
         a.extend_from_slice(keys);
         assert!(self.tmux(&a).status.success());
@@ -85,7 +85,7 @@ impl Tmux {
 
     /// Waits (hang guard [`GUARD`]) until the screen satisfies `ok`; returns it, or
     /// panics with the last screen.
-    fn wait_for(&self, what: &str, ok: impl Fn(&str) -> bool) -> String {
+    pub(super) fn wait_for(&self, what: &str, ok: impl Fn(&str) -> bool) -> String {
         poll(
             GUARD,
             || format!("screen never showed {what}:\n{}", self.screen()),
@@ -94,7 +94,7 @@ impl Tmux {
     }
 
     /// Waits for the viewer to exit; returns the screen after it.
-    fn wait_exit(&self) -> String {
+    pub(super) fn wait_exit(&self) -> String {
         self.wait_for("the viewer's exit", |s| {
             s.contains("EXIT=") && (s.contains("icanon") || s.contains("echo"))
         })
@@ -108,7 +108,7 @@ impl Drop for Tmux {
 }
 
 /// The run id of the run supervised by `pid` (once its world created its services).
-fn run_id_of(pid: u32) -> String {
+pub(super) fn run_id_of(pid: u32) -> String {
     let prefix = format!("{NAMESPACE}{pid}x");
     let name = poll(
         GUARD,
@@ -142,7 +142,7 @@ fn wait_for_recorded_t(dir: &Path, t: f64) {
     );
 }
 
-fn view_command(target: &str, extra: &str) -> String {
+pub(super) fn view_command(target: &str, extra: &str) -> String {
     format!("'{}' view {target} {extra}", swarm_bin().display())
 }
 
@@ -260,7 +260,7 @@ fn wait_for_files_of_run(id: &str, expected: &[String]) {
     );
 }
 
-fn assert_terminal_restored(screen: &str) {
+pub(super) fn assert_terminal_restored(screen: &str) {
     assert!(screen.contains("EXIT=0"), "viewer exit status:\n{screen}");
     assert!(
         screen.contains(" icanon") || screen.contains("icanon "),

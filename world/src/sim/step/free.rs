@@ -59,6 +59,15 @@ impl World {
         match r {
             Ok(true) => {
                 let i = slot as usize;
+                // An agent numbers its valid commands 1, 2, … since its hello: a gap is
+                // commands its full command buffer dropped (the world was stopped for
+                // longer than the buffer holds). Their ticks were served, and replaced
+                // by newer commands before they could take effect: superseded.
+                let lost = c.seq - self.free.last_seq[i] - 1;
+                self.free.stats.commands += lost;
+                self.free.stats.superseded += lost;
+                self.stats.agent_ticks += lost;
+                self.stats.late_ticks += lost;
                 self.free.last_seq[i] = c.seq;
                 self.free.stats.commands += 1;
                 self.free.stats.skipped_ticks += c.skipped_ticks as u64;
