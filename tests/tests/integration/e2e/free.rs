@@ -542,9 +542,7 @@ fn a_viewer_of_a_free_run_says_free_and_follows_it() {
         l[i + 2..].split_whitespace().next()?.parse().ok()
     };
     let t0 = t_of(&s).unwrap();
-    tmux.wait_for("time moving on", |s| {
-        t_of(s).is_some_and(|t| t > t0 + 0.5)
-    });
+    tmux.wait_for("time moving on", |s| t_of(s).is_some_and(|t| t > t0 + 0.5));
     tmux.keys(&["q"]);
     assert_terminal_restored(&tmux.wait_exit());
     assert!(

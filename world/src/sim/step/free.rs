@@ -63,16 +63,20 @@ impl World {
                 // commands its full command buffer dropped (the world was stopped for
                 // longer than the buffer holds). Their ticks were served, and replaced
                 // by newer commands before they could take effect: superseded.
+                // What an agent reports of itself (a seq gap, its skipped ticks) only moves
+                // counters, saturating: a hostile agent cannot overflow them.
                 let lost = c.seq - self.free.last_seq[i] - 1;
-                self.free.stats.commands += lost;
-                self.free.stats.superseded += lost;
-                self.stats.agent_ticks += lost;
-                self.stats.late_ticks += lost;
+                let skipped = c.skipped_ticks as u64;
+                let add = |x: &mut u64, k: u64| *x = x.saturating_add(k);
+                add(&mut self.free.stats.commands, lost + 1);
+                add(&mut self.free.stats.superseded, lost);
+                add(&mut self.free.stats.skipped_ticks, skipped);
+                add(
+                    &mut self.stats.agent_ticks,
+                    (lost + 1).saturating_add(skipped),
+                );
+                add(&mut self.stats.late_ticks, lost.saturating_add(skipped));
                 self.free.last_seq[i] = c.seq;
-                self.free.stats.commands += 1;
-                self.free.stats.skipped_ticks += c.skipped_ticks as u64;
-                self.stats.agent_ticks += 1 + c.skipped_ticks as u64;
-                self.stats.late_ticks += c.skipped_ticks as u64;
                 let held = &mut self.free.held[i];
                 held.push(*c);
                 if held.len() > MAX_HELD {
@@ -340,6 +344,20 @@ mod tests {
     }
 
     #[test]
+    fn a_hostile_seq_jump_cannot_overflow_the_counters() {
+        let mut w = free_world(1, 1.0);
+        let mut c = cmd(0, u64::MAX, 0.0, 1.0);
+        c.skipped_ticks = u32::MAX;
+        assert_eq!(w.offer(0, &c), Ok(true));
+        assert_eq!(w.stats().agent_ticks, u64::MAX);
+        assert_eq!(w.free_stats().superseded, u64::MAX - 1);
+        // Nothing after it is accepted (its seq cannot grow), nothing panics.
+        assert!(w.offer(0, &cmd(0, u64::MAX, 0.0, 1.0)).is_err());
+        w.advance();
+        assert_eq!(w.desired()[0].x, 1.0);
+    }
+
+    #[test]
     fn sequences_must_grow_and_bad_values_are_refused_and_counted() {
         let mut w = free_world(2, 1.0);
         assert_eq!(w.offer(0, &cmd(0, 5, 0.0, 1.0)), Ok(true));
@@ -376,7 +394,9 @@ mod tests {
         // None of them was held: the one valid command takes effect.
         w.advance();
         assert_eq!(w.desired()[0].x, 1.0);
-        assert_eq!(w.free_stats().commands, 1);
+        // Its seq 5 says four commands before it were lost on the way (a full buffer).
+        let s = w.free_stats();
+        assert_eq!((s.commands, s.superseded), (5, 4));
     }
 
     #[test]
