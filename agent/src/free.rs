@@ -1,11 +1,11 @@
 //! The agent process in free mode (`clock.mode = "free"`): an on-board computer on its
 //! own OS timer. It says hello, waits for the run's epoch (the first fix that carries
-//! it), then, for each tick of its sensor clock, sleeps until the tick's instant on the
+//! it; the world's one wake-up tells it when to look), then, for each tick of its sensor clock, sleeps until the tick's instant on the
 //! machine's monotonic clock (an absolute deadline: a late wake-up never pushes the next
 //! one back), reads its robot's newest fix from the fixes blackboard and the radio copies
 //! its inbox received since the last tick, computes, and publishes its command with what
 //! it measured: how late the timer woke it, how long it took, how many ticks it skipped.
-//! It never waits for the world; nothing wakes it but its timer.
+//! Once flying it never waits for the world; nothing wakes it but its timer.
 //!
 //! It starts over (a fresh controller and a hello) when its fix says the world put its
 //! robot on failsafe, and exits on the shutdown flag, SIGINT/SIGTERM, or when the world
@@ -24,10 +24,11 @@ use swarm_model::protocol::{Fix, RadioMsg, SenseHeader, PROTOCOL_VERSION, SENSE_
 
 type FixEntry = iceoryx2::port::reader::EntryHandle<ipc::Service, u32, Fix>;
 
-/// How often a waiting agent (before the epoch) looks at its fix again. The world puts
-/// its first step 50 ms after it publishes the epoch, so an agent sees it in time; a
-/// thousand agents polling cost 100 000 wake-ups a second while they join.
-const EPOCH_POLL: Duration = Duration::from_millis(10);
+/// How long a waiting agent (before the epoch) blocks on its wake event before it looks
+/// at its fix again. The world notifies every agent once when it publishes the epoch,
+/// 50 ms before its first step; a thousand agents polling every 10 ms instead slowed the
+/// join of a 1000-agent run from 4 s to 15 s.
+const EPOCH_WAIT: Duration = Duration::from_millis(500);
 /// How often the agent checks that the world process is still there.
 const WORLD_CHECK: Duration = Duration::from_millis(500);
 
@@ -144,7 +145,7 @@ impl FreeAgent<'_> {
                 return Ok(Some((epoch, first)));
             }
             self.world_gone()?;
-            std::thread::sleep(EPOCH_POLL);
+            let _ = self.ports.wake.timed_wait(|_| {}, EPOCH_WAIT);
         }
     }
 

@@ -1,6 +1,6 @@
 //! The agent's end of its services: its sense subscriber (the world's samples, or in
-//! free mode its radio inbox), its command publisher, its wake listener (not in free
-//! mode) and its notifier on the shared answered event.
+//! free mode its radio inbox), its command publisher, its wake listener (in free mode
+//! only the start of the run comes through it) and its notifier on the shared answered event.
 //! Not for: what goes through them (see `process` and `free`).
 
 use iceoryx2::port::listener::Listener;
@@ -9,14 +9,14 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use swarm_ipc::{self as run_ipc, err, limits, Side};
-use swarm_model::config::{ClockMode, Config};
+use swarm_model::config::Config;
 use swarm_model::protocol::{Command, RadioMsg, SenseHeader};
 
 pub(crate) struct Ports {
     pub(crate) sense: Subscriber<ipc::Service, [RadioMsg], SenseHeader>,
     command: Publisher<ipc::Service, Command, ()>,
-    /// Lockstep and realtime only: free mode is never woken.
-    pub(crate) wake: Option<Listener<ipc::Service>>,
+    /// Lockstep and realtime: every sample; free mode: once, when the run starts.
+    pub(crate) wake: Listener<ipc::Service>,
     answered: Notifier<ipc::Service>,
 }
 
@@ -36,16 +36,10 @@ impl Ports {
             .map_err(err(
                 "cannot publish on my command service (another process holds it?)",
             ))?;
-        let wake = if cfg.clock.mode == ClockMode::Free {
-            None
-        } else {
-            Some(
-                run_ipc::wake_service(node, id, Side::Agent)?
-                    .listener_builder()
-                    .create()
-                    .map_err(err("cannot listen on my wake event"))?,
-            )
-        };
+        let wake = run_ipc::wake_service(node, id, Side::Agent)?
+            .listener_builder()
+            .create()
+            .map_err(err("cannot listen on my wake event"))?;
         let answered = run_ipc::answered_service(node, agents, Side::Agent)?
             .notifier_builder()
             .default_event_id(EventId::new(id as usize))

@@ -108,9 +108,7 @@ fn run(args: &AgentArgs) -> Result<(), String> {
         };
         return crate::free::run(&me, &cfg, &node, &ports);
     }
-    let Some(wake) = &ports.wake else {
-        return Err("no wake event outside free mode".into());
-    };
+    let wake = &ports.wake;
     let mut agent = Agent::new(args.id, &cfg);
     ports.send(&agent.hello())?;
     loop {

@@ -74,6 +74,10 @@ impl IpcExchange {
                 let now = Instant::now();
                 f.last_heard.iter_mut().for_each(|h| *h = now);
                 self.write_fixes(world, e);
+                // The one wake-up of free mode: agents waiting for the epoch look now.
+                for w in &self.ports.wake {
+                    let _ = w.notify();
+                }
                 e
             }
         };

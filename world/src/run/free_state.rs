@@ -11,8 +11,8 @@ use swarm_ipc::timer::Epoch;
 use swarm_model::protocol::RadioMsg;
 use swarm_rundir::{FreeTiming, Latency};
 
-/// How far ahead of now the world puts its first step, so that agents polling for
-/// the epoch (every `EPOCH_POLL` of `swarm_agent`, 10 ms) have it before their first tick.
+/// How far ahead of now the world puts its first step, so that agents woken to read the
+/// epoch have it before their first tick.
 pub(super) const START_LEAD: Duration = Duration::from_millis(50);
 
 /// How often the world looks for agents that fell silent.
