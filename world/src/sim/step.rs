@@ -338,7 +338,9 @@ impl World {
         }
     }
 
-    fn check(&self, slot: u32, c: &Command) -> Result<(), Rejection> {
+    /// The checks of who sent a command, the same in every mode: the protocol version,
+    /// a known slot, and the slot's own id.
+    fn check_sender(&self, slot: u32, c: &Command) -> Result<&Slot, Rejection> {
         if c.version != PROTOCOL_VERSION {
             return Err(Rejection::Version { got: c.version });
         }
@@ -351,6 +353,11 @@ impl World {
                 claimed: c.agent,
             });
         }
+        Ok(s)
+    }
+
+    fn check(&self, slot: u32, c: &Command) -> Result<(), Rejection> {
+        let s = self.check_sender(slot, c)?;
         if !s.awaiting || self.pending[slot as usize].is_some() {
             return Err(Rejection::NotAwaiting { got_seq: c.seq });
         }

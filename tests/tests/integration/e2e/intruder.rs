@@ -25,6 +25,34 @@ const ARGS: &[&str] = &[
     "-q",
 ];
 
+/// Once the run in `run_dir` has joined, runs `swarm-intruder` against it (a run of
+/// `agents` agents) and returns what the intruder printed; the run must still be
+/// flying afterwards, or the test proves nothing.
+fn attack(run: &mut std::process::Child, run_dir: &std::path::Path, agents: u32) -> String {
+    wait_until_joined(run_dir);
+    let events = String::from_utf8(read(run_dir, "events.log")).unwrap();
+    let run_id = events
+        .split_whitespace()
+        .find_map(|w| w.strip_prefix("run_id="))
+        .expect("events.log names the run id")
+        .to_string();
+    let o = Command::new(env!("CARGO_BIN_EXE_swarm-intruder"))
+        .args([run_id.as_str(), &agents.to_string()])
+        .output()
+        .expect("spawn the intruder");
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "intruder: {out}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        run.try_wait().unwrap().is_none(),
+        "the run ended before the intruder finished: make it longer"
+    );
+    out
+}
+
 #[test]
 fn an_intruder_is_refused_at_every_door_and_changes_nothing() {
     let _g = serial();
@@ -37,29 +65,7 @@ fn an_intruder_is_refused_at_every_door_and_changes_nothing() {
         .spawn()
         .expect("spawn swarm run");
     let supervisor = run.id();
-    wait_until_joined(&run_dir);
-    let events = String::from_utf8(read(&run_dir, "events.log")).unwrap();
-    let run_id = events
-        .split_whitespace()
-        .find_map(|w| w.strip_prefix("run_id="))
-        .expect("events.log names the run id")
-        .to_string();
-
-    let o = Command::new(env!("CARGO_BIN_EXE_swarm-intruder"))
-        .args([run_id.as_str(), "10"])
-        .output()
-        .expect("spawn the intruder");
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "intruder: {out}\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    // The run must still be flying after the attacks, or the test proves nothing.
-    assert!(
-        run.try_wait().unwrap().is_none(),
-        "the run ended before the intruder finished: make it longer"
-    );
+    let out = attack(&mut run, &run_dir, 10);
     let lines: Vec<serde_json::Value> = out
         .lines()
         .map(|l| serde_json::from_str(l).expect("JSON line"))
@@ -158,23 +164,7 @@ fn in_free_mode_no_intruder_can_write_a_fix_and_the_run_flies_on() {
     .spawn()
     .expect("spawn swarm run");
     let supervisor = run.id();
-    wait_until_joined(&run_dir);
-    let events = String::from_utf8(read(&run_dir, "events.log")).unwrap();
-    let run_id = events
-        .split_whitespace()
-        .find_map(|w| w.strip_prefix("run_id="))
-        .expect("events.log names the run id")
-        .to_string();
-    let o = Command::new(env!("CARGO_BIN_EXE_swarm-intruder"))
-        .args([run_id.as_str(), "4"])
-        .output()
-        .expect("spawn the intruder");
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success(), "intruder: {out}");
-    assert!(
-        run.try_wait().unwrap().is_none(),
-        "the run ended before the intruder finished: make it longer"
-    );
+    let out = attack(&mut run, &run_dir, 4);
     let attacks: Vec<serde_json::Value> = out
         .lines()
         .map(|l| serde_json::from_str::<serde_json::Value>(l).expect("JSON line"))

@@ -9,7 +9,7 @@ use crate::launch::engine::{self, Engine};
 use anyhow::Context;
 use clap::Args;
 use serde::Serialize;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 use swarm_model::Config;
 use swarm_rundir::files;
@@ -199,23 +199,35 @@ fn pingpong(iterations: u32) -> Option<f64> {
     v["round_trip_us"]["p50"].as_f64()
 }
 
-/// A lockstep multi-process run of `n` agents (random phases, no trajectory).
-fn process_row(n: u32, sim_s: f64, pingpong_us: Option<f64>) -> Result<ProcessRow> {
-    let dir =
-        std::env::temp_dir().join(format!("swarm-bench-{}-processes-{n}", std::process::id()));
+/// A fresh scratch directory for one run of the bench.
+fn bench_dir(what: &str, n: u32) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("swarm-bench-{}-{what}-{n}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// The `swarm run` of `n` agents at the paper's density ([`scaled_config`]) in `mode`,
+/// random phases, no trajectory, into `dir`.
+fn scaled_run(n: u32, sim_s: f64, dir: &Path, mode: &str) -> Result<std::process::Command> {
     let cfg = scaled_config(n);
     let exe = std::env::current_exe().context("cannot find my own executable")?;
-    let status = std::process::Command::new(exe)
-        .args(["run", "-q", "--out"])
-        .arg(&dir)
+    let mut c = std::process::Command::new(exe);
+    c.args(["run", "-q", "--mode", mode, "--out"])
+        .arg(dir)
         .args(["--agents", &n.to_string(), "--duration", &sim_s.to_string()])
         .args(["--set", &format!("init.size={}", cfg.init.size)])
         .args([
             "--set",
             &format!("flocking.arena_size={}", cfg.flocking.arena_size),
         ])
-        .args(["--set", "record.interval=0", "--set", "clock.phase=random"])
+        .args(["--set", "record.interval=0", "--set", "clock.phase=random"]);
+    Ok(c)
+}
+
+/// A lockstep multi-process run of `n` agents (random phases, no trajectory).
+fn process_row(n: u32, sim_s: f64, pingpong_us: Option<f64>) -> Result<ProcessRow> {
+    let dir = bench_dir("processes", n);
+    let status = scaled_run(n, sim_s, &dir, "lockstep")?
         .status()
         .context("cannot start a multi-process run")?;
     if !status.success() {
@@ -276,20 +288,8 @@ fn pid_with(words: &[&str]) -> Option<u32> {
 /// A free-mode run of `n` agents at speed 1 for `sim_s` seconds (random phases, no
 /// trajectory), with the world's and agent 0's PSS taken halfway through.
 fn free_row(n: u32, sim_s: f64) -> Result<FreeRow> {
-    let dir = std::env::temp_dir().join(format!("swarm-bench-{}-free-{n}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let cfg = scaled_config(n);
-    let exe = std::env::current_exe().context("cannot find my own executable")?;
-    let mut child = std::process::Command::new(exe)
-        .args(["run", "-q", "--mode", "free", "--out"])
-        .arg(&dir)
-        .args(["--agents", &n.to_string(), "--duration", &sim_s.to_string()])
-        .args(["--set", &format!("init.size={}", cfg.init.size)])
-        .args([
-            "--set",
-            &format!("flocking.arena_size={}", cfg.flocking.arena_size),
-        ])
-        .args(["--set", "record.interval=0", "--set", "clock.phase=random"])
+    let dir = bench_dir("free", n);
+    let mut child = scaled_run(n, sim_s, &dir, "free")?
         .spawn()
         .context("cannot start a free-mode run")?;
     // Halfway through the stepping (joining takes up to a few seconds).

@@ -95,18 +95,7 @@ impl World {
     }
 
     fn check_offer(&self, slot: u32, c: &Command) -> Result<bool, Rejection> {
-        if c.version != PROTOCOL_VERSION {
-            return Err(Rejection::Version { got: c.version });
-        }
-        let Some(s) = self.slots.get(slot as usize) else {
-            return Err(Rejection::UnknownAgent { slot });
-        };
-        if c.agent != slot {
-            return Err(Rejection::WrongAgent {
-                slot,
-                claimed: c.agent,
-            });
-        }
+        let s = self.check_sender(slot, c)?;
         if !self.free.on {
             return Err(Rejection::NotAwaiting { got_seq: c.seq });
         }
