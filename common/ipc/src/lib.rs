@@ -24,6 +24,8 @@ mod cleanup;
 mod error;
 pub mod limits;
 mod process;
+#[cfg(test)]
+mod protocol_doc;
 mod run;
 mod services;
 pub mod signals;
