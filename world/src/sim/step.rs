@@ -57,6 +57,14 @@ pub enum RestoreError {
     NonFinite,
 }
 
+/// Keeps, of `(sender, emission step)` pairs, the newest message of each sender: the one
+/// the agent's neighbour table keeps, and the one whose age of information counts.
+fn keep_newest_per_sender(sent: &mut Vec<(u32, u64)>) {
+    sent.sort_unstable();
+    sent.reverse();
+    sent.dedup_by_key(|m| m.0);
+}
+
 impl Slot {
     /// Whether this slot's sensor tick falls in step `k` and it may be sensed.
     fn is_due(&self, k: u64) -> bool {
@@ -313,10 +321,7 @@ impl World {
             msgs.iter()
                 .map(|m| (m.sender, self.cfg.step_at_or_after(m.sent_at))),
         );
-        sent.sort_unstable();
-        // Keep the newest message of each sender: the one the agent's table keeps.
-        sent.reverse();
-        sent.dedup_by_key(|m| m.0);
+        keep_newest_per_sender(sent);
         let slot = &mut self.slots[i];
         slot.seq += 1;
         slot.awaiting = true;

@@ -13,7 +13,7 @@
 //! messages the agent had read at its tick.
 //! Not for: timers and pacing (the world process and the agents keep them).
 
-use super::{SlotState, World};
+use super::{keep_newest_per_sender, SlotState, World};
 use crate::sim::free::{Taken, MAX_HELD};
 use crate::sim::rejection::Rejection;
 use swarm_model::protocol::{Command, Fix, RadioMsg, PROTOCOL_VERSION};
@@ -44,10 +44,11 @@ impl World {
         if msgs.is_empty() || !self.free.on {
             return;
         }
-        let k = self.step;
-        let emitted = |m: &RadioMsg| self.cfg.step_at_or_after(m.sent_at);
-        let list: Vec<(u32, u64, u64)> = msgs.iter().map(|m| (m.sender, emitted(m), k)).collect();
-        self.free.delivered[id as usize].extend(list);
+        let (k, cfg) = (self.step, &self.cfg);
+        self.free.delivered[id as usize].extend(
+            msgs.iter()
+                .map(|m| (m.sender, cfg.step_at_or_after(m.sent_at), k)),
+        );
     }
 
     /// Free mode: offers agent `slot`'s command, whenever it arrives. A valid command
@@ -139,7 +140,8 @@ impl World {
                 continue;
             };
             let c = held[n];
-            let superseded = held[..n].len() as u64;
+            // The n held before it never took effect.
+            let superseded = n as u64;
             self.free.held[i].drain(..=n);
             self.free.stats.superseded += superseded;
             self.stats.late_ticks += superseded;
@@ -175,18 +177,17 @@ impl World {
     /// (newest per sender), counted at the effect step as in the other modes.
     fn free_age_of_information(&mut self, i: usize, tick_at: f64) {
         let k = self.step;
+        let cfg = &self.cfg;
+        let handed = |at: u64| cfg.time_of(at) <= tick_at + 1e-9;
         let list = &mut self.free.delivered[i];
-        let read: Vec<(u32, u64, u64)> = list
+        let mut read: Vec<(u32, u64)> = list
             .iter()
-            .copied()
-            .filter(|&(_, _, at)| self.cfg.time_of(at) <= tick_at + 1e-9)
+            .filter(|&&(_, _, at)| handed(at))
+            .map(|&(sender, emitted, _)| (sender, emitted))
             .collect();
-        list.retain(|&(_, _, at)| self.cfg.time_of(at) > tick_at + 1e-9);
-        let mut newest: Vec<(u32, u64)> = read.iter().map(|&(s, e, _)| (s, e)).collect();
-        newest.sort_unstable();
-        newest.reverse();
-        newest.dedup_by_key(|m| m.0);
-        for (_, sent) in newest {
+        list.retain(|&(_, _, at)| !handed(at));
+        keep_newest_per_sender(&mut read);
+        for (_, sent) in read {
             self.aoi.add(k.saturating_sub(sent));
         }
     }
