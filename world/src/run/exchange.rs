@@ -116,7 +116,11 @@ impl IpcExchange {
             }
             if self.free.is_some() {
                 match world.offer(id, c) {
-                    Ok(true) => self.free.as_mut().map_or((), |f| f.heard(id)),
+                    Ok(true) => {
+                        if let Some(f) = &mut self.free {
+                            f.heard(id);
+                        }
+                    }
                     Ok(false) => {}
                     Err(r) => self.report_rejection(world, id, &r),
                 }
@@ -278,9 +282,6 @@ impl IpcExchange {
 impl Exchange for IpcExchange {
     fn exchange(&mut self, world: &mut World, due: &[u32]) -> Result<(), String> {
         self.telemetry.step(world);
-        if self.free.is_some() {
-            return self.free_step(world);
-        }
         let now = Instant::now();
         for &id in due {
             let h = world.sense(id, &mut self.buf);
@@ -300,6 +301,8 @@ impl Exchange for IpcExchange {
             }
         }
         match self.mode {
+            // No agent is ever due in free mode, and nobody is waited for.
+            ClockMode::Free => return self.free_step(world),
             ClockMode::Lockstep => {
                 let deadline = now + self.agent_timeout;
                 self.collect(world, deadline, true);
@@ -311,7 +314,7 @@ impl Exchange for IpcExchange {
                     }
                 }
             }
-            ClockMode::Realtime | ClockMode::Free => {
+            ClockMode::Realtime => {
                 let (t0, k0, per_step) = *self.pace.get_or_insert((now, world.step(), 0.0));
                 let per_step = if per_step > 0.0 {
                     per_step

@@ -59,7 +59,7 @@ impl IpcExchange {
         // from now, and its fixes (with the epoch) go out at once, so that every agent
         // waiting for the epoch has it before its first tick.
         let t = world.time();
-        let speed = self.free_run().speed;
+        let speed = world.config().clock.speed;
         let epoch = match self.free_run().epoch {
             Some(e) => e,
             None => {

@@ -44,7 +44,6 @@ impl FreeHistograms {
 pub(super) struct FreeRun {
     /// Set at the first step.
     pub(super) epoch: Option<Epoch>,
-    pub(super) speed: f64,
     /// Per agent: how often its robot was put on failsafe (the fix carries it).
     pub(super) rejoin: Vec<u32>,
     /// Per agent: inbox samples published.
@@ -58,11 +57,9 @@ pub(super) struct FreeRun {
 }
 
 impl FreeRun {
-    pub(super) fn new(agents: usize, speed: f64) -> FreeRun {
-        swarm_ipc::timer::set_timer_slack_ns(1);
+    pub(super) fn new(agents: usize) -> FreeRun {
         FreeRun {
             epoch: None,
-            speed,
             rejoin: vec![0; agents],
             inbox_seq: vec![0; agents],
             last_heard: vec![Instant::now(); agents],

@@ -143,8 +143,6 @@ impl Ports {
                 f.write(
                     i,
                     Fix {
-                        version: PROTOCOL_VERSION,
-                        agent: i,
                         flags: SENSE_FLAG_SHUTDOWN,
                         ..world.fix_of(i)
                     },

@@ -144,6 +144,10 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         None
     };
     let control = control_reader();
+    if cfg.clock.mode == ClockMode::Free {
+        // Free mode's pacing is measured to the µs: no timer slack.
+        swarm_ipc::timer::set_timer_slack_ns(1);
+    }
     let telemetry = Telemetry::create(&node, &world)?;
     emit(&ToSupervisor::Ready);
 
@@ -168,7 +172,7 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         last_progress: Instant::now(),
         last_stall_scan: Instant::now(),
         telemetry,
-        free: (cfg.clock.mode == ClockMode::Free).then(|| FreeRun::new(n, cfg.clock.speed)),
+        free: (cfg.clock.mode == ClockMode::Free).then(|| FreeRun::new(n)),
     };
 
     // Join: every agent says hello with its first tick before step 0.
