@@ -1,8 +1,9 @@
 //! The agent: turns each `Sense` sample into a `Command`. It merges the delivered radio
 //! messages into its neighbour table, evaluates its controller (`agent.controller`, the
 //! scenario's controller of the paper by default) on measured states, caps the result at
-//! v_max, broadcasts its own fix and says when its clock fires next. Not for: transport (the multi-process agent loop and the in-process
-//! engine both call [`Agent::on_sense`]) or physics.
+//! v_max, broadcasts its own fix and says when its clock fires next. Not for: transport
+//! (the multi-process agent loop and the in-process engine both call
+//! [`Agent::on_sense`]) or physics.
 
 use crate::clock::SensorClock;
 use crate::controller::{Controller, Measured};

@@ -1,9 +1,10 @@
 //! The agent process in free mode (`clock.mode = "free"`): an on-board computer on its
 //! own OS timer. It says hello, waits for the run's epoch (the first fix that carries
-//! it; the world's one wake-up tells it when to look), then, for each tick of its sensor clock, sleeps until the tick's instant on the
-//! machine's monotonic clock (an absolute deadline: a late wake-up never pushes the next
-//! one back), reads its robot's newest fix from the fixes blackboard and the radio copies
-//! its inbox received since the last tick, computes, and publishes its command with what
+//! it; the world's one wake-up tells it when to look), then, for each tick of its
+//! sensor clock, sleeps until the tick's instant on the machine's monotonic clock (an
+//! absolute deadline: a late wake-up never pushes the next one back), reads its robot's
+//! newest fix from the fixes blackboard and the radio copies its inbox received since
+//! the last tick, computes, and publishes its command with what
 //! it measured: how late the timer woke it, how long it took, how many ticks it skipped.
 //! Once flying it never waits for the world; nothing wakes it but its timer.
 //!
@@ -118,12 +119,12 @@ impl FreeAgent<'_> {
     }
 
     /// Says hello with a fresh controller and waits for the run's epoch; returns it
-    /// with the first tick to serve.
+    /// with the first tick to serve, its inbox emptied (a new controller starts with an
+    /// empty table). `None`: the run is over.
     fn hello(&mut self) -> Result<Option<(Epoch, f64)>, String> {
         self.agent = Agent::new(self.args.id, self.cfg);
         self.seq = 0;
         self.ports.send(&self.agent.hello())?;
-        self.msgs.clear();
         loop {
             let fix = self.fixes.get();
             if fix.flags & SENSE_FLAG_SHUTDOWN != 0 || signals::interrupted() {
@@ -142,6 +143,9 @@ impl FreeAgent<'_> {
                     // Joining mid-run (a restart, a rejoin): the ticks that passed are gone.
                     first = self.agent.skip_to(now);
                 }
+                if !self.drain_inbox(false)? {
+                    return Ok(None);
+                }
                 return Ok(Some((epoch, first)));
             }
             self.world_gone()?;
@@ -149,7 +153,8 @@ impl FreeAgent<'_> {
         }
     }
 
-    /// Drops inbox samples (a new controller starts with an empty table).
+    /// Takes every inbox sample that arrived: their messages into `msgs` if `keep`,
+    /// else dropped (and `msgs` emptied). `false`: a sample said the run is over.
     fn drain_inbox(&mut self, keep: bool) -> Result<bool, String> {
         if !keep {
             self.msgs.clear();
@@ -183,7 +188,6 @@ impl FreeAgent<'_> {
         let Some((mut epoch, mut next)) = self.hello()? else {
             return Ok(());
         };
-        self.drain_inbox(false)?;
         loop {
             let deadline = epoch.wall_of(next);
             if sleep_until(deadline) == Wake::Signal {
@@ -206,7 +210,6 @@ impl FreeAgent<'_> {
                     Some((e, first)) => {
                         epoch = e;
                         next = first;
-                        self.drain_inbox(false)?;
                         continue;
                     }
                     None => return Ok(()),

@@ -4,8 +4,8 @@
 //! * [`RunId`] names a run; [`iceoryx_config`] is the iceoryx2 configuration of its
 //!   processes (own prefix and root in `/dev/shm`, no dead-node scans);
 //! * the services of a run ([`sense_service`], [`command_service`], [`wake_service`],
-//!   [`answered_service`], [`telemetry_service`], and in free mode [`fixes_service`]) with every limit spelled out once in
-//!   [`limits`] and used on both sides, since iceoryx2 refuses to open a service whose
+//!   [`answered_service`], [`telemetry_service`], and in free mode [`fixes_service`])
+//!   with every limit spelled out once in [`limits`] and used on both sides, since iceoryx2 refuses to open a service whose
 //!   requested limits exceed the created ones;
 //! * stale-run cleanup ([`find_runs`], [`remove_run_files`], [`active_runs`]);
 //! * [`timer`], the run's shared monotonic clock with absolute-deadline sleeps;
