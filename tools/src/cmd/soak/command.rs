@@ -49,8 +49,9 @@ pub fn run(args: &SoakArgs) -> Result<()> {
 /// the options and against an impossible start.
 fn config(args: &SoakArgs) -> Result<Config> {
     let mut cfg = args.cfg.resolve(&[])?;
+    // No rule of the configuration depends on the mode, so it is set after the checks.
     if cfg.clock.mode != ClockMode::Free {
-        cfg = args.cfg.resolve(&["clock.mode=realtime".to_string()])?;
+        cfg.clock.mode = ClockMode::Realtime;
     }
     let wall = cfg.duration / cfg.clock.speed;
     if let Some(at) = args.world_kill_at {
