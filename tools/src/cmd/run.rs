@@ -4,6 +4,7 @@
 
 use crate::config_args::ConfigArgs;
 use crate::error::{Result, SwarmError};
+use crate::launch::agent_cmd::AgentCmds;
 use crate::launch::{engine, supervisor};
 use crate::rundir::{self, Summary};
 use clap::{Args, ValueEnum};
@@ -44,6 +45,13 @@ pub struct RunArgs {
     /// point (`resume.json`) instead of stopping the run (multi-process runs).
     #[arg(long)]
     pub world_restart: bool,
+    /// Start CMD (a shell command line) as the agent process of every robot, or with
+    /// IDS=CMD of the robots IDS (3, 0-2, 0,4,7-9), the others running ours; repeatable.
+    /// CMD gets `--run-dir DIR --run-id ID --id N --world-pid PID` appended and the same
+    /// in SWARM_* variables; it must speak docs/AGENT_PROTOCOL.md. Example:
+    /// --agent-cmd '0-2=python3 examples/python/flocking_agent.py'.
+    #[arg(long = "agent-cmd", value_name = "[IDS=]CMD")]
+    pub agent_cmd: Vec<String>,
     /// (testing) Start this agent as a hostile process that also sends malformed commands.
     #[arg(long, hide = true)]
     pub hostile: Vec<u32>,
@@ -84,6 +92,17 @@ fn config(args: &RunArgs) -> Result<Config> {
             cfg.agents
         )));
     }
+    let cmds = AgentCmds::parse(&args.agent_cmd, cfg.agents).map_err(SwarmError::BadInput)?;
+    if let Some(&both) = args.hostile.iter().find(|&&h| cmds.for_agent(h).is_some()) {
+        return Err(SwarmError::BadInput(format!(
+            "--hostile {both}: that agent runs an --agent-cmd program; only our own agents can be made hostile"
+        )));
+    }
+    if args.in_process && !cmds.is_empty() {
+        return Err(SwarmError::BadInput(
+            "--agent-cmd starts agent processes: drop --in-process (the in-process engine runs our controllers only)".into(),
+        ));
+    }
     if args.in_process && args.world_restart {
         return Err(SwarmError::BadInput(
             "--world-restart restarts a world process: drop --in-process (one process has no world to restart)".into(),
@@ -107,6 +126,8 @@ fn launch(args: &RunArgs, cfg: &Config, dir: &Path) -> Result<Summary> {
             restart: args.restart == OnOff::On,
             hostile: args.hostile.clone(),
             world_restart: args.world_restart,
+            agent_cmds: AgentCmds::parse(&args.agent_cmd, cfg.agents)
+                .map_err(SwarmError::BadInput)?,
         };
         supervisor::run(cfg, dir, &opts)
     }

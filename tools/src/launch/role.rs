@@ -1,5 +1,6 @@
 //! Re-executing this executable in a role (`swarm world`, `swarm agent`, `swarm hog`):
-//! the one way the tools start the processes of a run.
+//! the one way the tools start the processes of a run, and the isolation every child of a
+//! run gets (external agent programs too).
 //! Not for: what a role does (see `swarm-world`, `swarm-agent` and `cmd::soak`), or
 //! watching the processes (see `supervisor`).
 
@@ -15,6 +16,13 @@ pub fn role(args: &[String]) -> Result<Command> {
     let exe = std::env::current_exe().map_err(|e| anyhow!("cannot find my own executable: {e}"))?;
     let mut c = Command::new(exe);
     c.args(args);
+    isolate(&mut c);
+    Ok(c)
+}
+
+/// Every inherited file descriptor above stderr closed in the child, and the child in its
+/// own process group (signalled as a group: a shell's children go with it).
+pub fn isolate(c: &mut Command) {
     // SAFETY: close_range and setpgid are async-signal-safe syscalls.
     unsafe {
         c.pre_exec(|| {
@@ -23,5 +31,4 @@ pub fn role(args: &[String]) -> Result<Command> {
             Ok(())
         });
     }
-    Ok(c)
 }

@@ -44,6 +44,11 @@ pub struct SoakArgs {
     /// Seconds after which memory growth is judged (default: 20 % of the run).
     #[arg(long, value_name = "S", value_parser = seconds, allow_negative_numbers = true)]
     pub warmup: Option<f64>,
+    /// Start CMD as the agent process of every robot, or of the robots IDS
+    /// ('0-2=python3 my_agent.py'); repeatable (see `swarm run --help`). Kills and stalls
+    /// hit its whole process group.
+    #[arg(long = "agent-cmd", value_name = "[IDS=]CMD")]
+    pub agent_cmd: Vec<String>,
     /// Run directory (default runs/<timestamp>-<scenario>).
     #[arg(long)]
     pub out: Option<PathBuf>,

@@ -8,6 +8,7 @@ use super::probe::is_zombie;
 use super::soaker::Soaker;
 use super::verdict::{judge, Verdict};
 use crate::error::{Result, SwarmError};
+use crate::launch::agent_cmd::AgentCmds;
 use crate::launch::supervisor;
 use crate::rundir::{self, Summary};
 use anyhow::{anyhow, Context};
@@ -64,6 +65,7 @@ fn config(args: &SoakArgs) -> Result<Config> {
     if args.stall_every.is_some() && cfg.agents < 2 && args.kill_every.is_some() {
         eprintln!("swarm soak: with one agent, kills and stalls take turns on it");
     }
+    AgentCmds::parse(&args.agent_cmd, cfg.agents).map_err(SwarmError::BadInput)?;
     swarm_world::initial_state(&cfg)?;
     Ok(cfg)
 }
@@ -89,6 +91,7 @@ fn supervise(args: &SoakArgs, cfg: &Config, dir: &Path, soaker: &mut Soaker) -> 
         restart: true,
         hostile: Vec::new(),
         world_restart: args.world_restart,
+        agent_cmds: AgentCmds::parse(&args.agent_cmd, cfg.agents).map_err(SwarmError::BadInput)?,
     };
     supervisor::run_watched(cfg, dir, &opts, Some(soaker))
 }

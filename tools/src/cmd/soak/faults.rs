@@ -133,8 +133,7 @@ impl Faults {
             self.next_kill += self.kill_every.unwrap_or(Duration::MAX);
             if !quiet_end {
                 if let Some((id, pid)) = self.victim(run) {
-                    // SAFETY: signalling a child of this process.
-                    unsafe { libc::kill(pid as libc::pid_t, libc::SIGKILL) };
+                    signal_group(pid, libc::SIGKILL);
                     run.event(&format!("fault: SIGKILL agent {id} pid={pid}"));
                     self.kill_started[id as usize] = Some(Instant::now());
                     self.kills.push(Kill {
@@ -149,8 +148,7 @@ impl Faults {
             self.next_stall += self.stall_every.unwrap_or(Duration::MAX);
             if now + self.stall_for + QUIET_END < self.wall && !world_kill_near {
                 if let Some((id, pid)) = self.victim(run) {
-                    // SAFETY: signalling a child of this process.
-                    unsafe { libc::kill(pid as libc::pid_t, libc::SIGSTOP) };
+                    signal_group(pid, libc::SIGSTOP);
                     run.event(&format!(
                         "fault: SIGSTOP agent {id} pid={pid} for {:.1} s",
                         self.stall_for.as_secs_f64()
@@ -170,8 +168,7 @@ impl Faults {
         let mut resumed = Vec::new();
         for s in &mut self.stalls {
             if s.resumed_at.is_none() && Instant::now() >= s.resume_at {
-                // SAFETY: signalling a child of this process.
-                unsafe { libc::kill(s.pid as libc::pid_t, libc::SIGCONT) };
+                signal_group(s.pid, libc::SIGCONT);
                 s.resumed_at = Some(Instant::now());
                 resumed.push((s.agent, s.timed_out));
                 if !s.timed_out {
@@ -206,9 +203,9 @@ impl Faults {
     pub(super) fn resume_all(&mut self) {
         for s in &mut self.stalls {
             if s.resumed_at.is_none() {
-                // SAFETY: signalling a child of this process (or a reaped pid: harmless
-                // within the instant between its exit and the end of the soak).
-                unsafe { libc::kill(s.pid as libc::pid_t, libc::SIGCONT) };
+                // A reaped pid is harmless within the instant between its exit and the
+                // end of the soak.
+                signal_group(s.pid, libc::SIGCONT);
                 s.resumed_at = Some(Instant::now());
             }
         }
@@ -297,4 +294,11 @@ pub fn hog() -> ! {
     loop {
         x = std::hint::black_box(x.wrapping_mul(6364136223846793005).wrapping_add(1));
     }
+}
+
+/// Signals the process group of agent process `pid` (it leads its own group): an external
+/// agent program's children share its fault.
+fn signal_group(pid: u32, signal: libc::c_int) {
+    // SAFETY: signalling the group of a child of this process.
+    unsafe { libc::kill(-(pid as libc::pid_t), signal) };
 }

@@ -315,6 +315,7 @@ mod tests {
             world_kill_at: None,
             world_restart: false,
             warmup: None,
+            agent_cmd: Vec::new(),
             out: None,
             quiet: true,
         };

@@ -23,6 +23,10 @@ pub struct SweepArgs {
     /// Run each experiment as a multi-process `swarm run` instead of in-process.
     #[arg(long)]
     pub processes: bool,
+    /// With --processes: start CMD as the agent process of every robot, or of the robots
+    /// IDS ('0-2=python3 my_agent.py'); repeatable (see `swarm run --help`).
+    #[arg(long = "agent-cmd", value_name = "[IDS=]CMD", requires = "processes")]
+    pub agent_cmd: Vec<String>,
     /// Sweep directory (default runs/<timestamp>-sweep); rerun with the same one to resume.
     #[arg(long)]
     pub out: Option<PathBuf>,

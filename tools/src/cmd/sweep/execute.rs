@@ -64,6 +64,7 @@ pub(super) fn execute(plan: &Plan, args: &SweepArgs) -> Execution {
             let tx = tx.clone();
             let (next, pending) = (&next, &pending);
             let processes = args.processes;
+            let agent_cmd = &args.agent_cmd;
             scope.spawn(move || loop {
                 if signals::interrupted() {
                     break;
@@ -71,7 +72,7 @@ pub(super) fn execute(plan: &Plan, args: &SweepArgs) -> Execution {
                 let Some(&i) = pending.get(next.fetch_add(1, Ordering::SeqCst)) else {
                     break;
                 };
-                let outcome = run_one(&runs[i], processes);
+                let outcome = run_one(&runs[i], processes, agent_cmd);
                 if tx.send((i, outcome)).is_err() {
                     break;
                 }
@@ -142,7 +143,7 @@ fn last_error_line(log: &Path) -> Option<String> {
 
 /// Runs one experiment as a multi-process `swarm run` child (its stderr goes to the run
 /// directory's `stderr.log`, removed when empty); Ctrl-C is passed on to it.
-fn run_child(run: &RunSpec) -> std::result::Result<Outcome, String> {
+fn run_child(run: &RunSpec, agent_cmd: &[String]) -> std::result::Result<Outcome, String> {
     let exe = std::env::current_exe().map_err(|e| format!("cannot find my own executable: {e}"))?;
     let log_path = run.dir.join("stderr.log");
     let log = std::fs::File::create(&log_path)
@@ -153,6 +154,7 @@ fn run_child(run: &RunSpec) -> std::result::Result<Outcome, String> {
         .arg("--out")
         .arg(&run.dir)
         .arg("-q")
+        .args(agent_cmd.iter().flat_map(|c| ["--agent-cmd", c.as_str()]))
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(log)
@@ -189,7 +191,7 @@ fn run_child(run: &RunSpec) -> std::result::Result<Outcome, String> {
 }
 
 /// Runs one experiment into its (fresh) directory.
-fn run_one(run: &RunSpec, processes: bool) -> Outcome {
+fn run_one(run: &RunSpec, processes: bool, agent_cmd: &[String]) -> Outcome {
     let start = Instant::now();
     let failed = |e: String| Outcome::Failed(e, start.elapsed().as_secs_f64());
     if run.dir.exists() {
@@ -204,7 +206,7 @@ fn run_one(run: &RunSpec, processes: bool) -> Outcome {
         return failed(e.to_string());
     }
     if processes {
-        return run_child(run).unwrap_or_else(failed);
+        return run_child(run, agent_cmd).unwrap_or_else(failed);
     }
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         engine::run(&run.cfg, &run.dir)

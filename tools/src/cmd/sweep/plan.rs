@@ -7,6 +7,7 @@ use super::args::SweepArgs;
 use super::grid::{parse_all, point_names, product, Axis, Point};
 use super::sweep_dir::{sweep_dir, SweepFile};
 use crate::error::{Result, SwarmError};
+use crate::launch::agent_cmd::AgentCmds;
 use crate::launch::engine;
 use std::path::{Path, PathBuf};
 use swarm_model::Config;
@@ -93,6 +94,8 @@ fn runs(args: &SweepArgs, base: &Config, points: &[Point], dir: &Path) -> Result
         let cfg = args
             .cfg
             .resolve(&overrides)
+            .map_err(|e| bad(format!("grid point {}: {e}", overrides.join(", "))))?;
+        AgentCmds::parse(&args.agent_cmd, cfg.agents)
             .map_err(|e| bad(format!("grid point {}: {e}", overrides.join(", "))))?;
         if !args.processes {
             engine::check_in_process(&cfg).map_err(|e| {

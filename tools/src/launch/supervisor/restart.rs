@@ -29,17 +29,21 @@ impl Run<'_> {
             if a.recent_restarts.len() >= MAX_RESTARTS_IN_WINDOW {
                 a.awaiting_clean = false;
                 if !self.joined {
+                    let last = a.last_exit.clone().unwrap_or_default();
                     self.event(&format!(
                         "agent {agent} died {MAX_RESTARTS_IN_WINDOW} times before the run started"
                     ));
                     return Err(SwarmError::Failed(anyhow!(
-                        "agent {agent} died {MAX_RESTARTS_IN_WINDOW} times before the run started; see its errors above"
+                        "{} died {MAX_RESTARTS_IN_WINDOW} times before the run started (the last: {last}); see its errors above",
+                        self.agent_name(agent)
                     )));
                 }
-                self.event(&format!(
-                    "agent {agent} died {MAX_RESTARTS_IN_WINDOW} times within {} s: not restarted again, robot stays on failsafe",
+                let what = format!(
+                    "died {MAX_RESTARTS_IN_WINDOW} times within {} s: not restarted again, robot stays on failsafe",
                     RESTART_WINDOW.as_secs()
-                ));
+                );
+                self.event(&format!("agent {agent} {what}"));
+                self.tell_user(agent, &what);
             } else {
                 a.recent_restarts.push(Instant::now());
                 self.restarts += 1;

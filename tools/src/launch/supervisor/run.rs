@@ -4,6 +4,7 @@
 //! Not for: starting, restarting or stopping processes (see `setup`, `restart`,
 //! `teardown`).
 
+use crate::launch::agent_cmd::AgentCmds;
 use crate::rundir::EventLog;
 use std::io::Write;
 use std::os::unix::process::ExitStatusExt;
@@ -24,6 +25,8 @@ pub struct Options {
     /// When the world dies, restart it (and every agent) from the last resume point
     /// instead of stopping the run.
     pub world_restart: bool,
+    /// The agents that run an external program (`--agent-cmd`) instead of ours.
+    pub agent_cmds: AgentCmds,
 }
 
 pub(super) struct AgentProc {
@@ -32,6 +35,24 @@ pub(super) struct AgentProc {
     pub(super) awaiting_clean: bool,
     /// Wall times of this agent's recent restarts.
     pub(super) recent_restarts: Vec<Instant>,
+    /// How its last process ended, if one did.
+    pub(super) last_exit: Option<String>,
+    /// Commands of it the world refused, and the first reason.
+    pub(super) rejected: u64,
+    pub(super) first_rejection: Option<String>,
+}
+
+impl AgentProc {
+    pub(super) fn new() -> Self {
+        AgentProc {
+            child: None,
+            awaiting_clean: false,
+            recent_restarts: Vec::new(),
+            last_exit: None,
+            rejected: 0,
+            first_rejection: None,
+        }
+    }
 }
 
 pub(super) fn describe(status: ExitStatus) -> String {
@@ -97,6 +118,32 @@ impl Run<'_> {
     /// Asks the world for a `Health` message.
     pub fn request_health(&mut self) {
         self.tell_world(&ToWorld::Sample);
+    }
+
+    /// Sends `signal` to agent `id`'s process group (an external program's children
+    /// too); false if it is not running.
+    pub fn signal_agent(&self, id: u32, signal: libc::c_int) -> bool {
+        match self.agent_pid(id) {
+            // SAFETY: kill() on the group of our own unreaped child (its pid is its pgid).
+            Some(pid) => unsafe { libc::kill(-(pid as libc::pid_t), signal) == 0 },
+            None => false,
+        }
+    }
+
+    /// "agent 3" for our agents, "agent 3 (`python3 my_agent.py`)" for an external one.
+    pub(super) fn agent_name(&self, id: u32) -> String {
+        match self.opts.agent_cmds.for_agent(id) {
+            Some(cmd) => format!("agent {id} (`{cmd}`)"),
+            None => format!("agent {id}"),
+        }
+    }
+
+    /// What the user must hear of an external agent (its rejections, deaths, silences):
+    /// on stderr as well as in `events.log`. Our agents' show in `events.log` only.
+    pub(super) fn tell_user(&mut self, id: u32, what: &str) {
+        if self.opts.agent_cmds.for_agent(id).is_some() {
+            eprintln!("swarm: {}: {what}", self.agent_name(id));
+        }
     }
 
     pub(super) fn tell_world(&mut self, m: &ToWorld) {

@@ -1,11 +1,12 @@
 //! Setting a run up: the stale shared memory of dead runs goes, the world process starts
 //! with its control line (stdin for orders, stdout for reports), and the agent
-//! processes start, each in its own process group.
+//! processes start (ours, or the external programs of `--agent-cmd`), each in its own
+//! process group.
 //! Not for: waiting for the world's services or watching the run (see `watch`).
 
 use super::run::{AgentProc, Options, Run};
 use crate::error::Result;
-use crate::launch::role;
+use crate::launch::{agent_cmd, role};
 use crate::rundir::EventLog;
 use anyhow::anyhow;
 use crossbeam_channel::{unbounded, Receiver};
@@ -89,13 +90,7 @@ pub(super) fn set_up<'a>(
         started: Instant::now(),
         sim_t: 0.0,
         restarts: 0,
-        agents: (0..cfg.agents)
-            .map(|_| AgentProc {
-                child: None,
-                awaiting_clean: false,
-                recent_restarts: Vec::new(),
-            })
-            .collect(),
+        agents: (0..cfg.agents).map(|_| AgentProc::new()).collect(),
         stopping: false,
         joined: false,
         world_died: false,
@@ -172,22 +167,43 @@ impl Run<'_> {
             "--world-pid".into(),
             self.world_pid.to_string(),
         ];
-        if self.opts.hostile.contains(&id) {
-            args.push("--hostile".into());
-        }
-        let child = role(&args)?
+        let external = self.opts.agent_cmds.for_agent(id);
+        let mut command = match external {
+            Some(cmd) => {
+                // Our agent's arguments, without the role.
+                let mut c = agent_cmd::external(cmd, &args[1..]);
+                // What it prints goes where the supervisor's errors go.
+                c.stdout(std::io::stderr());
+                c
+            }
+            None => {
+                if self.opts.hostile.contains(&id) {
+                    args.push("--hostile".into());
+                }
+                let mut c = role(&args)?;
+                c.stdout(Stdio::null());
+                c
+            }
+        };
+        let child = command
             .stdin(Stdio::null())
-            .stdout(Stdio::null())
             .stderr(Stdio::inherit())
             .spawn()
             .map_err(|e| {
-                anyhow!("cannot start agent {id}: {e} (process or file-descriptor limit?)")
+                anyhow!(
+                    "cannot start {}: {e} (process or file-descriptor limit?)",
+                    self.agent_name(id)
+                )
             })?;
         let pid = child.id();
+        let what = match external {
+            Some(cmd) => format!("process start agent {id} pid={pid} cmd={cmd:?}"),
+            None => format!("process start agent {id} pid={pid}"),
+        };
         let a = &mut self.agents[id as usize];
         a.child = Some(child);
         a.awaiting_clean = false;
-        self.event(&format!("process start agent {id} pid={pid}"));
+        self.event(&what);
         Ok(())
     }
 }

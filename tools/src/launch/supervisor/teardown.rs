@@ -1,5 +1,5 @@
 //! Tearing a run down: whatever happened, the world and every agent stop (the world
-//! first, given time to write its last records; agents by SIGTERM, then SIGKILL), the
+//! first, given time to write its last records; agents by SIGTERM, then SIGKILL, each to its process group), the
 //! run's shared memory goes, and `summary.json` is written from the world's report.
 //! Not for: deciding that the run is over (see `watch`).
 
@@ -58,11 +58,8 @@ impl Run<'_> {
     /// Stops every agent still running: SIGTERM, then SIGKILL after `grace`.
     pub(super) fn stop_agents(&mut self, grace: Duration) {
         self.stopping = true;
-        for a in &mut self.agents {
-            if let Some(c) = a.child.as_mut() {
-                // SAFETY: signalling our own child.
-                unsafe { libc::kill(c.id() as libc::pid_t, libc::SIGTERM) };
-            }
+        for id in 0..self.agents.len() as u32 {
+            self.signal_agent(id, libc::SIGTERM);
         }
         let until = Instant::now() + grace;
         loop {
@@ -70,9 +67,11 @@ impl Run<'_> {
                 return;
             }
             if Instant::now() >= until {
+                for id in 0..self.agents.len() as u32 {
+                    self.signal_agent(id, libc::SIGKILL);
+                }
                 for a in &mut self.agents {
                     if let Some(mut c) = a.child.take() {
-                        let _ = c.kill();
                         let _ = c.wait();
                     }
                 }

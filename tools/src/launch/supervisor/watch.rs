@@ -147,11 +147,16 @@ impl Run<'_> {
                 Some(Ok(Some(s))) => s,
                 _ => continue,
             };
-            self.agents[id as usize].child = None;
+            let a = &mut self.agents[id as usize];
+            a.child = None;
+            a.last_exit = Some(describe(status));
             if self.stopping {
                 continue;
             }
             self.event(&format!("process exit agent {id} {}", describe(status)));
+            if !status.success() {
+                self.tell_user(id, &format!("exited ({})", describe(status)));
+            }
             self.agents[id as usize].awaiting_clean = true;
             self.tell_world(&ToWorld::Down { agent: id });
         }
@@ -164,6 +169,13 @@ impl Run<'_> {
             ToSupervisor::AgentTimeout { agent, t } => {
                 self.sim_t = t;
                 self.event(&format!("agent {agent} timed out: robot on failsafe hover"));
+                self.tell_user(
+                    agent,
+                    &format!(
+                        "sent no valid command for clock.agent_timeout = {} s: robot on failsafe hover until it says hello again",
+                        self.cfg.clock.agent_timeout
+                    ),
+                );
             }
             ToSupervisor::Cleaned {
                 agent,
@@ -181,6 +193,12 @@ impl Run<'_> {
             ToSupervisor::Rejected { agent, t, reason } => {
                 self.sim_t = t;
                 self.event(&format!("rejected command from agent {agent}: {reason}"));
+                let a = &mut self.agents[agent as usize];
+                a.rejected += 1;
+                if a.first_rejection.is_none() {
+                    a.first_rejection = Some(reason.clone());
+                    self.tell_user(agent, &format!("the world rejected its command: {reason} (the first; the others are in events.log)"));
+                }
             }
             ToSupervisor::Done { report } => {
                 self.sim_t = report.sim_s;
@@ -200,15 +218,40 @@ impl Run<'_> {
                     "join timeout after {waited_s:.1} s; missing agents {}{more}",
                     list.join(",")
                 ));
+                let why: Vec<String> = missing
+                    .iter()
+                    .take(20)
+                    .map(|&id| format!("{}: {}", self.agent_name(id), self.why_not_joined(id)))
+                    .collect();
                 return Err(SwarmError::Failed(anyhow!(
-                    "{} of {} agents did not join within {waited_s:.0} s: agents {}{more}; see their errors above",
+                    "{} of {} agents did not join within {waited_s:.0} s: agents {}{more}; see their errors above\n  {}",
                     missing.len(),
                     self.cfg.agents,
-                    list.join(", ")
+                    list.join(", "),
+                    why.join("\n  ")
                 )));
             }
             ToSupervisor::Ready | ToSupervisor::Joined { .. } | ToSupervisor::Health { .. } => {}
         }
         Ok(None)
+    }
+}
+
+impl Run<'_> {
+    /// Why agent `id` is not flying at the join timeout, from what the supervisor saw.
+    fn why_not_joined(&self, id: u32) -> String {
+        let a = &self.agents[id as usize];
+        let process = match (&a.child, &a.last_exit) {
+            (Some(_), _) => "its process is running".to_string(),
+            (None, Some(e)) => format!("its process ended ({e})"),
+            (None, None) => "no process".to_string(),
+        };
+        match &a.first_rejection {
+            Some(r) => format!(
+                "{process}; the world rejected {} command(s) of it, the first: {r}",
+                a.rejected
+            ),
+            None => format!("{process} but never said hello (no command arrived)"),
+        }
     }
 }

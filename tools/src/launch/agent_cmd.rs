@@ -1,0 +1,309 @@
+//! External agent programs (`--agent-cmd 'CMD'`, `--agent-cmd 'IDS=CMD'`): which robot's
+//! on-board computer is which program, and how such a program is started. The program
+//! is a shell command line; the supervisor appends the four arguments of our own agent
+//! (`--run-dir DIR --run-id ID --id N --world-pid PID`) and sets the same values in the
+//! environment (`SWARM_RUN_DIR`, `SWARM_RUN_ID`, `SWARM_AGENT_ID`, `SWARM_WORLD_PID`,
+//! `SWARM_CONFIG`, `SWARM_PROTOCOL_VERSION`); docs/AGENT_PROTOCOL.md §2 is the contract.
+//! Not for: supervising the program once it runs (see `supervisor`: it is watched,
+//! restarted and stopped exactly like our agents).
+
+use std::collections::BTreeMap;
+use std::os::unix::process::CommandExt;
+use std::path::Path;
+use std::process::Command;
+
+/// The shell an agent command line runs in.
+const SHELL: &str = "/bin/sh";
+
+/// Characters after which a command line is more than one simple command (it then runs
+/// under the shell as written; a simple one is `exec`ed, so the agent's pid is the
+/// program's own).
+const SHELL_SYNTAX: &[char] = &[
+    ';', '&', '|', '(', ')', '<', '>', '`', '$', '\n', '{', '}', '*', '?', '[', '#', '~',
+];
+
+/// The external programs of a run, by agent id; the ids without one run our agent.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct AgentCmds {
+    /// The command line of every agent id that has one.
+    by_id: BTreeMap<u32, String>,
+}
+
+impl AgentCmds {
+    /// Parses the `--agent-cmd` arguments of a run of `agents` robots. Each is `CMD` (every
+    /// agent not named by another) or `IDS=CMD` with IDS a list of ids and ranges
+    /// (`3`, `0-2`, `0,4,7-9`). No id may be named twice, every id must be below `agents`,
+    /// and the program a simple command starts must exist.
+    pub fn parse(specs: &[String], agents: u32) -> Result<AgentCmds, String> {
+        let mut by_id = BTreeMap::new();
+        let mut default: Option<&str> = None;
+        for spec in specs {
+            let (ids, cmd) = split_spec(spec);
+            let cmd = cmd.trim();
+            if cmd.is_empty() {
+                return Err(format!(
+                    "--agent-cmd {spec:?}: the command is empty; give 'CMD' or 'IDS=CMD', e.g. '0-2=python3 my_agent.py'"
+                ));
+            }
+            check_program(cmd).map_err(|e| format!("--agent-cmd {spec:?}: {e}"))?;
+            match ids {
+                None => {
+                    if default.is_some() {
+                        return Err(format!(
+                            "--agent-cmd {spec:?}: a second command for every agent; give one 'CMD' and name the others' ids ('IDS=CMD')"
+                        ));
+                    }
+                    default = Some(cmd);
+                }
+                Some(ids) => {
+                    for id in
+                        parse_ids(ids, agents).map_err(|e| format!("--agent-cmd {spec:?}: {e}"))?
+                    {
+                        if by_id.insert(id, cmd.to_string()).is_some() {
+                            return Err(format!(
+                                "--agent-cmd {spec:?}: agent {id} already has a command; name each agent once"
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+        if let Some(cmd) = default {
+            for id in 0..agents {
+                by_id.entry(id).or_insert_with(|| cmd.to_string());
+            }
+        }
+        Ok(AgentCmds { by_id })
+    }
+
+    /// The command line agent `id` runs, if it is an external program.
+    pub fn for_agent(&self, id: u32) -> Option<&str> {
+        self.by_id.get(&id).map(String::as_str)
+    }
+
+    /// No agent runs an external program.
+    pub fn is_empty(&self) -> bool {
+        self.by_id.is_empty()
+    }
+}
+
+/// `IDS=CMD` → (Some(IDS), CMD) when what precedes the first `=` is an id list; else the
+/// whole spec is the command (`FOO=1 prog` sets a variable: its left side is no id list).
+fn split_spec(spec: &str) -> (Option<&str>, &str) {
+    match spec.split_once('=') {
+        Some((ids, cmd))
+            if !ids.trim().is_empty()
+                && ids
+                    .trim()
+                    .chars()
+                    .all(|c| c.is_ascii_digit() || c == ',' || c == '-' || c == ' ') =>
+        {
+            (Some(ids.trim()), cmd)
+        }
+        _ => (None, spec),
+    }
+}
+
+/// `0,4,7-9` → [0, 4, 7, 8, 9], each below `agents`.
+fn parse_ids(list: &str, agents: u32) -> Result<Vec<u32>, String> {
+    let valid = format!("agents are 0..{agents}; write ids and ranges like 3, 0-2 or 0,4,7-9");
+    let id = |s: &str| {
+        s.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("{s:?} is not an agent id ({valid})"))
+    };
+    let mut out = Vec::new();
+    for part in list.split(',') {
+        let (lo, hi) = match part.split_once('-') {
+            Some((a, b)) => (id(a)?, id(b)?),
+            None => {
+                let i = id(part)?;
+                (i, i)
+            }
+        };
+        if lo > hi {
+            return Err(format!("the range {}-{} is empty ({valid})", lo, hi));
+        }
+        if hi >= agents {
+            return Err(format!("no agent {hi} ({valid})"));
+        }
+        out.extend(lo..=hi);
+    }
+    Ok(out)
+}
+
+/// A simple command whose program cannot be found is bad input, found before the run.
+/// Command lines with shell syntax, variable assignments or shell builtins are left to
+/// the shell (their failure shows as the agent's exit).
+fn check_program(cmd: &str) -> Result<(), String> {
+    if !is_simple(cmd) {
+        return Ok(());
+    }
+    let Some(prog) = cmd.split_whitespace().next() else {
+        return Ok(());
+    };
+    if prog.contains('=') || matches!(prog, "exec" | "env" | "nice" | "cd" | "." | "command") {
+        return Ok(());
+    }
+    let found = if prog.contains('/') {
+        is_executable(Path::new(prog))
+    } else {
+        std::env::var_os("PATH")
+            .is_some_and(|p| std::env::split_paths(&p).any(|d| is_executable(&d.join(prog))))
+    };
+    if found {
+        Ok(())
+    } else if prog.contains('/') {
+        Err(format!(
+            "the program {prog} does not exist or is not executable (a path is relative to this directory)"
+        ))
+    } else {
+        Err(format!("the program {prog} is not in PATH"))
+    }
+}
+
+fn is_executable(p: &Path) -> bool {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::metadata(p).is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
+}
+
+fn is_simple(cmd: &str) -> bool {
+    !cmd.contains(SHELL_SYNTAX)
+}
+
+/// The process of an external agent: `/bin/sh -c '[exec ]CMD "$@"' sh ARGS...` with
+/// `args` our agent's arguments (`--run-dir DIR --run-id ID --id N --world-pid PID`) and
+/// their values in the environment too. A simple command is `exec`ed, so the pid the
+/// supervisor watches and signals is the program's.
+pub fn external(cmd: &str, args: &[String]) -> Command {
+    let script = if is_simple(cmd) {
+        format!("exec {cmd} \"$@\"")
+    } else {
+        format!("{cmd} \"$@\"")
+    };
+    let mut c = Command::new(SHELL);
+    c.arg("-c").arg(script).arg("sh").args(args);
+    let mut it = args.iter();
+    while let (Some(k), Some(v)) = (it.next(), it.next()) {
+        let var = match k.as_str() {
+            "--run-dir" => {
+                c.env(
+                    "SWARM_CONFIG",
+                    Path::new(v).join(swarm_rundir::files::CONFIG),
+                );
+                "SWARM_RUN_DIR"
+            }
+            "--run-id" => "SWARM_RUN_ID",
+            "--id" => "SWARM_AGENT_ID",
+            "--world-pid" => "SWARM_WORLD_PID",
+            _ => continue,
+        };
+        c.env(var, v);
+    }
+    c.env(
+        "SWARM_PROTOCOL_VERSION",
+        swarm_model::protocol::PROTOCOL_VERSION.to_string(),
+    );
+    crate::launch::role::isolate(&mut c);
+    // SAFETY: prctl(PR_SET_PDEATHSIG) is async-signal-safe; it survives the exec, so the
+    // program gets SIGTERM if the supervisor dies without stopping it.
+    unsafe {
+        c.pre_exec(|| {
+            libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM);
+            Ok(())
+        });
+    }
+    c
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(specs: &[&str], n: u32) -> Result<AgentCmds, String> {
+        AgentCmds::parse(&specs.iter().map(|s| s.to_string()).collect::<Vec<_>>(), n)
+    }
+
+    #[test]
+    fn one_command_for_every_agent() {
+        let c = parse(&["true --flag"], 3).unwrap();
+        assert_eq!(c.by_id.keys().copied().collect::<Vec<_>>(), vec![0, 1, 2]);
+        assert_eq!(c.for_agent(2), Some("true --flag"));
+        assert_eq!(c.for_agent(3), None);
+    }
+
+    #[test]
+    fn subsets_mix_with_our_agents_and_a_default() {
+        let c = parse(&["0-2=true a", "5,7=false"], 10).unwrap();
+        assert_eq!(
+            c.by_id.keys().copied().collect::<Vec<_>>(),
+            vec![0, 1, 2, 5, 7]
+        );
+        assert_eq!(c.for_agent(1), Some("true a"));
+        assert_eq!(c.for_agent(7), Some("false"));
+        assert_eq!(c.for_agent(3), None);
+        let c = parse(&["1=false", "true"], 3).unwrap();
+        assert_eq!(c.for_agent(0), Some("true"));
+        assert_eq!(c.for_agent(1), Some("false"));
+    }
+
+    #[test]
+    fn a_variable_assignment_is_a_command_not_an_id_list() {
+        let c = parse(&["FOO=1 true"], 2).unwrap();
+        assert_eq!(c.for_agent(0), Some("FOO=1 true"));
+    }
+
+    #[test]
+    fn bad_specs_say_what_is_wrong() {
+        let e = parse(&["0-12=true"], 10).unwrap_err();
+        assert!(e.contains("no agent 12") && e.contains("0..10"), "{e}");
+        let e = parse(&["3-1=true"], 10).unwrap_err();
+        assert!(e.contains("range 3-1 is empty"), "{e}");
+        let e = parse(&["0-2=true", "2=false"], 10).unwrap_err();
+        assert!(e.contains("agent 2 already has a command"), "{e}");
+        let e = parse(&["true", "false"], 10).unwrap_err();
+        assert!(e.contains("second command for every agent"), "{e}");
+        let e = parse(&["1="], 10).unwrap_err();
+        assert!(e.contains("the command is empty"), "{e}");
+        let e = parse(&["1,,2=true"], 10).unwrap_err();
+        assert!(e.contains("is not an agent id"), "{e}");
+        let e = parse(&["no-such-program-here x"], 2).unwrap_err();
+        assert!(e.contains("no-such-program-here is not in PATH"), "{e}");
+        let e = parse(&["./nope/agent.py"], 2).unwrap_err();
+        assert!(e.contains("does not exist or is not executable"), "{e}");
+    }
+
+    #[test]
+    fn shell_lines_are_left_to_the_shell() {
+        assert!(parse(&["cd /tmp && no-such-program-here"], 2).is_ok());
+    }
+
+    #[test]
+    fn the_program_gets_our_agents_arguments_and_environment() {
+        let args: Vec<String> = [
+            "--run-dir",
+            "/r",
+            "--run-id",
+            "sw1x2",
+            "--id",
+            "4",
+            "--world-pid",
+            "9",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        let out = external("printf '%s|' \"$SWARM_AGENT_ID\" \"$SWARM_CONFIG\"", &args)
+            .output()
+            .unwrap();
+        assert_eq!(
+            String::from_utf8_lossy(&out.stdout),
+            "4|/r/config.toml|--run-dir|/r|--run-id|sw1x2|--id|4|--world-pid|9|"
+        );
+        let out = external("echo", &args).output().unwrap();
+        assert_eq!(
+            String::from_utf8_lossy(&out.stdout),
+            "--run-dir /r --run-id sw1x2 --id 4 --world-pid 9\n"
+        );
+    }
+}
