@@ -26,6 +26,7 @@ fn args(out: &Path, vary: &[&str], seeds: u32, jobs: usize) -> SweepArgs {
         seeds,
         jobs: Some(jobs),
         processes: false,
+        agent_cmd: Vec::new(),
         out: Some(out.to_path_buf()),
         quiet: true,
     }
