@@ -31,6 +31,7 @@ mod tools {
 /// The real `swarm` executable end to end: bad input, the command's contract, hostile
 /// processes, multi-process runs, free mode, soaks, the terminal view.
 mod e2e {
+    mod agent_cmd;
     mod bad_input;
     mod cli;
     mod free;

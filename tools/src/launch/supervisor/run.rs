@@ -40,6 +40,8 @@ pub(super) struct AgentProc {
     /// Commands of it the world refused, and the first reason.
     pub(super) rejected: u64,
     pub(super) first_rejection: Option<String>,
+    /// Times the world put it on failsafe for silence.
+    pub(super) timeouts: u64,
 }
 
 impl AgentProc {
@@ -51,6 +53,7 @@ impl AgentProc {
             last_exit: None,
             rejected: 0,
             first_rejection: None,
+            timeouts: 0,
         }
     }
 }

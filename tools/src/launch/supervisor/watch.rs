@@ -169,13 +169,17 @@ impl Run<'_> {
             ToSupervisor::AgentTimeout { agent, t } => {
                 self.sim_t = t;
                 self.event(&format!("agent {agent} timed out: robot on failsafe hover"));
-                self.tell_user(
-                    agent,
-                    &format!(
-                        "sent no valid command for clock.agent_timeout = {} s: robot on failsafe hover until it says hello again",
-                        self.cfg.clock.agent_timeout
-                    ),
-                );
+                let a = &mut self.agents[agent as usize];
+                a.timeouts += 1;
+                if a.timeouts == 1 {
+                    self.tell_user(
+                        agent,
+                        &format!(
+                            "sent no valid command for clock.agent_timeout = {} s: robot on failsafe hover until it says hello again (the first time; the others are in events.log)",
+                            self.cfg.clock.agent_timeout
+                        ),
+                    );
+                }
             }
             ToSupervisor::Cleaned {
                 agent,
