@@ -164,7 +164,7 @@ fn run(a: &Args) -> Result<(), String> {
                 }
             } else if a.mode == "garbage" {
                 let mut c = noise.command();
-                if h.seq % 2 == 0 {
+                if h.seq.is_multiple_of(2) {
                     // Half of them pass the first checks, to reach the later ones.
                     (c.version, c.agent, c.seq) = (PROTOCOL_VERSION, a.id, h.seq);
                 }
@@ -175,7 +175,7 @@ fn run(a: &Args) -> Result<(), String> {
             // Free mode sends nothing to answer: garbage on its own clock, every 100 ms.
             sent += 1;
             let mut c = noise.command();
-            if sent % 2 == 0 {
+            if sent.is_multiple_of(2) {
                 (c.version, c.agent, c.seq) = (PROTOCOL_VERSION, a.id, sent);
             }
             send(c)?;

@@ -1,6 +1,6 @@
 //! swarm-pingpong: raw iceoryx2 (0.10) event-driven ping-pong between two processes.
 //!
-//! `swarm-pingpong [--iterations N] [--warmup N] [--timeout-ms MS] [--verbose]`
+//! `swarm-pingpong [--iterations N] [--warmup N] [--timeout-ms MS] [--spin-us US | --busy] [--verbose]`
 //!
 //! The program re-executes itself (`std::env::current_exe`) as the "pong" child. Ping publishes
 //! a 64-byte `#[repr(C)]` payload on pub/sub service `pp/ping` and notifies event `pp/ping_ev`;
@@ -8,6 +8,11 @@
 //! notifies `pp/pong_ev`; ping waits likewise. The round trip (loan+send+notify -> wake-up ->
 //! receive reply) is timed with `Instant` on the ping side and reported as one JSON line:
 //! `{"round_trip_us":{"p50":..,"p99":..,"mean":..,"min":..,"max":..},"iterations":..,...}`.
+//!
+//! Three ways to wait, on both sides alike: **cold** (the default: block in the listener at
+//! once, so an idle vCPU may halt into the hypervisor), **warm** (`--spin-us US`: poll the
+//! subscriber, yielding the core, for up to US µs before blocking, as the lockstep world
+//! waits for answers) and **busy** (`--busy`: poll and yield, never block: the floor).
 //!
 //! Every run uses its own iceoryx2 prefix and root directory, builds its `Config` in code (no
 //! config file is read), turns off the dead-node scans, sets every service limit explicitly on
@@ -97,6 +102,25 @@ fn event(node: &Node<ipc::Service>, name: &str, create: bool) -> Res<Event> {
     }
 }
 
+/// How a side waits for the other's sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Wait {
+    /// Poll, yielding, for up to this long before blocking (zero: block at once).
+    Spin(Duration),
+    /// Poll, yielding, and never block.
+    Busy,
+}
+
+impl Wait {
+    fn name(self) -> String {
+        match self {
+            Wait::Spin(d) if d.is_zero() => "cold".into(),
+            Wait::Spin(d) => format!("warm {} us", d.as_micros()),
+            Wait::Busy => "busy".into(),
+        }
+    }
+}
+
 struct Ports {
     publisher: Publisher<ipc::Service, Msg, ()>,
     subscriber: Subscriber<ipc::Service, Msg, ()>,
@@ -137,10 +161,38 @@ impl Ports {
 
     /// Blocks (on the listener) until a sample arrives; `None` on timeout. Every `SLICE`
     /// without a sample it calls `alive`, which fails if the peer is gone or we were signalled.
-    fn recv(&self, timeout: Duration, alive: &mut dyn FnMut() -> Res<()>) -> Res<Option<u64>> {
+    fn recv(
+        &self,
+        wait: Wait,
+        timeout: Duration,
+        alive: &mut dyn FnMut() -> Res<()>,
+    ) -> Res<Option<u64>> {
         const SLICE: Duration = Duration::from_millis(100);
-        let deadline = Instant::now() + timeout;
+        let start = Instant::now();
+        let deadline = start + timeout;
+        let mut polls = 0u64;
         loop {
+            if let Some(s) = self.subscriber.receive().map_err(err("receive"))? {
+                return Ok(Some(s.payload().seq));
+            }
+            let polling = match wait {
+                Wait::Busy => true,
+                Wait::Spin(d) => start.elapsed() < d,
+            };
+            if polling {
+                polls += 1;
+                if polls.is_multiple_of(100_000) {
+                    alive()?;
+                    if Instant::now() >= deadline {
+                        return Ok(None);
+                    }
+                }
+                std::thread::yield_now();
+                continue;
+            }
+            // Drain the notifications the polling left behind, so that the wait below
+            // blocks for a new one.
+            self.listener.try_wait(|_| {}).map_err(err("try_wait"))?;
             if let Some(s) = self.subscriber.receive().map_err(err("receive"))? {
                 return Ok(Some(s.payload().seq));
             }
@@ -177,7 +229,7 @@ fn interrupted(node: &Node<ipc::Service>) -> bool {
 
 // ---------------------------------------------------------------- pong (child)
 
-fn run_pong(prefix: &str, root: &str, parent: u32, timeout: Duration) -> Res<()> {
+fn run_pong(prefix: &str, root: &str, parent: u32, timeout: Duration, wait: Wait) -> Res<()> {
     let cfg = make_config(prefix, root)?;
     let node = NodeBuilder::new()
         .name(&"swarm-pingpong-pong".try_into().map_err(err("node name"))?)
@@ -243,7 +295,7 @@ fn run_pong(prefix: &str, root: &str, parent: u32, timeout: Duration) -> Res<()>
     };
     let mut served = 0u64;
     loop {
-        match p.recv(timeout, &mut alive)? {
+        match p.recv(wait, timeout, &mut alive)? {
             Some(STOP) => break,
             Some(seq) => p.send(seq)?,
             None => return Err("pong: no ping within the timeout".into()),
@@ -285,6 +337,7 @@ fn ping_session(
     iterations: usize,
     warmup: usize,
     timeout: Duration,
+    wait: Wait,
 ) -> Res<Vec<f64>> {
     let node = NodeBuilder::new()
         .name(&"swarm-pingpong-ping".try_into().map_err(err("node name"))?)
@@ -338,7 +391,7 @@ fn ping_session(
     for i in 0..(warmup + iterations) as u64 {
         let t = Instant::now();
         p.send(i)?;
-        match p.recv(timeout, &mut alive) {
+        match p.recv(wait, timeout, &mut alive) {
             Ok(Some(seq)) if seq == i => {}
             Ok(Some(seq)) => return Err(format!("out of order: sent {i}, got {seq}")),
             Ok(None) => return Err(format!("timeout at iteration {i}")),
@@ -404,7 +457,13 @@ fn leftovers(prefix: &str, root: &str) -> usize {
     shm + std::path::Path::new(root).exists() as usize
 }
 
-fn run_ping(iterations: usize, warmup: usize, timeout: Duration, verbose: bool) -> Res<()> {
+fn run_ping(
+    iterations: usize,
+    warmup: usize,
+    timeout: Duration,
+    wait: Wait,
+    verbose: bool,
+) -> Res<()> {
     let nanos = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map(|d| d.as_nanos())
@@ -421,12 +480,16 @@ fn run_ping(iterations: usize, warmup: usize, timeout: Duration, verbose: bool) 
         .args(["--parent", &pid.to_string()])
         .arg("--timeout-ms")
         .arg(timeout.as_millis().to_string())
+        .args(match wait {
+            Wait::Busy => vec!["--busy".to_string()],
+            Wait::Spin(d) => vec!["--spin-us".to_string(), d.as_micros().to_string()],
+        })
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .spawn()
         .map_err(err("spawn pong"))?;
 
-    let result = ping_session(&cfg, &mut child, iterations, warmup, timeout);
+    let result = ping_session(&cfg, &mut child, iterations, warmup, timeout, wait);
     if result.is_err() {
         let _ = child.kill();
     }
@@ -441,7 +504,7 @@ fn run_ping(iterations: usize, warmup: usize, timeout: Duration, verbose: bool) 
     let s = stats(rtt);
     println!(
         "{{\"round_trip_us\":{{\"p50\":{:.2},\"p99\":{:.2},\"mean\":{:.2},\"min\":{:.2},\"max\":{:.2}}},\
-         \"iterations\":{},\"measured\":{},\"warmup\":{},\"payload_bytes\":{},\"wait\":\"Listener::timed_wait\",\
+         \"iterations\":{},\"measured\":{},\"warmup\":{},\"payload_bytes\":{},\"wait\":\"{}\",\
          \"removed_at_exit\":{},\"leftovers\":{}}}",
         s.p50,
         s.p99,
@@ -452,6 +515,7 @@ fn run_ping(iterations: usize, warmup: usize, timeout: Duration, verbose: bool) 
         measured,
         warmup,
         core::mem::size_of::<Msg>(),
+        wait.name(),
         removed.len(),
         left
     );
@@ -469,8 +533,9 @@ fn main() -> ExitCode {
     let (mut pong, mut prefix, mut root) = (false, String::new(), String::new());
     let mut verbose = false;
     let mut parent = 0u32;
+    let mut wait = Wait::Spin(Duration::ZERO);
     let mut args = std::env::args().skip(1);
-    let usage = "usage: swarm-pingpong [--iterations N] [--warmup N] [--timeout-ms MS] [--verbose]";
+    let usage = "usage: swarm-pingpong [--iterations N] [--warmup N] [--timeout-ms MS] [--spin-us US | --busy] [--verbose]";
     while let Some(a) = args.next() {
         let mut val = || args.next().ok_or_else(|| format!("{a} needs a value"));
         let r: Res<()> = (|| {
@@ -480,6 +545,12 @@ fn main() -> ExitCode {
                 "--timeout-ms" => {
                     timeout = Duration::from_millis(val()?.parse().map_err(err("--timeout-ms"))?)
                 }
+                "--spin-us" => {
+                    wait = Wait::Spin(Duration::from_micros(
+                        val()?.parse().map_err(err("--spin-us"))?,
+                    ))
+                }
+                "--busy" => wait = Wait::Busy,
                 "--pong" => pong = true,
                 "--verbose" => verbose = true,
                 "--prefix" => prefix = val()?,
@@ -503,14 +574,14 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     }
     let r = if pong {
-        let r = run_pong(&prefix, &root, parent, timeout);
+        let r = run_pong(&prefix, &root, parent, timeout, wait);
         if matches!(&r, Err(e) if e == PARENT_DIED) {
             // We are the last process of this run: remove everything of its prefix.
             remove_all_of_prefix(&prefix, &root);
         }
         r
     } else {
-        run_ping(iterations, warmup, timeout, verbose)
+        run_ping(iterations, warmup, timeout, wait, verbose)
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -310,10 +310,19 @@ mod tests {
     #[test]
     fn every_variable_it_sets_is_documented_in_the_protocol_page() {
         let page = include_str!("../../../docs/AGENT_PROTOCOL.md");
-        let args: Vec<String> = ["--run-dir", "/r", "--run-id", "sw1x2", "--id", "4", "--world-pid", "9"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
+        let args: Vec<String> = [
+            "--run-dir",
+            "/r",
+            "--run-id",
+            "sw1x2",
+            "--id",
+            "4",
+            "--world-pid",
+            "9",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
         let c = external("true", &args);
         let vars: Vec<String> = c
             .get_envs()
@@ -321,9 +330,14 @@ mod tests {
             .collect();
         assert_eq!(vars.len(), 6, "{vars:?}");
         for v in vars {
-            assert!(page.contains(&format!("`{v}`")), "{v} is not in docs/AGENT_PROTOCOL.md");
+            assert!(
+                page.contains(&format!("`{v}`")),
+                "{v} is not in docs/AGENT_PROTOCOL.md"
+            );
         }
-        assert!(page.contains(&format!("/bin/sh -c 'exec CMD \"$@\"' sh --run-dir DIR --run-id ID --id N --world-pid PID")));
+        assert!(page.contains(
+            "/bin/sh -c 'exec CMD \"$@\"' sh --run-dir DIR --run-id ID --id N --world-pid PID"
+        ));
         let listed: Vec<String> = SHELL_SYNTAX
             .iter()
             .filter(|c| **c != '\n')

@@ -2,11 +2,13 @@
 //! one run so that a noisy, shared machine still gives comparable numbers.
 //! Not for: pass/fail assertions (tests never time anything).
 
+mod baseline;
 mod fixes;
 
 use crate::error::{Result, SwarmError};
 use crate::launch::engine::{self, Engine};
 use anyhow::Context;
+use baseline::{Baseline, Spread};
 use clap::Args;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -82,21 +84,36 @@ pub struct ProcessRow {
     pub agent_ticks: u64,
     /// Wall time of the stepping loop (start-up excluded).
     pub wall_s: f64,
+    /// The median run's (of [`PROCESS_REPEATS`]).
     pub us_per_agent_tick: f64,
+    /// Min / median / max over the repeated runs.
+    pub us_per_agent_tick_spread: Spread,
     pub speedup: f64,
     /// Wall time from the supervisor's start to every agent joined.
     pub join_s: Option<f64>,
-    /// Per-agent tick cost over the raw ping-pong round trip of the same bench run.
+    /// Per-agent tick cost over the median cold round trip of the same bench run.
     pub ratio_to_pingpong: Option<f64>,
+    /// Per-agent tick cost over the median warm round trip of the same bench run: the
+    /// figure the lockstep target is judged by.
+    pub ratio_to_warm: Option<f64>,
 }
+
+/// Each lockstep multi-process run is repeated this often.
+const PROCESS_REPEATS: usize = 3;
 
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
     pub machine: String,
     pub scale: Vec<ScaleRow>,
     pub reference: Vec<ReferenceRow>,
-    /// Raw iceoryx2 event ping-pong, round trip p50 (µs), from `swarm-pingpong`.
+    /// Raw iceoryx2 event ping-pong, cold round trip p50 (µs), median of the baseline's
+    /// runs (`swarm-pingpong`).
     pub pingpong_p50_us: Option<f64>,
+    /// The round trip waited for cold, warm and busy, min / median / max.
+    pub baseline: Option<Baseline>,
+    /// World processes of other swarm runs seen when the bench started (their figures
+    /// share the machine with these).
+    pub other_runs_at_start: Vec<u32>,
     pub processes: Vec<ProcessRow>,
     pub free: Vec<FreeRow>,
     /// Free mode's fixes: one blackboard against a pub/sub service per agent.
@@ -178,27 +195,6 @@ fn reference_row(label: &str, cfg: &Config) -> Result<ReferenceRow> {
     })
 }
 
-/// Runs `swarm-pingpong` (built next to this executable) and returns its p50 (µs).
-fn pingpong(iterations: u32) -> Option<f64> {
-    let exe = std::env::current_exe()
-        .ok()?
-        .with_file_name("swarm-pingpong");
-    let out = std::process::Command::new(&exe)
-        .args(["--iterations", &iterations.to_string()])
-        .output()
-        .ok()?;
-    if !out.status.success() {
-        eprintln!(
-            "swarm bench: {} failed: {}",
-            exe.display(),
-            String::from_utf8_lossy(&out.stderr)
-        );
-        return None;
-    }
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).ok()?;
-    v["round_trip_us"]["p50"].as_f64()
-}
-
 /// A fresh scratch directory for one run of the bench.
 fn bench_dir(what: &str, n: u32) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("swarm-bench-{}-{what}-{n}", std::process::id()));
@@ -224,8 +220,23 @@ fn scaled_run(n: u32, sim_s: f64, dir: &Path, mode: &str) -> Result<std::process
     Ok(c)
 }
 
-/// A lockstep multi-process run of `n` agents (random phases, no trajectory).
-fn process_row(n: u32, sim_s: f64, pingpong_us: Option<f64>) -> Result<ProcessRow> {
+/// A lockstep multi-process run of `n` agents (random phases, no trajectory), repeated
+/// [`PROCESS_REPEATS`] times; the row of the median run, with the spread.
+fn process_row(n: u32, sim_s: f64, base: Option<&Baseline>) -> Result<ProcessRow> {
+    let mut runs = Vec::new();
+    for _ in 0..PROCESS_REPEATS {
+        runs.push(process_run(n, sim_s, base)?);
+    }
+    let spread = Spread::of(runs.iter().map(|r| r.us_per_agent_tick).collect())
+        .expect("PROCESS_REPEATS > 0");
+    runs.sort_by(|a, b| a.us_per_agent_tick.total_cmp(&b.us_per_agent_tick));
+    let mut row = runs.swap_remove(runs.len() / 2);
+    row.us_per_agent_tick_spread = spread;
+    Ok(row)
+}
+
+/// One lockstep multi-process run of `n` agents.
+fn process_run(n: u32, sim_s: f64, base: Option<&Baseline>) -> Result<ProcessRow> {
     let dir = bench_dir("processes", n);
     let status = scaled_run(n, sim_s, &dir, "lockstep")?
         .status()
@@ -252,13 +263,18 @@ fn process_row(n: u32, sim_s: f64, pingpong_us: Option<f64>) -> Result<ProcessRo
         agent_ticks: ticks,
         wall_s,
         us_per_agent_tick: us,
+        us_per_agent_tick_spread: Spread {
+            min: us,
+            median: us,
+            max: us,
+        },
         speedup: s.speedup,
         join_s,
-        ratio_to_pingpong: pingpong_us.map(|p| us / p),
+        ratio_to_pingpong: base.map(|b| us / b.cold_us.median),
+        ratio_to_warm: base.map(|b| us / b.warm_us.median),
     })
 }
 
-/// The PSS (kB) of a process, from `/proc/<pid>/smaps_rollup`.
 fn pss_kb(pid: u32) -> Option<u64> {
     let s = std::fs::read_to_string(format!("/proc/{pid}/smaps_rollup")).ok()?;
     let line = s.lines().find(|l| l.starts_with("Pss:"))?;
@@ -422,6 +438,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         scale: Vec::new(),
         reference: Vec::new(),
         pingpong_p50_us: None,
+        baseline: None,
+        other_runs_at_start: baseline::other_runs(std::process::id()),
         processes: Vec::new(),
         free: Vec::new(),
         fix_transport: Vec::new(),
@@ -438,6 +456,13 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         )));
     }
     println!("machine: {}", report.machine);
+    if !report.other_runs_at_start.is_empty() {
+        println!(
+            "WARNING: {} other swarm run(s) are active on this machine (world pids {:?}): these figures share it with them and are not comparable",
+            report.other_runs_at_start.len(),
+            report.other_runs_at_start
+        );
+    }
     if !args.free.is_empty() {
         report.fix_transport = fix_table(&args.free)?;
         report.free = free_table(&args.free, args.free_duration)?;
@@ -446,8 +471,12 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         if !args.quick {
             report.reference = reference_table()?;
         }
-        report.pingpong_p50_us = pingpong_line(args.quick);
-        report.processes = process_table(args.quick, report.pingpong_p50_us)?;
+        report.baseline = baseline::measure(if args.quick { 3000 } else { 20_000 });
+        if report.baseline.is_none() {
+            println!("raw iceoryx2 round trip: swarm-pingpong not found next to this executable, or it failed");
+        }
+        report.pingpong_p50_us = report.baseline.as_ref().map(|b| b.cold_us.median);
+        report.processes = process_table(args.quick, report.baseline.as_ref())?;
         if !args.quick {
             report.fix_transport = fix_table(&[100, 1000])?;
             report.free = free_table(&[100, 1000], args.free_duration)?;
@@ -517,29 +546,24 @@ fn reference_table() -> Result<Vec<ReferenceRow>> {
     Ok(rows)
 }
 
-/// The raw iceoryx2 round trip of `swarm-pingpong`, printed.
-fn pingpong_line(quick: bool) -> Option<f64> {
-    let p50 = pingpong(if quick { 3000 } else { 20_000 });
-    match p50 {
-        Some(p) => {
-            println!("raw iceoryx2 event ping-pong (swarm-pingpong), round trip p50: {p:.1} us")
-        }
-        None => println!(
-            "raw iceoryx2 event ping-pong: swarm-pingpong not found next to this executable"
-        ),
-    }
-    p50
-}
-
 /// Lockstep multi-process runs at growing N, printed as a table.
-fn process_table(quick: bool, pingpong_us: Option<f64>) -> Result<Vec<ProcessRow>> {
+fn process_table(quick: bool, base: Option<&Baseline>) -> Result<Vec<ProcessRow>> {
     let mut rows = Vec::new();
     println!(
-        "multi-process lockstep, random phases (wall time of the stepping loop / agent ticks):"
+        "multi-process lockstep, random phases (wall time of the stepping loop / agent ticks; median of {PROCESS_REPEATS} runs, min-max):"
     );
     println!(
-        "{:>7} {:>8} {:>12} {:>9} {:>14} {:>10} {:>9} {:>10}",
-        "N", "sim s", "agent ticks", "wall s", "us/agent-tick", "speed-up", "join s", "/pingpong"
+        "{:>7} {:>8} {:>12} {:>9} {:>14} {:>15} {:>10} {:>9} {:>7} {:>7}",
+        "N",
+        "sim s",
+        "agent ticks",
+        "wall s",
+        "us/agent-tick",
+        "min-max",
+        "speed-up",
+        "join s",
+        "/cold",
+        "/warm"
     );
     let plan: &[(u32, f64)] = if quick {
         &[(10, 30.0), (100, 10.0)]
@@ -547,19 +571,24 @@ fn process_table(quick: bool, pingpong_us: Option<f64>) -> Result<Vec<ProcessRow
         &[(10, 120.0), (100, 60.0), (1000, 20.0)]
     };
     for &(n, s) in plan {
-        let r = process_row(n, s, pingpong_us)?;
+        let r = process_row(n, s, base)?;
         let f =
             |x: Option<f64>, p: usize| x.map(|v| format!("{v:.p$}")).unwrap_or_else(|| "-".into());
         println!(
-            "{:>7} {:>8} {:>12} {:>9.2} {:>14.1} {:>10.1} {:>9} {:>10}",
+            "{:>7} {:>8} {:>12} {:>9.2} {:>14.1} {:>15} {:>10.1} {:>9} {:>7} {:>7}",
             r.agents,
             r.sim_s,
             r.agent_ticks,
             r.wall_s,
             r.us_per_agent_tick,
+            format!(
+                "{:.1}-{:.1}",
+                r.us_per_agent_tick_spread.min, r.us_per_agent_tick_spread.max
+            ),
             r.speedup,
             f(r.join_s, 2),
-            f(r.ratio_to_pingpong, 2)
+            f(r.ratio_to_pingpong, 2),
+            f(r.ratio_to_warm, 2)
         );
         rows.push(r);
     }
