@@ -8,11 +8,14 @@
 //!   random bytes, every other one with the right version, agent and sequence number so
 //!   that the world's later checks see it (and says a valid hello again whenever the
 //!   world puts it on failsafe); in free mode, where nothing asks, every 100 ms;
-//! * `mute`: says a valid hello, then never answers (not even a failsafe's call to rejoin);
+//! * `mute`: says a valid hello, then never answers (not even a failsafe's call to rejoin),
+//!   ignores SIGTERM and SIGINT, the shutdown flag and the world's death: only SIGKILL
+//!   ends it;
 //! * `wrong-type`: opens its command service with another payload type and exits 1 with
 //!   the error it got.
 //!
-//! It exits on the shutdown flag, on SIGTERM (default action) or when the world is gone.
+//! The others exit on the shutdown flag, on SIGTERM (default action) or when the world is
+//! gone.
 //! Not for: anything but tests.
 
 use iceoryx2::prelude::*;
@@ -148,6 +151,16 @@ fn run(a: &Args) -> Result<(), String> {
         PROTOCOL_VERSION
     };
     send(hello(a.id, version))?;
+    if a.mode == "mute" {
+        // SAFETY: setting two signals' dispositions to SIG_IGN.
+        unsafe {
+            libc::signal(libc::SIGTERM, libc::SIG_IGN);
+            libc::signal(libc::SIGINT, libc::SIG_IGN);
+        }
+        loop {
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
     let mut last_hello = Instant::now();
     let mut sent = 0u64;
     loop {

@@ -412,6 +412,9 @@ fn garbage_and_silence_after_hello_put_only_those_robots_on_failsafe_in_every_mo
         );
         let events = std::fs::read_to_string(dir.join("events.log")).unwrap();
         assert!(events.contains("agent 2 timed out"), "{mode}: {events}");
+        // The mute program ignores SIGTERM and the end of the run: SIGKILL ended it.
+        let dir_s = dir.display().to_string();
+        assert_no_process_of(&dir_s, Instant::now() + Duration::from_secs(30));
         assert!(!events.contains("agent 0 timed out"), "{mode}: {events}");
         if mode == "lockstep" {
             // Half of the random commands carry the right version, agent and sequence
