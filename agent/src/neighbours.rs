@@ -26,7 +26,8 @@ pub struct Neighbour {
 #[derive(Debug, Clone, Default)]
 pub struct NeighbourTable {
     entries: Vec<Neighbour>,
-    incoming: Vec<Neighbour>,
+    /// `merge`'s scratch: (sender << 32 | index) of the valid incoming copies.
+    keys: Vec<u64>,
     merged: Vec<Neighbour>,
     /// Messages dropped as malformed (non-finite fields, own id).
     pub rejected: u64,
@@ -43,8 +44,9 @@ impl NeighbourTable {
     ///
     /// The messages are sorted by sender and merged with the sorted table in one pass.
     pub fn merge(&mut self, own_id: u32, msgs: &[RadioMsg]) {
-        self.incoming.clear();
-        for m in msgs {
+        // Sort compact keys, not the copies: (sender, index in `msgs`), one u64 each.
+        self.keys.clear();
+        for (k, m) in msgs.iter().enumerate() {
             let finite = m.sent_at.is_finite()
                 && m.arrived_at.is_finite()
                 && m.pos.iter().chain(m.vel.iter()).all(|x| x.is_finite());
@@ -52,40 +54,44 @@ impl NeighbourTable {
                 self.rejected += 1;
                 continue;
             }
-            self.incoming.push(Neighbour {
-                id: m.sender,
-                pos: v3(m.pos),
-                vel: v3(m.vel),
-                sent_at: m.sent_at,
-                arrived_at: m.arrived_at,
-            });
+            self.keys.push((u64::from(m.sender) << 32) | k as u64);
         }
-        if self.incoming.is_empty() {
+        if self.keys.is_empty() {
             return;
         }
-        // Stable: among equal (sender, sent_at) the first delivered stays first.
-        self.incoming
-            .sort_by(|a, b| a.id.cmp(&b.id).then(a.sent_at.total_cmp(&b.sent_at)));
+        self.keys.sort_unstable();
         self.merged.clear();
-        let (old, new) = (&self.entries, &self.incoming);
+        let (old, keys) = (&self.entries, &self.keys);
         let (mut i, mut j) = (0, 0);
-        while i < old.len() || j < new.len() {
-            if j == new.len() || (i < old.len() && old[i].id < new[j].id) {
+        while i < old.len() || j < keys.len() {
+            let id = keys.get(j).map(|k| (k >> 32) as u32);
+            if id.is_none_or(|id| i < old.len() && old[i].id < id) {
                 self.merged.push(old[i]);
                 i += 1;
                 continue;
             }
-            // The newest incoming message of this sender: the first with the largest
-            // sent_at in its run.
-            let id = new[j].id;
-            let mut best = new[j];
+            let id = id.expect("checked above");
+            // Of this sender's copies, in delivery order: the latest sent; of equal send
+            // times the earliest delivered (and -0.0 before +0.0, as a sort by
+            // `total_cmp` would put it).
+            let mut best = &msgs[(keys[j] & 0xFFFF_FFFF) as usize];
             j += 1;
-            while j < new.len() && new[j].id == id {
-                if new[j].sent_at > best.sent_at {
-                    best = new[j];
+            while j < keys.len() && (keys[j] >> 32) as u32 == id {
+                let m = &msgs[(keys[j] & 0xFFFF_FFFF) as usize];
+                if m.sent_at > best.sent_at
+                    || (m.sent_at == best.sent_at && m.sent_at.total_cmp(&best.sent_at).is_lt())
+                {
+                    best = m;
                 }
                 j += 1;
             }
+            let mut best = Neighbour {
+                id,
+                pos: v3(best.pos),
+                vel: v3(best.vel),
+                sent_at: best.sent_at,
+                arrived_at: best.arrived_at,
+            };
             if i < old.len() && old[i].id == id {
                 if best.sent_at <= old[i].sent_at {
                     best = old[i];
@@ -197,5 +203,103 @@ mod tests {
         assert_eq!(t.len(), 2, "arrived 1.0 s ago: still held");
         t.expire(2.2, 1.0);
         assert_eq!(t.iter().map(|n| n.id).collect::<Vec<_>>(), vec![2]);
+    }
+
+    /// The merge as first written (a stable sort of whole copies by sender and send
+    /// time, then the latest of each sender): the reference the compact-key merge must
+    /// equal in every field, on every input.
+    fn reference_merge(entries: &[Neighbour], own_id: u32, msgs: &[RadioMsg]) -> Vec<Neighbour> {
+        let mut new: Vec<Neighbour> = msgs
+            .iter()
+            .filter(|m| {
+                m.sent_at.is_finite()
+                    && m.arrived_at.is_finite()
+                    && m.pos.iter().chain(m.vel.iter()).all(|x| x.is_finite())
+                    && m.sender != own_id
+            })
+            .map(|m| Neighbour {
+                id: m.sender,
+                pos: v3(m.pos),
+                vel: v3(m.vel),
+                sent_at: m.sent_at,
+                arrived_at: m.arrived_at,
+            })
+            .collect();
+        if new.is_empty() {
+            return entries.to_vec();
+        }
+        new.sort_by(|a, b| a.id.cmp(&b.id).then(a.sent_at.total_cmp(&b.sent_at)));
+        let (old, mut out) = (entries, Vec::new());
+        let (mut i, mut j) = (0, 0);
+        while i < old.len() || j < new.len() {
+            if j == new.len() || (i < old.len() && old[i].id < new[j].id) {
+                out.push(old[i]);
+                i += 1;
+                continue;
+            }
+            let id = new[j].id;
+            let mut best = new[j];
+            j += 1;
+            while j < new.len() && new[j].id == id {
+                if new[j].sent_at > best.sent_at {
+                    best = new[j];
+                }
+                j += 1;
+            }
+            if i < old.len() && old[i].id == id {
+                if best.sent_at <= old[i].sent_at {
+                    best = old[i];
+                }
+                i += 1;
+            }
+            out.push(best);
+        }
+        out
+    }
+
+    #[test]
+    fn compact_key_merge_equals_the_reference_bit_for_bit() {
+        // xorshift64*: inputs with few senders and few send times, so that duplicates,
+        // ties, -0.0 against +0.0, own and non-finite copies all occur.
+        let mut x = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = move || {
+            x ^= x >> 12;
+            x ^= x << 25;
+            x ^= x >> 27;
+            x.wrapping_mul(0x2545_F491_4F6C_DD1D)
+        };
+        let times = [-0.0, 0.0, 0.1, 0.2, 0.2, 0.3, f64::NAN, 0.5];
+        for round in 0..2000 {
+            let mut t = NeighbourTable::new();
+            let mut reference: Vec<Neighbour> = Vec::new();
+            for _ in 0..4 {
+                let n = (next() % 40) as usize;
+                let batch: Vec<RadioMsg> = (0..n)
+                    .map(|k| RadioMsg {
+                        sender: (next() % 9) as u32,
+                        sent_at: times[(next() % times.len() as u64) as usize],
+                        arrived_at: k as f64,
+                        pos: [next() as f64, k as f64, 0.0],
+                        vel: [0.0, -(k as f64), 1.0],
+                        ..Default::default()
+                    })
+                    .collect();
+                reference = reference_merge(&reference, 3, &batch);
+                t.merge(3, &batch);
+                let got: Vec<Neighbour> = t.iter().copied().collect();
+                assert_eq!(got.len(), reference.len(), "round {round}");
+                for (a, b) in got.iter().zip(&reference) {
+                    assert_eq!(a.id, b.id);
+                    assert_eq!(a.sent_at.to_bits(), b.sent_at.to_bits(), "round {round}");
+                    assert_eq!(
+                        a.arrived_at.to_bits(),
+                        b.arrived_at.to_bits(),
+                        "round {round}"
+                    );
+                    assert_eq!(a.pos, b.pos);
+                    assert_eq!(a.vel, b.vel);
+                }
+            }
+        }
     }
 }
