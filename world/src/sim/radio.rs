@@ -129,7 +129,10 @@ impl RadioMedium {
             _ => {
                 let mut d = max_displacement(&self.grid_built, positions);
                 if d > self.skin {
-                    self.grid.rebuild(positions, self.p.range, self.p.dims);
+                    // Cells of r_c + skin: a query reaching r_c + slack (slack <= skin)
+                    // visits the 3 x 3 (x 3) block around its cell only.
+                    self.grid
+                        .rebuild(positions, self.p.range + self.skin, self.p.dims);
                     self.grid_built.clear();
                     self.grid_built.extend_from_slice(positions);
                     d = 0.0;
