@@ -6,6 +6,7 @@
 //! Not for: anything the product uses.
 
 pub mod process;
+pub mod python;
 pub mod run;
 pub mod serial;
 pub mod strategies;

@@ -37,6 +37,7 @@ mod e2e {
     mod free;
     mod intruder;
     mod processes;
+    mod python;
     mod soak;
     mod supervision;
     mod view;

@@ -1,0 +1,92 @@
+//! The Python of the tests of the Python agent (`examples/python/flocking_agent.py`): a
+//! virtual environment with the pinned iceoryx2 bindings of
+//! `examples/python/requirements.txt`, made once from PyPI in
+//! `<workspace>/target/py-venv-0.10.0` (`python3 -m venv` + `pip install -r`) under a file
+//! lock, and reused while the requirements are unchanged. A test that needs it fails with
+//! what went wrong when it cannot be made; it is never skipped.
+//! Not for: running the agent (the tests give `PY examples/python/flocking_agent.py` to
+//! `swarm run --agent-cmd`).
+
+use std::fs::{self, File};
+use std::os::fd::AsRawFd;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The workspace root (the parent of `tests/`).
+pub fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("the tests crate is in the workspace")
+        .to_path_buf()
+}
+
+/// The agent program, relative to the workspace root (the tests run `swarm` there).
+pub const AGENT: &str = "examples/python/flocking_agent.py";
+
+/// The path of the virtual environment's python, made first if need be.
+///
+/// # Panics
+/// When the environment cannot be made (no `python3`, no network to PyPI, a failing
+/// `pip install`): the message says which step failed and its output.
+pub fn venv_python() -> PathBuf {
+    static PY: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    PY.get_or_init(make_venv).clone()
+}
+
+fn make_venv() -> PathBuf {
+    let ws = workspace();
+    let target = ws.join("target");
+    fs::create_dir_all(&target).expect("create target/");
+    let dir = target.join("py-venv-0.10.0");
+    let requirements = ws.join("examples/python/requirements.txt");
+    let wanted = fs::read_to_string(&requirements)
+        .unwrap_or_else(|e| panic!("{}: {e}", requirements.display()));
+    // One maker at a time, across test processes too: flock(2) on a lock file beside it.
+    let lock =
+        File::create(target.join("py-venv-0.10.0.lock")).expect("create the venv's lock file");
+    // SAFETY: flock on a descriptor this function owns; released when `lock` is dropped.
+    let r = unsafe { libc::flock(lock.as_raw_fd(), libc::LOCK_EX) };
+    assert_eq!(
+        r,
+        0,
+        "flock on the venv's lock file: {}",
+        std::io::Error::last_os_error()
+    );
+    let python = dir.join("bin/python");
+    let stamp = dir.join("requirements.installed");
+    if python.exists() && fs::read_to_string(&stamp).ok().as_deref() == Some(wanted.as_str()) {
+        return python;
+    }
+    if dir.exists() {
+        fs::remove_dir_all(&dir).unwrap_or_else(|e| panic!("remove {}: {e}", dir.display()));
+    }
+    step(
+        "create the Python virtual environment",
+        Command::new("python3").arg("-m").arg("venv").arg(&dir),
+    );
+    step(
+        "install examples/python/requirements.txt from PyPI into it",
+        Command::new(dir.join("bin/pip"))
+            .args(["install", "--disable-pip-version-check", "-q", "-r"])
+            .arg(&requirements),
+    );
+    step(
+        "import the iceoryx2 bindings",
+        Command::new(&python).args(["-c", "import iceoryx2, tomllib"]),
+    );
+    fs::write(&stamp, &wanted).expect("write the venv's stamp");
+    python
+}
+
+fn step(what: &str, cmd: &mut Command) {
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("cannot {what}: {cmd:?}: {e}"));
+    assert!(
+        out.status.success(),
+        "cannot {what}: {cmd:?} exited with {:?}\nstdout:\n{}\nstderr:\n{}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
