@@ -48,8 +48,9 @@ pub struct RunArgs {
     /// Start CMD (a shell command line) as the agent process of every robot, or with
     /// IDS=CMD of the robots IDS (3, 0-2, 0,4,7-9), the others running ours; repeatable.
     /// CMD gets `--run-dir DIR --run-id ID --id N --world-pid PID` appended and the same
-    /// in SWARM_* variables; it must speak docs/AGENT_PROTOCOL.md. Example:
-    /// --agent-cmd '0-2=python3 examples/python/flocking_agent.py'.
+    /// in SWARM_* variables; it must speak docs/AGENT_PROTOCOL.md. Example (a venv with
+    /// examples/python/requirements.txt in .venv):
+    /// --agent-cmd '0-2=.venv/bin/python examples/python/flocking_agent.py'.
     #[arg(long = "agent-cmd", value_name = "[IDS=]CMD")]
     pub agent_cmd: Vec<String>,
     /// (testing) Start this agent as a hostile process that also sends malformed commands.

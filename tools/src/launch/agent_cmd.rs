@@ -142,7 +142,11 @@ fn check_program(cmd: &str) -> Result<(), String> {
     let Some(prog) = cmd.split_whitespace().next() else {
         return Ok(());
     };
-    if prog.contains('=') || matches!(prog, "exec" | "env" | "nice" | "cd" | "." | "command") {
+    // Quoted or escaped words (a path with spaces), assignments and builtins: the
+    // shell's to resolve.
+    if prog.contains(['=', '\'', '"', '\\'])
+        || matches!(prog, "exec" | "env" | "nice" | "cd" | "." | "command")
+    {
         return Ok(());
     }
     let found = if prog.contains('/') {
@@ -276,6 +280,12 @@ mod tests {
     #[test]
     fn shell_lines_are_left_to_the_shell() {
         assert!(parse(&["cd /tmp && no-such-program-here"], 2).is_ok());
+        // A quoted path (one with spaces, say) is the shell's to resolve, and runs.
+        let c = parse(&["0='/bin/echo' quoted"], 1).unwrap();
+        let out = external(c.for_agent(0).unwrap(), &["--id".into(), "0".into()])
+            .output()
+            .unwrap();
+        assert_eq!(String::from_utf8_lossy(&out.stdout), "quoted --id 0\n");
     }
 
     #[test]
