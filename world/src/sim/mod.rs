@@ -5,6 +5,7 @@
 pub mod free;
 pub mod gps;
 pub mod init;
+pub mod newest;
 pub mod radio;
 pub mod rejection;
 pub mod robot;

@@ -79,6 +79,9 @@ pub struct RadioMedium {
     delivered_through: Option<u64>,
     found: Vec<u32>,
     recipients: Vec<(u64, u32)>,
+    /// Recipient lists of delivered copies, kept for the next broadcasts (no allocation
+    /// per broadcast once warm).
+    spare: Vec<Vec<u32>>,
     pub stats: RadioStats,
 }
 
@@ -98,6 +101,7 @@ impl RadioMedium {
             delivered_through: None,
             found: Vec::new(),
             recipients: Vec::new(),
+            spare: Vec::new(),
             stats: RadioStats::default(),
         }
     }
@@ -150,8 +154,12 @@ impl RadioMedium {
                     found.push(j as u32);
                 }
             });
-        // Canonical order: loss and jitter draws are taken in recipient-id order.
-        self.found.sort_unstable();
+        // Canonical order: loss and jitter draws are taken in recipient-id order. Without
+        // draws the order changes nothing: each recipient gets one copy of this message,
+        // and an inbox's order is the order of the broadcasts.
+        if self.p.loss > 0.0 || self.p.jitter > 0.0 {
+            self.found.sort_unstable();
+        }
         self.recipients.clear();
         for &j in &self.found {
             self.stats.sent += 1;
@@ -173,7 +181,8 @@ impl RadioMedium {
         let mut i = 0;
         while i < self.recipients.len() {
             let k = self.recipients[i].0;
-            let mut group = Vec::new();
+            let mut group = self.spare.pop().unwrap_or_default();
+            group.clear();
             while i < self.recipients.len() && self.recipients[i].0 == k {
                 group.push(self.recipients[i].1);
                 i += 1;
@@ -185,6 +194,7 @@ impl RadioMedium {
             if self.delivered_through.is_some_and(|done| k <= done) {
                 // This step's deliveries are already out (zero delay): arrive now.
                 self.hand_out(&d, now);
+                self.spare.push(d.recipients);
             } else {
                 self.wheel[(k % len) as usize].push(d);
             }
@@ -213,7 +223,7 @@ impl RadioMedium {
         for d in &slot {
             self.hand_out(d, now);
         }
-        slot.clear();
+        self.spare.extend(slot.drain(..).map(|d| d.recipients));
         self.wheel[(step % len) as usize] = slot;
         self.delivered_through = Some(step);
     }

@@ -22,6 +22,7 @@
 use crate::sim::free::FreeSlots;
 use crate::sim::gps::{gps_step, stationary_gps_error, GpsError, GpsParams};
 use crate::sim::init::{initial_state, InitError};
+use crate::sim::newest::NewestPerSender;
 use crate::sim::radio::{RadioMedium, RadioParams, RadioStats};
 use crate::sim::rejection::Rejection;
 use crate::sim::robot::{integrate, IntegrationParameters};
@@ -55,14 +56,6 @@ pub enum RestoreError {
     /// A position or velocity in it is NaN or infinite.
     #[error("the resume point holds a non-finite position or velocity")]
     NonFinite,
-}
-
-/// Keeps, of `(sender, emission step)` pairs, the newest message of each sender: the one
-/// the agent's neighbour table keeps, and the one whose age of information counts.
-fn keep_newest_per_sender(sent: &mut Vec<(u32, u64)>) {
-    sent.sort_unstable();
-    sent.reverse();
-    sent.dedup_by_key(|m| m.0);
 }
 
 impl Slot {
@@ -104,6 +97,7 @@ pub struct World {
     /// Per agent: (sender, emission step) of the newest message per sender in the sample
     /// awaiting an answer.
     aoi_sent: Vec<Vec<(u32, u64)>>,
+    newest: NewestPerSender,
     aoi: AgeHistogram,
     /// Free mode's per-agent state (empty in the other modes).
     free: FreeSlots,
@@ -162,6 +156,7 @@ impl World {
             collisions,
             stats: WorldStats::default(),
             aoi_sent: vec![Vec::new(); n],
+            newest: NewestPerSender::new(n),
             aoi: AgeHistogram::default(),
             free: FreeSlots::new(cfg),
             cfg: cfg.clone(),
@@ -321,7 +316,7 @@ impl World {
             msgs.iter()
                 .map(|m| (m.sender, self.cfg.step_at_or_after(m.sent_at))),
         );
-        keep_newest_per_sender(sent);
+        self.newest.keep(sent);
         let slot = &mut self.slots[i];
         slot.seq += 1;
         slot.awaiting = true;

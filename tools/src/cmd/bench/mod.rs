@@ -6,6 +6,7 @@ mod baseline;
 mod fixes;
 
 use crate::error::{Result, SwarmError};
+use crate::launch::agent_cmd::AgentCmds;
 use crate::launch::engine::{self, Engine};
 use anyhow::Context;
 use baseline::{Baseline, Spread};
@@ -32,6 +33,11 @@ pub struct BenchArgs {
     /// Simulated (= wall) seconds of each free-mode run.
     #[arg(long, default_value_t = 60.0)]
     pub free_duration: f64,
+    /// Measure the multi-process runs with CMD as every robot's agent program (see
+    /// `swarm run --agent-cmd`), e.g. a Python agent: the lockstep table at 10, 50 and
+    /// 100 agents against the same table with ours, and with --free the free-mode table.
+    #[arg(long = "agent-cmd", value_name = "CMD")]
+    pub agent_cmd: Option<String>,
 }
 
 /// A free-mode run at one N, speed 1: what the agents' timers and the world's pacing did.
@@ -115,6 +121,11 @@ pub struct Report {
     /// share the machine with these).
     pub other_runs_at_start: Vec<u32>,
     pub processes: Vec<ProcessRow>,
+    /// With `--agent-cmd`: that program as every agent.
+    pub agent_cmd: Option<String>,
+    /// With `--agent-cmd`: the lockstep table with that program (`processes` is ours at
+    /// the same N).
+    pub processes_agent_cmd: Vec<ProcessRow>,
     pub free: Vec<FreeRow>,
     /// Free mode's fixes: one blackboard against a pub/sub service per agent.
     pub fix_transport: Vec<fixes::FixCost>,
@@ -204,7 +215,13 @@ fn bench_dir(what: &str, n: u32) -> PathBuf {
 
 /// The `swarm run` of `n` agents at the paper's density ([`scaled_config`]) in `mode`,
 /// random phases, no trajectory, into `dir`.
-fn scaled_run(n: u32, sim_s: f64, dir: &Path, mode: &str) -> Result<std::process::Command> {
+fn scaled_run(
+    n: u32,
+    sim_s: f64,
+    dir: &Path,
+    mode: &str,
+    agent_cmd: Option<&str>,
+) -> Result<std::process::Command> {
     let cfg = scaled_config(n);
     let exe = std::env::current_exe().context("cannot find my own executable")?;
     let mut c = std::process::Command::new(exe);
@@ -217,15 +234,23 @@ fn scaled_run(n: u32, sim_s: f64, dir: &Path, mode: &str) -> Result<std::process
             &format!("flocking.arena_size={}", cfg.flocking.arena_size),
         ])
         .args(["--set", "record.interval=0", "--set", "clock.phase=random"]);
+    if let Some(cmd) = agent_cmd {
+        c.args(["--agent-cmd", cmd]);
+    }
     Ok(c)
 }
 
 /// A lockstep multi-process run of `n` agents (random phases, no trajectory), repeated
 /// [`PROCESS_REPEATS`] times; the row of the median run, with the spread.
-fn process_row(n: u32, sim_s: f64, base: Option<&Baseline>) -> Result<ProcessRow> {
+fn process_row(
+    n: u32,
+    sim_s: f64,
+    base: Option<&Baseline>,
+    agent_cmd: Option<&str>,
+) -> Result<ProcessRow> {
     let mut runs = Vec::new();
     for _ in 0..PROCESS_REPEATS {
-        runs.push(process_run(n, sim_s, base)?);
+        runs.push(process_run(n, sim_s, base, agent_cmd)?);
     }
     let spread = Spread::of(runs.iter().map(|r| r.us_per_agent_tick).collect())
         .expect("PROCESS_REPEATS > 0");
@@ -236,9 +261,14 @@ fn process_row(n: u32, sim_s: f64, base: Option<&Baseline>) -> Result<ProcessRow
 }
 
 /// One lockstep multi-process run of `n` agents.
-fn process_run(n: u32, sim_s: f64, base: Option<&Baseline>) -> Result<ProcessRow> {
+fn process_run(
+    n: u32,
+    sim_s: f64,
+    base: Option<&Baseline>,
+    agent_cmd: Option<&str>,
+) -> Result<ProcessRow> {
     let dir = bench_dir("processes", n);
-    let status = scaled_run(n, sim_s, &dir, "lockstep")?
+    let status = scaled_run(n, sim_s, &dir, "lockstep", agent_cmd)?
         .status()
         .context("cannot start a multi-process run")?;
     if !status.success() {
@@ -303,9 +333,9 @@ fn pid_with(words: &[&str]) -> Option<u32> {
 
 /// A free-mode run of `n` agents at speed 1 for `sim_s` seconds (random phases, no
 /// trajectory), with the world's and agent 0's PSS taken halfway through.
-fn free_row(n: u32, sim_s: f64) -> Result<FreeRow> {
+fn free_row(n: u32, sim_s: f64, agent_cmd: Option<&str>) -> Result<FreeRow> {
     let dir = bench_dir("free", n);
-    let mut child = scaled_run(n, sim_s, &dir, "free")?
+    let mut child = scaled_run(n, sim_s, &dir, "free", agent_cmd)?
         .spawn()
         .context("cannot start a free-mode run")?;
     // Halfway through the stepping (joining takes up to a few seconds).
@@ -328,7 +358,7 @@ fn free_row(n: u32, sim_s: f64) -> Result<FreeRow> {
         if let Some(j) = joined_at {
             if pss.0.is_none() && j.elapsed().as_secs_f64() >= sim_s / 2.0 {
                 let world = pid_with(&["world", &run_dir]);
-                let agent = pid_with(&["agent", &run_dir, "--id", "0"]);
+                let agent = pid_with(&["--run-dir", &run_dir, "--id", "0"]);
                 pss = (world.and_then(pss_kb), agent.and_then(pss_kb));
             }
         }
@@ -390,7 +420,7 @@ fn fix_table(plan: &[u32]) -> Result<Vec<fixes::FixCost>> {
 }
 
 /// Free-mode runs at each N, printed as a table.
-fn free_table(plan: &[u32], sim_s: f64) -> Result<Vec<FreeRow>> {
+fn free_table(plan: &[u32], sim_s: f64, agent_cmd: Option<&str>) -> Result<Vec<FreeRow>> {
     let mut rows = Vec::new();
     println!("free mode, speed 1, random phases, {sim_s} s each (target: timer lateness p99 <= 2 ms, late ticks <= 0.1 %):");
     println!(
@@ -408,7 +438,7 @@ fn free_table(plan: &[u32], sim_s: f64) -> Result<Vec<FreeRow>> {
         "ok"
     );
     for &n in plan {
-        let r = free_row(n, sim_s)?;
+        let r = free_row(n, sim_s, agent_cmd)?;
         let f =
             |x: Option<f64>, p: usize| x.map(|v| format!("{v:.p$}")).unwrap_or_else(|| "-".into());
         println!(
@@ -441,9 +471,15 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         baseline: None,
         other_runs_at_start: baseline::other_runs(std::process::id()),
         processes: Vec::new(),
+        agent_cmd: args.agent_cmd.clone(),
+        processes_agent_cmd: Vec::new(),
         free: Vec::new(),
         fix_transport: Vec::new(),
     };
+    if let Some(cmd) = &args.agent_cmd {
+        AgentCmds::parse(std::slice::from_ref(cmd), 1).map_err(SwarmError::BadInput)?;
+    }
+    let ext = args.agent_cmd.as_deref();
     if args.free.contains(&0) {
         return Err(SwarmError::BadInput(
             "--free: every agent count must be at least 1, e.g. --free 100,1000".into(),
@@ -464,8 +500,31 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         );
     }
     if !args.free.is_empty() {
-        report.fix_transport = fix_table(&args.free)?;
-        report.free = free_table(&args.free, args.free_duration)?;
+        if ext.is_none() {
+            report.fix_transport = fix_table(&args.free)?;
+        }
+        report.free = free_table(&args.free, args.free_duration, ext)?;
+    } else if let Some(cmd) = ext {
+        report.baseline = baseline::measure(if args.quick { 3000 } else { 20_000 });
+        report.pingpong_p50_us = report.baseline.as_ref().map(|b| b.cold_us.median);
+        let plan: &[(u32, f64)] = if args.quick {
+            &[(10, 20.0), (50, 10.0)]
+        } else {
+            &[(10, 60.0), (50, 30.0), (100, 20.0)]
+        };
+        println!("our agent:");
+        report.processes = process_table(plan, report.baseline.as_ref(), None)?;
+        println!("agent program `{cmd}`:");
+        report.processes_agent_cmd = process_table(plan, report.baseline.as_ref(), ext)?;
+        for (o, e) in report.processes.iter().zip(&report.processes_agent_cmd) {
+            println!(
+                "N = {}: the program's agent tick costs {:.1}x ours ({:.1} against {:.1} us)",
+                o.agents,
+                e.us_per_agent_tick / o.us_per_agent_tick,
+                e.us_per_agent_tick,
+                o.us_per_agent_tick
+            );
+        }
     } else {
         report.scale = scale_table(args.quick)?;
         if !args.quick {
@@ -476,10 +535,15 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             println!("raw iceoryx2 round trip: swarm-pingpong not found next to this executable, or it failed");
         }
         report.pingpong_p50_us = report.baseline.as_ref().map(|b| b.cold_us.median);
-        report.processes = process_table(args.quick, report.baseline.as_ref())?;
+        let plan: &[(u32, f64)] = if args.quick {
+            &[(10, 30.0), (100, 10.0)]
+        } else {
+            &[(10, 120.0), (100, 60.0), (1000, 20.0)]
+        };
+        report.processes = process_table(plan, report.baseline.as_ref(), None)?;
         if !args.quick {
             report.fix_transport = fix_table(&[100, 1000])?;
-            report.free = free_table(&[100, 1000], args.free_duration)?;
+            report.free = free_table(&[100, 1000], args.free_duration, None)?;
         }
     }
     if let Some(path) = &args.json {
@@ -547,7 +611,11 @@ fn reference_table() -> Result<Vec<ReferenceRow>> {
 }
 
 /// Lockstep multi-process runs at growing N, printed as a table.
-fn process_table(quick: bool, base: Option<&Baseline>) -> Result<Vec<ProcessRow>> {
+fn process_table(
+    plan: &[(u32, f64)],
+    base: Option<&Baseline>,
+    agent_cmd: Option<&str>,
+) -> Result<Vec<ProcessRow>> {
     let mut rows = Vec::new();
     println!(
         "multi-process lockstep, random phases (wall time of the stepping loop / agent ticks; median of {PROCESS_REPEATS} runs, min-max):"
@@ -565,13 +633,8 @@ fn process_table(quick: bool, base: Option<&Baseline>) -> Result<Vec<ProcessRow>
         "/cold",
         "/warm"
     );
-    let plan: &[(u32, f64)] = if quick {
-        &[(10, 30.0), (100, 10.0)]
-    } else {
-        &[(10, 120.0), (100, 60.0), (1000, 20.0)]
-    };
     for &(n, s) in plan {
-        let r = process_row(n, s, base)?;
+        let r = process_row(n, s, base, agent_cmd)?;
         let f =
             |x: Option<f64>, p: usize| x.map(|v| format!("{v:.p$}")).unwrap_or_else(|| "-".into());
         println!(

@@ -13,7 +13,7 @@
 //! messages the agent had read at its tick.
 //! Not for: timers and pacing (the world process and the agents keep them).
 
-use super::{keep_newest_per_sender, SlotState, World};
+use super::{SlotState, World};
 use crate::sim::free::{Taken, MAX_HELD};
 use crate::sim::rejection::Rejection;
 use swarm_model::protocol::{Command, Fix, RadioMsg, PROTOCOL_VERSION};
@@ -186,7 +186,7 @@ impl World {
             .map(|&(sender, emitted, _)| (sender, emitted))
             .collect();
         list.retain(|&(_, _, at)| !handed(at));
-        keep_newest_per_sender(&mut read);
+        self.newest.keep(&mut read);
         for (_, sent) in read {
             self.aoi.add(k.saturating_sub(sent));
         }
