@@ -175,8 +175,11 @@ impl RadioMedium {
             self.recipients
                 .push((self.delivery_step(step, now, extra), j));
         }
-        // Group copies by delivery step (one group when there is no jitter).
-        self.recipients.sort_unstable();
+        // Group copies by delivery step (one group, in `found` order, when there is no
+        // jitter: every copy then has the same delivery step).
+        if self.p.jitter > 0.0 {
+            self.recipients.sort_unstable();
+        }
         let len = self.wheel.len() as u64;
         let mut i = 0;
         while i < self.recipients.len() {
