@@ -228,15 +228,23 @@ impl IpcExchange {
             // answers usually come within tens of microseconds, and a blocked world lets
             // its vCPU halt, which costs a hypervisor wake-up per step on this kind of VM
             // (see docs/PERFORMANCE.md). Yielding keeps the core for the agents.
+            // The poll looks at the awaited agents' command subscribers, in shared memory
+            // (no system call); the event is drained once it found something, so that
+            // the agents' notifications never fill its socket.
             let mut r = Ok(0);
             if lockstep {
                 let spin_until = Instant::now() + spin();
                 while notified.is_empty() && Instant::now() < spin_until {
-                    r = self
-                        .ports
-                        .answered
-                        .try_wait(|e| notified.push(e.id.as_value() as u32));
-                    if r.is_err() || !notified.is_empty() {
+                    for (id, _) in self.waiting.iter().enumerate().filter(|(_, w)| **w) {
+                        if self.ports.has_command(id as u32) {
+                            notified.push(id as u32);
+                        }
+                    }
+                    if !notified.is_empty() {
+                        r = self
+                            .ports
+                            .answered
+                            .try_wait(|e| notified.push(e.id.as_value() as u32));
                         break;
                     }
                     std::thread::yield_now();

@@ -160,6 +160,12 @@ impl Ports {
         }
     }
 
+    /// Whether a command from agent `id` waits (a look into shared memory, no system
+    /// call); a broken connection does not (the supervisor or the timeout reports it).
+    pub(super) fn has_command(&self, id: u32) -> bool {
+        self.command[id as usize].has_samples().unwrap_or(false)
+    }
+
     /// Takes every command waiting from agent `id`.
     pub(super) fn receive(&self, id: u32, out: &mut Vec<Command>) {
         out.clear();
