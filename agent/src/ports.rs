@@ -8,6 +8,7 @@ use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
+use std::time::Duration;
 use swarm_ipc::{self as run_ipc, err, limits, Side};
 use swarm_model::config::Config;
 use swarm_model::protocol::{Command, RadioMsg, SenseHeader};
@@ -51,6 +52,12 @@ impl Ports {
             wake,
             answered,
         })
+    }
+
+    /// Sleeps until the world notifies the wake event or `timeout` passes (or a signal
+    /// arrives), and takes the notification.
+    pub(crate) fn wait_woken(&self, timeout: Duration) {
+        let _ = run_ipc::wait_and_take(&self.wake, timeout, |_| {});
     }
 
     /// Sends a command and notifies the world.

@@ -108,14 +108,13 @@ fn run(args: &AgentArgs) -> Result<(), String> {
         };
         return crate::free::run(&me, &cfg, &node, &ports);
     }
-    let wake = &ports.wake;
     let mut agent = Agent::new(args.id, &cfg);
     ports.send(&agent.hello())?;
     loop {
         if signals::interrupted() {
             return Ok(());
         }
-        let woken = wake.timed_wait(|_| {}, Duration::from_millis(500));
+        ports.wait_woken(Duration::from_millis(500));
         let mut got = false;
         while let Some(sample) = ports
             .sense
@@ -145,7 +144,6 @@ fn run(args: &AgentArgs) -> Result<(), String> {
                 Err(e) => eprintln!("swarm agent {}: ignoring a sense sample: {e}", args.id),
             }
         }
-        let _ = woken;
         if !got && !run_ipc::process_alive(args.world_pid) {
             return Err(format!("the world (pid {}) is gone", args.world_pid));
         }

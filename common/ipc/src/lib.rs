@@ -8,7 +8,8 @@
 //!   with every limit spelled out once in [`limits`] and used on both sides, since iceoryx2 refuses to open a service whose
 //!   requested limits exceed the created ones;
 //! * stale-run cleanup ([`find_runs`], [`remove_run_files`], [`active_runs`]);
-//! * [`timer`], the run's shared monotonic clock with absolute-deadline sleeps;
+//! * [`timer`], the run's shared monotonic clock with absolute-deadline sleeps, and
+//!   [`wait_and_take`], a listener's wait in one poll(2);
 //! * [`signals`] (SIGINT/SIGTERM as a polled flag) and process helpers
 //!   ([`raise_fd_limit`], [`die_with_parent`], [`process_alive`]).
 //!
@@ -30,6 +31,7 @@ mod run;
 mod services;
 pub mod signals;
 pub mod timer;
+mod wait;
 #[cfg(test)]
 mod wire_names;
 
@@ -43,3 +45,4 @@ pub use services::{
     SenseService, Side, TelemetryService, ANSWERED_NAME, FIXES_NAME, TELEMETRY_NAME,
     VIEWER_NODE_NAME,
 };
+pub use wait::wait_and_take;

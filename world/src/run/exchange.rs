@@ -231,7 +231,7 @@ impl IpcExchange {
             // The poll looks at the awaited agents' command subscribers, in shared memory
             // (no system call); the event is drained once it found something, so that
             // the agents' notifications never fill its socket.
-            let mut r = Ok(0);
+            let mut r: Result<u64, ()> = Ok(0);
             if lockstep {
                 let spin_until = Instant::now() + spin();
                 while notified.is_empty() && Instant::now() < spin_until {
@@ -244,7 +244,8 @@ impl IpcExchange {
                         r = self
                             .ports
                             .answered
-                            .try_wait(|e| notified.push(e.id.as_value() as u32));
+                            .try_wait(|e| notified.push(e.id.as_value() as u32))
+                            .map_err(|_| ());
                         break;
                     }
                     std::thread::yield_now();
@@ -257,13 +258,14 @@ impl IpcExchange {
                     r = self
                         .ports
                         .answered
-                        .try_wait(|e| notified.push(e.id.as_value() as u32));
+                        .try_wait(|e| notified.push(e.id.as_value() as u32))
+                        .map_err(|_| ());
                     std::thread::yield_now();
                 } else {
-                    r = self
-                        .ports
-                        .answered
-                        .timed_wait(|e| notified.push(e.id.as_value() as u32), slice);
+                    r = swarm_ipc::wait_and_take(&self.ports.answered, slice, |e| {
+                        notified.push(e.id.as_value() as u32)
+                    })
+                    .map_err(|_| ());
                 }
             }
             if r.is_err() {
