@@ -135,3 +135,28 @@ pub fn wait_for_metrics_rows(dir: &Path, rows: usize) {
         || (lines() > rows).then_some(()),
     )
 }
+
+/// The asynchrony and noise settings of the determinism tests: random phases, clock
+/// jitter and drift, radio delay, jitter and loss, inner and outer noise.
+pub const EVERYTHING_ON: &[&str] = &[
+    // A byte-equality check must not depend on how fast a loaded machine answers: no
+    // agent may time out (1 s wall by default).
+    "--set",
+    "clock.agent_timeout=600",
+    "--set",
+    "clock.phase=random",
+    "--set",
+    "clock.jitter=0.02",
+    "--set",
+    "clock.drift_ppm=500",
+    "--set",
+    "radio.delay=0.7",
+    "--set",
+    "radio.jitter=0.2",
+    "--set",
+    "radio.loss=0.15",
+    "--set",
+    "robot.gps_sigma=0.005",
+    "--set",
+    "robot.outer_noise=0.2",
+];

@@ -288,9 +288,9 @@ mod tests {
         assert_eq!(String::from_utf8_lossy(&out.stdout), "quoted --id 0\n");
     }
 
-    #[test]
-    fn the_program_gets_our_agents_arguments_and_environment() {
-        let args: Vec<String> = [
+    /// Our agent's four arguments, as the supervisor passes them.
+    fn agent_args() -> Vec<String> {
+        [
             "--run-dir",
             "/r",
             "--run-id",
@@ -302,7 +302,12 @@ mod tests {
         ]
         .iter()
         .map(|s| s.to_string())
-        .collect();
+        .collect()
+    }
+
+    #[test]
+    fn the_program_gets_our_agents_arguments_and_environment() {
+        let args = agent_args();
         let out = external("printf '%s|' \"$SWARM_AGENT_ID\" \"$SWARM_CONFIG\"", &args)
             .output()
             .unwrap();
@@ -320,19 +325,7 @@ mod tests {
     #[test]
     fn every_variable_it_sets_is_documented_in_the_protocol_page() {
         let page = include_str!("../../../docs/AGENT_PROTOCOL.md");
-        let args: Vec<String> = [
-            "--run-dir",
-            "/r",
-            "--run-id",
-            "sw1x2",
-            "--id",
-            "4",
-            "--world-pid",
-            "9",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+        let args = agent_args();
         let c = external("true", &args);
         let vars: Vec<String> = c
             .get_envs()

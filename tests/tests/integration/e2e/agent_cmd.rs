@@ -13,7 +13,9 @@ use std::time::{Duration, Instant};
 use swarm_e2e::process::{
     assert_no_process_of, leftovers_of, pids_with, signal, wait_or_kill, SIGINT,
 };
-use swarm_e2e::run::{read, run_ok, scratch, summary, swarm_bin, swarm_cmd, wait_until_joined};
+use swarm_e2e::run::{
+    read, run_ok, scratch, summary, swarm_bin, swarm_cmd, wait_until_joined, EVERYTHING_ON,
+};
 use swarm_e2e::serial::serial;
 
 /// Our own agent, started as an external program.
@@ -25,24 +27,6 @@ fn ours() -> String {
 fn rogue(mode: &str) -> String {
     format!("{} {mode}", env!("CARGO_BIN_EXE_swarm-rogue"))
 }
-
-/// Asynchrony, delay, loss and noise all on, and no timeout a slow machine could hit.
-const EVERYTHING_ON: &[&str] = &[
-    "--set",
-    "clock.agent_timeout=600",
-    "--set",
-    "clock.jitter=0.02",
-    "--set",
-    "clock.drift_ppm=500",
-    "--set",
-    "radio.delay=0.7",
-    "--set",
-    "radio.loss=0.15",
-    "--set",
-    "robot.gps_sigma=0.005",
-    "--set",
-    "robot.outer_noise=0.2",
-];
 
 /// Runs `swarm ARGS` in `tmp` with a hang guard of `guard`; returns its output. The
 /// supervisor's pid must leave no iceoryx2 file behind.

@@ -9,34 +9,9 @@ use swarm_e2e::process::{
     wait_or_kill, SIGCONT, SIGINT, SIGKILL, SIGSTOP,
 };
 use swarm_e2e::run::{
-    read, run_ok, scratch, summary, swarm_cmd, wait_for_event, wait_for_metrics_rows,
+    read, run_ok, scratch, summary, swarm_cmd, wait_for_event, wait_for_metrics_rows, EVERYTHING_ON,
 };
 use swarm_e2e::serial::serial;
-
-/// The asynchrony and noise settings of the determinism tests: random phases, clock
-/// jitter and drift, radio delay, jitter and loss, inner and outer noise.
-const EVERYTHING_ON: &[&str] = &[
-    // A byte-equality check must not depend on how fast a loaded machine answers: no
-    // agent may time out (1 s wall by default).
-    "--set",
-    "clock.agent_timeout=600",
-    "--set",
-    "clock.phase=random",
-    "--set",
-    "clock.jitter=0.02",
-    "--set",
-    "clock.drift_ppm=500",
-    "--set",
-    "radio.delay=0.7",
-    "--set",
-    "radio.jitter=0.2",
-    "--set",
-    "radio.loss=0.15",
-    "--set",
-    "robot.gps_sigma=0.005",
-    "--set",
-    "robot.outer_noise=0.2",
-];
 
 fn assert_processes_match_in_process(tmp: &Path, name: &str, extra: &[&str]) {
     let mp = format!("{name}-processes");

@@ -20,7 +20,7 @@ use swarm_e2e::process::{
 };
 use swarm_e2e::python::{venv_python, workspace, AGENT};
 use swarm_e2e::run::{
-    read, run_ok, scratch, summary, swarm_cmd, wait_for_event, wait_for_metrics_rows,
+    read, run_ok, scratch, summary, swarm_cmd, wait_for_event, wait_for_metrics_rows, EVERYTHING_ON,
 };
 use swarm_e2e::serial::serial;
 use swarm_model::config::Phase;
@@ -501,31 +501,9 @@ fn agent_cmd(ids: Option<&str>) -> String {
     }
 }
 
-/// The asynchrony and noise of the byte-equality runs: random phases, clock jitter and
-/// drift, radio delay, jitter and loss, inner and outer noise, walls that act. No agent
-/// may time out on a loaded machine (1 s wall by default).
-const EVERYTHING_ON: &[&str] = &[
-    "--set",
-    "clock.agent_timeout=600",
-    "--set",
-    "clock.phase=random",
-    "--set",
-    "clock.jitter=0.02",
-    "--set",
-    "clock.drift_ppm=500",
-    "--set",
-    "radio.delay=0.7",
-    "--set",
-    "radio.jitter=0.2",
-    "--set",
-    "radio.loss=0.15",
-    "--set",
-    "robot.gps_sigma=0.005",
-    "--set",
-    "robot.outer_noise=0.2",
-    "--set",
-    "flocking.arena_size=40",
-];
+/// The byte-equality runs: everything on (`swarm_e2e::run::EVERYTHING_ON`) and an arena
+/// small enough that its walls act.
+const WALLS_ACT: &[&str] = &["--set", "flocking.arena_size=40"];
 
 /// Runs the same lockstep flock with `agent_cmd` and in-process; asserts that
 /// trajectory.csv and metrics.csv are byte-identical and returns the multi-process
@@ -543,10 +521,12 @@ fn assert_matches_in_process(
         a.extend_from_slice(&["--agent-cmd", c]);
     }
     a.extend_from_slice(EVERYTHING_ON);
+    a.extend_from_slice(WALLS_ACT);
     a.extend_from_slice(extra);
     run_ok(tmp, &a);
     let mut b: Vec<&str> = vec!["run", "-q", "--in-process", "--out", &ip];
     b.extend_from_slice(EVERYTHING_ON);
+    b.extend_from_slice(WALLS_ACT);
     b.extend_from_slice(extra);
     run_ok(tmp, &b);
     let (mp, ip) = (tmp.join(mp), tmp.join(ip));
