@@ -348,24 +348,27 @@ fn python_controller_answers_as_the_rust_agent_bit_for_bit() {
 /// Runs the Python agent on a run directory whose config.toml sets `set` (no world):
 /// its exit code and what it printed on stderr.
 fn refusal(set: &[&str]) -> (Option<i32>, String) {
-    let tmp = scratch();
     let overrides: Vec<String> = set.iter().map(|s| s.to_string()).collect();
     let cfg = Config::from_toml_with_overrides("", &overrides).unwrap();
+    refusal_of(&cfg, "0")
+}
+
+/// Runs the Python agent with id `id` on a run directory holding `cfg` (no world).
+fn refusal_of(cfg: &Config, id: &str) -> (Option<i32>, String) {
+    let tmp = scratch();
     std::fs::write(tmp.path().join("config.toml"), cfg.to_toml()).unwrap();
     let dir = tmp.path().display().to_string();
-    let out = python(
-        &[
-            "--run-dir",
-            &dir,
-            "--run-id",
-            "pyx1x1",
-            "--id",
-            "0",
-            "--world-pid",
-            "1",
-        ],
-        "",
-    );
+    let args = [
+        "--run-dir",
+        &dir,
+        "--run-id",
+        "pyx1x1",
+        "--id",
+        id,
+        "--world-pid",
+        "1",
+    ];
+    let out = python(&args, "");
     (
         out.status.code(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
@@ -464,28 +467,7 @@ fn python_refuses_what_it_cannot_run_with_exit_2() {
         assert!(stderr.contains(needle), "{args:?}: {stderr}");
     }
     // An agent id beyond the run's agents.
-    let (code, stderr) = {
-        let tmp = scratch();
-        std::fs::write(tmp.path().join("config.toml"), Config::default().to_toml()).unwrap();
-        let dir = tmp.path().display().to_string();
-        let out = python(
-            &[
-                "--run-dir",
-                &dir,
-                "--run-id",
-                "pyx1x1",
-                "--id",
-                "10",
-                "--world-pid",
-                "1",
-            ],
-            "",
-        );
-        (
-            out.status.code(),
-            String::from_utf8_lossy(&out.stderr).into_owned(),
-        )
-    };
+    let (code, stderr) = refusal_of(&Config::default(), "10");
     assert_eq!(code, Some(2), "{stderr}");
     assert!(stderr.contains("agent id 10 is out of range"), "{stderr}");
 }

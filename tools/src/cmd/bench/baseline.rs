@@ -3,7 +3,8 @@
 //! so an idle vCPU may halt into the hypervisor), warm (both poll, yielding, for 300 µs
 //! before blocking, as the lockstep world waits for answers) and busy (poll, never block:
 //! the floor) — each repeated, interleaved, with min / median / max of the runs' p50s.
-//! Also whether other swarm runs share the machine while the bench measures.
+//! Also whether other swarm runs share the machine while the bench measures, from the
+//! command lines of `/proc` ([`processes`], which the bench also finds its runs by).
 //! Not for: the runs being judged (see the parent module).
 
 use serde::Serialize;
@@ -122,26 +123,27 @@ pub fn measure(iterations: u32) -> Option<Baseline> {
 /// The other swarm runs on this machine now: the pids of their world processes (any
 /// namespace, any user of this machine's `/proc`), except the descendants of `me`.
 pub fn other_runs(me: u32) -> Vec<u32> {
-    let mut out = Vec::new();
-    let Ok(dir) = std::fs::read_dir("/proc") else {
-        return out;
-    };
-    for e in dir.flatten() {
-        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else {
-            continue;
-        };
-        let Ok(raw) = std::fs::read(e.path().join("cmdline")) else {
-            continue;
-        };
-        let args: Vec<String> = raw
-            .split(|b| *b == 0)
-            .map(|a| String::from_utf8_lossy(a).into_owned())
-            .collect();
-        if is_world(&args) && !descends_from(pid, me) {
-            out.push(pid);
-        }
-    }
-    out
+    processes()
+        .filter(|(pid, args)| is_world(args) && !descends_from(*pid, me))
+        .map(|(pid, _)| pid)
+        .collect()
+}
+
+/// Every process of this machine's `/proc` with its command line, word by word.
+pub fn processes() -> impl Iterator<Item = (u32, Vec<String>)> {
+    std::fs::read_dir("/proc")
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| {
+            let pid = e.file_name().to_str()?.parse::<u32>().ok()?;
+            let raw = std::fs::read(e.path().join("cmdline")).ok()?;
+            let args = raw
+                .split(|b| *b == 0)
+                .map(|a| String::from_utf8_lossy(a).into_owned())
+                .collect();
+            Some((pid, args))
+        })
 }
 
 /// Whether a command line is a run's world process (`swarm world --run-dir …`, or the

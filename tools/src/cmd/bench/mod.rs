@@ -313,22 +313,9 @@ fn pss_kb(pid: u32) -> Option<u64> {
 
 /// The pid of the process whose command line holds every one of `words`.
 fn pid_with(words: &[&str]) -> Option<u32> {
-    for e in std::fs::read_dir("/proc").ok()?.flatten() {
-        let Some(pid) = e.file_name().to_str().and_then(|s| s.parse::<u32>().ok()) else {
-            continue;
-        };
-        let Ok(raw) = std::fs::read(format!("/proc/{pid}/cmdline")) else {
-            continue;
-        };
-        let args: Vec<String> = raw
-            .split(|&b| b == 0)
-            .map(|a| String::from_utf8_lossy(a).into_owned())
-            .collect();
-        if words.iter().all(|w| args.iter().any(|a| a == w)) {
-            return Some(pid);
-        }
-    }
-    None
+    baseline::processes()
+        .find(|(_, args)| words.iter().all(|w| args.iter().any(|a| a == w)))
+        .map(|(pid, _)| pid)
 }
 
 /// A free-mode run of `n` agents at speed 1 for `sim_s` seconds (random phases, no
