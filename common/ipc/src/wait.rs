@@ -44,9 +44,9 @@ mod tests {
 
     #[test]
     fn returns_a_notification_at_once_and_times_out_without_one() {
-        let run = crate::RunId::new("unitwait");
+        let run = crate::run::RunId::new("unitwait");
         {
-            let cfg = crate::iceoryx_config(&run).unwrap();
+            let cfg = crate::run::iceoryx_config(&run).unwrap();
             let node = NodeBuilder::new()
                 .config(&cfg)
                 .create::<ipc::Service>()
@@ -54,8 +54,8 @@ mod tests {
             waits(&node);
         }
         // Everything of this test's run goes, as a run's files do.
-        crate::remove_run_files(&crate::files_of(&run)).unwrap();
-        assert!(std::fs::read_dir(crate::SHM_DIR)
+        crate::cleanup::remove_run_files(&crate::cleanup::files_of(&run)).unwrap();
+        assert!(std::fs::read_dir(crate::run::SHM_DIR)
             .unwrap()
             .flatten()
             .all(|e| !e.file_name().to_string_lossy().starts_with(&run.0)));
