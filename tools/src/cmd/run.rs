@@ -64,19 +64,19 @@ pub struct RunArgs {
 /// `swarm run`: the configuration and its checks, the run directory, the run, the
 /// summary. Bad input (exit 2) is found before any file is written.
 pub fn run(args: &RunArgs) -> Result<()> {
-    let cfg = config(args)?;
+    let (cfg, cmds) = config(args)?;
     signals::install();
     let dir = rundir::create(args.out.as_deref(), &cfg)?;
-    let summary = launch(args, &cfg, &dir)?;
+    let summary = launch(args, &cfg, cmds, &dir)?;
     if !args.quiet {
         rundir::summary::print(&summary, &dir);
     }
     Ok(())
 }
 
-/// The run's configuration, with `--mode` applied, checked against the other options
-/// and against an impossible start.
-fn config(args: &RunArgs) -> Result<Config> {
+/// The run's configuration, with `--mode` applied, and its external agent programs,
+/// checked against the other options and against an impossible start.
+fn config(args: &RunArgs) -> Result<(Config, AgentCmds)> {
     let mut extra = Vec::new();
     if let Some(m) = args.mode {
         let name = match m {
@@ -115,11 +115,12 @@ fn config(args: &RunArgs) -> Result<Config> {
     }
     // Pre-flight: an impossible start is bad input, found before any file is written.
     swarm_world::initial_state(&cfg)?;
-    Ok(cfg)
+    Ok((cfg, cmds))
 }
 
-/// Runs the experiment into `dir`: by the in-process engine or by the supervisor.
-fn launch(args: &RunArgs, cfg: &Config, dir: &Path) -> Result<Summary> {
+/// Runs the experiment into `dir`: by the in-process engine or by the supervisor, with
+/// the external agent programs `cmds`.
+fn launch(args: &RunArgs, cfg: &Config, cmds: AgentCmds, dir: &Path) -> Result<Summary> {
     if args.in_process {
         engine::run(cfg, dir)
     } else {
@@ -127,8 +128,7 @@ fn launch(args: &RunArgs, cfg: &Config, dir: &Path) -> Result<Summary> {
             restart: args.restart == OnOff::On,
             hostile: args.hostile.clone(),
             world_restart: args.world_restart,
-            agent_cmds: AgentCmds::parse(&args.agent_cmd, cfg.agents)
-                .map_err(SwarmError::BadInput)?,
+            agent_cmds: cmds,
         };
         supervisor::run(cfg, dir, &opts)
     }

@@ -21,14 +21,14 @@ use swarm_model::Config;
 /// `swarm soak`: exit 0 when the verdict passes, 1 when it fails, 2 for bad input
 /// (found before anything starts), 130 on Ctrl-C (with a verdict all the same).
 pub fn run(args: &SoakArgs) -> Result<()> {
-    let cfg = config(args)?;
+    let (cfg, cmds) = config(args)?;
     signals::install();
     let dir = rundir::create(args.out.as_deref(), &cfg)?;
     let abs = std::fs::canonicalize(&dir)
         .map_err(|e| anyhow!("cannot resolve {}: {e}", dir.display()))?;
     let mut soaker = Soaker::new(args, &cfg, &abs)?;
     let mut hogs = hogs(args, &abs)?;
-    let result = supervise(args, &cfg, &abs, &mut soaker);
+    let result = supervise(args, &cfg, cmds, &abs, &mut soaker);
     stop(&mut soaker, &mut hogs);
     let (verdict, interrupted) = verdict(args, &cfg, &soaker, &hogs, &result, &abs);
     let path = write_verdict(&verdict, &abs)?;
@@ -46,9 +46,9 @@ pub fn run(args: &SoakArgs) -> Result<()> {
     }
 }
 
-/// The run's configuration, in realtime unless it asks for free mode, checked against
-/// the options and against an impossible start.
-fn config(args: &SoakArgs) -> Result<Config> {
+/// The run's configuration, in realtime unless it asks for free mode, and its external
+/// agent programs, checked against the options and against an impossible start.
+fn config(args: &SoakArgs) -> Result<(Config, AgentCmds)> {
     let mut cfg = args.cfg.resolve(&[])?;
     // No rule of the configuration depends on the mode, so it is set after the checks.
     if cfg.clock.mode != ClockMode::Free {
@@ -65,9 +65,9 @@ fn config(args: &SoakArgs) -> Result<Config> {
     if args.stall_every.is_some() && cfg.agents < 2 && args.kill_every.is_some() {
         eprintln!("swarm soak: with one agent, kills and stalls take turns on it");
     }
-    AgentCmds::parse(&args.agent_cmd, cfg.agents).map_err(SwarmError::BadInput)?;
+    let cmds = AgentCmds::parse(&args.agent_cmd, cfg.agents).map_err(SwarmError::BadInput)?;
     swarm_world::initial_state(&cfg)?;
-    Ok(cfg)
+    Ok((cfg, cmds))
 }
 
 /// With `--hog`, the busy processes, logged at the start of `events.log`.
@@ -86,12 +86,18 @@ fn hogs(args: &SoakArgs, dir: &Path) -> Result<Vec<Child>> {
 }
 
 /// The multi-process run, with agent restarts on, watched by the soak.
-fn supervise(args: &SoakArgs, cfg: &Config, dir: &Path, soaker: &mut Soaker) -> Result<Summary> {
+fn supervise(
+    args: &SoakArgs,
+    cfg: &Config,
+    cmds: AgentCmds,
+    dir: &Path,
+    soaker: &mut Soaker,
+) -> Result<Summary> {
     let opts = supervisor::Options {
         restart: true,
         hostile: Vec::new(),
         world_restart: args.world_restart,
-        agent_cmds: AgentCmds::parse(&args.agent_cmd, cfg.agents).map_err(SwarmError::BadInput)?,
+        agent_cmds: cmds,
     };
     supervisor::run_watched(cfg, dir, &opts, Some(soaker))
 }
