@@ -177,10 +177,10 @@ fn is_simple(cmd: &str) -> bool {
 
 /// The process of an external agent: `/bin/sh -c '[exec ]CMD "$@"' sh ARGS...` with
 /// `args` our agent's arguments (`--run-dir DIR --run-id ID --id N --world-pid PID`) and
-/// their values in the environment too. A simple command is `exec`ed, so the pid the
-/// supervisor watches and signals is the program's.
+/// their values in the environment too. A simple command is `exec`ed (unless it says
+/// `exec` itself), so the pid the supervisor watches and signals is the program's.
 pub fn external(cmd: &str, args: &[String]) -> Command {
-    let script = if is_simple(cmd) {
+    let script = if is_simple(cmd) && cmd.split_whitespace().next() != Some("exec") {
         format!("exec {cmd} \"$@\"")
     } else {
         format!("{cmd} \"$@\"")
@@ -314,6 +314,12 @@ mod tests {
         assert_eq!(
             String::from_utf8_lossy(&out.stdout),
             "4|/r/config.toml|--run-dir|/r|--run-id|sw1x2|--id|4|--world-pid|9|"
+        );
+        // A command that says `exec` itself is not `exec`ed twice (`exec exec` fails).
+        let out = external("exec echo", &args).output().unwrap();
+        assert_eq!(
+            String::from_utf8_lossy(&out.stdout),
+            "--run-dir /r --run-id sw1x2 --id 4 --world-pid 9\n"
         );
         let out = external("echo", &args).output().unwrap();
         assert_eq!(
