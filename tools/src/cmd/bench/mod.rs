@@ -492,8 +492,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         }
         report.free = free_table(&args.free, args.free_duration, ext)?;
     } else if let Some(cmd) = ext {
-        report.baseline = baseline::measure(if args.quick { 3000 } else { 20_000 });
-        report.pingpong_p50_us = report.baseline.as_ref().map(|b| b.cold_us.median);
+        measure_baseline(&mut report, args.quick);
         let plan: &[(u32, f64)] = if args.quick {
             &[(10, 20.0), (50, 10.0)]
         } else {
@@ -517,11 +516,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         if !args.quick {
             report.reference = reference_table()?;
         }
-        report.baseline = baseline::measure(if args.quick { 3000 } else { 20_000 });
-        if report.baseline.is_none() {
-            println!("raw iceoryx2 round trip: swarm-pingpong not found next to this executable, or it failed");
-        }
-        report.pingpong_p50_us = report.baseline.as_ref().map(|b| b.cold_us.median);
+        measure_baseline(&mut report, args.quick);
         let plan: &[(u32, f64)] = if args.quick {
             &[(10, 30.0), (100, 10.0)]
         } else {
@@ -541,6 +536,15 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         .with_context(|| format!("cannot write {}", path.display()))?;
     }
     Ok(())
+}
+
+/// The round-trip baseline of the lockstep tables, into `report` (and printed).
+fn measure_baseline(report: &mut Report, quick: bool) {
+    report.baseline = baseline::measure(if quick { 3000 } else { 20_000 });
+    if report.baseline.is_none() {
+        println!("raw iceoryx2 round trip: swarm-pingpong not found next to this executable, or it failed");
+    }
+    report.pingpong_p50_us = report.baseline.as_ref().map(|b| b.cold_us.median);
 }
 
 /// The in-process engine's per-step cost at growing N, printed as a table.
