@@ -149,7 +149,7 @@ impl FreeAgent<'_> {
                 return Ok(Some((epoch, first)));
             }
             self.world_gone()?;
-            let _ = self.ports.wake.timed_wait(|_| {}, EPOCH_WAIT);
+            self.ports.wait_woken(EPOCH_WAIT);
         }
     }
 

@@ -17,7 +17,7 @@ pub(crate) struct Ports {
     pub(crate) sense: Subscriber<ipc::Service, [RadioMsg], SenseHeader>,
     command: Publisher<ipc::Service, Command, ()>,
     /// Lockstep and realtime: every sample; free mode: once, when the run starts.
-    pub(crate) wake: Listener<ipc::Service>,
+    wake: Listener<ipc::Service>,
     answered: Notifier<ipc::Service>,
 }
 
