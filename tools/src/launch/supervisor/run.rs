@@ -37,7 +37,8 @@ pub(super) struct AgentProc {
     pub(super) recent_restarts: Vec<Instant>,
     /// How its last process ended, if one did.
     pub(super) last_exit: Option<String>,
-    /// Commands of it the world refused, and the first reason.
+    /// Rejections of its commands the world reported (the first few per agent; the
+    /// world counts them all), and the first reason.
     pub(super) rejected: u64,
     pub(super) first_rejection: Option<String>,
     /// Times the world put it on failsafe for silence.

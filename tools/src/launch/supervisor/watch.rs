@@ -147,15 +147,16 @@ impl Run<'_> {
                 Some(Ok(Some(s))) => s,
                 _ => continue,
             };
+            let how = describe(status);
             let a = &mut self.agents[id as usize];
             a.child = None;
-            a.last_exit = Some(describe(status));
+            a.last_exit = Some(how.clone());
             if self.stopping {
                 continue;
             }
-            self.event(&format!("process exit agent {id} {}", describe(status)));
+            self.event(&format!("process exit agent {id} {how}"));
             if !status.success() {
-                self.tell_user(id, &format!("exited ({})", describe(status)));
+                self.tell_user(id, &format!("exited ({how})"));
             }
             self.agents[id as usize].awaiting_clean = true;
             self.tell_world(&ToWorld::Down { agent: id });
@@ -251,8 +252,10 @@ impl Run<'_> {
             (None, None) => "no process".to_string(),
         };
         match &a.first_rejection {
+            // The world reports only the first rejections of each agent: a count of
+            // reports, not of rejections.
             Some(r) => format!(
-                "{process}; the world rejected {} command(s) of it, the first: {r}",
+                "{process}; the world rejected its commands ({} reported), the first: {r}",
                 a.rejected
             ),
             None => format!("{process} but never said hello (no command arrived)"),
