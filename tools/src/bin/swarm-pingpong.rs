@@ -190,11 +190,13 @@ impl Ports {
                 std::thread::yield_now();
                 continue;
             }
-            // Drain the notifications the polling left behind, so that the wait below
-            // blocks for a new one.
-            self.listener.try_wait(|_| {}).map_err(err("try_wait"))?;
-            if let Some(s) = self.subscriber.receive().map_err(err("receive"))? {
-                return Ok(Some(s.payload().seq));
+            if polls > 0 {
+                // Once, when the polling ends: drain the notifications it left behind, so
+                // that the wait below blocks for a new one, and look again. (A cold wait
+                // never polls: its path is the plain receive-then-wait.)
+                self.listener.try_wait(|_| {}).map_err(err("try_wait"))?;
+                polls = 0;
+                continue;
             }
             let left = deadline.saturating_duration_since(Instant::now());
             if left.is_zero() {
