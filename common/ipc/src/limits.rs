@@ -38,20 +38,47 @@ pub const COMMAND_BUFFER: usize = 16;
 pub const PER_AGENT_NODES: usize = 4;
 pub const WAKE_NOTIFIERS: usize = 1;
 pub const WAKE_LISTENERS: usize = 2;
-/// Initial room for radio messages in one sense sample; grows by powers of two.
+/// The least room for radio messages one sense sample starts with.
 pub const SENSE_INITIAL_SLICE: usize = 64;
 /// Free mode: an inbox sample holds one step's deliveries, so it starts smaller (its
 /// buffer is deeper, see [`sense_buffer`]).
 pub const FREE_SENSE_INITIAL_SLICE: usize = 16;
 
-/// The initial room for radio messages in one sense sample of a run.
+/// The room for radio messages in one sense sample the world's publisher starts with.
+/// Lockstep and realtime: two copies from every other robot (a sender's copies in one
+/// tick period: one, or two when drift, jitter or the radio's jitter bunch them). The
+/// segment is static and sized for this worst case because a page of it that is never
+/// written costs no memory (shared-memory pages are created on first write) and a
+/// lockstep agent has one sample outstanding. Free mode: [`FREE_SENSE_INITIAL_SLICE`],
+/// because an inbox holds a tick period of samples at once and each one would touch a
+/// page of its own. A sample that needs more makes the world replace the publisher by
+/// one with twice the room (the world's `sense_port`).
 pub fn sense_initial_slice(cfg: &Config) -> usize {
     if cfg.clock.mode == ClockMode::Free {
         FREE_SENSE_INITIAL_SLICE
     } else {
-        SENSE_INITIAL_SLICE
+        (2 * (cfg.agents as usize).saturating_sub(1)).max(SENSE_INITIAL_SLICE)
     }
 }
+
+/// The environment variable that overrides [`sense_initial_slice`], for experiments and
+/// for the tests of the publisher's replacement; a run's files do not depend on it.
+pub const SENSE_SLICE_VAR: &str = "SWARM_SENSE_SLICE";
+
+/// The override of the initial room of a sense sample, if `SWARM_SENSE_SLICE` is set: a
+/// whole number of radio messages, at least 1.
+pub fn sense_slice_override() -> Result<Option<usize>, String> {
+    let Ok(v) = std::env::var(SENSE_SLICE_VAR) else {
+        return Ok(None);
+    };
+    match v.trim().parse::<usize>() {
+        Ok(n) if n > 0 => Ok(Some(n)),
+        _ => Err(format!(
+            "{SENSE_SLICE_VAR} must be a whole number of radio messages of at least 1, not {v:?}"
+        )),
+    }
+}
+
 /// Notifiers on the shared answered event: every agent, plus headroom for restarts.
 pub fn answered_notifiers(agents: usize) -> usize {
     agents + agents / 4 + 8

@@ -119,6 +119,9 @@ fn config(args: &RunArgs) -> Result<(Config, AgentCmds)> {
         engine::check_in_process(&cfg)
             .map_err(|e| SwarmError::BadInput(format!("{e}; drop --in-process")))?;
     }
+    if !args.in_process {
+        swarm_ipc::limits::sense_slice_override().map_err(SwarmError::BadInput)?;
+    }
     // Pre-flight: an impossible start is bad input, found before any file is written.
     swarm_world::initial_state(&cfg)?;
     Ok((cfg, cmds))

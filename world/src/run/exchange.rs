@@ -70,7 +70,7 @@ fn spin() -> Duration {
 const REJECTIONS_LOGGED_PER_AGENT: u32 = 20;
 
 impl IpcExchange {
-    fn rejoin_request(&self, world: &World, id: u32) {
+    fn rejoin_request(&mut self, world: &World, id: u32) {
         let h = SenseHeader {
             version: PROTOCOL_VERSION,
             agent: id,

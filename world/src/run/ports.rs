@@ -4,10 +4,10 @@
 //! dead agent nodes.
 //! Not for: what travels through them (see `exchange`).
 
+use super::sense_port::SensePort;
 use crate::sim::step::World;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
-use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use swarm_ipc::{self as run_ipc, err, limits, Side};
@@ -16,7 +16,6 @@ use swarm_model::protocol::{
     Command, Fix, RadioMsg, SenseHeader, PROTOCOL_VERSION, SENSE_FLAG_SHUTDOWN,
 };
 
-type SensePub = Publisher<ipc::Service, [RadioMsg], SenseHeader>;
 type CommandSub = Subscriber<ipc::Service, Command, ()>;
 type FixEntry = iceoryx2::port::writer::EntryHandleMut<ipc::Service, u32, Fix>;
 
@@ -57,7 +56,7 @@ impl FixWriter {
 
 /// The world's end of every service.
 pub(super) struct Ports {
-    pub(super) sense: Vec<SensePub>,
+    pub(super) sense: Vec<SensePort>,
     pub(super) command: Vec<CommandSub>,
     pub(super) wake: Vec<Notifier<ipc::Service>>,
     pub(super) answered: Listener<ipc::Service>,
@@ -80,14 +79,10 @@ impl Ports {
             fixes: None,
         };
         let buffer = limits::sense_buffer(cfg);
+        let room = limits::sense_initial_slice(cfg);
         for i in 0..n as u32 {
-            let sense = run_ipc::sense_service(node, i, buffer, Side::World)?
-                .publisher_builder()
-                .initial_max_slice_len(limits::sense_initial_slice(cfg))
-                .allocation_strategy(AllocationStrategy::PowerOfTwo)
-                .backpressure_strategy(BackpressureStrategy::DiscardData)
-                .create()
-                .map_err(err("cannot create a sense publisher"))?;
+            let sense =
+                SensePort::create(run_ipc::sense_service(node, i, buffer, Side::World)?, room)?;
             let command = run_ipc::command_service(node, i, Side::World)?
                 .subscriber_builder()
                 .buffer_size(limits::COMMAND_BUFFER)
@@ -110,25 +105,24 @@ impl Ports {
     /// Publishes a sense sample to agent `id` without waking it (free mode's inbox).
     /// Returns whether it reached a subscriber.
     pub(super) fn publish(
-        &self,
+        &mut self,
         id: u32,
         h: &SenseHeader,
         msgs: &[RadioMsg],
     ) -> Result<bool, String> {
-        let mut sample = self.sense[id as usize]
-            .loan_slice_uninit(msgs.len())
-            .map_err(err("cannot loan a sense sample"))?;
-        *sample.user_header_mut() = *h;
-        let sample = sample.write_from_fn(|k| msgs[k]);
-        let delivered = sample.send().map_err(err("cannot send a sense sample"))?;
-        Ok(delivered > 0)
+        self.sense[id as usize].publish(id, h, msgs)
     }
 
     /// Publishes a sense sample to agent `id` and wakes it.
     /// Returns whether the sample reached a subscriber and the wake-up a listener:
     /// iceoryx2 reports a connection it could not establish (for instance when file
     /// descriptors ran out) only as zero deliveries.
-    pub(super) fn send(&self, id: u32, h: &SenseHeader, msgs: &[RadioMsg]) -> Result<bool, String> {
+    pub(super) fn send(
+        &mut self,
+        id: u32,
+        h: &SenseHeader,
+        msgs: &[RadioMsg],
+    ) -> Result<bool, String> {
         let delivered = self.publish(id, h, msgs)?;
         let woken = self.wake[id as usize]
             .notify()
@@ -137,7 +131,7 @@ impl Ports {
     }
 
     /// Tells every agent the run is over (in free mode on its fix too).
-    pub(super) fn shutdown_all(&self, world: &World) {
+    pub(super) fn shutdown_all(&mut self, world: &World) {
         for i in 0..self.sense.len() as u32 {
             if let Some(f) = &self.fixes {
                 f.write(

@@ -605,3 +605,83 @@ fn agents_exit_by_themselves_when_world_and_supervisor_die_together() {
     assert!(out.status.success());
     assert!(leftovers_of(pid).is_empty(), "{:?}", leftovers_of(pid));
 }
+
+/// A sense sample larger than the room of its static segment makes the world replace
+/// the publisher by a larger one; the agent reads on from the new one and nothing
+/// changes: forced from the first sample (`SWARM_SENSE_SLICE=1`), the lockstep run is
+/// still bit-identical to in-process, and a free-mode run, whose inboxes hold several
+/// unread samples when the publisher goes, completes with every tick answered.
+#[test]
+fn a_sample_larger_than_its_segment_replaces_the_publisher_and_changes_nothing() {
+    let _g = serial();
+    let tmp = scratch();
+    let t = tmp.path();
+    let common = ["--agents", "10", "--duration", "20"];
+    let mut a: Vec<&str> = vec!["run", "-q", "--out", "small"];
+    a.extend_from_slice(EVERYTHING_ON);
+    a.extend_from_slice(&common);
+    let out = swarm_cmd(t, &a)
+        .env("SWARM_SENSE_SLICE", "1")
+        .env("SWARM_LOG", "debug")
+        .output()
+        .expect("spawn swarm");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let log = String::from_utf8_lossy(&out.stderr);
+    let replaced = log.matches("sense publisher replaced").count();
+    assert!(
+        replaced >= 10,
+        "every agent's publisher should have been replaced at least once, {replaced} lines:\n{log}"
+    );
+    let mut b: Vec<&str> = vec!["run", "-q", "--in-process", "--out", "ref"];
+    b.extend_from_slice(EVERYTHING_ON);
+    b.extend_from_slice(&common);
+    run_ok(t, &b);
+    for f in ["trajectory.csv", "metrics.csv"] {
+        assert!(
+            read(&t.join("small"), f) == read(&t.join("ref"), f),
+            "{f}: the run whose publishers were replaced differs from in-process"
+        );
+    }
+
+    let out = swarm_cmd(
+        t,
+        &[
+            "run",
+            "-q",
+            "--mode",
+            "free",
+            "--agents",
+            "10",
+            "--duration",
+            "10",
+            "--out",
+            "free",
+        ],
+    )
+    .env("SWARM_SENSE_SLICE", "1")
+    .env("SWARM_LOG", "debug")
+    .output()
+    .expect("spawn swarm");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("sense publisher replaced"));
+    let s = summary(&t.join("free"));
+    assert_eq!(s["status"], "completed");
+    assert!(s["messages"]["delivered"].as_u64().unwrap() > 0);
+    assert_eq!(s["rejected_commands"], 0);
+
+    let out = swarm_cmd(t, &["run", "-q", "--agents", "3", "--out", "bad"])
+        .env("SWARM_SENSE_SLICE", "lots")
+        .output()
+        .expect("spawn swarm");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("SWARM_SENSE_SLICE must be"));
+    assert!(!t.join("bad").exists(), "bad input writes nothing");
+}
