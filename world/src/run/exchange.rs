@@ -342,6 +342,12 @@ impl Exchange for IpcExchange {
                 self.pacing.max_lag_s = self.pacing.max_lag_s.max(lag.max(0.0));
                 if lag > per_step {
                     self.pacing.behind_steps += 1;
+                    swarm_ipc::debug!(
+                        "step {} (t = {:.3} s) began {:.1} ms late",
+                        world.step(),
+                        world.time(),
+                        lag * 1e3
+                    );
                 }
                 self.collect(world, end, false);
                 if self.last_stall_scan.elapsed() >= Duration::from_millis(100) {

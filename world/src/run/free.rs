@@ -92,6 +92,12 @@ impl IpcExchange {
         self.pacing.max_lag_s = self.pacing.max_lag_s.max(lag_ns * 1e-9);
         if lag_ns > per_step_ns {
             self.pacing.behind_steps += 1;
+            swarm_ipc::debug!(
+                "step {} (t = {:.3} s) began {:.1} ms late",
+                world.step(),
+                t,
+                lag_ns * 1e-6
+            );
         }
         self.poll_control(world);
         // Every robot's fix, and the copies delivered to each since the last step.

@@ -130,6 +130,17 @@ impl Ports {
         Ok(delivered && woken > 0)
     }
 
+    /// Connects every sense publisher to its agent's subscriber before the clock starts
+    /// (see `SensePort::connect`); an agent that cannot be reached is found by the
+    /// first send, as before.
+    pub(super) fn connect_all(&self) {
+        for (i, s) in self.sense.iter().enumerate() {
+            if let Err(e) = s.connect() {
+                swarm_ipc::debug!("agent {i}: {e}");
+            }
+        }
+    }
+
     /// Tells every agent the run is over (in free mode on its fix too).
     pub(super) fn shutdown_all(&mut self, world: &World) {
         for i in 0..self.sense.len() as u32 {

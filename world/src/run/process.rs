@@ -227,6 +227,12 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         "every agent said hello after {:.3} s; stepping",
         started.elapsed().as_secs_f64()
     );
+    let connecting = Instant::now();
+    ex.ports.connect_all();
+    swarm_ipc::debug!(
+        "connected the sense publishers in {:.3} s",
+        connecting.elapsed().as_secs_f64()
+    );
 
     let recorder = Recorder::start_with(&args.run_dir, &cfg, args.write_resume, resume.as_ref())
         .map_err(|e| e.to_string())?;

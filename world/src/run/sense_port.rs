@@ -13,6 +13,7 @@
 //! Not for: what a sample holds (see `exchange` and `free`), the other ports (`ports`).
 
 use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 use swarm_ipc::{err, limits, SenseService};
 use swarm_model::protocol::{RadioMsg, SenseHeader};
@@ -61,6 +62,18 @@ impl SensePort {
         let sample = sample.write_from_fn(|k| msgs[k]);
         let delivered = sample.send().map_err(err("cannot send a sense sample"))?;
         Ok(delivered > 0)
+    }
+
+    /// Connects the publisher to the subscribers there are now (the agent's), which it
+    /// would otherwise do in its first send: mapping their queues is the slow part of a
+    /// first send, and the world does it before its clock starts.
+    pub(super) fn connect(&self) -> Result<(), String> {
+        match &self.publisher {
+            Some(p) => p
+                .update_connections()
+                .map_err(err("cannot connect a sense publisher to its agent")),
+            None => Ok(()),
+        }
     }
 
     /// Replaces the publisher by one with room for at least `needed` messages (twice
