@@ -586,14 +586,25 @@ impl Config {
     /// The first world step at or after simulated time `t` (never before `after + 1` if
     /// given): ticks fall on the step grid (docs/DESIGN.md §4).
     pub fn step_at_or_after(&self, t: f64) -> u64 {
-        let k = (t / self.clock.dt - 1e-9).ceil();
-        if k <= 0.0 {
-            0
-        } else if k >= u64::MAX as f64 {
-            u64::MAX
+        ceil_u64(t / self.clock.dt - 1e-9)
+    }
+}
+
+/// `x.ceil() as u64`, bit for bit (0 for NaN and `x <= 0`, `u64::MAX` from 2^64 up),
+/// without the call to libm's `ceil` that the baseline x86-64 target makes: the radio
+/// and the world take it once per radio copy.
+#[inline]
+pub fn ceil_u64(x: f64) -> u64 {
+    // Below 2^52 a double may have a fraction; from 2^52 up every double is whole.
+    if x > 0.0 && x < 4_503_599_627_370_496.0 {
+        let t = x as u64;
+        if (t as f64) < x {
+            t + 1
         } else {
-            k as u64
+            t
         }
+    } else {
+        x as u64
     }
 }
 

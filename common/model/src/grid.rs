@@ -19,8 +19,12 @@ pub type Key = [i64; 3];
 pub struct SpatialGrid {
     cell: f64,
     dims: usize,
-    /// (cell key as (z, y, x), point index), sorted.
-    entries: Vec<(Key, u32)>,
+    /// Cell keys `(z, y, x)` of the points, sorted (ties by point index).
+    keys: Vec<Key>,
+    /// `members[k]`: the point whose key is `keys[k]`.
+    members: Vec<u32>,
+    /// `rebuild`'s scratch: (key, point index) pairs to sort.
+    sorting: Vec<(Key, u32)>,
 }
 
 impl SpatialGrid {
@@ -48,8 +52,8 @@ impl SpatialGrid {
         assert!(cell > 0.0 && cell.is_finite(), "grid cell must be positive");
         self.cell = cell;
         self.dims = dims;
-        self.entries.clear();
-        self.entries.extend(points.iter().enumerate().map(|(i, p)| {
+        self.sorting.clear();
+        self.sorting.extend(points.iter().enumerate().map(|(i, p)| {
             let f = |x: f64| (x / cell).floor() as i64;
             let k = if dims == 3 {
                 [f(p.z), f(p.y), f(p.x)]
@@ -58,17 +62,21 @@ impl SpatialGrid {
             };
             (k, i as u32)
         }));
-        self.entries.sort_unstable();
+        self.sorting.sort_unstable();
+        self.keys.clear();
+        self.keys.extend(self.sorting.iter().map(|e| e.0));
+        self.members.clear();
+        self.members.extend(self.sorting.iter().map(|e| e.1));
     }
 
     /// The occupied cells in key order: each cell's key and the range of its points in
     /// [`member`](Self::member) order.
     pub fn occupied_cells(&self) -> Vec<(Key, std::ops::Range<usize>)> {
         let mut cells: Vec<(Key, std::ops::Range<usize>)> = Vec::new();
-        for (k, e) in self.entries.iter().enumerate() {
+        for (k, &e) in self.keys.iter().enumerate() {
             match cells.last_mut() {
-                Some((key, r)) if *key == e.0 => r.end = k + 1,
-                _ => cells.push((e.0, k..k + 1)),
+                Some((key, r)) if *key == e => r.end = k + 1,
+                _ => cells.push((e, k..k + 1)),
             }
         }
         cells
@@ -77,22 +85,22 @@ impl SpatialGrid {
     /// The index of the `k`-th point in cell order (the points of a cell of
     /// [`occupied_cells`](Self::occupied_cells) are its range of `k`).
     pub fn member(&self, k: usize) -> usize {
-        self.entries[k].1 as usize
+        self.members[k] as usize
     }
 
-    /// Calls `f(j)` for every point in the cells within `reach` cells of `c`.
+    /// Calls `f(j)` for every point in the cells within `reach` cells of `c`, in key
+    /// order: per row of cells, a binary search finds its first point and a doubling
+    /// search its end, and its points are then visited without comparing keys.
     fn for_each_in_block(&self, c: Key, reach: i64, mut f: impl FnMut(usize)) {
         let zr = if self.dims == 3 { reach } else { 0 };
         for z in c[0] - zr..=c[0] + zr {
             for y in c[1] - reach..=c[1] + reach {
                 let lo = [z, y, c[2] - reach];
                 let hi = [z, y, c[2] + reach];
-                let start = self.entries.partition_point(|e| e.0 < lo);
-                for e in &self.entries[start..] {
-                    if e.0 > hi {
-                        break;
-                    }
-                    f(e.1 as usize);
+                let start = self.keys.partition_point(|k| *k < lo);
+                let end = start + count_at_or_below(&self.keys[start..], &hi);
+                for &j in &self.members[start..end] {
+                    f(j as usize);
                 }
             }
         }
@@ -111,7 +119,7 @@ impl SpatialGrid {
         slack: f64,
         mut f: impl FnMut(usize, f64),
     ) {
-        if self.entries.is_empty() || radius.is_nan() || radius < 0.0 {
+        if self.keys.is_empty() || radius.is_nan() || radius < 0.0 {
             return;
         }
         let reach = (((radius + slack) / self.cell).ceil() as i64).max(1);
@@ -154,6 +162,19 @@ impl SpatialGrid {
         }
         Some(best.sqrt())
     }
+}
+
+/// How many of the sorted `keys` are at or below `hi`: doubling steps from the front,
+/// then a binary search between the last two, so a short answer costs a few comparisons
+/// however many keys follow it.
+fn count_at_or_below(keys: &[Key], hi: &Key) -> usize {
+    let mut n = 1;
+    while n <= keys.len() && keys[n - 1] <= *hi {
+        n *= 2;
+    }
+    // keys[..n / 2] are at or below `hi`; keys[n - 1], if it exists, is above.
+    let lo = n / 2;
+    lo + keys[lo..n.min(keys.len())].partition_point(|k| k <= hi)
 }
 
 /// The largest distance any point moved between two index-aligned position sets.
@@ -202,6 +223,21 @@ mod tests {
                 g.for_each_within(&pts, p, 15.0, 0.0, |j, _| got.push(j));
                 got.sort();
                 assert_eq!(got, brute_within(&pts, p, 15.0));
+            }
+        }
+    }
+
+    #[test]
+    fn count_at_or_below_equals_a_linear_count() {
+        let keys: Vec<Key> = (0..40).map(|i| [0, i / 7, i % 7]).collect();
+        for n in 0..=keys.len() {
+            let ks = &keys[..n];
+            for y in -1..8 {
+                for x in -1..8 {
+                    let hi = [0, y, x];
+                    let linear = ks.iter().take_while(|k| **k <= hi).count();
+                    assert_eq!(count_at_or_below(ks, &hi), linear, "{n} keys, hi {hi:?}");
+                }
             }
         }
     }

@@ -8,7 +8,7 @@
 //! Not for: what an agent does with a message (see `swarm_agent::neighbours`).
 
 use rand::RngExt;
-use swarm_model::config::Config;
+use swarm_model::config::{ceil_u64, Config};
 use swarm_model::grid::{max_displacement, SpatialGrid};
 use swarm_model::protocol::RadioMsg;
 use swarm_model::rng::{stream, SimRng, Stream};
@@ -111,8 +111,7 @@ impl RadioMedium {
     /// that is `step` itself: the copy reaches every tick served after the send.
     fn delivery_step(&self, step: u64, now: f64, extra: f64) -> u64 {
         let t = now + self.p.delay + extra;
-        let k = (t / self.p.dt - 1e-9).ceil().max(0.0) as u64;
-        k.max(step)
+        ceil_u64(t / self.p.dt - 1e-9).max(step)
     }
 
     /// Sends `msg` from `sender` at world step `step` (time `now`); `positions` are the
@@ -160,47 +159,73 @@ impl RadioMedium {
         if self.p.loss > 0.0 || self.p.jitter > 0.0 {
             self.found.sort_unstable();
         }
-        self.recipients.clear();
-        for &j in &self.found {
-            self.stats.sent += 1;
-            if self.p.loss > 0.0 && self.rng.random::<f64>() < self.p.loss {
-                self.stats.lost += 1;
-                continue;
-            }
-            let extra = if self.p.jitter > 0.0 {
-                self.rng.random::<f64>() * self.p.jitter
-            } else {
-                0.0
-            };
-            self.recipients
-                .push((self.delivery_step(step, now, extra), j));
-        }
-        // Group copies by delivery step (one group, in `found` order, when there is no
-        // jitter: every copy then has the same delivery step).
+        self.stats.sent += self.found.len() as u64;
         if self.p.jitter > 0.0 {
+            self.recipients.clear();
+            for &j in &self.found {
+                if self.p.loss > 0.0 && self.rng.random::<f64>() < self.p.loss {
+                    self.stats.lost += 1;
+                    continue;
+                }
+                let extra = self.rng.random::<f64>() * self.p.jitter;
+                self.recipients
+                    .push((self.delivery_step(step, now, extra), j));
+            }
+            // Group copies by delivery step.
             self.recipients.sort_unstable();
-        }
-        let len = self.wheel.len() as u64;
-        let mut i = 0;
-        while i < self.recipients.len() {
-            let k = self.recipients[i].0;
-            let mut group = self.spare.pop().unwrap_or_default();
-            group.clear();
-            while i < self.recipients.len() && self.recipients[i].0 == k {
-                group.push(self.recipients[i].1);
-                i += 1;
+            let mut i = 0;
+            while i < self.recipients.len() {
+                let k = self.recipients[i].0;
+                let mut group = self.spare_group(self.recipients.len() - i);
+                while i < self.recipients.len() && self.recipients[i].0 == k {
+                    group.push(self.recipients[i].1);
+                    i += 1;
+                }
+                self.send(k, now, msg, group);
             }
-            let d = Delivery {
-                msg,
-                recipients: group,
-            };
-            if self.delivered_through.is_some_and(|done| k <= done) {
-                // This step's deliveries are already out (zero delay): arrive now.
-                self.hand_out(&d, now);
-                self.spare.push(d.recipients);
+        } else {
+            // One delivery step for every copy: one group, in `found` order.
+            let mut group = self.spare_group(self.found.len());
+            if self.p.loss > 0.0 {
+                for &j in &self.found {
+                    if self.rng.random::<f64>() < self.p.loss {
+                        self.stats.lost += 1;
+                    } else {
+                        group.push(j);
+                    }
+                }
             } else {
-                self.wheel[(k % len) as usize].push(d);
+                group.extend_from_slice(&self.found);
             }
+            if !group.is_empty() {
+                self.send(self.delivery_step(step, now, 0.0), now, msg, group);
+            } else {
+                self.spare.push(group);
+            }
+        }
+    }
+
+    /// An empty recipient list with room for `n`, recycled from delivered copies.
+    fn spare_group(&mut self, n: usize) -> Vec<u32> {
+        let mut group = self.spare.pop().unwrap_or_default();
+        group.clear();
+        group.reserve(n);
+        group
+    }
+
+    /// Puts `msg` on its way to `group`, due at step `k`: into the wheel, or straight
+    /// into the inboxes if step `k`'s deliveries are already out (zero delay).
+    fn send(&mut self, k: u64, now: f64, msg: RadioMsg, group: Vec<u32>) {
+        let d = Delivery {
+            msg,
+            recipients: group,
+        };
+        if self.delivered_through.is_some_and(|done| k <= done) {
+            self.hand_out(&d, now);
+            self.spare.push(d.recipients);
+        } else {
+            let len = self.wheel.len() as u64;
+            self.wheel[(k % len) as usize].push(d);
         }
     }
 
@@ -232,10 +257,13 @@ impl RadioMedium {
     }
 
     /// Hands agent `id` everything delivered since its last tick: `buf` is cleared and
-    /// swapped with the inbox, so no message is copied twice.
+    /// filled with a copy of the inbox, which is emptied. Copying (not swapping the two)
+    /// keeps each inbox's capacity with its agent, so a warm inbox never reallocates.
     pub fn take_inbox(&mut self, id: u32, buf: &mut Vec<RadioMsg>) {
+        let inbox = &mut self.inbox[id as usize];
         buf.clear();
-        std::mem::swap(&mut self.inbox[id as usize], buf);
+        buf.extend_from_slice(inbox);
+        inbox.clear();
     }
 
     /// A recipient that is down neither queues nor receives messages (its inbox would

@@ -782,3 +782,41 @@ fn the_2018_model_defaults_to_its_optimised_values_and_names_a_bad_value() {
         "{e}"
     );
 }
+
+#[test]
+fn ceil_u64_rounds_up_like_ceil_then_cast() {
+    // Hand-worked: fractions round up, whole numbers stay, nothing below zero.
+    assert_eq!(ceil_u64(0.0), 0);
+    assert_eq!(ceil_u64(-0.0), 0);
+    assert_eq!(ceil_u64(1e-300), 1);
+    assert_eq!(ceil_u64(0.5), 1);
+    assert_eq!(ceil_u64(1.0), 1);
+    assert_eq!(ceil_u64(1.000_000_000_000_000_2), 2);
+    assert_eq!(ceil_u64(99.999_999_999), 100);
+    assert_eq!(ceil_u64(-0.5), 0);
+    assert_eq!(ceil_u64(-7.0), 0);
+    assert_eq!(ceil_u64(f64::NAN), 0);
+    assert_eq!(ceil_u64(f64::INFINITY), u64::MAX);
+    assert_eq!(ceil_u64(f64::NEG_INFINITY), 0);
+    assert_eq!(ceil_u64(1e30), u64::MAX);
+    // Either side of 2^52, where doubles stop having fractions.
+    let two52 = 4_503_599_627_370_496.0f64;
+    assert_eq!(ceil_u64(two52 - 0.5), 1 << 52);
+    assert_eq!(ceil_u64(two52), 1 << 52);
+    assert_eq!(ceil_u64(two52 + 2.0), (1 << 52) + 2);
+    // And equal to `ceil() as u64` over many magnitudes and their neighbours.
+    let mut x = 1e-12f64;
+    while x < 1e22 {
+        for y in [
+            x,
+            -x,
+            f64::from_bits(x.to_bits() + 1),
+            f64::from_bits(x.to_bits() - 1),
+        ] {
+            assert_eq!(ceil_u64(y), y.ceil() as u64, "{y:e}");
+            let k = y / 0.01 - 1e-9;
+            assert_eq!(ceil_u64(k), k.ceil() as u64, "{k:e}");
+        }
+        x *= 1.37;
+    }
+}
