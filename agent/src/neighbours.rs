@@ -26,11 +26,39 @@ pub struct Neighbour {
 #[derive(Debug, Clone, Default)]
 pub struct NeighbourTable {
     entries: Vec<Neighbour>,
-    /// `merge`'s scratch: (sender << 32 | index) of the valid incoming copies.
+    /// `merge`'s scratch: whether `entries[i]` was set by the copies being merged.
+    updated: Vec<bool>,
+    /// `merge`'s scratch: (sender << 32 | index) of the valid copies from senders not
+    /// held yet.
     keys: Vec<u64>,
     merged: Vec<Neighbour>,
     /// Messages dropped as malformed (non-finite fields, own id).
     pub rejected: u64,
+}
+
+/// Whether a copy sent at `new` replaces the one sent at `held`. Against a message held
+/// from before, only a later send time does. Among one batch's copies of a sender the
+/// latest sent wins, of equal send times the earliest delivered, and -0.0 before +0.0
+/// (the order `total_cmp` gives): `held_from_batch` says which of the two rules applies.
+fn replaces(new: f64, held: f64, held_from_batch: bool) -> bool {
+    new > held || (held_from_batch && new == held && new.total_cmp(&held).is_lt())
+}
+
+/// Whether every number of `m` is finite.
+fn is_finite(m: &RadioMsg) -> bool {
+    m.sent_at.is_finite()
+        && m.arrived_at.is_finite()
+        && m.pos.iter().chain(m.vel.iter()).all(|x| x.is_finite())
+}
+
+fn neighbour_of(m: &RadioMsg) -> Neighbour {
+    Neighbour {
+        id: m.sender,
+        pos: v3(m.pos),
+        vel: v3(m.vel),
+        sent_at: m.sent_at,
+        arrived_at: m.arrived_at,
+    }
 }
 
 impl NeighbourTable {
@@ -42,25 +70,36 @@ impl NeighbourTable {
     /// later (with jitter an older message may arrive after a newer one). Messages with
     /// non-finite fields or from `own_id` are dropped and counted.
     ///
-    /// The messages are sorted by sender and merged with the sorted table in one pass.
+    /// A copy from a sender already held updates its entry in place (found by a binary
+    /// search); copies from new senders are sorted by sender and merged into the table in
+    /// one pass. Either way the result is that of taking, per sender, the copy that
+    /// [`replaces`] all others of the batch, then keeping it if it replaces the held one.
     pub fn merge(&mut self, own_id: u32, msgs: &[RadioMsg]) {
-        // Sort compact keys, not the copies: (sender, index in `msgs`), one u64 each.
+        self.updated.clear();
+        self.updated.resize(self.entries.len(), false);
         self.keys.clear();
         for (k, m) in msgs.iter().enumerate() {
-            let finite = m.sent_at.is_finite()
-                && m.arrived_at.is_finite()
-                && m.pos.iter().chain(m.vel.iter()).all(|x| x.is_finite());
-            if !finite || m.sender == own_id {
+            if !is_finite(m) || m.sender == own_id {
                 self.rejected += 1;
                 continue;
             }
-            self.keys.push((u64::from(m.sender) << 32) | k as u64);
+            match self.entries.binary_search_by_key(&m.sender, |e| e.id) {
+                Ok(i) => {
+                    if replaces(m.sent_at, self.entries[i].sent_at, self.updated[i]) {
+                        self.entries[i] = neighbour_of(m);
+                        self.updated[i] = true;
+                    }
+                }
+                Err(_) => self.keys.push((u64::from(m.sender) << 32) | k as u64),
+            }
         }
         if self.keys.is_empty() {
             return;
         }
+        // New senders: sort compact keys, not the copies: (sender, index in `msgs`).
         self.keys.sort_unstable();
         self.merged.clear();
+        self.merged.reserve(self.entries.len() + self.keys.len());
         let (old, keys) = (&self.entries, &self.keys);
         let (mut i, mut j) = (0, 0);
         while i < old.len() || j < keys.len() {
@@ -71,34 +110,17 @@ impl NeighbourTable {
                 continue;
             }
             let id = id.expect("checked above");
-            // Of this sender's copies, in delivery order: the latest sent; of equal send
-            // times the earliest delivered (and -0.0 before +0.0, as a sort by
-            // `total_cmp` would put it).
+            // Of this sender's copies, in delivery order, the one that replaces the rest.
             let mut best = &msgs[(keys[j] & 0xFFFF_FFFF) as usize];
             j += 1;
             while j < keys.len() && (keys[j] >> 32) as u32 == id {
                 let m = &msgs[(keys[j] & 0xFFFF_FFFF) as usize];
-                if m.sent_at > best.sent_at
-                    || (m.sent_at == best.sent_at && m.sent_at.total_cmp(&best.sent_at).is_lt())
-                {
+                if replaces(m.sent_at, best.sent_at, true) {
                     best = m;
                 }
                 j += 1;
             }
-            let mut best = Neighbour {
-                id,
-                pos: v3(best.pos),
-                vel: v3(best.vel),
-                sent_at: best.sent_at,
-                arrived_at: best.arrived_at,
-            };
-            if i < old.len() && old[i].id == id {
-                if best.sent_at <= old[i].sent_at {
-                    best = old[i];
-                }
-                i += 1;
-            }
-            self.merged.push(best);
+            self.merged.push(neighbour_of(best));
         }
         std::mem::swap(&mut self.entries, &mut self.merged);
     }
@@ -206,7 +228,7 @@ mod tests {
     }
 
     /// The merge as first written (a stable sort of whole copies by sender and send
-    /// time, then the latest of each sender): the reference the compact-key merge must
+    /// time, then the latest of each sender): the reference the merge must
     /// equal in every field, on every input.
     fn reference_merge(entries: &[Neighbour], own_id: u32, msgs: &[RadioMsg]) -> Vec<Neighbour> {
         let mut new: Vec<Neighbour> = msgs
