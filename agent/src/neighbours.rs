@@ -44,11 +44,14 @@ fn replaces(new: f64, held: f64, held_from_batch: bool) -> bool {
     new > held || (held_from_batch && new == held && new.total_cmp(&held).is_lt())
 }
 
-/// Whether every number of `m` is finite.
+/// Whether every number of `m` is finite: `0 · x` is ±0 for a finite `x` and NaN for an
+/// infinite or NaN one, and a sum of such terms is zero only if every term is.
 fn is_finite(m: &RadioMsg) -> bool {
-    m.sent_at.is_finite()
-        && m.arrived_at.is_finite()
-        && m.pos.iter().chain(m.vel.iter()).all(|x| x.is_finite())
+    let [a, b, c] = m.pos;
+    let [d, e, f] = m.vel;
+    let zero = |x: f64| 0.0 * x;
+    zero(m.sent_at) + zero(m.arrived_at) + zero(a) + zero(b) + zero(c) + zero(d) + zero(e) + zero(f)
+        == 0.0
 }
 
 fn neighbour_of(m: &RadioMsg) -> Neighbour {
@@ -215,6 +218,28 @@ mod tests {
         t.merge(7, &[msg(7, 1.0, 2.0, 0.0), bad]);
         assert!(t.is_empty());
         assert_eq!(t.rejected, 2);
+    }
+
+    #[test]
+    fn is_finite_finds_any_non_finite_number() {
+        let ok = msg(1, 0.5, -0.0, -3.0);
+        assert!(is_finite(&ok));
+        assert!(is_finite(&RadioMsg {
+            pos: [f64::MAX, -f64::MAX, f64::MIN_POSITIVE],
+            ..ok
+        }));
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for field in 0..8 {
+                let mut m = ok;
+                match field {
+                    0 => m.sent_at = bad,
+                    1 => m.arrived_at = bad,
+                    2..=4 => m.pos[field - 2] = bad,
+                    _ => m.vel[field - 5] = bad,
+                }
+                assert!(!is_finite(&m), "{bad} in field {field}");
+            }
+        }
     }
 
     #[test]

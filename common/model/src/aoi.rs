@@ -41,6 +41,7 @@ pub struct AgeStats {
 
 impl AgeHistogram {
     /// Counts one age of `steps` world steps.
+    #[inline]
     pub fn add(&mut self, steps: u64) {
         if (steps as usize) < AGE_BINS {
             let k = steps as usize;
