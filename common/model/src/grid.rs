@@ -3,7 +3,9 @@
 //!
 //! Used by the radio medium (who is within `r_c`), the collision tracker and the
 //! nearest-neighbour order parameters. Cells are keyed `(z, y, x)` and sorted, so the
-//! cells `x-k ..= x+k` of one row are contiguous and one binary search finds them;
+//! cells `x-k ..= x+k` of one row are contiguous: a binary search finds where they start
+//! and a doubling search where they end, and their points are visited without comparing
+//! keys;
 //! space is unbounded and no cell is visited twice. A grid may be queried with other
 //! positions than it was built over (see [`SpatialGrid::for_each_within`]'s `slack`),
 //! which lets callers rebuild only when points have moved far (a Verlet skin).
