@@ -13,7 +13,7 @@
 //! Not for: the rules of taking commands (see `sim::step::free`) or the agents' timers.
 
 use super::exchange::IpcExchange;
-use super::free_state::{FreeRun, STALL_SCAN, START_LEAD};
+use super::free_state::{start_lead, FreeRun, STALL_SCAN};
 use crate::sim::step::{SlotState, World};
 use std::time::Instant;
 use swarm_ipc::signals;
@@ -55,7 +55,7 @@ impl IpcExchange {
             self.latency_window.add(us);
         }
         self.free_run().taken = taken;
-        // Pace: sleep until this step's wall instant. The first step falls START_LEAD
+        // Pace: sleep until this step's wall instant. The first step falls `start_lead`
         // from now, and its fixes (with the epoch) go out at once, so that every agent
         // waiting for the epoch has it before its first tick.
         let t = world.time();
@@ -64,7 +64,7 @@ impl IpcExchange {
             Some(e) => e,
             None => {
                 let e = Epoch {
-                    ns: monotonic_ns() + START_LEAD.as_nanos() as u64,
+                    ns: monotonic_ns() + start_lead(world.agents() as u32).as_nanos() as u64,
                     t,
                     speed,
                 };

@@ -12,8 +12,12 @@ use swarm_model::protocol::RadioMsg;
 use swarm_rundir::{FreeTiming, Latency};
 
 /// How far ahead of now the world puts its first step, so that agents woken to read the
-/// epoch have it before their first tick.
-pub(super) const START_LEAD: Duration = Duration::from_millis(50);
+/// epoch have it before their first tick: 50 ms, and 100 µs more per agent, because
+/// the N agents woken at once compete with the world for the cores while it notifies
+/// them (at N = 1 000 the first step began 18 ms late with 50 ms alone).
+pub(super) fn start_lead(agents: u32) -> Duration {
+    Duration::from_millis(50) + Duration::from_micros(100) * agents
+}
 
 /// How often the world looks for agents that fell silent.
 pub(super) const STALL_SCAN: Duration = Duration::from_millis(100);
