@@ -606,6 +606,19 @@ fn agents_exit_by_themselves_when_world_and_supervisor_die_together() {
     assert!(leftovers_of(pid).is_empty(), "{:?}", leftovers_of(pid));
 }
 
+/// Runs `swarm args` in `t` with room for one radio message per sense sample and debug
+/// logs; asserts it succeeded and returns how many publishers were replaced.
+fn replacements_with_tiny_room(t: &Path, args: &[&str]) -> usize {
+    let out = swarm_cmd(t, args)
+        .env("SWARM_SENSE_SLICE", "1")
+        .env("SWARM_LOG", "debug")
+        .output()
+        .expect("spawn swarm");
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "swarm {args:?}: {log}");
+    log.matches("sense publisher replaced").count()
+}
+
 /// A sense sample larger than the room of its static segment makes the world replace
 /// the publisher by a larger one; the agent reads on from the new one and nothing
 /// changes: forced from the first sample (`SWARM_SENSE_SLICE=1`), the lockstep run is
@@ -620,21 +633,10 @@ fn a_sample_larger_than_its_segment_replaces_the_publisher_and_changes_nothing()
     let mut a: Vec<&str> = vec!["run", "-q", "--out", "small"];
     a.extend_from_slice(EVERYTHING_ON);
     a.extend_from_slice(&common);
-    let out = swarm_cmd(t, &a)
-        .env("SWARM_SENSE_SLICE", "1")
-        .env("SWARM_LOG", "debug")
-        .output()
-        .expect("spawn swarm");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let log = String::from_utf8_lossy(&out.stderr);
-    let replaced = log.matches("sense publisher replaced").count();
+    let replaced = replacements_with_tiny_room(t, &a);
     assert!(
         replaced >= 10,
-        "every agent's publisher should have been replaced at least once, {replaced} lines:\n{log}"
+        "every agent's publisher should have been replaced at least once: {replaced}"
     );
     let mut b: Vec<&str> = vec!["run", "-q", "--in-process", "--out", "ref"];
     b.extend_from_slice(EVERYTHING_ON);
@@ -647,31 +649,19 @@ fn a_sample_larger_than_its_segment_replaces_the_publisher_and_changes_nothing()
         );
     }
 
-    let out = swarm_cmd(
-        t,
-        &[
-            "run",
-            "-q",
-            "--mode",
-            "free",
-            "--agents",
-            "10",
-            "--duration",
-            "10",
-            "--out",
-            "free",
-        ],
-    )
-    .env("SWARM_SENSE_SLICE", "1")
-    .env("SWARM_LOG", "debug")
-    .output()
-    .expect("spawn swarm");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(String::from_utf8_lossy(&out.stderr).contains("sense publisher replaced"));
+    let free = [
+        "run",
+        "-q",
+        "--mode",
+        "free",
+        "--agents",
+        "10",
+        "--duration",
+        "10",
+        "--out",
+        "free",
+    ];
+    assert!(replacements_with_tiny_room(t, &free) > 0);
     let s = summary(&t.join("free"));
     assert_eq!(s["status"], "completed");
     assert!(s["messages"]["delivered"].as_u64().unwrap() > 0);
