@@ -30,4 +30,5 @@ pub use config_args::ConfigArgs;
 pub use error::{Result, SwarmError};
 pub use launch::engine;
 pub use launch::log_setup;
+pub use launch::role::role_args;
 pub use rundir::Summary;

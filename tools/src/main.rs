@@ -72,6 +72,16 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    // A run starts this executable once per agent: the roles skip building the whole
+    // command-line parser of every subcommand, which cost each agent process about a
+    // tenth of its start-up (docs/PERFORMANCE.md, "Start-up").
+    if let Some((role, args)) = swarm_tools::role_args(std::env::args_os()) {
+        return if role == "world" {
+            world(&args)
+        } else {
+            agent(&args)
+        };
+    }
     let cli = Cli::parse();
     if !matches!(
         cli.command,

@@ -1,6 +1,6 @@
 //! Re-executing this executable in a role (`swarm world`, `swarm agent`, `swarm hog`):
-//! the one way the tools start the processes of a run, and the isolation every child of a
-//! run gets (external agent programs too).
+//! the one way the tools start the processes of a run, the isolation every child of a
+//! run gets (external agent programs too), and recognising a role's command line.
 //! Not for: what a role does (see `swarm-world`, `swarm-agent` and `cmd::soak`), or
 //! watching the processes (see `supervisor`).
 
@@ -9,15 +9,31 @@ use anyhow::anyhow;
 use std::os::unix::process::CommandExt;
 use std::process::Command;
 
-/// A command that re-executes this executable in a role, with every inherited file
-/// descriptor above stderr closed in the child and the child in its own process group
-/// (a terminal's Ctrl-C reaches the supervisor, which stops the children in order).
+/// A command that re-executes this executable in a role, isolated as [`isolate`] does,
+/// but without code run in the child between fork and exec, so that the standard
+/// library starts it with `posix_spawn` (a `vfork`: nothing of the supervisor's memory
+/// is copied) instead of `fork`. Spawn it right away: the descriptors it must not
+/// inherit are marked close-on-exec when it is made.
 pub fn role(args: &[String]) -> Result<Command> {
     let exe = std::env::current_exe().map_err(|e| anyhow!("cannot find my own executable: {e}"))?;
     let mut c = Command::new(exe);
     c.args(args);
-    isolate(&mut c);
+    isolate_spawned(&mut c);
     Ok(c)
+}
+
+/// `Some((role, its arguments))` when the command line is `swarm world …` or `swarm
+/// agent …` exactly as a supervisor starts them (the role first, every argument UTF-8);
+/// anything else, `swarm -v agent …` included, goes through clap, which gives the same
+/// result for a role and the usual errors for the rest.
+pub fn role_args(argv: impl Iterator<Item = std::ffi::OsString>) -> Option<(String, Vec<String>)> {
+    let mut argv = argv.skip(1).map(|a| a.into_string().ok());
+    let role = argv.next()??;
+    if role != "world" && role != "agent" {
+        return None;
+    }
+    let args = argv.collect::<Option<Vec<String>>>()?;
+    Some((role, args))
 }
 
 /// Every inherited file descriptor above stderr closed in the child, and the child in its
@@ -30,5 +46,111 @@ pub fn isolate(c: &mut Command) {
             libc::setpgid(0, 0);
             Ok(())
         });
+    }
+}
+
+/// The isolation of [`isolate`] without a `pre_exec` closure: every descriptor of this
+/// process above stderr is marked close-on-exec now (those of the standard library and
+/// iceoryx2's shared-memory files are already; iceoryx2's node and service files, and
+/// whatever this process inherited, are not), and the child gets its own process group
+/// through `posix_spawn`'s attributes. The command's own stdio is dup'ed onto 0–2, which
+/// clears the flag there.
+pub fn isolate_spawned(c: &mut Command) {
+    mark_inherited_cloexec();
+    c.process_group(0);
+}
+
+/// Marks every file descriptor above stderr close-on-exec (`close_range` with
+/// `CLOSE_RANGE_CLOEXEC`, Linux ≥ 5.11); where that is not supported, one by one.
+fn mark_inherited_cloexec() {
+    const CLOSE_RANGE_CLOEXEC: libc::c_uint = 1 << 2;
+    // SAFETY: close_range only changes descriptor flags of this process.
+    let r = unsafe { libc::syscall(libc::SYS_close_range, 3u32, u32::MAX, CLOSE_RANGE_CLOEXEC) };
+    if r == 0 {
+        return;
+    }
+    if let Ok(dir) = std::fs::read_dir("/proc/self/fd") {
+        let fds: Vec<i32> = dir
+            .filter_map(|e| e.ok()?.file_name().to_str()?.parse().ok())
+            .filter(|&fd| fd > 2)
+            .collect();
+        for fd in fds {
+            // SAFETY: F_GETFD/F_SETFD on a descriptor number; a closed one only fails.
+            unsafe {
+                let flags = libc::fcntl(fd, libc::F_GETFD);
+                if flags >= 0 {
+                    libc::fcntl(fd, libc::F_SETFD, flags | libc::FD_CLOEXEC);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::process::Stdio;
+
+    /// A descriptor without close-on-exec (as iceoryx2's node files are) does not reach a
+    /// child started with `isolate_spawned`, and the child leads its own process group.
+    #[test]
+    fn a_spawned_role_inherits_no_descriptor_and_has_its_own_group() {
+        // SAFETY: open(2) of a constant path without O_CLOEXEC.
+        let fd = unsafe { libc::open(c"/dev/null".as_ptr(), libc::O_RDONLY) };
+        assert!(fd > 2);
+        // SAFETY: reading the flags of our own descriptor.
+        assert_eq!(
+            unsafe { libc::fcntl(fd, libc::F_GETFD) } & libc::FD_CLOEXEC,
+            0
+        );
+        let mut c = Command::new("/bin/sh");
+        // Fields of /proc/PID/stat: pid (comm) state ppid pgrp ...
+        let script = format!(
+            "test -e /proc/self/fd/{fd} && echo leaked; read -r l < /proc/$$/stat; set -- $l; echo $5; echo $$"
+        );
+        c.args(["-c", &script]);
+        isolate_spawned(&mut c);
+        let out = c.stdout(Stdio::piped()).output().unwrap();
+        let text = String::from_utf8_lossy(&out.stdout);
+        let lines: Vec<&str> = text.lines().map(str::trim).collect();
+        // SAFETY: closing the descriptor this test opened.
+        unsafe { libc::close(fd) };
+        assert!(!text.contains("leaked"), "{text}");
+        assert_eq!(lines.len(), 2, "{text}");
+        assert_eq!(lines[0], lines[1], "pgid = pid: {text}");
+    }
+
+    use std::ffi::OsString;
+
+    fn argv(a: &[&str]) -> impl Iterator<Item = OsString> {
+        a.iter().map(OsString::from).collect::<Vec<_>>().into_iter()
+    }
+
+    #[test]
+    fn the_roles_are_recognised_before_clap_and_nothing_else_is() {
+        let (role, args) = role_args(argv(&["swarm", "agent", "--id", "3"])).unwrap();
+        assert_eq!(
+            (role.as_str(), args),
+            ("agent", vec!["--id".into(), "3".into()])
+        );
+        let (role, args) = role_args(argv(&["/x/swarm", "world"])).unwrap();
+        assert_eq!((role.as_str(), args.len()), ("world", 0));
+        for other in [
+            &["swarm"][..],
+            &["swarm", "run", "--agents", "3"],
+            &["swarm", "-v", "agent", "--id", "3"],
+            &["swarm", "agents"],
+            &["swarm", "Agent"],
+        ] {
+            assert_eq!(role_args(argv(other)), None, "{other:?}");
+        }
+    }
+
+    #[test]
+    fn a_role_with_an_argument_that_is_not_utf8_goes_through_clap() {
+        use std::os::unix::ffi::OsStringExt;
+        let bad = OsString::from_vec(vec![b'-', 0xff]);
+        let v = vec![OsString::from("swarm"), OsString::from("agent"), bad];
+        assert_eq!(role_args(v.into_iter()), None);
     }
 }
