@@ -1,6 +1,6 @@
 //! The control line between the supervisor and the world process: one JSON object per
-//! line on the world's stdin and stdout. It carries only lifecycle facts (ready,
-//! joined, an agent is down, done); all robot traffic goes through iceoryx2.
+//! line on the world's stdin and stdout. It carries only lifecycle facts (created,
+//! ready, joined, an agent is down, done); all robot traffic goes through iceoryx2.
 //! Not for: anything per step (the world sends progress at most a few times a second).
 
 use crate::run::report::{Health, WorldReport};
@@ -10,6 +10,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "event", rename_all = "snake_case")]
 pub enum ToSupervisor {
+    /// The services of agents `0..agents` exist (and the shared ones they open): those
+    /// of our agents may be started while the world creates the rest.
+    Created { agents: u32 },
     /// Services exist; agents may be started.
     Ready,
     /// Every agent said hello; the run starts.

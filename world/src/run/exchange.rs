@@ -210,8 +210,22 @@ impl IpcExchange {
         });
     }
 
-    /// Waits for answers until `done` holds or `until` passes; returns on either.
+    /// Takes the answers that arrive until `until` passes; in lockstep, until every
+    /// awaited agent has answered, if that is sooner.
     pub(super) fn collect(&mut self, world: &mut World, until: Instant, lockstep: bool) {
+        self.collect_while(world, until, lockstep, false);
+    }
+
+    /// The join: takes the hellos that arrive until every robot is active or `until`
+    /// passes, so that the run starts as soon as the last agent has said hello.
+    pub(super) fn collect_hellos(&mut self, world: &mut World, until: Instant) {
+        self.collect_while(world, until, false, true);
+    }
+
+    fn collect_while(&mut self, world: &mut World, until: Instant, lockstep: bool, join: bool) {
+        let n = self.ports.command.len() as u32;
+        let all_active =
+            |world: &World| (0..n).all(|i| world.slot_state(i) == Some(SlotState::Active));
         loop {
             self.poll_control(world);
             if self.stop || (lockstep && self.n_waiting == 0) {
@@ -277,6 +291,9 @@ impl IpcExchange {
             for k in 0..self.notified.len() {
                 let id = self.notified[k];
                 self.handle(world, id);
+            }
+            if join && !self.notified.is_empty() && all_active(world) {
+                return;
             }
         }
     }

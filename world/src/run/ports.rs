@@ -66,18 +66,28 @@ pub(super) struct Ports {
 }
 
 impl Ports {
-    pub(super) fn create(node: &Node<ipc::Service>, cfg: &Config) -> Result<Ports, String> {
+    /// Creates every port, the shared services (answered, in free mode the fixes) first;
+    /// `created(k)` is called after agent `k - 1`'s, when agents `0..k` may open theirs.
+    pub(super) fn create(
+        node: &Node<ipc::Service>,
+        cfg: &Config,
+        mut created: impl FnMut(usize),
+    ) -> Result<Ports, String> {
         let n = cfg.agents as usize;
         let answered = run_ipc::answered_service(node, n, Side::World)?
             .listener_builder()
             .create()
             .map_err(err("cannot create the answered listener"))?;
+        let fixes = match cfg.clock.mode {
+            ClockMode::Free => Some(FixWriter::create(node, n)?),
+            _ => None,
+        };
         let mut ports = Ports {
             sense: Vec::with_capacity(n),
             command: Vec::with_capacity(n),
             wake: Vec::with_capacity(n),
             answered,
-            fixes: None,
+            fixes,
         };
         let buffer = limits::sense_buffer(cfg);
         for i in 0..n as u32 {
@@ -100,9 +110,7 @@ impl Ports {
             ports.sense.push(sense);
             ports.command.push(command);
             ports.wake.push(wake);
-        }
-        if cfg.clock.mode == ClockMode::Free {
-            ports.fixes = Some(FixWriter::create(node, n)?);
+            created(i as usize + 1);
         }
         Ok(ports)
     }

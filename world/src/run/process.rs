@@ -113,6 +113,9 @@ fn control_reader() -> Receiver<ToWorld> {
     rx
 }
 
+/// The world reports the services it has created every this many agents.
+const CREATED_BATCH: usize = 16;
+
 /// How long the world waits for every agent's hello.
 fn join_timeout(agents: u32) -> Duration {
     Duration::from_secs_f64((30.0f64).max(agents as f64 * 0.05))
@@ -141,7 +144,12 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         .map_err(err("cannot create the world's iceoryx2 node"))?;
     let n = cfg.agents as usize;
     let t0 = Instant::now();
-    let ports = Ports::create(&node, &cfg)?;
+    // The supervisor starts our agents as their services come (in batches: a line each).
+    let ports = Ports::create(&node, &cfg, |k| {
+        if k % CREATED_BATCH == 0 || k == n {
+            emit(&ToSupervisor::Created { agents: k as u32 });
+        }
+    })?;
     swarm_ipc::info!(
         "created the services of {n} agents in {:.3} s",
         t0.elapsed().as_secs_f64()
@@ -206,10 +214,9 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
             return Err("not every agent joined in time".into());
         }
         ex.telemetry.joining(&world);
-        ex.collect(
+        ex.collect_hellos(
             &mut world,
             (Instant::now() + Duration::from_millis(200)).min(deadline),
-            false,
         );
         for &i in &missing {
             ex.handle(&mut world, i);

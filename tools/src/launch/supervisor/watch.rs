@@ -30,22 +30,48 @@ pub(super) fn supervise(
     world: &mut WorldProc,
     watch: &mut Option<&mut dyn Watch>,
 ) -> Result<(WorldReport, bool)> {
-    // 1. The world creates the services.
-    await_ready(run, world)?;
-    // 2. The agents.
-    for id in 0..run.cfg.agents {
-        run.spawn_agent(id)?;
-    }
+    // 1. The world creates the services; our agents start as soon as theirs exist, so
+    //    that their start-up overlaps the world's work on the other core.
+    let mut spawned = vec![false; run.cfg.agents as usize];
+    await_ready(run, world, &mut spawned)?;
+    // 2. The other agents: external programs are started once every service exists,
+    //    as docs/AGENT_PROTOCOL.md promises them.
+    spawn_up_to(run, &mut spawned, run.cfg.agents, true)?;
     // 3. Watch.
     watch_until_done(run, world, watch)
 }
 
-/// Waits (up to 60 s) for the world to say it has created the run's services.
-fn await_ready(run: &mut Run<'_>, world: &mut WorldProc) -> Result<()> {
+/// Starts the agents below `upto` not started yet; external programs only when `all`.
+fn spawn_up_to(run: &mut Run<'_>, spawned: &mut [bool], upto: u32, all: bool) -> Result<()> {
+    for id in 0..upto.min(spawned.len() as u32) {
+        let ours = run.opts.agent_cmds.for_agent(id).is_none();
+        if !spawned[id as usize] && (all || ours) {
+            spawned[id as usize] = true;
+            run.spawn_agent(id)?;
+        }
+    }
+    Ok(())
+}
+
+/// Waits (up to 60 s) for the world to say it has created the run's services, starting
+/// our agents whose services it reports created on the way.
+fn await_ready(run: &mut Run<'_>, world: &mut WorldProc, spawned: &mut [bool]) -> Result<()> {
     let ready_by = Instant::now() + Duration::from_secs(60);
     loop {
+        // Checked at every message too: the world reports its progress often.
+        if signals::interrupted() {
+            return Err(SwarmError::Interrupted);
+        }
+        if Instant::now() > ready_by {
+            return Err(SwarmError::Failed(anyhow!(
+                "the world did not create its services within 60 s"
+            )));
+        }
         match world.from.recv_timeout(Duration::from_millis(50)) {
             Ok(Some(ToSupervisor::Ready)) => return Ok(()),
+            Ok(Some(ToSupervisor::Created { agents })) => {
+                spawn_up_to(run, spawned, agents, false)?;
+            }
             Ok(Some(m)) => {
                 run.on_world(m)?;
             }
@@ -55,16 +81,7 @@ fn await_ready(run: &mut Run<'_>, world: &mut WorldProc) -> Result<()> {
                     "the world process ended before it was ready ({s})"
                 )));
             }
-            Err(RecvTimeoutError::Timeout) => {
-                if Instant::now() > ready_by {
-                    return Err(SwarmError::Failed(anyhow!(
-                        "the world did not create its services within 60 s"
-                    )));
-                }
-                if signals::interrupted() {
-                    return Err(SwarmError::Interrupted);
-                }
-            }
+            Err(RecvTimeoutError::Timeout) => {}
         }
     }
 }
@@ -236,7 +253,10 @@ impl Run<'_> {
                     why.join("\n  ")
                 )));
             }
-            ToSupervisor::Ready | ToSupervisor::Joined { .. } | ToSupervisor::Health { .. } => {}
+            ToSupervisor::Created { .. }
+            | ToSupervisor::Ready
+            | ToSupervisor::Joined { .. }
+            | ToSupervisor::Health { .. } => {}
         }
         Ok(None)
     }
