@@ -33,7 +33,12 @@ pub(super) fn supervise(
     // 1. The world creates the services; our agents start as soon as theirs exist, so
     //    that their start-up overlaps the world's work on the other core.
     let mut spawned = vec![false; run.cfg.agents as usize];
-    await_ready(run, world, &mut spawned)?;
+    if let Err(e) = await_ready(run, world, &mut spawned) {
+        // The agents started so far would only see the world vanish (a world still
+        // creating services reads no stop order): they are stopped first, quietly.
+        run.stop_agents(Duration::from_millis(300));
+        return Err(e);
+    }
     // 2. The other agents: external programs are started once every service exists,
     //    as docs/AGENT_PROTOCOL.md promises them.
     spawn_up_to(run, &mut spawned, run.cfg.agents, true)?;
