@@ -667,11 +667,38 @@ fn a_sample_larger_than_its_segment_replaces_the_publisher_and_changes_nothing()
     assert!(s["messages"]["delivered"].as_u64().unwrap() > 0);
     assert_eq!(s["rejected_commands"], 0);
 
-    let out = swarm_cmd(t, &["run", "-q", "--agents", "3", "--out", "bad"])
-        .env("SWARM_SENSE_SLICE", "lots")
-        .output()
-        .expect("spawn swarm");
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("SWARM_SENSE_SLICE must be"));
-    assert!(!t.join("bad").exists(), "bad input writes nothing");
+    // A bad override is bad input wherever agent processes would be started.
+    for cmd in [
+        &["run", "-q", "--agents", "3", "--out", "bad"][..],
+        &[
+            "soak",
+            "-q",
+            "--agents",
+            "3",
+            "--duration",
+            "5",
+            "--out",
+            "bad",
+        ],
+        &[
+            "sweep",
+            "-q",
+            "--processes",
+            "--vary",
+            "agents=2,3",
+            "--seeds",
+            "1",
+            "--out",
+            "bad",
+        ],
+    ] {
+        let out = swarm_cmd(t, cmd)
+            .env("SWARM_SENSE_SLICE", "lots")
+            .output()
+            .expect("spawn swarm");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{cmd:?}: {err}");
+        assert!(err.contains("SWARM_SENSE_SLICE must be"), "{cmd:?}: {err}");
+        assert!(!t.join("bad").exists(), "{cmd:?}: bad input writes nothing");
+    }
 }

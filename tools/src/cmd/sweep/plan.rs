@@ -39,6 +39,9 @@ fn bad(m: String) -> SwarmError {
 /// Plans the sweep of `args` (see the module documentation).
 pub(super) fn plan(args: &SweepArgs) -> Result<Plan> {
     check_counts(args)?;
+    if args.processes {
+        swarm_ipc::limits::sense_slice_override().map_err(bad)?;
+    }
     let base = args.cfg.resolve(&[])?;
     let axes = axes(args)?;
     let points = product(&axes);
