@@ -34,6 +34,6 @@ pub mod trajectory;
 pub use error::RunDirError;
 pub use metrics::MetricsRow;
 pub use provenance::Provenance;
-pub use summary::{FreeTiming, Latency, Messages, Metric, Pacing, Summary, METRICS};
+pub use summary::{ConfinedMeans, FreeTiming, Latency, Messages, Metric, Pacing, Summary, METRICS};
 pub use time::TimeFormat;
 pub use trajectory::TrajectoryRow;

@@ -62,6 +62,44 @@ pub struct Messages {
     pub lost: u64,
 }
 
+/// The order parameters of Vásárhelyi et al. 2018 (docs/DESIGN.md §7), means over
+/// the recorded rows with `t >= steady_after` unless said otherwise; null without
+/// such a row. Clusters are the connected components of the graph linking agents at
+/// most `radio.range` apart; the arena is the square (cube) of side
+/// `flocking.arena_size` centred on the origin.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct ConfinedMeans {
+    /// Velocity correlation of the pairs within a common cluster (null if no row had
+    /// one). Over all pairs it is `psi_scal_mean`.
+    #[serde(default)]
+    pub vel_corr_cluster_mean: Option<f64>,
+    /// Size of the largest cluster as a fraction of N.
+    #[serde(default)]
+    pub largest_cluster_frac_mean: Option<f64>,
+    /// Fraction of the agents alone in their cluster.
+    #[serde(default)]
+    pub isolated_frac_mean: Option<f64>,
+    /// Fraction of the agents outside the arena (of agents × time).
+    #[serde(default)]
+    pub outside_frac_mean: Option<f64>,
+    /// Fraction of the agents outside the arena at one steady row at least.
+    #[serde(default)]
+    pub outside_ever_frac: Option<f64>,
+    /// Distance outside the arena (m): the mean over the agents outside, averaged over
+    /// the rows with an agent outside (0 if none was).
+    #[serde(default)]
+    pub outside_dist_mean: Option<f64>,
+    /// The largest distance outside the arena (m) at a steady row (0 if none).
+    #[serde(default)]
+    pub outside_dist_max: Option<f64>,
+    /// Fraction of the N(N−1)/2 pairs closer than `metrics.collision_distance`.
+    #[serde(default)]
+    pub collision_ratio_mean: Option<f64>,
+    /// The minimum pair distance of a row, averaged (m).
+    #[serde(default)]
+    pub min_dist_mean: Option<f64>,
+}
+
 /// Everything `summary.json` holds, in the order it is written. Keys that were added
 /// after the first version read as their default when a run of an older version lacks
 /// them, so that a sweep can go on in a directory an older build began.
@@ -105,41 +143,10 @@ pub struct Summary {
     /// (`aoi.csv` holds the histogram). Null if no message was heard.
     #[serde(default)]
     pub age_of_information_s: Option<AgeStats>,
-    /// The order parameters of Vásárhelyi et al. 2018 (docs/DESIGN.md §7), means over
-    /// the recorded rows with `t >= steady_after` unless said otherwise; null without
-    /// such a row. Clusters are the connected components of the graph linking agents at
-    /// most `radio.range` apart; the arena is the square (cube) of side
-    /// `flocking.arena_size` centred on the origin.
-    ///
-    /// Velocity correlation of the pairs within a common cluster (null if no row had
-    /// one). Over all pairs it is `psi_scal_mean`.
-    #[serde(default)]
-    pub vel_corr_cluster_mean: Option<f64>,
-    /// Size of the largest cluster as a fraction of N.
-    #[serde(default)]
-    pub largest_cluster_frac_mean: Option<f64>,
-    /// Fraction of the agents alone in their cluster.
-    #[serde(default)]
-    pub isolated_frac_mean: Option<f64>,
-    /// Fraction of the agents outside the arena (of agents × time).
-    #[serde(default)]
-    pub outside_frac_mean: Option<f64>,
-    /// Fraction of the agents outside the arena at one steady row at least.
-    #[serde(default)]
-    pub outside_ever_frac: Option<f64>,
-    /// Distance outside the arena (m): the mean over the agents outside, averaged over
-    /// the rows with an agent outside (0 if none was).
-    #[serde(default)]
-    pub outside_dist_mean: Option<f64>,
-    /// The largest distance outside the arena (m) at a steady row (0 if none).
-    #[serde(default)]
-    pub outside_dist_max: Option<f64>,
-    /// Fraction of the N(N−1)/2 pairs closer than `metrics.collision_distance`.
-    #[serde(default)]
-    pub collision_ratio_mean: Option<f64>,
-    /// The minimum pair distance of a row, averaged (m).
-    #[serde(default)]
-    pub min_dist_mean: Option<f64>,
+    /// The order parameters of Vásárhelyi et al. 2018, each a key of its own (see
+    /// [`ConfinedMeans`]).
+    #[serde(flatten)]
+    pub confined: ConfinedMeans,
     #[serde(default)]
     pub steady_after: f64,
     #[serde(default)]
@@ -265,15 +272,15 @@ impl Summary {
             "psi_vel_flocking_mean" => self.psi_vel_flocking_mean,
             "aoi_mean_s" => aoi.map(|a| a.mean),
             "aoi_p99_s" => aoi.map(|a| a.p99),
-            "vel_corr_cluster_mean" => self.vel_corr_cluster_mean,
-            "largest_cluster_frac_mean" => self.largest_cluster_frac_mean,
-            "isolated_frac_mean" => self.isolated_frac_mean,
-            "outside_frac_mean" => self.outside_frac_mean,
-            "outside_ever_frac" => self.outside_ever_frac,
-            "outside_dist_mean" => self.outside_dist_mean,
-            "outside_dist_max" => self.outside_dist_max,
-            "collision_ratio_mean" => self.collision_ratio_mean,
-            "min_dist_mean" => self.min_dist_mean,
+            "vel_corr_cluster_mean" => self.confined.vel_corr_cluster_mean,
+            "largest_cluster_frac_mean" => self.confined.largest_cluster_frac_mean,
+            "isolated_frac_mean" => self.confined.isolated_frac_mean,
+            "outside_frac_mean" => self.confined.outside_frac_mean,
+            "outside_ever_frac" => self.confined.outside_ever_frac,
+            "outside_dist_mean" => self.confined.outside_dist_mean,
+            "outside_dist_max" => self.confined.outside_dist_max,
+            "collision_ratio_mean" => self.confined.collision_ratio_mean,
+            "min_dist_mean" => self.confined.min_dist_mean,
             _ => None,
         }
     }
@@ -342,15 +349,17 @@ mod tests {
                 p99: 1.2,
                 max: 1.2,
             }),
-            vel_corr_cluster_mean: Some(0.95),
-            largest_cluster_frac_mean: Some(0.9),
-            isolated_frac_mean: Some(0.05),
-            outside_frac_mean: Some(0.01),
-            outside_ever_frac: Some(0.4),
-            outside_dist_mean: Some(1.5),
-            outside_dist_max: Some(4.25),
-            collision_ratio_mean: Some(0.0),
-            min_dist_mean: None,
+            confined: ConfinedMeans {
+                vel_corr_cluster_mean: Some(0.95),
+                largest_cluster_frac_mean: Some(0.9),
+                isolated_frac_mean: Some(0.05),
+                outside_frac_mean: Some(0.01),
+                outside_ever_frac: Some(0.4),
+                outside_dist_mean: Some(1.5),
+                outside_dist_max: Some(4.25),
+                collision_ratio_mean: Some(0.0),
+                min_dist_mean: None,
+            },
             steady_after: 60.0,
             records: 6001,
             sim_s: 600.0,
@@ -452,7 +461,7 @@ mod tests {
             (0, None, None)
         );
         assert_eq!(s.psi_scal_mean, Some(0.30000000000000004));
-        assert_eq!((s.outside_dist_max, s.metric(18)), (None, None));
+        assert_eq!((s.confined.outside_dist_max, s.metric(18)), (None, None));
         std::fs::write(dir.path().join("summary.json"), "{\"status\": 3}").unwrap();
         let e = Summary::read(dir.path()).unwrap_err().to_string();
         assert!(e.contains("summary.json"), "{e}");

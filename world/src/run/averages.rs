@@ -10,7 +10,7 @@ use crate::sim::stats::{ConfinedRow, Snapshot};
 use serde::{Deserialize, Serialize};
 use swarm_model::aoi::AgeStats;
 use swarm_model::Vec3;
-use swarm_rundir::MetricsRow;
+use swarm_rundir::{ConfinedMeans, MetricsRow};
 
 /// What the recorder accumulated for `summary.json`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -33,26 +33,9 @@ pub struct RecordStats {
     /// Age of information (s) up to the last recorded instant, see [`AgeHistogram`].
     #[serde(default)]
     pub age_of_information_s: Option<AgeStats>,
-    /// Vásárhelyi et al. 2018's order parameters over `t >= record.steady_after`
-    /// (`Summary` says what each is).
-    #[serde(default)]
-    pub vel_corr_cluster_mean: Option<f64>,
-    #[serde(default)]
-    pub largest_cluster_frac_mean: Option<f64>,
-    #[serde(default)]
-    pub isolated_frac_mean: Option<f64>,
-    #[serde(default)]
-    pub outside_frac_mean: Option<f64>,
-    #[serde(default)]
-    pub outside_ever_frac: Option<f64>,
-    #[serde(default)]
-    pub outside_dist_mean: Option<f64>,
-    #[serde(default)]
-    pub outside_dist_max: Option<f64>,
-    #[serde(default)]
-    pub collision_ratio_mean: Option<f64>,
-    #[serde(default)]
-    pub min_dist_mean: Option<f64>,
+    /// Vásárhelyi et al. 2018's order parameters over `t >= record.steady_after`.
+    #[serde(default, flatten)]
+    pub confined: ConfinedMeans,
 }
 
 /// The running sums behind [`RecordStats`]: which rows count in which average.
@@ -134,7 +117,7 @@ impl ConfinedSums {
         }
     }
 
-    fn finish(&self, st: &mut RecordStats) {
+    fn finish(&self, st: &mut ConfinedMeans) {
         let mean = |sum: f64, n: u64| (n > 0).then(|| sum / n as f64);
         st.vel_corr_cluster_mean = mean(self.corr_within, self.corr_within_rows);
         st.largest_cluster_frac_mean = mean(self.largest_frac, self.rows);
@@ -235,7 +218,7 @@ impl Averages {
         st.mean_nn_dist_mean = mean(self.nn, self.nn_rows);
         st.psi_scal_flocking_mean = mean(self.flocking[0], self.flocking_rows);
         st.psi_vel_flocking_mean = mean(self.flocking[1], self.flocking_rows);
-        self.confined.finish(st);
+        self.confined.finish(&mut st.confined);
     }
 }
 
@@ -362,18 +345,18 @@ mod tests {
             assert!((x - want).abs() < 1e-12, "{x} != {want}");
         };
         // Largest cluster 2/3, 3/3, 1/3 of N; isolated 1/3, 0, 3/3.
-        near(st.largest_cluster_frac_mean, 2.0 / 3.0);
-        near(st.isolated_frac_mean, 4.0 / 9.0);
+        near(st.confined.largest_cluster_frac_mean, 2.0 / 3.0);
+        near(st.confined.isolated_frac_mean, 4.0 / 9.0);
         // Outside: 1/3, 0, 2/3 of N; agents 0 and 2 at some steady row, 1 never.
-        near(st.outside_frac_mean, 1.0 / 3.0);
-        near(st.outside_ever_frac, 2.0 / 3.0);
+        near(st.confined.outside_frac_mean, 1.0 / 3.0);
+        near(st.confined.outside_ever_frac, 2.0 / 3.0);
         // Mean distance outside at the rows with someone outside: 2 and (5 + 7) / 2.
-        near(st.outside_dist_mean, 4.0);
-        near(st.outside_dist_max, 7.0);
+        near(st.confined.outside_dist_mean, 4.0);
+        near(st.confined.outside_dist_max, 7.0);
         // Correlation within clusters at t = 1 and 2 only.
-        near(st.vel_corr_cluster_mean, 0.5);
-        near(st.collision_ratio_mean, 2.0 / 9.0);
-        near(st.min_dist_mean, 65.0 / 3.0);
+        near(st.confined.vel_corr_cluster_mean, 0.5);
+        near(st.confined.collision_ratio_mean, 2.0 / 9.0);
+        near(st.confined.min_dist_mean, 65.0 / 3.0);
         // The minimum over the whole run: 2 m at t = 2.
         assert_eq!(st.min_dist_min, Some(2.0));
         // A recorder resumed from these sums (through a resume point's JSON) finishes
@@ -389,15 +372,15 @@ mod tests {
 
     fn confined_figures(st: &RecordStats) -> [Option<f64>; 9] {
         [
-            st.vel_corr_cluster_mean,
-            st.largest_cluster_frac_mean,
-            st.isolated_frac_mean,
-            st.outside_frac_mean,
-            st.outside_ever_frac,
-            st.outside_dist_mean,
-            st.outside_dist_max,
-            st.collision_ratio_mean,
-            st.min_dist_mean,
+            st.confined.vel_corr_cluster_mean,
+            st.confined.largest_cluster_frac_mean,
+            st.confined.isolated_frac_mean,
+            st.confined.outside_frac_mean,
+            st.confined.outside_ever_frac,
+            st.confined.outside_dist_mean,
+            st.confined.outside_dist_max,
+            st.confined.collision_ratio_mean,
+            st.confined.min_dist_mean,
         ]
     }
 
@@ -412,16 +395,16 @@ mod tests {
             )],
         );
         assert_eq!(
-            (st.outside_frac_mean, st.outside_ever_frac),
+            (st.confined.outside_frac_mean, st.confined.outside_ever_frac),
             (Some(0.0), Some(0.0))
         );
         assert_eq!(
-            (st.outside_dist_mean, st.outside_dist_max),
+            (st.confined.outside_dist_mean, st.confined.outside_dist_max),
             (Some(0.0), Some(0.0))
         );
         // Two agents 30 m apart with r_c = 10: both alone, no pair to correlate.
-        assert_eq!(st.isolated_frac_mean, Some(1.0));
-        assert_eq!(st.vel_corr_cluster_mean, None);
+        assert_eq!(st.confined.isolated_frac_mean, Some(1.0));
+        assert_eq!(st.confined.vel_corr_cluster_mean, None);
         // An older resume point without these sums reads with empty ones.
         let old = r#"{"steady":[1.0,2.0],"steady_rows":1,"nn":0.0,"nn_rows":0,
             "flocking":[0.0,0.0],"flocking_rows":0}"#;
