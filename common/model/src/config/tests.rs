@@ -490,31 +490,22 @@ fn accepted(key: &str, value: Value) {
 /// `key = value` is refused as out of range (or, for a key of named values, as none of
 /// them), naming the key and `valid`.
 fn refused(key: &str, value: Value, valid: &str) {
-    match probe(key, value.clone()) {
-        Err(e @ ConfigError::UnknownChoice { .. }) => {
-            let ConfigError::UnknownChoice {
-                key: k, valid: v, ..
-            } = &e
-            else {
-                unreachable!()
-            };
-            assert_eq!((k.as_str(), v.as_str()), (key, valid), "{key} = {value}");
-            let msg = e.to_string();
-            assert!(msg.contains(key) && msg.contains(valid), "{msg}");
-        }
-        Err(e @ ConfigError::OutOfRange { .. }) => {
-            let ConfigError::OutOfRange {
-                key: k, valid: v, ..
-            } = &e
-            else {
-                unreachable!()
-            };
-            assert_eq!((k.as_str(), v.as_str()), (key, valid), "{key} = {value}");
-            let msg = e.to_string();
-            assert!(msg.contains(key) && msg.contains(valid), "{msg}");
-        }
+    let e = match probe(key, value.clone()) {
+        Err(e @ (ConfigError::UnknownChoice { .. } | ConfigError::OutOfRange { .. })) => e,
         other => panic!("{key} = {value} must be refused as out of range, got {other:?}"),
+    };
+    let (ConfigError::UnknownChoice {
+        key: k, valid: v, ..
     }
+    | ConfigError::OutOfRange {
+        key: k, valid: v, ..
+    }) = &e
+    else {
+        unreachable!()
+    };
+    assert_eq!((k.as_str(), v.as_str()), (key, valid), "{key} = {value}");
+    let msg = e.to_string();
+    assert!(msg.contains(key) && msg.contains(valid), "{msg}");
 }
 
 #[test]

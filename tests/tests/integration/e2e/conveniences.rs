@@ -44,7 +44,7 @@ fn the_progress_line_is_shown_on_a_terminal_only() {
     );
 
     // Not a terminal: stdout is the summary alone, stderr is empty.
-    let out = swarm_cmd(
+    let out = output(
         tmp.path(),
         &[
             "run",
@@ -58,9 +58,7 @@ fn the_progress_line_is_shown_on_a_terminal_only() {
             "--out",
             "q",
         ],
-    )
-    .output()
-    .unwrap();
+    );
     assert!(out.status.success());
     assert!(
         !text(&out.stdout).contains("ETA") && text(&out.stderr).is_empty(),
@@ -96,7 +94,7 @@ fn misspellings_get_a_suggestion_and_exit_2() {
 #[test]
 fn a_steady_state_after_the_end_is_explained() {
     let tmp = scratch();
-    let out = swarm_cmd(
+    let out = output(
         tmp.path(),
         &[
             "run",
@@ -108,9 +106,7 @@ fn a_steady_state_after_the_end_is_explained() {
             "--out",
             "w",
         ],
-    )
-    .output()
-    .unwrap();
+    );
     assert!(out.status.success());
     let (o, e) = (text(&out.stdout), text(&out.stderr));
     assert!(e.contains("warning: record.steady_after = 60 s is not before the end of the run (duration = 30 s)"), "{e}");
@@ -119,7 +115,7 @@ fn a_steady_state_after_the_end_is_explained() {
         "{o}"
     );
     // -q: nothing but errors.
-    let out = swarm_cmd(
+    let out = output(
         tmp.path(),
         &[
             "run",
@@ -132,9 +128,7 @@ fn a_steady_state_after_the_end_is_explained() {
             "--out",
             "wq",
         ],
-    )
-    .output()
-    .unwrap();
+    );
     assert!(out.status.success() && out.stderr.is_empty() && out.stdout.is_empty());
 }
 
@@ -189,7 +183,7 @@ fn completions_and_manual_pages_describe_the_command_line() {
 fn the_log_level_reaches_every_process() {
     let _g = serial();
     let tmp = scratch();
-    let out = swarm_cmd(
+    let out = output(
         tmp.path(),
         &[
             "-v",
@@ -202,9 +196,7 @@ fn the_log_level_reaches_every_process() {
             "--out",
             "v",
         ],
-    )
-    .output()
-    .unwrap();
+    );
     assert!(out.status.success(), "{}", text(&out.stderr));
     let e = text(&out.stderr);
     assert!(
