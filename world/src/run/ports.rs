@@ -89,7 +89,8 @@ impl Ports {
             fixes,
         };
         let buffer = limits::sense_buffer(cfg);
-        let room = limits::sense_initial_slice(cfg);
+        // Read once for all agents: `SWARM_SENSE_SLICE` overrides the initial room.
+        let room = limits::sense_slice_override()?.unwrap_or(limits::sense_initial_slice(cfg));
         for i in 0..n as u32 {
             let sense =
                 SensePort::create(run_ipc::sense_service(node, i, buffer, Side::World)?, room)?;

@@ -15,7 +15,7 @@
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
-use swarm_ipc::{err, limits, SenseService};
+use swarm_ipc::{err, SenseService};
 use swarm_model::protocol::{RadioMsg, SenseHeader};
 
 type SensePub = Publisher<ipc::Service, [RadioMsg], SenseHeader>;
@@ -29,10 +29,9 @@ pub(super) struct SensePort {
 }
 
 impl SensePort {
-    /// A publisher on `service` with room for `room` radio messages per sample (or the
-    /// `SWARM_SENSE_SLICE` override, see `limits::sense_slice_override`).
+    /// A publisher on `service` with room for `room` radio messages per sample.
     pub(super) fn create(service: SenseService, room: usize) -> Result<SensePort, String> {
-        let room = limits::sense_slice_override()?.unwrap_or(room).max(1);
+        let room = room.max(1);
         let publisher = Some(publisher(&service, room)?);
         Ok(SensePort {
             publisher,
