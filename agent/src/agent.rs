@@ -11,7 +11,8 @@ use crate::controllers;
 use crate::neighbours::NeighbourTable;
 use std::sync::Arc;
 use swarm_model::config::Config;
-use swarm_model::protocol::{Broadcast, Command, RadioMsg, SenseHeader, PROTOCOL_VERSION};
+use swarm_model::delivered::Delivered;
+use swarm_model::protocol::{Broadcast, Command, SenseHeader, PROTOCOL_VERSION};
 use swarm_model::vecmath::{arr, saturate, v3};
 use swarm_model::Vec3;
 
@@ -128,7 +129,11 @@ impl Agent {
     }
 
     /// Answers one sense sample.
-    pub fn on_sense(&mut self, s: &SenseHeader, msgs: &[RadioMsg]) -> Result<Command, SenseError> {
+    pub fn on_sense<M: Delivered + ?Sized>(
+        &mut self,
+        s: &SenseHeader,
+        msgs: &M,
+    ) -> Result<Command, SenseError> {
         if s.version != PROTOCOL_VERSION {
             return Err(SenseError::Version { got: s.version });
         }
@@ -179,6 +184,7 @@ impl Agent {
 mod tests {
     use super::*;
     use swarm_model::config::{Phase, Scenario};
+    use swarm_model::protocol::RadioMsg;
 
     fn sense(id: u32, t: f64, pos: [f64; 3], vel: [f64; 3]) -> SenseHeader {
         SenseHeader {

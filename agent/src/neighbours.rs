@@ -6,6 +6,7 @@
 //! `radio.neighbour_timeout` ago (docs/DESIGN.md §3). Not for: deciding who is in range; the
 //! radio medium does that.
 
+use swarm_model::delivered::Delivered;
 use swarm_model::protocol::RadioMsg;
 use swarm_model::vecmath::v3;
 use swarm_model::Vec3;
@@ -77,11 +78,12 @@ impl NeighbourTable {
     /// search); copies from new senders are sorted by sender and merged into the table in
     /// one pass. Either way the result is that of taking, per sender, the copy that
     /// [`replaces`] all others of the batch, then keeping it if it replaces the held one.
-    pub fn merge(&mut self, own_id: u32, msgs: &[RadioMsg]) {
+    pub fn merge<M: Delivered + ?Sized>(&mut self, own_id: u32, msgs: &M) {
         self.updated.clear();
         self.updated.resize(self.entries.len(), false);
         self.keys.clear();
-        for (k, m) in msgs.iter().enumerate() {
+        for k in 0..msgs.count() {
+            let m = msgs.msg(k);
             if !is_finite(m) || m.sender == own_id {
                 self.rejected += 1;
                 continue;
@@ -114,10 +116,10 @@ impl NeighbourTable {
             }
             let id = id.expect("checked above");
             // Of this sender's copies, in delivery order, the one that replaces the rest.
-            let mut best = &msgs[(keys[j] & 0xFFFF_FFFF) as usize];
+            let mut best = msgs.msg((keys[j] & 0xFFFF_FFFF) as usize);
             j += 1;
             while j < keys.len() && (keys[j] >> 32) as u32 == id {
-                let m = &msgs[(keys[j] & 0xFFFF_FFFF) as usize];
+                let m = msgs.msg((keys[j] & 0xFFFF_FFFF) as usize);
                 if replaces(m.sent_at, best.sent_at, true) {
                     best = m;
                 }

@@ -2,7 +2,7 @@
 //!
 //! Configuration and its validation ([`Config`], table-driven by [`config::KEYS`]), the
 //! `#[repr(C)]` wire messages exchanged between the world and the agents
-//! ([`protocol`]), the order parameters of the paper (Eq. 11, 12, [`order`]) and those
+//! ([`protocol`]) and the views of an agent's delivered messages ([`delivered`]), the order parameters of the paper (Eq. 11, 12, [`order`]) and those
 //! of Vásárhelyi et al. 2018 ([`clusters`], [`arena`], [`order`]), a spatial
 //! hash grid ([`grid`]), vector helpers ([`vecmath`]) and deterministic random streams
 //! ([`rng`]). It has no IPC and no libc: it builds and tests alone (`cargo test -p
@@ -16,6 +16,7 @@ pub mod aoi;
 pub mod arena;
 pub mod clusters;
 pub mod config;
+pub mod delivered;
 pub mod grid;
 pub mod order;
 pub mod protocol;

@@ -10,7 +10,6 @@ use crate::rundir::Summary;
 use std::path::Path;
 use swarm_agent::Agent;
 use swarm_ipc::signals;
-use swarm_model::protocol::RadioMsg;
 use swarm_model::Config;
 use swarm_world::driver::{self, Exchange, Status};
 use swarm_world::InitError;
@@ -21,7 +20,6 @@ use swarm_world::WorldReport;
 /// The agents of an in-process run, answering by direct calls.
 pub struct InProcess {
     agents: Vec<Agent>,
-    buf: Vec<RadioMsg>,
     /// Internal inconsistencies (an agent refusing a sample or the world a command);
     /// always 0 unless there is a bug, and reported as such.
     pub faults: u64,
@@ -35,19 +33,15 @@ impl InProcess {
             let first = a.first_tick();
             world.join(a.id(), first);
         }
-        InProcess {
-            agents,
-            buf: Vec::new(),
-            faults: 0,
-        }
+        InProcess { agents, faults: 0 }
     }
 }
 
 impl Exchange for InProcess {
     fn exchange(&mut self, world: &mut World, due: &[u32]) -> std::result::Result<(), String> {
         for &id in due {
-            let h = world.sense(id, &mut self.buf);
-            match self.agents[id as usize].on_sense(&h, &self.buf) {
+            let agent = &mut self.agents[id as usize];
+            match world.sense_with(id, |h, msgs| agent.on_sense(h, &msgs)) {
                 Ok(c) => {
                     if world.submit(id, &c).is_err() {
                         self.faults += 1;

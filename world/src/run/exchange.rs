@@ -16,9 +16,7 @@ use crossbeam_channel::Receiver;
 use std::time::{Duration, Instant};
 use swarm_ipc::signals;
 use swarm_model::config::ClockMode;
-use swarm_model::protocol::{
-    Command, RadioMsg, SenseHeader, HELLO_SEQ, PROTOCOL_VERSION, SENSE_FLAG_REJOIN,
-};
+use swarm_model::protocol::{Command, SenseHeader, HELLO_SEQ, PROTOCOL_VERSION, SENSE_FLAG_REJOIN};
 use swarm_rundir::Pacing;
 
 /// The world's side of the sense/command exchange over iceoryx2.
@@ -40,7 +38,6 @@ pub(super) struct IpcExchange {
     pub(super) pacing: Pacing,
     pub(super) rejected_reported: Vec<u32>,
     pub(super) stop: bool,
-    pub(super) buf: Vec<RadioMsg>,
     pub(super) cmds: Vec<Command>,
     pub(super) notified: Vec<u32>,
     pub(super) last_progress: Instant,
@@ -311,8 +308,8 @@ impl Exchange for IpcExchange {
         self.telemetry.step(world);
         let now = Instant::now();
         for &id in due {
-            let h = world.sense(id, &mut self.buf);
-            if !self.ports.send(id, &h, &self.buf)? {
+            let ports = &mut self.ports;
+            if !world.sense_with(id, |h, msgs| ports.send(id, h, &msgs))? {
                 // Unreachable: put it on failsafe now rather than wait for a timeout.
                 eprintln!(
                     "swarm world: agent {id} is unreachable (its sense sample reached no subscriber: \

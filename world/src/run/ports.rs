@@ -12,9 +12,8 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use swarm_ipc::{self as run_ipc, err, limits, Side};
 use swarm_model::config::{ClockMode, Config};
-use swarm_model::protocol::{
-    Command, Fix, RadioMsg, SenseHeader, PROTOCOL_VERSION, SENSE_FLAG_SHUTDOWN,
-};
+use swarm_model::delivered::Delivered;
+use swarm_model::protocol::{Command, Fix, SenseHeader, PROTOCOL_VERSION, SENSE_FLAG_SHUTDOWN};
 
 type CommandSub = Subscriber<ipc::Service, Command, ()>;
 type FixEntry = iceoryx2::port::writer::EntryHandleMut<ipc::Service, u32, Fix>;
@@ -113,11 +112,11 @@ impl Ports {
 
     /// Publishes a sense sample to agent `id` without waking it (free mode's inbox).
     /// Returns whether it reached a subscriber.
-    pub(super) fn publish(
+    pub(super) fn publish<M: Delivered + ?Sized>(
         &mut self,
         id: u32,
         h: &SenseHeader,
-        msgs: &[RadioMsg],
+        msgs: &M,
     ) -> Result<bool, String> {
         self.sense[id as usize].publish(id, h, msgs)
     }
@@ -126,11 +125,11 @@ impl Ports {
     /// Returns whether the sample reached a subscriber and the wake-up a listener:
     /// iceoryx2 reports a connection it could not establish (for instance when file
     /// descriptors ran out) only as zero deliveries.
-    pub(super) fn send(
+    pub(super) fn send<M: Delivered + ?Sized>(
         &mut self,
         id: u32,
         h: &SenseHeader,
-        msgs: &[RadioMsg],
+        msgs: &M,
     ) -> Result<bool, String> {
         let delivered = self.publish(id, h, msgs)?;
         let woken = self.wake[id as usize]

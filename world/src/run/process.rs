@@ -185,7 +185,6 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         pacing: Pacing::default(),
         rejected_reported: vec![0; n],
         stop: false,
-        buf: Vec::new(),
         cmds: Vec::new(),
         notified: Vec::new(),
         last_progress: Instant::now(),

@@ -16,6 +16,7 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 use swarm_ipc::{err, SenseService};
+use swarm_model::delivered::Delivered;
 use swarm_model::protocol::{RadioMsg, SenseHeader};
 
 type SensePub = Publisher<ipc::Service, [RadioMsg], SenseHeader>;
@@ -41,24 +42,25 @@ impl SensePort {
     }
 
     /// Sends one sample; returns whether it reached a subscriber.
-    pub(super) fn publish(
+    pub(super) fn publish<M: Delivered + ?Sized>(
         &mut self,
         agent: u32,
         h: &SenseHeader,
-        msgs: &[RadioMsg],
+        msgs: &M,
     ) -> Result<bool, String> {
-        if msgs.len() > self.room {
-            self.grow(agent, msgs.len())?;
+        let n = msgs.count();
+        if n > self.room {
+            self.grow(agent, n)?;
         }
         let publisher = self
             .publisher
             .as_ref()
             .ok_or_else(|| format!("agent {agent}'s sense publisher is gone"))?;
         let mut sample = publisher
-            .loan_slice_uninit(msgs.len())
+            .loan_slice_uninit(n)
             .map_err(err("cannot loan a sense sample"))?;
         *sample.user_header_mut() = *h;
-        let sample = sample.write_from_fn(|k| msgs[k]);
+        let sample = sample.write_from_fn(|k| *msgs.msg(k));
         let delivered = sample.send().map_err(err("cannot send a sense sample"))?;
         Ok(delivered > 0)
     }

@@ -4,15 +4,22 @@
 //! the sender's at send time (a spatial grid, not all pairs), each copy is lost with
 //! probability `radio.loss`, and the rest arrive `t_del` (+ uniform jitter in
 //! `[0, radio.jitter]`) later, on the world's step grid. Deliveries wait in a timing
-//! wheel, then in the recipient's inbox until its next sensor tick.
+//! wheel, then in the recipient's inbox until its next sensor tick. A delivered message
+//! is stored once, stamped with its arrival time; an inbox holds indices into that
+//! store (docs/PERFORMANCE.md: one 72-byte copy per recipient was most of the radio's
+//! memory traffic), and the store is compacted when it outgrows what inboxes still name.
 //! Not for: what an agent does with a message (see `swarm_agent::neighbours`).
 
 use rand::RngExt;
 use swarm_model::config::{ceil_u64, Config};
+use swarm_model::delivered::Indexed;
 use swarm_model::grid::{max_displacement, SpatialGrid};
 use swarm_model::protocol::RadioMsg;
 use swarm_model::rng::{stream, SimRng, Stream};
 use swarm_model::Vec3;
+
+/// The smallest store size at which delivered messages are compacted.
+const MIN_STORE: usize = 4096;
 
 /// Parameters of the medium.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,7 +72,14 @@ pub struct RadioMedium {
     p: RadioParams,
     rng: SimRng,
     wheel: Vec<Vec<Delivery>>,
-    inbox: Vec<Vec<RadioMsg>>,
+    /// Delivered messages, each once, stamped with its arrival; inboxes index it.
+    store: Vec<RadioMsg>,
+    /// The store's length at which it is next compacted.
+    compact_at: usize,
+    /// Per agent, indices into `store` of its unread messages in delivery order.
+    inbox: Vec<Vec<u32>>,
+    /// Compaction's scratch: the new index of each old one (`u32::MAX`: not kept yet).
+    remap: Vec<u32>,
     listening: Vec<bool>,
     /// Grid over the true positions at `grid_built`, reused while nobody has moved more
     /// than `skin` since (queries pass the displacement as slack, so they stay exact).
@@ -92,7 +106,10 @@ impl RadioMedium {
             p,
             rng: stream(seed, Stream::Radio, 0),
             wheel: vec![Vec::new(); horizon],
+            store: Vec::new(),
+            compact_at: MIN_STORE,
             inbox: vec![Vec::new(); agents],
+            remap: Vec::new(),
             listening: vec![true; agents],
             grid: SpatialGrid::new(),
             grid_built: Vec::new(),
@@ -229,23 +246,56 @@ impl RadioMedium {
         }
     }
 
-    /// Puts one delivery into its listening recipients' inboxes, stamped `arrived_at`.
+    /// Puts one delivery into its listening recipients' inboxes, stamped `arrived_at`:
+    /// the message once into the store, its index into each inbox.
     fn hand_out(&mut self, d: &Delivery, arrived_at: f64) {
-        let mut m = d.msg;
-        m.arrived_at = arrived_at;
+        let at = self.store.len() as u32;
+        let mut any = false;
         for &r in &d.recipients {
             if self.listening[r as usize] {
-                self.inbox[r as usize].push(m);
+                self.inbox[r as usize].push(at);
+                any = true;
                 self.stats.delivered += 1;
             } else {
                 self.stats.dropped_down += 1;
             }
         }
+        if any {
+            let mut m = d.msg;
+            m.arrived_at = arrived_at;
+            self.store.push(m);
+        }
+    }
+
+    /// Drops the stored messages no inbox names any more, once the store has grown to
+    /// `compact_at`; the next threshold is four times what is kept (at least
+    /// [`MIN_STORE`]), so each stored message is moved a bounded number of times on
+    /// average. Inboxes keep their order; only the indices change.
+    fn compact_if_due(&mut self) {
+        if self.store.len() < self.compact_at {
+            return;
+        }
+        self.remap.clear();
+        self.remap.resize(self.store.len(), u32::MAX);
+        let mut kept = Vec::with_capacity(self.store.len() / 2);
+        for inbox in &mut self.inbox {
+            for i in inbox.iter_mut() {
+                let to = &mut self.remap[*i as usize];
+                if *to == u32::MAX {
+                    *to = kept.len() as u32;
+                    kept.push(self.store[*i as usize]);
+                }
+                *i = *to;
+            }
+        }
+        self.store = kept;
+        self.compact_at = (4 * self.store.len()).max(MIN_STORE);
     }
 
     /// Moves every copy due at `step` into its recipient's inbox, stamped with its
     /// arrival time `now`. Called once per step, before the step's sensor ticks.
     pub fn deliver(&mut self, step: u64, now: f64) {
+        self.compact_if_due();
         let len = self.wheel.len() as u64;
         let mut slot = std::mem::take(&mut self.wheel[(step % len) as usize]);
         for d in &slot {
@@ -257,13 +307,22 @@ impl RadioMedium {
     }
 
     /// Hands agent `id` everything delivered since its last tick: `buf` is cleared and
-    /// filled with a copy of the inbox, which is emptied. Copying (not swapping the two)
-    /// keeps each inbox's capacity with its agent, so a warm inbox never reallocates.
+    /// filled with a copy of the inbox, which is emptied.
     pub fn take_inbox(&mut self, id: u32, buf: &mut Vec<RadioMsg>) {
-        let inbox = &mut self.inbox[id as usize];
         buf.clear();
-        buf.extend_from_slice(inbox);
-        inbox.clear();
+        buf.extend(self.inbox(id).iter().copied());
+        self.clear_inbox(id);
+    }
+
+    /// Agent `id`'s unread messages, in delivery order, without copying them.
+    pub fn inbox(&self, id: u32) -> Indexed<'_> {
+        Indexed::new(&self.store, &self.inbox[id as usize])
+    }
+
+    /// Empties agent `id`'s inbox (it keeps its capacity: a warm inbox never
+    /// reallocates).
+    pub fn clear_inbox(&mut self, id: u32) {
+        self.inbox[id as usize].clear();
     }
 
     /// A recipient that is down neither queues nor receives messages (its inbox would
@@ -413,6 +472,63 @@ mod tests {
             distinct.len() > 10,
             "jitter should spread arrivals: {distinct:?}"
         );
+    }
+
+    #[test]
+    fn compacting_the_store_keeps_every_unread_message_in_order() {
+        // 6 agents on a line within range of each other, each broadcasting every step
+        // (its sender id and the step in `pos`); agent k reads its inbox every k + 1
+        // steps and agent 5 every 1 000, so the store is compacted many times
+        // with inboxes of every age. Each read must equal what a plain per-recipient
+        // list of copies holds: the other agents' broadcasts of the steps since, in
+        // broadcast order, stamped with their arrival.
+        let n = 6;
+        let pos: Vec<Vec3> = (0..n).map(|i| Vec3::new(i as f64, 0.0, 0.0)).collect();
+        let mut r = RadioMedium::new(params(0.02, 0.0, 0.0), 1, n);
+        let mut expected: Vec<Vec<RadioMsg>> = vec![Vec::new(); n];
+        let mut compactions = 0;
+        let mut buf = Vec::new();
+        let steps = 4000u64;
+        for k in 0..steps {
+            let now = k as f64 * 0.01;
+            let before = r.store.len();
+            r.deliver(k, now);
+            if r.store.len() < before {
+                compactions += 1;
+            }
+            if k >= 2 {
+                for (to, want) in expected.iter_mut().enumerate() {
+                    for from in (0..n).filter(|&f| f != to) {
+                        let mut m = msg(from as u32);
+                        m.pos = [from as f64, (k - 2) as f64, 0.0];
+                        m.sent_at = (k - 2) as f64 * 0.01;
+                        m.arrived_at = now;
+                        want.push(m);
+                    }
+                }
+            }
+            for from in 0..n {
+                let mut m = msg(from as u32);
+                m.pos = [from as f64, k as f64, 0.0];
+                m.sent_at = now;
+                r.broadcast(k, now, from as u32, m, &pos);
+            }
+            for (id, want) in expected.iter_mut().enumerate() {
+                let last = k + 1 == steps;
+                let every = if id < 5 { id as u64 + 1 } else { 1000 };
+                if last || k % every == every - 1 {
+                    r.take_inbox(id as u32, &mut buf);
+                    assert_eq!(&buf, want, "agent {id} at step {k}");
+                    want.clear();
+                }
+            }
+        }
+        assert!(
+            compactions >= 3,
+            "the store was compacted {compactions} times"
+        );
+        assert_eq!(r.unread(), 0);
+        assert_eq!(r.stats.delivered, (steps - 2) * (n * (n - 1)) as u64);
     }
 
     #[test]

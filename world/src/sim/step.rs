@@ -31,6 +31,7 @@ use rand::RngExt;
 use rand_distr::StandardNormal;
 use swarm_model::aoi::AgeHistogram;
 use swarm_model::config::{BroadcastAt, Config};
+use swarm_model::delivered::{Delivered, Indexed};
 use swarm_model::order::CollisionTracker;
 use swarm_model::protocol::{Command, RadioMsg, SenseHeader, PROTOCOL_VERSION};
 use swarm_model::rng::{stream, SimRng, Stream};
@@ -307,9 +308,33 @@ impl World {
     /// Builds agent `id`'s sense sample for this step; `msgs` receives the delivered
     /// radio messages. The agent now owes an answer with the returned `seq`.
     pub fn sense(&mut self, id: u32, msgs: &mut Vec<RadioMsg>) -> SenseHeader {
+        self.sense_with(id, |h, delivered| {
+            msgs.clear();
+            msgs.extend(delivered.iter().copied());
+            *h
+        })
+    }
+
+    /// [`World::sense`] without the copy: `read` is given the sample's header and the
+    /// delivered messages where the radio keeps them, and its result is returned. The
+    /// inbox is empty afterwards. The in-process engine hands both straight to its
+    /// agent.
+    pub fn sense_with<R>(
+        &mut self,
+        id: u32,
+        read: impl FnOnce(&SenseHeader, Indexed<'_>) -> R,
+    ) -> R {
+        let h = self.sense_header(id);
+        let r = read(&h, self.radio.inbox(id));
+        self.radio.clear_inbox(id);
+        r
+    }
+
+    /// The bookkeeping of a sense and its header; the inbox is read, not emptied.
+    fn sense_header(&mut self, id: u32) -> SenseHeader {
         let i = id as usize;
         self.emit_fixes_before_sensing(i);
-        self.radio.take_inbox(id, msgs);
+        let msgs = self.radio.inbox(id);
         let sent = &mut self.aoi_sent[i];
         sent.clear();
         sent.extend(
@@ -317,6 +342,7 @@ impl World {
                 .map(|m| (m.sender, self.cfg.step_at_or_after(m.sent_at))),
         );
         self.newest.keep(sent);
+        let n_msgs = msgs.count() as u32;
         let slot = &mut self.slots[i];
         slot.seq += 1;
         slot.awaiting = true;
@@ -333,7 +359,7 @@ impl World {
             pos,
             vel,
             target: arr(&self.target_position()),
-            n_msgs: msgs.len() as u32,
+            n_msgs,
             flags: 0,
         }
     }
