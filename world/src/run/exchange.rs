@@ -51,6 +51,18 @@ pub(super) struct IpcExchange {
 /// zero into "block forever".
 const MIN_BLOCKING_WAIT: Duration = Duration::from_millis(1);
 
+/// What ends a wait for the agents' words before its deadline.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum WaitEnd {
+    /// Nothing: the words are taken as they come until the deadline (realtime's step).
+    Deadline,
+    /// Every awaited agent has answered (lockstep's step); the wait polls briefly before
+    /// it blocks.
+    AllAnswered,
+    /// Every robot is active: the last hello of the join has come.
+    AllJoined,
+}
+
 /// How long a lockstep world polls (yielding) for answers before it blocks.
 fn spin() -> Duration {
     static SPIN: std::sync::OnceLock<Duration> = std::sync::OnceLock::new();
@@ -207,22 +219,13 @@ impl IpcExchange {
         });
     }
 
-    /// Takes the answers that arrive until `until` passes; in lockstep, until every
-    /// awaited agent has answered, if that is sooner.
-    pub(super) fn collect(&mut self, world: &mut World, until: Instant, lockstep: bool) {
-        self.collect_while(world, until, lockstep, false);
-    }
-
-    /// The join: takes the hellos that arrive until every robot is active or `until`
-    /// passes, so that the run starts as soon as the last agent has said hello.
-    pub(super) fn collect_hellos(&mut self, world: &mut World, until: Instant) {
-        self.collect_while(world, until, false, true);
-    }
-
-    fn collect_while(&mut self, world: &mut World, until: Instant, lockstep: bool, join: bool) {
+    /// Takes the agents' words (answers, hellos) that arrive until `until` passes, or
+    /// until `end` is reached if that is sooner.
+    pub(super) fn collect(&mut self, world: &mut World, until: Instant, end: WaitEnd) {
         let n = self.ports.command.len() as u32;
         let all_active =
             |world: &World| (0..n).all(|i| world.slot_state(i) == Some(SlotState::Active));
+        let lockstep = end == WaitEnd::AllAnswered;
         loop {
             self.poll_control(world);
             if self.stop || (lockstep && self.n_waiting == 0) {
@@ -289,7 +292,7 @@ impl IpcExchange {
                 let id = self.notified[k];
                 self.handle(world, id);
             }
-            if join && !self.notified.is_empty() && all_active(world) {
+            if end == WaitEnd::AllJoined && !self.notified.is_empty() && all_active(world) {
                 return;
             }
         }
@@ -329,7 +332,7 @@ impl Exchange for IpcExchange {
             ClockMode::Free => return self.free_step(world),
             ClockMode::Lockstep => {
                 let deadline = now + self.agent_timeout;
-                self.collect(world, deadline, true);
+                self.collect(world, deadline, WaitEnd::AllAnswered);
                 if !self.stop && self.n_waiting > 0 && Instant::now() >= deadline {
                     for id in 0..self.waiting.len() as u32 {
                         if self.waiting[id as usize] {
@@ -363,7 +366,7 @@ impl Exchange for IpcExchange {
                         lag * 1e3
                     );
                 }
-                self.collect(world, end, false);
+                self.collect(world, end, WaitEnd::Deadline);
                 if self.last_stall_scan.elapsed() >= Duration::from_millis(100) {
                     self.last_stall_scan = Instant::now();
                     let stalled: Vec<u32> = (0..self.sent_at.len() as u32)

@@ -11,7 +11,7 @@
 
 use crate::run::control::{emit, ToSupervisor, ToWorld};
 use crate::run::driver::{self, Status};
-use crate::run::exchange::IpcExchange;
+use crate::run::exchange::{IpcExchange, WaitEnd};
 use crate::run::free_state::FreeRun;
 use crate::run::ports::Ports;
 use crate::run::record::Recorder;
@@ -213,9 +213,10 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
             return Err("not every agent joined in time".into());
         }
         ex.telemetry.joining(&world);
-        ex.collect_hellos(
+        ex.collect(
             &mut world,
             (Instant::now() + Duration::from_millis(200)).min(deadline),
+            WaitEnd::AllJoined,
         );
         for &i in &missing {
             ex.handle(&mut world, i);
