@@ -436,11 +436,33 @@ fn sweeps_and_soaks_run_external_programs() {
             "clock.agent_timeout=600",
         ];
         a.extend_from_slice(extra);
-        let o = swarm_guarded(t, &a, Duration::from_secs(300));
-        assert!(o.status.success(), "{}", text(&o.stderr));
+        swarm_guarded(t, &a, Duration::from_secs(300))
     };
-    sweep("with", &["--agent-cmd", &spec]);
-    sweep("without", &[]);
+    for (out, extra) in [("with", &["--agent-cmd", &spec][..]), ("without", &[][..])] {
+        let o = sweep(out, extra);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+    }
+    // A completed run is skipped on resume only if the same programs made it: resuming
+    // either sweep with the other's programs is refused before anything runs, and with
+    // its own it skips both runs.
+    for (out, extra) in [("with", &[][..]), ("without", &["--agent-cmd", &spec][..])] {
+        let o = sweep(out, extra);
+        let e = text(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{out}: {e}");
+        assert!(
+            e.contains("different sweep") && e.contains("--agent-cmd") && e.contains("our agent"),
+            "{out}: {e}"
+        );
+    }
+    let o = sweep("with", &["--agent-cmd", &spec, "--jobs", "1"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let o = sweep("without", &[]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let toml = std::fs::read_to_string(t.join("with/sweep.toml")).unwrap();
+    assert!(
+        toml.contains("agent_cmd = [") && toml.contains("0-1="),
+        "{toml}"
+    );
     for seed in ["seed=1", "seed=2"] {
         let (a, b) = (
             run_dir(&t.join("with"), seed),

@@ -60,6 +60,7 @@ pub(super) fn plan(args: &SweepArgs) -> Result<Plan> {
         seeds: args.seeds,
         vary: axes,
         base,
+        agent_cmd: Some(args.agent_cmd.clone()),
         provenance: Some(crate::rundir::provenance::now()),
     };
     Ok(Plan {

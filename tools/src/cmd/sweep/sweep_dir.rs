@@ -1,6 +1,6 @@
 //! The sweep directory: where it goes, and its `sweep.toml` (the base resolved
-//! configuration, the grid and `--seeds`), which a rerun with the same `--out` must
-//! match to resume it.
+//! configuration, the grid, `--seeds` and the `--agent-cmd` programs), which a rerun
+//! with the same `--out` must match to resume it.
 //! Not for: the run directories inside it (see `execute`) or the result CSVs (see
 //! `results`).
 
@@ -18,6 +18,11 @@ use swarm_rundir::Provenance;
 pub(super) struct SweepFile {
     pub(super) seeds: u32,
     pub(super) vary: Vec<Axis>,
+    /// The `--agent-cmd` programs of the runs, as given (empty: our agent). A run
+    /// skipped on resume because it completed must have been made by the same programs.
+    /// Absent in sweeps made before it was recorded, which then match any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(super) agent_cmd: Option<Vec<String>>,
     pub(super) base: Config,
     /// The invocation that created the sweep directory (absent in older sweeps; not part
     /// of what a rerun must match).
@@ -26,24 +31,45 @@ pub(super) struct SweepFile {
 }
 
 impl SweepFile {
-    /// What differs between two descriptions of a sweep, by name; empty if they describe
-    /// the same sweep (the provenance does not count).
-    fn differences(&self, other: &SweepFile) -> Vec<&'static str> {
+    /// What differs between `self` (the sweep.toml on disk) and `other` (this command),
+    /// by name; empty if they describe the same sweep (the provenance does not count).
+    fn differences(&self, other: &SweepFile) -> Vec<String> {
+        let programs = match (&self.agent_cmd, &other.agent_cmd) {
+            (Some(a), Some(b)) if a != b => Some(format!(
+                "--agent-cmd (the sweep's runs were made with {}, this command gives {})",
+                programs(a),
+                programs(b)
+            )),
+            _ => None,
+        };
         [
-            (self.base != other.base, "base configuration"),
-            (self.vary != other.vary, "grid (--vary)"),
-            (self.seeds != other.seeds, "--seeds"),
+            (self.base != other.base).then(|| "base configuration".to_string()),
+            (self.vary != other.vary).then(|| "grid (--vary)".to_string()),
+            (self.seeds != other.seeds).then(|| "--seeds".to_string()),
+            programs,
         ]
         .into_iter()
-        .filter_map(|(differs, w)| differs.then_some(w))
+        .flatten()
         .collect()
     }
+}
+
+/// A list of `--agent-cmd` values as a reader would write it.
+fn programs(cmds: &[String]) -> String {
+    if cmds.is_empty() {
+        return "our agent (no --agent-cmd)".into();
+    }
+    cmds.iter()
+        .map(|c| format!("--agent-cmd {c:?}"))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 const SWEEP_TOML_HEADER: &str = "\
 # A `swarm sweep`: the base resolved configuration, the grid (every combination of the
 # `vary` values, the first key varying slowest) and the number of seeds per point; run s
 # (0-based) of a point uses seed = base.seed + s. Results: sweep.csv, sweep-summary.csv.
+# agent_cmd: the --agent-cmd programs of the runs (empty: swarm's own agent).
 # [provenance]: the swarm build, command line, time and machine that created the sweep.
 ";
 
@@ -137,4 +163,49 @@ fn check_same(toml_path: &Path, dir: &Path, file: &SweepFile) -> Result<()> {
         dir.display(),
         what.join(", ")
     )))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn file(agent_cmd: Option<Vec<String>>) -> SweepFile {
+        SweepFile {
+            seeds: 2,
+            vary: Vec::new(),
+            base: Config::default(),
+            agent_cmd,
+            provenance: None,
+        }
+    }
+
+    #[test]
+    fn other_agent_programs_make_another_sweep_and_an_old_file_matches_any() {
+        let ours = file(Some(Vec::new()));
+        let python = file(Some(vec!["python3 agent.py".into()]));
+        assert!(ours.differences(&ours).is_empty());
+        assert!(python.differences(&python).is_empty());
+        let d = ours.differences(&python);
+        assert_eq!(d.len(), 1, "{d:?}");
+        assert!(
+            d[0].contains("our agent (no --agent-cmd)")
+                && d[0].contains("--agent-cmd \"python3 agent.py\""),
+            "{d:?}"
+        );
+        let old = file(None);
+        assert!(old.differences(&python).is_empty());
+        assert!(python.differences(&old).is_empty());
+        let mut other_seeds = file(Some(Vec::new()));
+        other_seeds.seeds = 3;
+        assert_eq!(ours.differences(&other_seeds), vec!["--seeds".to_string()]);
+    }
+
+    #[test]
+    fn the_agent_programs_survive_a_round_trip_through_the_file() {
+        let f = file(Some(vec!["0-1=python3 a.py".into(), "b".into()]));
+        let back: SweepFile = toml::from_str(&toml::to_string(&f).unwrap()).unwrap();
+        assert_eq!(back.agent_cmd, f.agent_cmd);
+        let none: SweepFile = toml::from_str(&toml::to_string(&file(None)).unwrap()).unwrap();
+        assert_eq!(none.agent_cmd, None);
+    }
 }
