@@ -58,6 +58,20 @@ pub struct FreeRow {
     pub agent_pss_mb: Option<f64>,
     /// p99 timer lateness <= 2 ms and late ticks <= 0.1 %.
     pub meets_target: bool,
+    /// No world step began more than one step late (`behind_steps` = 0); unknown
+    /// without the run's pacing.
+    pub paced: Option<bool>,
+}
+
+/// Whether a free-mode run's timers met their target: p99 lateness <= 2 ms and late
+/// ticks <= 0.1 %.
+fn timers_on_target(p99_ms: Option<f64>, late_pct: f64) -> bool {
+    p99_ms.is_some_and(|p| p <= 2.0) && late_pct <= 0.1
+}
+
+/// Whether the world kept pace: no step began more than one step late.
+fn kept_pace(behind_steps: Option<u64>) -> Option<bool> {
+    behind_steps.map(|b| b == 0)
 }
 
 /// Per-step cost of the in-process engine at one N.
@@ -376,7 +390,8 @@ fn free_row(n: u32, sim_s: f64, agent_cmd: Option<&str>) -> Result<FreeRow> {
         max_lag_ms: s.pacing.map(|p| p.max_lag_s * 1e3),
         world_pss_mb: pss.0.map(|k| k as f64 / 1024.0),
         agent_pss_mb: pss.1.map(|k| k as f64 / 1024.0),
-        meets_target: p99.is_some_and(|p| p <= 2.0) && late_pct <= 0.1,
+        meets_target: timers_on_target(p99, late_pct),
+        paced: kept_pace(s.pacing.map(|p| p.behind_steps)),
     })
 }
 
@@ -409,9 +424,9 @@ fn fix_table(plan: &[u32]) -> Result<Vec<fixes::FixCost>> {
 /// Free-mode runs at each N, printed as a table.
 fn free_table(plan: &[u32], sim_s: f64, agent_cmd: Option<&str>) -> Result<Vec<FreeRow>> {
     let mut rows = Vec::new();
-    println!("free mode, speed 1, random phases, {sim_s} s each (target: timer lateness p99 <= 2 ms, late ticks <= 0.1 %):");
+    println!("free mode, speed 1, random phases, {sim_s} s each (ok: timer lateness p99 <= 2 ms and late ticks <= 0.1 %; paced: no world step began more than one step late):");
     println!(
-        "{:>6} {:>10} {:>10} {:>10} {:>10} {:>8} {:>7} {:>9} {:>9} {:>9} {:>5}",
+        "{:>6} {:>10} {:>10} {:>10} {:>10} {:>8} {:>7} {:>9} {:>9} {:>9} {:>5} {:>6}",
         "N",
         "late p99",
         "late max",
@@ -422,14 +437,15 @@ fn free_table(plan: &[u32], sim_s: f64, agent_cmd: Option<&str>) -> Result<Vec<F
         "lag ms",
         "world MB",
         "agent MB",
-        "ok"
+        "ok",
+        "paced"
     );
     for &n in plan {
         let r = free_row(n, sim_s, agent_cmd)?;
         let f =
             |x: Option<f64>, p: usize| x.map(|v| format!("{v:.p$}")).unwrap_or_else(|| "-".into());
         println!(
-            "{:>6} {:>10} {:>10} {:>10} {:>10} {:>8.3} {:>7} {:>9} {:>9} {:>9} {:>5}",
+            "{:>6} {:>10} {:>10} {:>10} {:>10} {:>8.3} {:>7} {:>9} {:>9} {:>9} {:>5} {:>6}",
             r.agents,
             f(r.timer_late_p99_ms, 3),
             f(r.timer_late_max_ms, 3),
@@ -440,7 +456,12 @@ fn free_table(plan: &[u32], sim_s: f64, agent_cmd: Option<&str>) -> Result<Vec<F
             f(r.max_lag_ms, 1),
             f(r.world_pss_mb, 1),
             f(r.agent_pss_mb, 2),
-            if r.meets_target { "yes" } else { "no" }
+            if r.meets_target { "yes" } else { "no" },
+            match r.paced {
+                Some(true) => "yes",
+                Some(false) => "no",
+                None => "-",
+            }
         );
         rows.push(r);
     }
@@ -647,4 +668,23 @@ fn process_table(
         rows.push(r);
     }
     Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_free_rows_judge_timers_and_pacing_apart() {
+        assert!(timers_on_target(Some(2.0), 0.1));
+        assert!(!timers_on_target(Some(2.01), 0.0));
+        assert!(!timers_on_target(Some(0.5), 0.11));
+        assert!(
+            !timers_on_target(None, 0.0),
+            "no lateness figure is no pass"
+        );
+        assert_eq!(kept_pace(Some(0)), Some(true));
+        assert_eq!(kept_pace(Some(1)), Some(false));
+        assert_eq!(kept_pace(None), None);
+    }
 }
