@@ -65,12 +65,13 @@ pub(super) struct Ports {
 
 impl Ports {
     /// Creates every port, the shared services (answered, in free mode the fixes) first;
-    /// `created(k)` is called after agent `k - 1`'s, when agents `0..k` may open theirs.
+    /// `created(k)` is called after agent `k - 1`'s, when agents `0..k` may open theirs,
+    /// and says whether to go on: `None` when it said stop (what was created is dropped).
     pub(super) fn create(
         node: &Node<ipc::Service>,
         cfg: &Config,
-        mut created: impl FnMut(usize),
-    ) -> Result<Ports, String> {
+        mut created: impl FnMut(usize) -> bool,
+    ) -> Result<Option<Ports>, String> {
         let n = cfg.agents as usize;
         let answered = run_ipc::answered_service(node, n, Side::World)?
             .listener_builder()
@@ -105,9 +106,11 @@ impl Ports {
             ports.sense.push(sense);
             ports.command.push(command);
             ports.wake.push(wake);
-            created(i as usize + 1);
+            if !created(i as usize + 1) {
+                return Ok(None);
+            }
         }
-        Ok(ports)
+        Ok(Some(ports))
     }
 
     /// Publishes a sense sample to agent `id` without waking it (free mode's inbox).

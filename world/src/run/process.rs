@@ -23,6 +23,7 @@ use crossbeam_channel::{unbounded, Receiver};
 use iceoryx2::prelude::*;
 use std::io::BufRead;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 use swarm_ipc::signals;
 use swarm_ipc::{self as run_ipc, err, RunId};
@@ -89,6 +90,10 @@ pub fn main(args: WorldArgs) -> i32 {
     }
 }
 
+/// Set by the control reader when the supervisor says stop or goes away, so that work
+/// that does not read the control channel yet (creating the services) can end early.
+static STOP_ORDERED: AtomicBool = AtomicBool::new(false);
+
 /// Reads the supervisor's control lines; EOF (the supervisor is gone) means stop.
 fn control_reader() -> Receiver<ToWorld> {
     let (tx, rx) = unbounded();
@@ -100,6 +105,9 @@ fn control_reader() -> Receiver<ToWorld> {
                 let Ok(line) = line else { break };
                 match serde_json::from_str::<ToWorld>(&line) {
                     Ok(m) => {
+                        if m == ToWorld::Stop {
+                            STOP_ORDERED.store(true, Ordering::Relaxed);
+                        }
                         if tx.send(m).is_err() {
                             return;
                         }
@@ -107,10 +115,16 @@ fn control_reader() -> Receiver<ToWorld> {
                     Err(e) => eprintln!("swarm world: ignoring a bad control line {line:?}: {e}"),
                 }
             }
+            STOP_ORDERED.store(true, Ordering::Relaxed);
             let _ = tx.send(ToWorld::Stop);
         })
         .expect("spawn the control thread");
     rx
+}
+
+/// Whether the run is to end now: a signal, or the supervisor's stop (or its absence).
+fn stop_ordered() -> bool {
+    signals::interrupted() || STOP_ORDERED.load(Ordering::Relaxed)
 }
 
 /// The world reports the services it has created every this many agents.
@@ -144,12 +158,22 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         .map_err(err("cannot create the world's iceoryx2 node"))?;
     let n = cfg.agents as usize;
     let t0 = Instant::now();
+    // Read from here on: a Ctrl-C while the services are created ends the world at once.
+    let control = control_reader();
     // The supervisor starts our agents as their services come (in batches: a line each).
-    let ports = Ports::create(&node, &cfg, |k| {
+    let Some(ports) = Ports::create(&node, &cfg, |k| {
         if k % CREATED_BATCH == 0 || k == n {
             emit(&ToSupervisor::Created { agents: k as u32 });
         }
-    })?;
+        !stop_ordered()
+    })?
+    else {
+        swarm_ipc::info!(
+            "stopped while creating the services, after {:.3} s",
+            t0.elapsed().as_secs_f64()
+        );
+        return Ok(Status::Interrupted);
+    };
     swarm_ipc::info!(
         "created the services of {n} agents in {:.3} s",
         t0.elapsed().as_secs_f64()
@@ -162,7 +186,6 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
     } else {
         None
     };
-    let control = control_reader();
     if cfg.clock.mode == ClockMode::Free {
         // Free mode's pacing is measured to the µs: no timer slack.
         swarm_ipc::timer::set_timer_slack_ns(1);

@@ -210,6 +210,71 @@ fn ctrl_c_stops_every_process_keeps_what_was_recorded_and_exits_130() {
 }
 
 #[test]
+fn ctrl_c_while_the_world_creates_its_services_stops_it_there() {
+    // 600 agents: the world needs of the order of a second for their services, and the
+    // interrupt comes as soon as the first agent has started (a few services in). The
+    // world must stop where it is rather than create the rest first; nothing is left.
+    let _g = serial();
+    let tmp = scratch();
+    let err = std::fs::File::create(tmp.path().join("stderr")).unwrap();
+    let mut child = swarm_cmd(
+        tmp.path(),
+        &[
+            "run",
+            "-v",
+            "--agents",
+            "600",
+            "--duration",
+            "30",
+            "--set",
+            "init.size=271",
+            "--set",
+            "flocking.arena_size=775",
+            "--set",
+            "record.interval=0",
+            "--set",
+            "record.steady_after=0",
+            "--out",
+            "r",
+        ],
+    )
+    .stdout(Stdio::null())
+    .stderr(err)
+    .spawn()
+    .unwrap();
+    let pid = child.id();
+    let dir = tmp.path().join("r");
+    wait_for_event(&dir, "process start agent 0 ");
+    signal(pid, SIGINT);
+    let status = wait_or_kill(&mut child, Duration::from_secs(120));
+    assert_eq!(status.code(), Some(130));
+    let dir_s = dir.display().to_string();
+    assert!(
+        pids_with(&["--run-dir", &dir_s]).is_empty(),
+        "processes left behind"
+    );
+    assert!(
+        leftovers_of(pid).is_empty(),
+        "shared memory left: {:?}",
+        leftovers_of(pid)
+    );
+    let log = std::fs::read_to_string(tmp.path().join("stderr")).unwrap();
+    assert!(
+        log.contains("stopped while creating the services"),
+        "the world did not stop while creating: {log}"
+    );
+    assert!(
+        !log.contains("created the services of 600 agents"),
+        "the world created every service first"
+    );
+    let events = std::fs::read_to_string(dir.join("events.log")).unwrap();
+    assert!(
+        events.contains("process exit world exit code 130"),
+        "{events}"
+    );
+}
+
+#[test]
 fn a_killed_agent_is_restarted_and_rejoins() {
     let _g = serial();
     let tmp = scratch();
