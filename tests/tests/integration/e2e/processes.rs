@@ -156,6 +156,25 @@ fn lockstep_processes_reproduce_in_process_bit_for_bit() {
     );
 }
 
+/// Sends the run's supervisor `child` (writing into `dir`) a Ctrl-C and checks that it
+/// exits 130 and leaves no process of the run and none of its shared memory.
+fn interrupt_and_find_nothing_left(child: &mut std::process::Child, dir: &Path) {
+    let pid = child.id();
+    signal(pid, SIGINT);
+    let status = wait_or_kill(child, Duration::from_secs(120));
+    assert_eq!(status.code(), Some(130));
+    let dir_s = dir.display().to_string();
+    assert!(
+        pids_with(&["--run-dir", &dir_s]).is_empty(),
+        "processes left behind"
+    );
+    assert!(
+        leftovers_of(pid).is_empty(),
+        "shared memory left: {:?}",
+        leftovers_of(pid)
+    );
+}
+
 #[test]
 fn ctrl_c_stops_every_process_keeps_what_was_recorded_and_exits_130() {
     let _g = serial();
@@ -176,7 +195,6 @@ fn ctrl_c_stops_every_process_keeps_what_was_recorded_and_exits_130() {
     .stderr(Stdio::null())
     .spawn()
     .unwrap();
-    let pid = child.id();
     let dir = tmp.path().join("r");
     // Wait until the run is under way (metrics rows are being written).
     wait_for_metrics_rows(&dir, 9);
@@ -186,20 +204,9 @@ fn ctrl_c_stops_every_process_keeps_what_was_recorded_and_exits_130() {
         11,
         "world + 10 agents"
     );
-    signal(pid, SIGINT);
     // How fast it stops is measured in docs/RELIABILITY.md, not asserted here: the wait
     // only guards against a hang.
-    let status = wait_or_kill(&mut child, Duration::from_secs(120));
-    assert_eq!(status.code(), Some(130));
-    assert!(
-        pids_with(&["--run-dir", &dir_s]).is_empty(),
-        "processes left behind"
-    );
-    assert!(
-        leftovers_of(pid).is_empty(),
-        "shared memory left: {:?}",
-        leftovers_of(pid)
-    );
+    interrupt_and_find_nothing_left(&mut child, &dir);
     let s = summary(&dir);
     assert_eq!(s["status"], "interrupted");
     let metrics = String::from_utf8(read(&dir, "metrics.csv")).unwrap();
@@ -242,22 +249,9 @@ fn ctrl_c_while_the_world_creates_its_services_stops_it_there() {
     .stderr(err)
     .spawn()
     .unwrap();
-    let pid = child.id();
     let dir = tmp.path().join("r");
     wait_for_event(&dir, "process start agent 0 ");
-    signal(pid, SIGINT);
-    let status = wait_or_kill(&mut child, Duration::from_secs(120));
-    assert_eq!(status.code(), Some(130));
-    let dir_s = dir.display().to_string();
-    assert!(
-        pids_with(&["--run-dir", &dir_s]).is_empty(),
-        "processes left behind"
-    );
-    assert!(
-        leftovers_of(pid).is_empty(),
-        "shared memory left: {:?}",
-        leftovers_of(pid)
-    );
+    interrupt_and_find_nothing_left(&mut child, &dir);
     let log = std::fs::read_to_string(tmp.path().join("stderr")).unwrap();
     assert!(
         log.contains("stopped while creating the services"),
