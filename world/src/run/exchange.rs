@@ -298,6 +298,22 @@ impl IpcExchange {
         }
     }
 
+    /// The pacing of realtime and free mode: this step began `lag_s` after its wall
+    /// instant; one that began more than a step (`per_step_s`) late is behind, counted
+    /// and named in the debug log.
+    pub(super) fn note_lag(&mut self, world: &World, lag_s: f64, per_step_s: f64) {
+        self.pacing.max_lag_s = self.pacing.max_lag_s.max(lag_s.max(0.0));
+        if lag_s > per_step_s {
+            self.pacing.behind_steps += 1;
+            swarm_ipc::debug!(
+                "step {} (t = {:.3} s) began {:.1} ms late",
+                world.step(),
+                world.time(),
+                lag_s * 1e3
+            );
+        }
+    }
+
     pub(super) fn progress(&mut self, world: &World) {
         if self.last_progress.elapsed() >= Duration::from_millis(500) {
             self.last_progress = Instant::now();
@@ -355,17 +371,7 @@ impl Exchange for IpcExchange {
                 // long): count it. The lag is measured against the end of this step.
                 let lag = Instant::now()
                     .saturating_duration_since(end - Duration::from_secs_f64(per_step));
-                let lag = lag.as_secs_f64() - per_step;
-                self.pacing.max_lag_s = self.pacing.max_lag_s.max(lag.max(0.0));
-                if lag > per_step {
-                    self.pacing.behind_steps += 1;
-                    swarm_ipc::debug!(
-                        "step {} (t = {:.3} s) began {:.1} ms late",
-                        world.step(),
-                        world.time(),
-                        lag * 1e3
-                    );
-                }
+                self.note_lag(world, lag.as_secs_f64() - per_step, per_step);
                 self.collect(world, end, WaitEnd::Deadline);
                 if self.last_stall_scan.elapsed() >= Duration::from_millis(100) {
                     self.last_stall_scan = Instant::now();

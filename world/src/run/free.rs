@@ -87,18 +87,8 @@ impl IpcExchange {
                 break;
             }
         }
-        let per_step_ns = world.config().clock.dt / speed * 1e9;
-        let lag_ns = monotonic_ns().saturating_sub(deadline) as f64;
-        self.pacing.max_lag_s = self.pacing.max_lag_s.max(lag_ns * 1e-9);
-        if lag_ns > per_step_ns {
-            self.pacing.behind_steps += 1;
-            swarm_ipc::debug!(
-                "step {} (t = {:.3} s) began {:.1} ms late",
-                world.step(),
-                t,
-                lag_ns * 1e-6
-            );
-        }
+        let lag_ns = monotonic_ns().saturating_sub(deadline);
+        self.note_lag(world, lag_ns as f64 * 1e-9, world.config().clock.dt / speed);
         self.poll_control(world);
         // Every robot's fix, and the copies delivered to each since the last step.
         self.write_fixes(world, epoch);
