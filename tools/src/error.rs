@@ -68,3 +68,21 @@ impl From<swarm_rundir::RunDirError> for SwarmError {
 }
 
 pub type Result<T> = std::result::Result<T, SwarmError>;
+
+impl From<swarm_plot::PlotError> for SwarmError {
+    fn from(e: swarm_plot::PlotError) -> Self {
+        match e {
+            swarm_plot::PlotError::BadInput(m) => SwarmError::BadInput(m),
+            e => SwarmError::Failed(anyhow::Error::new(e)),
+        }
+    }
+}
+
+impl From<swarm_view::ViewError> for SwarmError {
+    fn from(e: swarm_view::ViewError) -> Self {
+        match e {
+            swarm_view::ViewError::BadInput(m) => SwarmError::BadInput(m),
+            e => SwarmError::Failed(anyhow::Error::new(e)),
+        }
+    }
+}

@@ -6,13 +6,14 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 use swarm_model::config::{Config, Scenario};
-use swarm_tools::cmd::plot::{self, PlotArgs, SWEEP_SIZE, TIMESERIES_SIZE, TRAJECTORIES_SIZE};
+use swarm_plot::{self as plot, PlotError, SWEEP_SIZE, TIMESERIES_SIZE, TRAJECTORIES_SIZE};
+use swarm_tools::cmd::plot::{run as plot_command, PlotArgs};
 use swarm_tools::SwarmError;
 
 /// The message of a bad-input error (exit 2); any other error fails the test.
-fn bad_input(e: SwarmError) -> String {
+fn bad_input(e: PlotError) -> String {
     match e {
-        SwarmError::BadInput(m) => m,
+        PlotError::BadInput(m) => m,
         other => panic!("expected bad input, got {other:?}"),
     }
 }
@@ -367,7 +368,7 @@ fn a_directory_that_is_neither_is_refused() {
         x: None,
         lines: None,
     };
-    assert!(matches!(plot::run(&args), Err(SwarmError::BadInput(_))));
+    assert!(matches!(plot_command(&args), Err(SwarmError::BadInput(_))));
 
     // A run directory is not a sweep directory, and --x is for sweeps.
     fs::write(dir.join("config.toml"), Config::default().to_toml()).unwrap();
@@ -382,5 +383,5 @@ fn a_directory_that_is_neither_is_refused() {
         x: Some("flocking.friction".into()),
         lines: None,
     };
-    assert!(matches!(plot::run(&args), Err(SwarmError::BadInput(_))));
+    assert!(matches!(plot_command(&args), Err(SwarmError::BadInput(_))));
 }

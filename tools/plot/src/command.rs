@@ -10,45 +10,26 @@ use super::soak::soak_figures;
 use super::sweep::sweep_figures;
 use super::timeseries::{read_metrics, TimeseriesFigure, TIMESERIES_SIZE};
 use super::trajectory::{read_trajectory, TrajectoryFigure, TRAJECTORIES_SIZE};
-use crate::error::{Result, SwarmError};
+use crate::error::{PlotError, Result};
 use std::fs;
 use std::path::{Path, PathBuf};
 
-/// `swarm plot RUN_OR_SWEEP_DIR`.
-#[derive(Debug, Clone, clap::Args)]
-pub struct PlotArgs {
-    /// A run directory (config.toml with metrics.csv and/or trajectory.csv) or a sweep
-    /// directory (sweep-summary.csv).
-    pub dir: PathBuf,
-    /// Sweeps: the key on the x axis, e.g. flocking.friction (default: the first varied
-    /// key with more than one value).
-    #[arg(long, value_name = "KEY")]
-    pub x: Option<String>,
-    /// Sweeps: one line per value of this key (default: the next varied key with more
-    /// than one value).
-    #[arg(long, value_name = "KEY")]
-    pub lines: Option<String>,
-}
-
-/// Plots `args.dir` and prints the path of every file written.
-pub fn run(args: &PlotArgs) -> Result<()> {
-    let files = match kind(&args.dir)? {
+/// Plots `dir`, a run or a sweep directory, and returns the files written; `x` and
+/// `lines` (sweeps only) name varied keys as in [`plot_sweep`].
+pub fn plot_dir(dir: &Path, x: Option<&str>, lines: Option<&str>) -> Result<Vec<PathBuf>> {
+    match kind(dir)? {
         DirKind::Run => {
-            if args.x.is_some() || args.lines.is_some() {
-                return Err(SwarmError::BadInput(format!(
+            if x.is_some() || lines.is_some() {
+                return Err(PlotError::BadInput(format!(
                     "{}: --x and --lines apply to sweep directories (sweep-summary.csv), \
                      this is a run directory",
-                    args.dir.display()
+                    dir.display()
                 )));
             }
-            run_figures(&args.dir)?
+            run_figures(dir)
         }
-        DirKind::Sweep => sweep_figures(&args.dir, args.x.as_deref(), args.lines.as_deref())?,
-    };
-    for f in &files {
-        println!("{}", f.display());
+        DirKind::Sweep => sweep_figures(dir, x, lines),
     }
-    Ok(())
 }
 
 /// Writes `trajectories.{png,svg}` (when trajectory.csv exists) and `timeseries.{png,svg}`
@@ -64,7 +45,7 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
 }
 
 /// Writes `<metric>.{png,svg}` for every metric of `dir/sweep-summary.csv` that has data;
-/// `x` and `lines` name varied keys as in [`PlotArgs`]. Returns the files written.
+/// `x` and `lines` name varied keys (`--x`, `--lines`). Returns the files written.
 pub fn plot_sweep(dir: &Path, x: Option<&str>, lines: Option<&str>) -> Result<Vec<PathBuf>> {
     match kind(dir)? {
         DirKind::Sweep => sweep_figures(dir, x, lines),

@@ -3,10 +3,10 @@
 //! run's directory).
 //! Not for: attaching to it (see `live`) or reading it (see `replay`).
 
-use super::args::ViewArgs;
+use super::command::ViewOptions;
 use super::live;
 use super::replay;
-use crate::error::{Result, SwarmError};
+use crate::error::{Result, ViewError};
 use std::io::{BufRead, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use swarm_ipc::{self as run_ipc, RunId};
@@ -77,7 +77,7 @@ fn choose(runs: &[RunId]) -> Result<RunId> {
     std::io::stdin()
         .lock()
         .read_line(&mut line)
-        .map_err(|e| SwarmError::BadInput(format!("cannot read the choice: {e}")))?;
+        .map_err(|e| ViewError::BadInput(format!("cannot read the choice: {e}")))?;
     let pick = line.trim();
     pick.parse::<usize>()
         .ok()
@@ -85,7 +85,7 @@ fn choose(runs: &[RunId]) -> Result<RunId> {
         .map(|k| runs[k - 1].clone())
         .or_else(|| runs.iter().find(|r| r.0 == pick).cloned())
         .ok_or_else(|| {
-            SwarmError::BadInput(format!(
+            ViewError::BadInput(format!(
                 "{pick:?} is none of the runs: give a number from 1 to {}",
                 runs.len()
             ))
@@ -94,9 +94,9 @@ fn choose(runs: &[RunId]) -> Result<RunId> {
 
 /// What `args` asks to watch: the recorded run directory, the active run named, the
 /// only active run, or (on a terminal) the one the user picks. Bad input otherwise.
-pub(super) fn target(args: &ViewArgs) -> Result<Target> {
+pub(super) fn target(args: &ViewOptions) -> Result<Target> {
     if !(args.speed.is_finite() && args.speed > 0.0 && args.speed <= 1000.0) {
-        return Err(SwarmError::BadInput(format!(
+        return Err(ViewError::BadInput(format!(
             "--speed {}: must be a number in (0, 1000]",
             args.speed
         )));
@@ -105,11 +105,11 @@ pub(super) fn target(args: &ViewArgs) -> Result<Target> {
     let runs = run_ipc::active_runs(&ns);
     let run = match &args.target {
         None => match runs.len() {
-            0 => return Err(SwarmError::BadInput(no_run_here(&ns, &runs))),
+            0 => return Err(ViewError::BadInput(no_run_here(&ns, &runs))),
             1 => runs[0].clone(),
             _ if std::io::stdin().is_terminal() => choose(&runs)?,
             _ => {
-                return Err(SwarmError::BadInput(format!(
+                return Err(ViewError::BadInput(format!(
                     "several runs are active; name one: swarm view RUN_ID\n{}",
                     listing(&runs)
                 )))
@@ -119,24 +119,24 @@ pub(super) fn target(args: &ViewArgs) -> Result<Target> {
             let p = Path::new(t);
             if p.is_dir() {
                 if !replay::is_run_dir(p) {
-                    return Err(SwarmError::BadInput(format!(
+                    return Err(ViewError::BadInput(format!(
                         "{t} is a directory but not a run directory (no config.toml and metrics.csv)"
                     )));
                 }
-                let rec = replay::Recording::load(p).map_err(SwarmError::BadInput)?;
+                let rec = replay::Recording::load(p).map_err(ViewError::BadInput)?;
                 return Ok(Target::Replay(Box::new(rec), p.to_path_buf()));
             }
             match RunId::parse(t) {
                 Ok(id) if live::is_active(&id) => id,
                 Ok(id) => {
-                    return Err(SwarmError::BadInput(format!(
+                    return Err(ViewError::BadInput(format!(
                         "run {} is not active on this machine; {}",
                         id.0,
                         no_run_here(&ns, &runs)
                     )))
                 }
                 Err(_) => {
-                    return Err(SwarmError::BadInput(format!(
+                    return Err(ViewError::BadInput(format!(
                     "{t:?} is neither a run directory nor a run id (<namespace><pid>x<hex>); {}",
                     no_run_here(&ns, &runs)
                 )))

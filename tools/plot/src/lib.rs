@@ -13,8 +13,8 @@
 //! Fonts: plotters' default text path (its `ttf` feature, font-kit) finds fonts through
 //! fontconfig/freetype, which a fresh CI machine may not have; text then fails or is
 //! missing. We switch plotters' default features off and use its `ab_glyph` feature, a
-//! pure-Rust rasteriser, fed with DejaVu Sans 2.37 (`tools/assets/DejaVuSans.ttf`, free
-//! Bitstream Vera/Arev licence in `tools/assets/DejaVuSans-LICENSE.txt`), compiled into
+//! pure-Rust rasteriser, fed with DejaVu Sans 2.37 (`tools/plot/assets/DejaVuSans.ttf`, free
+//! Bitstream Vera/Arev licence in `tools/plot/assets/DejaVuSans-LICENSE.txt`), compiled into
 //! the binary with `include_bytes!` and registered as the `sans-serif` family. So the PNG
 //! text is drawn identically on every machine with nothing but crates.io, and it covers
 //! the Greek letters, superscripts and symbols of the labels (ψ, τ, σ, ², ±, ·). The SVG
@@ -22,6 +22,7 @@
 //! is only used there to measure labels.
 
 mod command;
+mod error;
 mod figure;
 mod read;
 mod run_info;
@@ -31,7 +32,8 @@ mod sweep;
 mod timeseries;
 mod trajectory;
 
-pub use command::{plot_run, plot_sweep, run, PlotArgs};
+pub use command::{plot_dir, plot_run, plot_sweep};
+pub use error::{PlotError, Result};
 pub use sweep::SWEEP_SIZE;
 pub use timeseries::TIMESERIES_SIZE;
 pub use trajectory::TRAJECTORIES_SIZE;

@@ -3,17 +3,17 @@
 //! Every error is bad input naming the file.
 //! Not for: what the files mean (see each figure's module, and `run_info`).
 
-use crate::error::{Result, SwarmError};
+use crate::error::{PlotError, Result};
 use std::fs;
 use std::path::Path;
 
 /// Bad input: the user's directory or files are wrong (exit 2).
 pub(super) fn input<T>(msg: String) -> Result<T> {
-    Err(SwarmError::BadInput(msg))
+    Err(PlotError::BadInput(msg))
 }
 
 pub(super) fn read_text(path: &Path) -> Result<String> {
-    fs::read_to_string(path).map_err(|e| SwarmError::BadInput(format!("{}: {e}", path.display())))
+    fs::read_to_string(path).map_err(|e| PlotError::BadInput(format!("{}: {e}", path.display())))
 }
 
 /// The fields of one CSV line (no field of our files holds a comma; quotes are dropped).

@@ -6,7 +6,7 @@
 use super::figure::{legend, legend_line, page, panel, s, write_figure, Drawn, Figure};
 use super::read::{fields, opt_num, read_text};
 use super::style::min_max;
-use crate::error::{Result, SwarmError};
+use crate::error::{PlotError, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -36,7 +36,7 @@ pub(super) fn read_soak(path: &Path) -> Result<SoakSeries> {
         header
             .iter()
             .position(|h| *h == name)
-            .ok_or_else(|| SwarmError::BadInput(format!("{}: no column `{name}`", path.display())))
+            .ok_or_else(|| PlotError::BadInput(format!("{}: no column `{name}`", path.display())))
     };
     let (wall, total, world, private) = (
         col("wall_s")?,
@@ -56,7 +56,7 @@ pub(super) fn read_soak(path: &Path) -> Result<SoakSeries> {
         let get = |c: usize| -> Result<Option<f64>> {
             let v = f.get(c).copied().unwrap_or("");
             opt_num(v).map_err(|_| {
-                SwarmError::BadInput(format!(
+                PlotError::BadInput(format!(
                     "{}: line {}: {v:?} is not a number",
                     path.display(),
                     k + 2
@@ -177,7 +177,14 @@ pub(super) fn soak_figures(dir: &Path) -> Result<Vec<PathBuf>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rundir::SOAK_HEADER;
+
+    /// The header of `soak.csv` as `swarm soak` writes it (`SOAK_HEADER` of the CLI's
+    /// `rundir::soak_csv`); the reader finds its columns by name.
+    const SOAK_HEADER: &str = "wall_s,t,rss_world_kb,rss_world_anon_kb,rss_world_shmem_kb,\
+rss_supervisor_kb,rss_agents_sum_kb,\
+rss_agents_max_kb,rss_total_kb,fds,shm_bytes,shm_files,agents_running,agents_active,\
+agent_ticks,late_ticks,late_tick_rate,latency_p50_us,latency_p99_us,latency_max_us,\
+radio_lost,collisions,restarts,rejected_commands,behind_steps";
 
     #[test]
     fn a_soak_csv_is_read_and_drawn() {

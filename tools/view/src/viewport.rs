@@ -192,7 +192,7 @@ pub fn centre_of_mass(frame: &Frame, pr: Projection) -> Option<(f64, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cmd::view::fixtures::{agent, frame};
+    use crate::fixtures::{agent, frame};
 
     #[test]
     fn projection_picks_the_axes() {

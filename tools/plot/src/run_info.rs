@@ -5,7 +5,7 @@
 
 use super::read::read_text;
 use super::style::num;
-use crate::error::{Result, SwarmError};
+use crate::error::{PlotError, Result};
 use std::path::Path;
 
 /// What the figures of a run need from its config.toml. Read leniently (every missing key
@@ -42,7 +42,7 @@ impl RunInfo {
     pub(super) fn read(path: &Path) -> Result<RunInfo> {
         let text = read_text(path)?;
         let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-            SwarmError::BadInput(format!(
+            PlotError::BadInput(format!(
                 "{}: not valid TOML: {}",
                 path.display(),
                 e.to_string().trim()

@@ -171,9 +171,9 @@ fn draw_help(scene: &Scene, _st: &ViewState, status: &RunStatus, r: Rect, buf: &
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cmd::view::fixtures::{agent, frame, text};
-    use crate::cmd::view::model::{AgentState, Scenery};
-    use crate::cmd::view::viewport::{Projection, Viewport};
+    use crate::fixtures::{agent, frame, text};
+    use crate::model::{AgentState, Scenery};
+    use crate::viewport::{Projection, Viewport};
 
     #[test]
     fn the_view_shows_agents_walls_figures_and_help() {

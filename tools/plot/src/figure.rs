@@ -5,8 +5,7 @@
 //! number formats (see `style`).
 
 use super::style::num;
-use crate::error::{Result, SwarmError};
-use anyhow::anyhow;
+use crate::error::{PlotError, Result};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -15,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 /// The DejaVu Sans font every text of the figures is drawn with (see the module comment).
-static FONT: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 const FAMILY: &str = "sans-serif";
 
 /// A drawing's outcome: its error as text (the backends' error types differ).
@@ -40,9 +39,9 @@ pub(super) fn register_font() -> Result<()> {
     if ok {
         Ok(())
     } else {
-        Err(SwarmError::Failed(anyhow!(
-            "the embedded font tools/assets/DejaVuSans.ttf could not be loaded"
-        )))
+        Err(PlotError::Failed(
+            "the embedded font tools/assets/DejaVuSans.ttf could not be loaded".into(),
+        ))
     }
 }
 
@@ -56,7 +55,7 @@ pub(super) fn write_figure(
     register_font()?;
     let png = dir.join(format!("{stem}.png"));
     let svg = dir.join(format!("{stem}.svg"));
-    let failed = |path: &Path, e: String| SwarmError::Failed(anyhow!("{}: {e}", path.display()));
+    let failed = |path: &Path, e: String| PlotError::Failed(format!("{}: {e}", path.display()));
     {
         let root = BitMapBackend::new(&png, size).into_drawing_area();
         fig.draw(&root).map_err(|e| failed(&png, e))?;

@@ -10,10 +10,10 @@
 //! Not for: the telemetry service (see `swarm-world`), or the files of a run directory
 //! (see `rundir`).
 
-mod args;
 mod cells;
 mod command;
 mod draw;
+mod error;
 #[cfg(test)]
 mod fixtures;
 mod keys;
@@ -27,5 +27,5 @@ mod target;
 mod terminal;
 mod viewport;
 
-pub use args::ViewArgs;
-pub use command::run;
+pub use command::{run, ViewOptions};
+pub use error::{Result, ViewError};

@@ -9,7 +9,7 @@ use super::model::{self, RunStatus, Scene};
 use super::replay;
 use super::terminal::{signalled, terminal_gone, wait_for_input};
 use super::viewport::{Projection, ViewState, Viewport};
-use crate::error::{Result, SwarmError};
+use crate::error::{Result, ViewError};
 use ratatui::crossterm::event::{self, Event};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -69,8 +69,8 @@ pub(super) fn event_loop(
     }
 }
 
-fn io(e: std::io::Error) -> SwarmError {
-    SwarmError::Failed(anyhow::anyhow!("terminal: {e}"))
+fn io(e: std::io::Error) -> ViewError {
+    ViewError::Failed(format!("terminal: {e}"))
 }
 
 impl Screen {

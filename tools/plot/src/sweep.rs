@@ -7,7 +7,7 @@
 use super::figure::{along, font, legend, page, s, tick, write_figure, Chart, Drawn, Figure};
 use super::read::input;
 use super::style::{colour, min_max, num, pad};
-use crate::error::{Result, SwarmError};
+use crate::error::{PlotError, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -153,7 +153,7 @@ pub(super) fn sweep_figures(
 
 /// `sweep-summary.csv`, with at least one varied key and one grid point.
 fn read_summary(path: &Path) -> Result<Summary> {
-    let sum = Summary::read(path).map_err(|e| SwarmError::BadInput(e.to_string()))?;
+    let sum = Summary::read(path).map_err(|e| PlotError::BadInput(e.to_string()))?;
     if sum.keys.is_empty() {
         return input(format!(
             "{}: no varied key (no column before `runs`): nothing to plot against",
@@ -197,7 +197,7 @@ impl<'a> Layout<'a> {
     ) -> Result<Layout<'a>> {
         let find = |name: &str, opt: &str| -> Result<usize> {
             sum.keys.iter().position(|k| k == name).ok_or_else(|| {
-                SwarmError::BadInput(format!(
+                PlotError::BadInput(format!(
                     "{opt} {name}: not a varied key of {}; the varied keys are: {}",
                     path.display(),
                     sum.keys.join(", ")
