@@ -27,6 +27,19 @@ impl SwarmError {
     }
 }
 
+/// The two ways to make a bad-input error (exit 2) in the CLI.
+impl SwarmError {
+    /// Bad input said in the CLI's own words.
+    pub fn bad(message: impl Into<String>) -> SwarmError {
+        SwarmError::BadInput(message.into())
+    }
+
+    /// Bad input that a library found: its message with every cause, `what: why: ...`.
+    pub fn bad_input(e: impl std::error::Error + Send + Sync + 'static) -> SwarmError {
+        SwarmError::BadInput(format!("{:#}", anyhow::Error::new(e)))
+    }
+}
+
 impl From<swarm_model::config::ConfigError> for SwarmError {
     fn from(e: swarm_model::config::ConfigError) -> Self {
         SwarmError::BadInput(e.to_string())
@@ -71,18 +84,20 @@ pub type Result<T> = std::result::Result<T, SwarmError>;
 
 impl From<swarm_plot::PlotError> for SwarmError {
     fn from(e: swarm_plot::PlotError) -> Self {
-        match e {
-            swarm_plot::PlotError::BadInput(m) => SwarmError::BadInput(m),
-            e => SwarmError::Failed(anyhow::Error::new(e)),
+        if e.is_bad_input() {
+            SwarmError::bad_input(e)
+        } else {
+            SwarmError::Failed(anyhow::Error::new(e))
         }
     }
 }
 
 impl From<swarm_view::ViewError> for SwarmError {
     fn from(e: swarm_view::ViewError) -> Self {
-        match e {
-            swarm_view::ViewError::BadInput(m) => SwarmError::BadInput(m),
-            e => SwarmError::Failed(anyhow::Error::new(e)),
+        if e.is_bad_input() {
+            SwarmError::bad_input(e)
+        } else {
+            SwarmError::Failed(anyhow::Error::new(e))
         }
     }
 }

@@ -1,6 +1,6 @@
-//! `swarm plot DIR`: which kind of directory it is (a run or a sweep), and the figures
-//! of each: a run's trajectories, time series and (of a soak) soak figure, or a sweep's
-//! metric figures; prints every file written.
+//! Plotting a directory: which kind it is (a run or a sweep), and the figures of each:
+//! a run's trajectories, time series and (of a soak) soak figure, or a sweep's metric
+//! figures; returns every file written.
 //! Not for: drawing them (see `trajectory`, `timeseries`, `soak`, `sweep`).
 
 use super::figure::write_figure;
@@ -14,9 +14,21 @@ use crate::error::{PlotError, Result};
 use std::fs;
 use std::path::{Path, PathBuf};
 
-/// Plots `dir`, a run or a sweep directory, and returns the files written; `x` and
-/// `lines` (sweeps only) name varied keys as in [`plot_sweep`].
-pub fn plot_dir(dir: &Path, x: Option<&str>, lines: Option<&str>) -> Result<Vec<PathBuf>> {
+/// How a sweep is drawn (`swarm plot --x KEY --lines KEY`); a run directory takes
+/// neither.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct PlotOptions {
+    /// The varied key on the x axis (default: the first varied key with more than one
+    /// value).
+    pub x: Option<String>,
+    /// One line per value of this varied key (default: the next varied key with more
+    /// than one value).
+    pub lines: Option<String>,
+}
+
+/// Plots `dir`, a run or a sweep directory, and returns the files written.
+pub fn plot_dir(dir: &Path, opts: &PlotOptions) -> Result<Vec<PathBuf>> {
+    let (x, lines) = (opts.x.as_deref(), opts.lines.as_deref());
     match kind(dir)? {
         DirKind::Run => {
             if x.is_some() || lines.is_some() {

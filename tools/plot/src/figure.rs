@@ -5,7 +5,7 @@
 //! number formats (see `style`).
 
 use super::style::num;
-use crate::error::{PlotError, Result};
+use crate::error::{DrawError, PlotError, Result};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -17,12 +17,12 @@ use std::sync::OnceLock;
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 const FAMILY: &str = "sans-serif";
 
-/// A drawing's outcome: its error as text (the backends' error types differ).
-pub(super) type Drawn<T = ()> = std::result::Result<T, String>;
+/// A drawing's outcome: its error as the backend's text (see [`DrawError`]).
+pub(super) type Drawn<T = ()> = std::result::Result<T, DrawError>;
 
-/// Drawing errors become strings (the backend error types differ per backend).
-pub(super) fn s<E: Display>(e: E) -> String {
-    e.to_string()
+/// A drawing error of any backend (their error types differ per backend).
+pub(super) fn s<E: Display>(e: E) -> DrawError {
+    DrawError(e.to_string())
 }
 
 /// A figure that can be drawn on any plotters backend.
@@ -39,9 +39,7 @@ pub(super) fn register_font() -> Result<()> {
     if ok {
         Ok(())
     } else {
-        Err(PlotError::Failed(
-            "the embedded font tools/assets/DejaVuSans.ttf could not be loaded".into(),
-        ))
+        Err(PlotError::Font)
     }
 }
 
@@ -55,16 +53,19 @@ pub(super) fn write_figure(
     register_font()?;
     let png = dir.join(format!("{stem}.png"));
     let svg = dir.join(format!("{stem}.svg"));
-    let failed = |path: &Path, e: String| PlotError::Failed(format!("{}: {e}", path.display()));
+    let failed = |path: &Path, source: DrawError| PlotError::Draw {
+        path: path.to_path_buf(),
+        source,
+    };
     {
         let root = BitMapBackend::new(&png, size).into_drawing_area();
         fig.draw(&root).map_err(|e| failed(&png, e))?;
-        root.present().map_err(|e| failed(&png, e.to_string()))?;
+        root.present().map_err(|e| failed(&png, s(e)))?;
     }
     {
         let root = SVGBackend::new(&svg, size).into_drawing_area();
         fig.draw(&root).map_err(|e| failed(&svg, e))?;
-        root.present().map_err(|e| failed(&svg, e.to_string()))?;
+        root.present().map_err(|e| failed(&svg, s(e)))?;
     }
     Ok(vec![png, svg])
 }

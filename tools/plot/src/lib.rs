@@ -1,14 +1,31 @@
-//! `swarm plot DIR`: the figures of a run directory (the agents' x–y paths with their final
-//! velocities as in the paper's Fig. 2, and ψ_scal, ψ_vel, minimum distance and collisions
-//! against time) or of a sweep directory (every metric of `sweep-summary.csv`, mean ± std,
-//! against a varied key, one line per value of another, as in Figs. 1, 3 and 4), each as
-//! a PNG and an SVG written beside the data.
+//! `swarm-plot`: the figures of a swarm run directory (the agents' x–y paths with their
+//! final velocities as in the paper's Fig. 2, and ψ_scal, ψ_vel, minimum distance and
+//! collisions against time; a soak's memory, latency and late ticks) or of a sweep
+//! directory (every metric of `sweep-summary.csv`, mean ± std, against a varied key, one
+//! line per value of another, as in Figs. 1, 3 and 4), each as a PNG and an SVG written
+//! beside the data. `swarm plot` is its command line; any front end can call it.
+//!
+//! The API:
+//!
+//! * [`plot_dir`]: a run or a sweep directory, whichever `dir` is, drawn with
+//!   [`PlotOptions`] (a sweep's x key and line key); returns the files written.
+//! * [`plot_run`], [`plot_sweep`]: the same for a directory that must be a run, or a
+//!   sweep.
+//! * [`PlotError`]: why it failed; [`PlotError::is_bad_input`] tells the user's
+//!   directory at fault from a figure that could not be drawn or written
+//!   ([`DrawError`]).
+//! * [`TRAJECTORIES_SIZE`], [`TIMESERIES_SIZE`], [`SWEEP_SIZE`]: the figures' pixel
+//!   sizes.
+//!
+//! A run directory without `trajectory.csv` or `metrics.csv` gets the figures it has
+//! data for, and a line on stderr (`swarm plot: DIR: no ...`) for each one it skips.
 //!
 //! One file per figure, each with the reader of its data (`trajectory`, `timeseries`,
 //! `sweep`, `soak`), what they are drawn with (`figure`, `style`, `read`, `run_info`),
-//! and `command`, which picks the figures of a directory.
+//! `command`, which picks the figures of a directory, and `error`.
 //! Not for: computing metrics (they are read as the run and the sweep wrote them),
-//! running experiments, or interactive viewing.
+//! running experiments, interactive viewing (see `swarm-view`), or the command line
+//! (see `swarm-tools`' `cmd::plot`).
 //!
 //! Fonts: plotters' default text path (its `ttf` feature, font-kit) finds fonts through
 //! fontconfig/freetype, which a fresh CI machine may not have; text then fails or is
@@ -32,8 +49,8 @@ mod sweep;
 mod timeseries;
 mod trajectory;
 
-pub use command::{plot_dir, plot_run, plot_sweep};
-pub use error::{PlotError, Result};
+pub use command::{plot_dir, plot_run, plot_sweep, PlotOptions};
+pub use error::{DrawError, PlotError, Result};
 pub use sweep::SWEEP_SIZE;
 pub use timeseries::TIMESERIES_SIZE;
 pub use trajectory::TRAJECTORIES_SIZE;

@@ -1,6 +1,6 @@
 //! Reading the files that the figures are drawn from: a file's text, the fields of a
 //! CSV line (plain, or with RFC 4180 quoting), optional numbers and named columns.
-//! Every error is bad input naming the file.
+//! Every error is bad input naming the file, with the reader's error as its cause.
 //! Not for: what the files mean (see each figure's module, and `run_info`).
 
 use crate::error::{PlotError, Result};
@@ -13,7 +13,10 @@ pub(super) fn input<T>(msg: String) -> Result<T> {
 }
 
 pub(super) fn read_text(path: &Path) -> Result<String> {
-    fs::read_to_string(path).map_err(|e| PlotError::BadInput(format!("{}: {e}", path.display())))
+    fs::read_to_string(path).map_err(|source| PlotError::Read {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// The fields of one CSV line (no field of our files holds a comma; quotes are dropped).

@@ -153,7 +153,7 @@ pub(super) fn sweep_figures(
 
 /// `sweep-summary.csv`, with at least one varied key and one grid point.
 fn read_summary(path: &Path) -> Result<Summary> {
-    let sum = Summary::read(path).map_err(|e| PlotError::BadInput(e.to_string()))?;
+    let sum = Summary::read(path)?;
     if sum.keys.is_empty() {
         return input(format!(
             "{}: no varied key (no column before `runs`): nothing to plot against",

@@ -6,7 +6,7 @@
 use super::figure::{along, font, legend, legend_line, page, panel, s, Drawn, Figure};
 use super::run_info::RunInfo;
 use super::style::{decimate, min_max, num};
-use crate::error::{PlotError, Result};
+use crate::error::Result;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -31,7 +31,7 @@ pub(super) struct Metrics {
 }
 
 pub(super) fn read_metrics(path: &Path) -> Result<Metrics> {
-    let rows = metrics::read(path).map_err(|e| PlotError::BadInput(e.to_string()))?;
+    let rows = metrics::read(path)?;
     let mut m = Metrics::default();
     for r in rows {
         let v = [

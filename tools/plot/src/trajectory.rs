@@ -7,7 +7,7 @@ use super::figure::{along, font, legend, legend_line, page, s, tick, Chart, Draw
 use super::read::input;
 use super::run_info::RunInfo;
 use super::style::{colour, min_max, num, pad};
-use crate::error::{PlotError, Result};
+use crate::error::Result;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -34,8 +34,7 @@ pub(super) struct Track {
 /// long runs of many agents stay within [`MAX_PATH_POINTS`], and each agent's last state.
 /// A truncated last line (an interrupted run) is ignored.
 pub(super) fn read_trajectory(path: &Path, info: &RunInfo) -> Result<(Vec<Track>, f64)> {
-    let bad = |e: swarm_rundir::RunDirError| PlotError::BadInput(e.to_string());
-    let rows = trajectory::rows(path).map_err(bad)?;
+    let rows = trajectory::rows(path)?;
     let samples = if info.interval > 0.0 {
         (info.duration / info.interval).floor() + 1.0
     } else {
@@ -46,7 +45,7 @@ pub(super) fn read_trajectory(path: &Path, info: &RunInfo) -> Result<(Vec<Track>
     let mut tracks: Vec<Track> = vec![Track::default(); info.agents as usize];
     let mut t_end = 0.0f64;
     for row in rows {
-        let row = row.map_err(bad)?;
+        let row = row?;
         let id = row.agent as usize;
         if id >= tracks.len() {
             if id > 10_000_000 {

@@ -23,7 +23,11 @@ pub struct PlotArgs {
 
 /// Plots `args.dir` and prints the path of every file written.
 pub fn run(args: &PlotArgs) -> Result<()> {
-    let files = swarm_plot::plot_dir(&args.dir, args.x.as_deref(), args.lines.as_deref())?;
+    let opts = swarm_plot::PlotOptions {
+        x: args.x.clone(),
+        lines: args.lines.clone(),
+    };
+    let files = swarm_plot::plot_dir(&args.dir, &opts)?;
     for f in &files {
         println!("{}", f.display());
     }

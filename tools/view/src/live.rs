@@ -6,11 +6,12 @@
 //! Not for: drawing, or deciding which run to watch (see `target`).
 
 use super::model::{Frame, RunStatus};
+use crate::error::AttachError;
 use iceoryx2::node::NodeView;
 use iceoryx2::port::subscriber::{Subscriber, SubscriberCreateError};
 use iceoryx2::prelude::*;
 use std::time::{Duration, Instant};
-use swarm_ipc::{self as run_ipc, err, RunId, Side, VIEWER_NODE_NAME};
+use swarm_ipc::{self as run_ipc, RunId, Side, VIEWER_NODE_NAME};
 use swarm_model::protocol::{
     TelemetryAgent, TelemetryHeader, PROTOCOL_VERSION, TELEMETRY_FLAG_ENDED,
     TELEMETRY_FLAG_INTERRUPTED,
@@ -62,26 +63,29 @@ fn clean_dead_viewers(iox: &iceoryx2::config::Config) {
 
 impl Live {
     /// Attaches to run `run`, which must be active.
-    pub fn attach(run: &RunId) -> Result<Live, String> {
+    pub fn attach(run: &RunId) -> Result<Live, AttachError> {
         if !is_active(run) {
-            return Err(format!("run {} is not active on this machine", run.0));
+            return Err(AttachError::NotActive { run: run.0.clone() });
         }
         let iox = run_ipc::iceoryx_config(run)?;
         iceoryx2::prelude::set_log_level(LogLevel::Fatal);
         clean_dead_viewers(&iox);
         let node = NodeBuilder::new()
-            .name(&NodeName::new(VIEWER_NODE_NAME).map_err(err("bad node name"))?)
+            .name(&NodeName::new(VIEWER_NODE_NAME).map_err(AttachError::NodeName)?)
             .signal_handling_mode(SignalHandlingMode::Disabled)
             .config(&iox)
             .create::<ipc::Service>()
-            .map_err(err("cannot create the viewer's iceoryx2 node"))?;
+            .map_err(AttachError::Node)?;
         let until = Instant::now() + OPEN_PATIENCE;
         let service = loop {
             match run_ipc::telemetry_service(&node, Side::Agent) {
                 Ok(s) => break s,
                 Err(e) => {
                     if Instant::now() >= until || !is_active(run) {
-                        return Err(format!("run {}: {e}", run.0));
+                        return Err(AttachError::Telemetry {
+                            run: run.0.clone(),
+                            source: e,
+                        });
                     }
                     std::thread::sleep(Duration::from_millis(50));
                 }
@@ -93,16 +97,12 @@ impl Live {
             .create()
             .map_err(|e| {
                 let most = run_ipc::limits::TELEMETRY_SUBSCRIBERS;
+                let run = run.0.clone();
                 match e {
-                    SubscriberCreateError::ExceedsMaxSupportedSubscribers => format!(
-                        "run {} has {most} viewers already, the most that can watch a run at \
-                         once: quit one of them and try again",
-                        run.0
-                    ),
-                    e => format!(
-                        "run {}: cannot subscribe to its telemetry ({most} viewers at most): {e:?}",
-                        run.0
-                    ),
+                    SubscriberCreateError::ExceedsMaxSupportedSubscribers => {
+                        AttachError::TooManyViewers { run, most }
+                    }
+                    source => AttachError::Subscribe { run, most, source },
                 }
             })?;
         drop(service);

@@ -4,9 +4,10 @@
 //! Not for: live runs (see `live`), drawing (see `draw`).
 
 use super::model::{Agent, AgentState, Frame, Scenery};
+use crate::error::{RecordingError, TrajectoryError};
 use std::path::Path;
 use swarm_model::config::{Config, Scenario};
-use swarm_rundir::{files, metrics, trajectory};
+use swarm_rundir::{files, metrics, trajectory, RunDirError};
 
 /// A recorded run.
 #[derive(Debug, Clone, PartialEq)]
@@ -33,8 +34,8 @@ pub type Trajectory = (Vec<f64>, usize, Vec<[f64; 6]>);
 /// Parses `trajectory.csv` (`t,agent,x,y,z,vx,vy,vz`, every agent in id order at every
 /// recorded time). A last frame cut short (a killed world) is dropped.
 /// Returns (times, agents, states).
-pub fn parse_trajectory(text: &str) -> Result<Trajectory, String> {
-    let rows = trajectory::parse(Path::new(files::TRAJECTORY), text).map_err(|e| e.to_string())?;
+pub fn parse_trajectory(text: &str) -> Result<Trajectory, TrajectoryError> {
+    let rows = trajectory::parse(Path::new(files::TRAJECTORY), text)?;
     let mut times: Vec<f64> = Vec::new();
     let mut states = Vec::new();
     let mut agents: Option<usize> = None;
@@ -50,43 +51,46 @@ pub fn parse_trajectory(text: &str) -> Result<Trajectory, String> {
                     agents = Some(in_frame);
                 }
                 if Some(in_frame) != agents {
-                    return Err(format!("line {n}: the frame at t = {last} is incomplete"));
+                    return Err(TrajectoryError::Incomplete { line: n, t: last });
                 }
                 if t <= last {
-                    return Err(format!("line {n}: t = {t} does not increase"));
+                    return Err(TrajectoryError::NotIncreasing { line: n, t });
                 }
             }
             times.push(t);
             in_frame = 0;
         } else if times.last() != Some(&t) || in_frame != id {
-            return Err(format!(
-                "line {n}: agent {id} at t = {t} is out of order (expected agent {in_frame})"
-            ));
+            return Err(TrajectoryError::OutOfOrder {
+                line: n,
+                agent: id,
+                t,
+                expected: in_frame,
+            });
         }
         if agents.is_some_and(|a| id >= a) {
-            return Err(format!("line {n}: agent {id} is beyond the first frame's"));
+            return Err(TrajectoryError::BeyondFirst { line: n, agent: id });
         }
         states.push(s);
         in_frame += 1;
     }
     let agents = agents.unwrap_or(in_frame);
     if times.is_empty() || agents == 0 {
-        return Err("no recorded frame".into());
+        return Err(TrajectoryError::NoFrame);
     }
     if in_frame != agents {
         // Drop the cut-off last frame.
         times.pop();
         states.truncate(times.len() * agents);
         if times.is_empty() {
-            return Err("no complete recorded frame".into());
+            return Err(TrajectoryError::NoCompleteFrame);
         }
     }
     Ok((times, agents, states))
 }
 
 /// Parses `metrics.csv` (`t,psi_scal,psi_vel,min_dist,mean_nn_dist,collisions`).
-pub fn parse_metrics(text: &str) -> Result<Vec<MetricsRow>, String> {
-    metrics::parse(Path::new(files::METRICS), text).map_err(|e| e.to_string())
+pub fn parse_metrics(text: &str) -> Result<Vec<MetricsRow>, RunDirError> {
+    metrics::parse(Path::new(files::METRICS), text)
 }
 
 /// Whether `dir` looks like a run directory.
@@ -97,24 +101,35 @@ pub fn is_run_dir(dir: &Path) -> bool {
 
 impl Recording {
     /// Reads a run directory.
-    pub fn load(dir: &Path) -> Result<Recording, String> {
+    pub fn load(dir: &Path) -> Result<Recording, RecordingError> {
         let read = |name: &str| {
-            let p = dir.join(name);
-            std::fs::read_to_string(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))
+            let path = dir.join(name);
+            std::fs::read_to_string(&path).map_err(|source| RecordingError::Read { path, source })
         };
         let cfg_path = dir.join(swarm_rundir::files::CONFIG);
-        let cfg = Config::from_toml(&read(swarm_rundir::files::CONFIG)?)
-            .map_err(|e| format!("{}: {e}", cfg_path.display()))?;
+        let cfg = Config::from_toml(&read(swarm_rundir::files::CONFIG)?).map_err(|source| {
+            RecordingError::Config {
+                path: cfg_path,
+                source,
+            }
+        })?;
         if !dir.join(swarm_rundir::files::TRAJECTORY).is_file() {
-            return Err(format!(
-                "{} has no trajectory.csv (recorded with record.interval = 0?): nothing to replay",
-                dir.display()
-            ));
+            return Err(RecordingError::NoTrajectory {
+                dir: dir.to_path_buf(),
+            });
         }
-        let (times, agents, states) = parse_trajectory(&read(files::TRAJECTORY)?)
-            .map_err(|e| format!("{}: {e}", dir.display()))?;
+        let (times, agents, states) =
+            parse_trajectory(&read(files::TRAJECTORY)?).map_err(|source| {
+                RecordingError::Trajectory {
+                    dir: dir.to_path_buf(),
+                    source,
+                }
+            })?;
         let metrics =
-            parse_metrics(&read(files::METRICS)?).map_err(|e| format!("{}: {e}", dir.display()))?;
+            parse_metrics(&read(files::METRICS)?).map_err(|source| RecordingError::Metrics {
+                dir: dir.to_path_buf(),
+                source,
+            })?;
         Ok(Recording {
             times,
             agents,
@@ -275,18 +290,21 @@ mod tests {
 
     #[test]
     fn bad_trajectories_say_what_is_wrong() {
-        let e = parse_trajectory("x,y\n").unwrap_err();
+        let e = parse_trajectory("x,y\n").unwrap_err().to_string();
         assert!(e.contains("header"), "{e}");
         let e = parse_trajectory("t,agent,x,y,z,vx,vy,vz\n0,0,1,2,0,0,0,oops\n0,1,1,1,1,1,1,1\n")
-            .unwrap_err();
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("line 2") && e.contains("oops"), "{e}");
         let e = parse_trajectory("t,agent,x,y,z,vx,vy,vz\n0,1,1,2,0,0,0,0\n0,0,1,1,1,1,1,1\n")
-            .unwrap_err();
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("out of order"), "{e}");
         let e = parse_trajectory(
             "t,agent,x,y,z,vx,vy,vz\n0,0,0,0,0,0,0,0\n0,1,0,0,0,0,0,0\n1,0,0,0,0,0,0,0\n2,0,0,0,0,0,0,0\n",
         )
-        .unwrap_err();
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("incomplete"), "{e}");
         assert!(parse_trajectory("t,agent,x,y,z,vx,vy,vz\n").is_err());
     }
@@ -305,7 +323,8 @@ mod tests {
         let e = parse_metrics(
             "t,psi_scal,psi_vel,min_dist,mean_nn_dist,collisions\n0,1,2,,,x\n0,1,2,,,0\n",
         )
-        .unwrap_err();
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("collisions"), "{e}");
     }
 

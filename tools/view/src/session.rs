@@ -70,7 +70,7 @@ pub(super) fn event_loop(
 }
 
 fn io(e: std::io::Error) -> ViewError {
-    ViewError::Failed(format!("terminal: {e}"))
+    ViewError::Terminal(e)
 }
 
 impl Screen {

@@ -77,7 +77,7 @@ fn choose(runs: &[RunId]) -> Result<RunId> {
     std::io::stdin()
         .lock()
         .read_line(&mut line)
-        .map_err(|e| ViewError::BadInput(format!("cannot read the choice: {e}")))?;
+        .map_err(ViewError::Choice)?;
     let pick = line.trim();
     pick.parse::<usize>()
         .ok()
@@ -92,15 +92,20 @@ fn choose(runs: &[RunId]) -> Result<RunId> {
         })
 }
 
+/// A replay speed is in (0, 1000] simulated seconds per wall second.
+pub(super) fn check_speed(speed: f64) -> Result<()> {
+    if !(speed.is_finite() && speed > 0.0 && speed <= 1000.0) {
+        return Err(ViewError::BadInput(format!(
+            "--speed {speed}: must be a number in (0, 1000]"
+        )));
+    }
+    Ok(())
+}
+
 /// What `args` asks to watch: the recorded run directory, the active run named, the
 /// only active run, or (on a terminal) the one the user picks. Bad input otherwise.
 pub(super) fn target(args: &ViewOptions) -> Result<Target> {
-    if !(args.speed.is_finite() && args.speed > 0.0 && args.speed <= 1000.0) {
-        return Err(ViewError::BadInput(format!(
-            "--speed {}: must be a number in (0, 1000]",
-            args.speed
-        )));
-    }
+    check_speed(args.speed)?;
     let ns = run_ipc::namespace()?;
     let runs = run_ipc::active_runs(&ns);
     let run = match &args.target {
@@ -123,7 +128,7 @@ pub(super) fn target(args: &ViewOptions) -> Result<Target> {
                         "{t} is a directory but not a run directory (no config.toml and metrics.csv)"
                     )));
                 }
-                let rec = replay::Recording::load(p).map_err(ViewError::BadInput)?;
+                let rec = replay::Recording::load(p)?;
                 return Ok(Target::Replay(Box::new(rec), p.to_path_buf()));
             }
             match RunId::parse(t) {

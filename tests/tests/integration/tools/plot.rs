@@ -12,10 +12,8 @@ use swarm_tools::SwarmError;
 
 /// The message of a bad-input error (exit 2); any other error fails the test.
 fn bad_input(e: PlotError) -> String {
-    match e {
-        PlotError::BadInput(m) => m,
-        other => panic!("expected bad input, got {other:?}"),
-    }
+    assert!(e.is_bad_input(), "expected bad input, got {e:?}");
+    e.to_string()
 }
 
 /// A run directory of `cfg` made by the in-process engine.
