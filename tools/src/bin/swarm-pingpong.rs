@@ -19,7 +19,8 @@
 //! both sides and removes everything of its prefix on exit (including the global management
 //! segment that iceoryx2 leaves in /dev/shm by design).
 //!
-//! Dependencies: `iceoryx2` only (no libc): the child is spawned *before* this process creates
+//! Dependencies: `iceoryx2` (with the run's settings from `swarm_ipc`; `thiserror` and
+//! `anyhow` for its errors), no libc: the child is spawned *before* this process creates
 //! any iceoryx2 resource, so no iceoryx2 file descriptor leaks into it.
 //! Not for: the run's own services (see `swarm_ipc`); `swarm bench` reports this
 //! round trip as the baseline of a lockstep agent tick.
@@ -33,7 +34,42 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 
-type Res<T> = Result<T, String>;
+/// How a ping-pong fails.
+#[derive(Debug, thiserror::Error)]
+enum PingError {
+    /// SIGINT or SIGTERM.
+    #[error("interrupted")]
+    Interrupted,
+    /// The pong child's parent, ping, is gone.
+    #[error("pong: parent died")]
+    ParentDied,
+    /// The per-run iceoryx2 configuration could not be built.
+    #[error(transparent)]
+    Config(#[from] swarm_ipc::IpcError),
+    /// A call failed (iceoryx2's, the system's, an argument's parse): which one.
+    #[error("{what}")]
+    Call {
+        what: &'static str,
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+    /// Pong could not open what ping created, within the timeout.
+    #[error("pong")]
+    Pong(#[source] Box<PingError>),
+    /// The exchange went wrong (a peer, a timeout, the run's leftovers), said in words.
+    #[error("{0}")]
+    Failed(String),
+    /// A command-line argument is wrong (exit 2).
+    #[error("{0}")]
+    Usage(String),
+}
+
+type Res<T> = Result<T, PingError>;
+
+/// An error and its causes on one line, `what: why: ...`.
+fn chain(e: PingError) -> String {
+    format!("{:#}", anyhow::Error::new(e))
+}
 
 /// 64-byte payload (the size the project notes measured).
 #[repr(C)]
@@ -45,8 +81,6 @@ struct Msg {
 }
 
 const STOP: u64 = u64::MAX;
-const INTERRUPTED: &str = "interrupted";
-const PARENT_DIED: &str = "pong: parent died";
 const EV_DATA: EventId = EventId::new(0);
 const EV_READY: EventId = EventId::new(1);
 
@@ -55,13 +89,26 @@ const SVC_PONG: &str = "pp/pong";
 const EV_PING: &str = "pp/ping_ev";
 const EV_PONG: &str = "pp/pong_ev";
 
-fn err<E: core::fmt::Debug>(what: &'static str) -> impl FnOnce(E) -> String {
-    move |e| format!("{what}: {e:?}")
+fn err<E: std::error::Error + Send + Sync + 'static>(
+    what: &'static str,
+) -> impl FnOnce(E) -> PingError {
+    move |e| PingError::Call {
+        what,
+        source: Box::new(e),
+    }
+}
+
+/// A listener's wait: a signal is [`PingError::Interrupted`].
+fn waited(e: ListenerWaitError) -> PingError {
+    match e {
+        ListenerWaitError::InterruptSignal => PingError::Interrupted, // SIGINT/SIGTERM
+        e => err("timed_wait")(e),
+    }
 }
 
 /// The per-run iceoryx2 configuration, built in code with the emulator's settings.
 fn make_config(prefix: &str, root: &str) -> Res<Config> {
-    swarm_ipc::iceoryx_config_at(prefix, root).map_err(String::from)
+    Ok(swarm_ipc::iceoryx_config_at(prefix, root)?)
 }
 
 type PubSub =
@@ -205,10 +252,7 @@ impl Ports {
             let n = self
                 .listener
                 .timed_wait(|_| {}, left.min(SLICE))
-                .map_err(|e| match e {
-                    ListenerWaitError::InterruptSignal => INTERRUPTED.to_string(), // SIGINT/SIGTERM
-                    e => format!("timed_wait: {e:?}"),
-                })?;
+                .map_err(waited)?;
             if n == 0 {
                 alive()?;
             }
@@ -254,8 +298,8 @@ fn run_pong(prefix: &str, root: &str, parent: u32, timeout: Duration, wait: Wait
         })();
         match r {
             Ok(v) => break v,
-            Err(_) if parent_died() => return Err(PARENT_DIED.into()),
-            Err(e) if t0.elapsed() > timeout => return Err(format!("pong: {e}")),
+            Err(_) if parent_died() => return Err(PingError::ParentDied),
+            Err(e) if t0.elapsed() > timeout => return Err(PingError::Pong(Box::new(e))),
             Err(_) => std::thread::sleep(Duration::from_millis(1)),
         }
     };
@@ -267,13 +311,15 @@ fn run_pong(prefix: &str, root: &str, parent: u32, timeout: Duration, wait: Wait
         || pong_ev.dynamic_config().number_of_listeners() < 1
     {
         if parent_died() {
-            return Err(PARENT_DIED.into());
+            return Err(PingError::ParentDied);
         }
         if t0.elapsed() > timeout {
-            return Err("pong: ping's ports did not appear".into());
+            return Err(PingError::Failed(
+                "pong: ping's ports did not appear".into(),
+            ));
         }
         if interrupted(&node) {
-            return Err(INTERRUPTED.into());
+            return Err(PingError::Interrupted);
         }
         std::thread::sleep(Duration::from_millis(1));
     }
@@ -283,15 +329,17 @@ fn run_pong(prefix: &str, root: &str, parent: u32, timeout: Duration, wait: Wait
         .notify_with_custom_event_id(EV_READY)
         .map_err(err("ready"))?;
     if woken != 1 {
-        return Err(format!("pong: READY reached {woken} listeners"));
+        return Err(PingError::Failed(format!(
+            "pong: READY reached {woken} listeners"
+        )));
     }
 
     let mut alive = || -> Res<()> {
         if parent_died() {
-            return Err(PARENT_DIED.into());
+            return Err(PingError::ParentDied);
         }
         if interrupted(&node) {
-            return Err(INTERRUPTED.into());
+            return Err(PingError::Interrupted);
         }
         Ok(())
     };
@@ -300,7 +348,7 @@ fn run_pong(prefix: &str, root: &str, parent: u32, timeout: Duration, wait: Wait
         match p.recv(wait, timeout, &mut alive)? {
             Some(STOP) => break,
             Some(seq) => p.send(seq)?,
-            None => return Err("pong: no ping within the timeout".into()),
+            None => return Err(PingError::Failed("pong: no ping within the timeout".into())),
         }
         served += 1;
         if served & 255 == 0 {
@@ -358,34 +406,31 @@ fn ping_session(
     let mut ready = false;
     while !ready {
         if t0.elapsed() > timeout {
-            return Err("timed out waiting for pong".into());
+            return Err(PingError::Failed("timed out waiting for pong".into()));
         }
         if let Some(status) = child.try_wait().map_err(err("try_wait"))? {
-            return Err(format!("pong exited early: {status}"));
+            return Err(PingError::Failed(format!("pong exited early: {status}")));
         }
         if interrupted(&node) {
-            return Err(INTERRUPTED.into());
+            return Err(PingError::Interrupted);
         }
         p.listener
             .timed_wait(|a| ready |= a.id == EV_READY, Duration::from_millis(100))
-            .map_err(|e| match e {
-                ListenerWaitError::InterruptSignal => INTERRUPTED.to_string(),
-                e => format!("timed_wait: {e:?}"),
-            })?;
+            .map_err(waited)?;
     }
     if ping.dynamic_config().number_of_subscribers() != 1
         || pong.dynamic_config().number_of_publishers() != 1
     {
-        return Err("pong ports not visible".into());
+        return Err(PingError::Failed("pong ports not visible".into()));
     }
 
     let mut rtt = Vec::with_capacity(iterations);
     let mut alive = || -> Res<()> {
         if let Some(status) = child.try_wait().map_err(err("try_wait"))? {
-            return Err(format!("pong exited: {status}"));
+            return Err(PingError::Failed(format!("pong exited: {status}")));
         }
         if interrupted(&node) {
-            return Err(INTERRUPTED.into());
+            return Err(PingError::Interrupted);
         }
         Ok(())
     };
@@ -395,9 +440,13 @@ fn ping_session(
         p.send(i)?;
         match p.recv(wait, timeout, &mut alive) {
             Ok(Some(seq)) if seq == i => {}
-            Ok(Some(seq)) => return Err(format!("out of order: sent {i}, got {seq}")),
-            Ok(None) => return Err(format!("timeout at iteration {i}")),
-            Err(e) if e == INTERRUPTED => {
+            Ok(Some(seq)) => {
+                return Err(PingError::Failed(format!(
+                    "out of order: sent {i}, got {seq}"
+                )))
+            }
+            Ok(None) => return Err(PingError::Failed(format!("timeout at iteration {i}"))),
+            Err(e @ PingError::Interrupted) => {
                 outcome = Err(e); // Ctrl-C while blocked: stop pong gracefully, then report
                 break;
             }
@@ -418,12 +467,12 @@ fn ping_session(
     loop {
         if let Some(status) = child.try_wait().map_err(err("try_wait"))? {
             if !status.success() {
-                return Err(format!("pong failed: {status}"));
+                return Err(PingError::Failed(format!("pong failed: {status}")));
             }
             break;
         }
         if t0.elapsed() > timeout {
-            return Err("pong did not exit".into());
+            return Err(PingError::Failed("pong did not exit".into()));
         }
         std::thread::sleep(Duration::from_millis(1));
     }
@@ -522,7 +571,9 @@ fn run_ping(
         left
     );
     if left != 0 {
-        return Err(format!("{left} objects of prefix {prefix} left behind"));
+        return Err(PingError::Failed(format!(
+            "{left} objects of prefix {prefix} left behind"
+        )));
     }
     Ok(())
 }
@@ -539,7 +590,10 @@ fn main() -> ExitCode {
     let mut args = std::env::args().skip(1);
     let usage = "usage: swarm-pingpong [--iterations N] [--warmup N] [--timeout-ms MS] [--spin-us US | --busy] [--verbose]";
     while let Some(a) = args.next() {
-        let mut val = || args.next().ok_or_else(|| format!("{a} needs a value"));
+        let mut val = || {
+            args.next()
+                .ok_or_else(|| PingError::Usage(format!("{a} needs a value")))
+        };
         let r: Res<()> = (|| {
             match a.as_str() {
                 "--iterations" => iterations = val()?.parse().map_err(err("--iterations"))?,
@@ -562,12 +616,16 @@ fn main() -> ExitCode {
                     println!("{usage}");
                     std::process::exit(0);
                 }
-                other => return Err(format!("unknown argument {other}\n{usage}")),
+                other => {
+                    return Err(PingError::Usage(format!(
+                        "unknown argument {other}\n{usage}"
+                    )))
+                }
             }
             Ok(())
         })();
         if let Err(e) = r {
-            eprintln!("swarm-pingpong: {e}");
+            eprintln!("swarm-pingpong: {}", chain(e));
             return ExitCode::from(2);
         }
     }
@@ -577,7 +635,7 @@ fn main() -> ExitCode {
     }
     let r = if pong {
         let r = run_pong(&prefix, &root, parent, timeout, wait);
-        if matches!(&r, Err(e) if e == PARENT_DIED) {
+        if matches!(&r, Err(PingError::ParentDied)) {
             // We are the last process of this run: remove everything of its prefix.
             remove_all_of_prefix(&prefix, &root);
         }
@@ -588,7 +646,7 @@ fn main() -> ExitCode {
     match r {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("swarm-pingpong: {e}");
+            eprintln!("swarm-pingpong: {}", chain(e));
             ExitCode::FAILURE
         }
     }

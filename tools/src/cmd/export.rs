@@ -41,13 +41,9 @@ pub struct ExportArgs {
     pub quiet: bool,
 }
 
-fn bad<T>(m: String) -> Result<T> {
-    Err(SwarmError::BadInput(m))
-}
-
-/// An error reading the input: bad input (exit 2).
+/// An error reading the input: bad input (exit 2), with its cause.
 fn input(e: RunDirError) -> SwarmError {
-    SwarmError::BadInput(e.to_string())
+    SwarmError::bad_input(e)
 }
 
 /// An error writing the output: a failure (exit 1).
@@ -67,7 +63,10 @@ pub fn run(args: &ExportArgs) -> Result<()> {
         } else {
             "no such directory"
         };
-        return bad(format!("{}: {why}; {EXPECTED}", dir.display()));
+        return Err(SwarmError::bad(format!(
+            "{}: {why}; {EXPECTED}",
+            dir.display()
+        )));
     }
     let out = args.out.clone().unwrap_or_else(|| dir.clone());
     let written = if dir.join(files::SWEEP_TOML).is_file() {
@@ -75,10 +74,10 @@ pub fn run(args: &ExportArgs) -> Result<()> {
     } else if dir.join(files::CONFIG).is_file() {
         export_run(dir, &out, args.force)?
     } else {
-        return bad(format!(
+        return Err(SwarmError::bad(format!(
             "{}: neither a run nor a sweep directory (no config.toml, no sweep.toml); {EXPECTED}",
             dir.display()
-        ));
+        )));
     };
     if !args.quiet {
         for (path, rows) in &written {
@@ -89,8 +88,7 @@ pub fn run(args: &ExportArgs) -> Result<()> {
 }
 
 fn read_text(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path)
-        .map_err(|e| SwarmError::BadInput(format!("{}: {e}", path.display())))
+    std::fs::read_to_string(path).map_err(|e| SwarmError::bad(format!("{}: {e}", path.display())))
 }
 
 /// The targets in `out`, refused if one exists without `--force`; `out` is created.
@@ -98,10 +96,10 @@ fn targets(out: &Path, names: &[&str], force: bool) -> Result<Vec<PathBuf>> {
     let paths: Vec<PathBuf> = names.iter().map(|n| out.join(n)).collect();
     if !force {
         if let Some(p) = paths.iter().find(|p| p.exists()) {
-            return bad(format!(
+            return Err(SwarmError::bad(format!(
                 "{} exists; add --force to replace it, or choose another --out",
                 p.display()
-            ));
+            )));
         }
     }
     std::fs::create_dir_all(out)
@@ -112,7 +110,7 @@ fn targets(out: &Path, names: &[&str], force: bool) -> Result<Vec<PathBuf>> {
 /// A run's `config.toml` as a TOML table (read leniently: any version's keys).
 fn config_table(path: &Path, text: &str) -> Result<toml::Table> {
     text.parse().map_err(|e: toml::de::Error| {
-        SwarmError::BadInput(format!(
+        SwarmError::bad(format!(
             "{}: not valid TOML: {}",
             path.display(),
             e.to_string().trim()
@@ -144,7 +142,7 @@ fn run_metadata(dir: &Path, config: &str) -> Result<Vec<(String, String)>> {
     }
     let text = read_text(&path)?;
     let json: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| SwarmError::BadInput(format!("{}: not valid JSON: {e}", path.display())))?;
+        .map_err(|e| SwarmError::bad(format!("{}: not valid JSON: {e}", path.display())))?;
     if let Some(p) = json.get("provenance") {
         meta.push((PROVENANCE_KEY.to_string(), p.to_string()));
     }
@@ -162,10 +160,10 @@ fn export_run(dir: &Path, out: &Path, force: bool) -> Result<Vec<(PathBuf, u64)>
         None => 2,
         Some(toml::Value::Integer(d @ (2 | 3))) => *d as usize,
         Some(v) => {
-            return bad(format!(
+            return Err(SwarmError::bad(format!(
                 "{}: space.dims = {v}, expected 2 or 3",
                 config_path.display()
-            ))
+            )))
         }
     };
     let interval = match lookup(&table, "record.interval") {
@@ -175,15 +173,18 @@ fn export_run(dir: &Path, out: &Path, force: bool) -> Result<Vec<(PathBuf, u64)>
     };
     let metrics_csv = dir.join(files::METRICS);
     if !metrics_csv.is_file() {
-        return bad(format!("{}: no metrics.csv; {EXPECTED}", dir.display()));
+        return Err(SwarmError::bad(format!(
+            "{}: no metrics.csv; {EXPECTED}",
+            dir.display()
+        )));
     }
     let traj_csv = dir.join(files::TRAJECTORY);
     let has_traj = traj_csv.is_file();
     if !has_traj && interval > 0.0 {
-        return bad(format!(
+        return Err(SwarmError::bad(format!(
             "{}: no trajectory.csv, though config.toml records one every {interval} s (record.interval)",
             dir.display()
-        ));
+        )));
     }
     let meta = run_metadata(dir, &config)?;
     // Everything read before anything is written: the metrics whole, the trajectory's
@@ -262,7 +263,7 @@ struct RunDir {
 fn run_dirs(sweep: &Path) -> Result<Vec<RunDir>> {
     let list = |d: &Path| -> Result<Vec<PathBuf>> {
         let mut v: Vec<PathBuf> = std::fs::read_dir(d)
-            .map_err(|e| SwarmError::BadInput(format!("{}: cannot list it: {e}", d.display())))?
+            .map_err(|e| SwarmError::bad(format!("{}: cannot list it: {e}", d.display())))?
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.is_dir())
             .collect();
@@ -278,7 +279,7 @@ fn run_dirs(sweep: &Path) -> Result<Vec<RunDir>> {
             }
             let config_text = read_text(&path)?;
             let config = Config::from_toml(&config_text)
-                .map_err(|e| SwarmError::BadInput(format!("{}: {e}", path.display())))?;
+                .map_err(|e| SwarmError::bad(format!("{}: {e}", path.display())))?;
             let id = run
                 .strip_prefix(sweep)
                 .unwrap_or(&run)
@@ -319,11 +320,11 @@ fn export_sweep(dir: &Path, out: &Path, force: bool) -> Result<Vec<(PathBuf, u64
     let sweep_toml = read_text(&dir.join(files::SWEEP_TOML))?;
     let csv = dir.join(files::SWEEP_CSV);
     if !csv.is_file() {
-        return bad(format!(
+        return Err(SwarmError::bad(format!(
             "{}: a sweep directory without sweep.csv (its runs have not all been tabulated); \
              rerun the `swarm sweep` that made it to finish it",
             dir.display()
-        ));
+        )));
     }
     let table = SweepRuns::read(&csv).map_err(input)?;
     let dirs = run_dirs(dir)?;
@@ -338,14 +339,14 @@ fn export_sweep(dir: &Path, out: &Path, force: bool) -> Result<Vec<(PathBuf, u64
                 .zip(&row.values)
                 .map(|(k, v)| format!("{k}={v}"))
                 .collect();
-            return bad(format!(
+            return Err(SwarmError::bad(format!(
                 "{} line {}: no run directory under {} holds the run {} seed={}",
                 csv.display(),
                 row.line,
                 dir.display(),
                 point.join(", "),
                 row.seed
-            ));
+            )));
         };
         let cfg_table = config_table(&rd.dir.join(files::CONFIG), &rd.config_text)?;
         let kinds = kinds.get_or_insert_with(|| {
@@ -358,10 +359,10 @@ fn export_sweep(dir: &Path, out: &Path, force: bool) -> Result<Vec<(PathBuf, u64
         let mut values = Vec::new();
         for (k, kind) in table.keys.iter().zip(kinds.iter()) {
             let Some(c) = key_cell(*kind, lookup(&cfg_table, k)) else {
-                return bad(format!(
+                return Err(SwarmError::bad(format!(
                     "{}: {k} is missing or not {kind:?} like the other runs'",
                     rd.dir.join(files::CONFIG).display()
-                ));
+                )));
             };
             values.push(c);
         }
@@ -369,12 +370,12 @@ fn export_sweep(dir: &Path, out: &Path, force: bool) -> Result<Vec<(PathBuf, u64
         let summary = if summary_path.is_file() {
             Some(Summary::read(&rd.dir).map_err(input)?)
         } else if row.status == "completed" {
-            return bad(format!(
+            return Err(SwarmError::bad(format!(
                 "{}: missing, though {} line {} says the run completed",
                 summary_path.display(),
                 csv.display(),
                 row.line
-            ));
+            )));
         } else {
             None
         };
@@ -394,12 +395,12 @@ fn export_sweep(dir: &Path, out: &Path, force: bool) -> Result<Vec<(PathBuf, u64
             rd,
         ));
         if row.status == "completed" && !rd.dir.join(files::METRICS).is_file() {
-            return bad(format!(
+            return Err(SwarmError::bad(format!(
                 "{}: no metrics.csv, though {} line {} says the run completed",
                 rd.dir.display(),
                 csv.display(),
                 row.line
-            ));
+            )));
         }
     }
     let keys: Vec<(String, Kind)> = table

@@ -42,7 +42,7 @@ fn render(cmd: &Command, out: &mut dyn std::io::Write) -> std::io::Result<()> {
 /// `dir/swarm.1` and `dir/swarm-<sub>.1` for every visible subcommand.
 fn write_pages(cmd: &Command, dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir)
-        .map_err(|e| SwarmError::BadInput(format!("cannot create {}: {e}", dir.display())))?;
+        .map_err(|e| SwarmError::bad(format!("cannot create {}: {e}", dir.display())))?;
     let mut cmd = cmd.clone();
     cmd.build();
     let name = cmd.get_name().to_string();

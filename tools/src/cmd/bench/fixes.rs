@@ -8,8 +8,33 @@
 use iceoryx2::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
-use swarm_ipc::{self as ipc_run, err, RunId};
+use swarm_ipc::{self as ipc_run, IpcError, RunId};
 use swarm_model::protocol::Fix;
+
+/// Why the measurement of the fix transports failed.
+#[derive(Debug, thiserror::Error)]
+pub enum FixBenchError {
+    /// The run's namespace or iceoryx2 configuration, or the fixes' blackboard.
+    #[error(transparent)]
+    Ipc(#[from] IpcError),
+    /// An iceoryx2 call of the measurement: what it was doing.
+    #[error("{what}")]
+    Iceoryx {
+        what: &'static str,
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+}
+
+/// An iceoryx2 error of the measurement, with what it was doing.
+fn failed<E: std::error::Error + Send + Sync + 'static>(
+    what: &'static str,
+) -> impl FnOnce(E) -> FixBenchError {
+    move |e| FixBenchError::Iceoryx {
+        what,
+        source: Box::new(e),
+    }
+}
 
 /// Per-agent costs (ns) of one step's fixes.
 #[derive(Debug, Clone, Serialize)]
@@ -23,8 +48,8 @@ pub struct FixCost {
 }
 
 /// Measures both transports for `n` agents over `steps` steps; removes its files.
-pub fn measure(n: u32, steps: u32) -> Result<FixCost, String> {
-    let ns = swarm_ipc::namespace().map_err(|e| e.to_string())?;
+pub fn measure(n: u32, steps: u32) -> Result<FixCost, FixBenchError> {
+    let ns = swarm_ipc::namespace()?;
     let run = RunId::new(&ns);
     let r = measure_in(&run, n, steps);
     let _ = ipc_run::remove_run_files(&ipc_run::files_of(&run));
@@ -35,28 +60,28 @@ fn per_agent(t: Instant, n: u32, steps: u32) -> f64 {
     t.elapsed().as_secs_f64() * 1e9 / (n as f64 * steps as f64)
 }
 
-fn measure_in(run: &RunId, n: u32, steps: u32) -> Result<FixCost, String> {
+fn measure_in(run: &RunId, n: u32, steps: u32) -> Result<FixCost, FixBenchError> {
     let iox = ipc_run::iceoryx_config(run)?;
     let node = NodeBuilder::new()
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .config(&iox)
         .create::<ipc::Service>()
-        .map_err(err("cannot create a node"))?;
+        .map_err(failed("cannot create a node"))?;
     // One blackboard, n entries.
     let service = ipc_run::fixes_service(&node, n as usize, ipc_run::Side::World)?;
     let writer = service
         .writer_builder()
         .create()
-        .map_err(err("cannot create the writer"))?;
+        .map_err(failed("cannot create the writer"))?;
     let reader = service
         .reader_builder()
         .create()
-        .map_err(err("cannot create the reader"))?;
+        .map_err(failed("cannot create the reader"))?;
     let mut w = Vec::new();
     let mut rd = Vec::new();
     for i in 0..n {
-        w.push(writer.entry::<Fix>(&i).map_err(err("no entry"))?);
-        rd.push(reader.entry::<Fix>(&i).map_err(err("no entry"))?);
+        w.push(writer.entry::<Fix>(&i).map_err(failed("no entry"))?);
+        rd.push(reader.entry::<Fix>(&i).map_err(failed("no entry"))?);
     }
     let mut fix = Fix::default();
     let t = Instant::now();
@@ -80,7 +105,7 @@ fn measure_in(run: &RunId, n: u32, steps: u32) -> Result<FixCost, String> {
     let mut pubs = Vec::new();
     let mut subs = Vec::new();
     for i in 0..n {
-        let name = ServiceName::new(&format!("bench/fix/{i}")).map_err(err("bad name"))?;
+        let name = ServiceName::new(&format!("bench/fix/{i}")).map_err(failed("bad name"))?;
         let s = node
             .service_builder(&name)
             .publish_subscribe::<Fix>()
@@ -90,24 +115,24 @@ fn measure_in(run: &RunId, n: u32, steps: u32) -> Result<FixCost, String> {
             .history_size(0)
             .enable_safe_overflow(true)
             .open_or_create()
-            .map_err(err("cannot create a pub/sub service"))?;
+            .map_err(failed("cannot create a pub/sub service"))?;
         pubs.push(
             s.publisher_builder()
                 .create()
-                .map_err(err("cannot create a publisher"))?,
+                .map_err(failed("cannot create a publisher"))?,
         );
         subs.push(
             s.subscriber_builder()
                 .buffer_size(1)
                 .create()
-                .map_err(err("cannot create a subscriber"))?,
+                .map_err(failed("cannot create a subscriber"))?,
         );
     }
     let t = Instant::now();
     for k in 0..steps {
         fix.step = k as u64;
         for p in &pubs {
-            p.send_copy(fix).map_err(err("cannot send"))?;
+            p.send_copy(fix).map_err(failed("cannot send"))?;
         }
     }
     let pubsub_send_ns = per_agent(t, n, steps);
@@ -117,11 +142,11 @@ fn measure_in(run: &RunId, n: u32, steps: u32) -> Result<FixCost, String> {
     for k in 0..steps {
         fix.step = k as u64;
         for p in &pubs {
-            p.send_copy(fix).map_err(err("cannot send"))?;
+            p.send_copy(fix).map_err(failed("cannot send"))?;
         }
         let t = Instant::now();
         for s in &subs {
-            if let Some(x) = s.receive().map_err(err("cannot receive"))? {
+            if let Some(x) = s.receive().map_err(failed("cannot receive"))? {
                 sum = sum.wrapping_add(x.payload().step);
             }
         }

@@ -407,7 +407,8 @@ fn fix_table(plan: &[u32]) -> Result<Vec<fixes::FixCost>> {
     );
     let mut rows = Vec::new();
     for &n in plan {
-        let r = fixes::measure(n, 200).map_err(|e| anyhow::anyhow!("fix transport: {e}"))?;
+        let r =
+            fixes::measure(n, 200).map_err(|e| anyhow::Error::new(e).context("fix transport"))?;
         println!(
             "{:>6} {:>14.1} {:>14.1} {:>14.1} {:>14.1}",
             r.agents,
@@ -489,12 +490,12 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     }
     let ext = args.agent_cmd.as_deref();
     if args.free.contains(&0) {
-        return Err(SwarmError::BadInput(
-            "--free: every agent count must be at least 1, e.g. --free 100,1000".into(),
+        return Err(SwarmError::bad(
+            "--free: every agent count must be at least 1, e.g. --free 100,1000",
         ));
     }
     if !(args.free_duration.is_finite() && args.free_duration > 0.0) {
-        return Err(SwarmError::BadInput(format!(
+        return Err(SwarmError::bad(format!(
             "--free-duration {}: must be a positive number of seconds",
             args.free_duration
         )));

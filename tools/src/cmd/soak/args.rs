@@ -5,13 +5,16 @@ use crate::config_args::ConfigArgs;
 use clap::Args;
 use std::path::PathBuf;
 
+/// A value of a seconds option that is not a positive, finite number.
+#[derive(Debug, thiserror::Error)]
+#[error("{0:?} is not a positive number of seconds (e.g. 10 or 0.5)")]
+struct NotSeconds(String);
+
 /// A positive, finite number of seconds (for clap).
-fn seconds(s: &str) -> std::result::Result<f64, String> {
+fn seconds(s: &str) -> std::result::Result<f64, NotSeconds> {
     match s.parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!(
-            "{s:?} is not a positive number of seconds (e.g. 10 or 0.5)"
-        )),
+        _ => Err(NotSeconds(s.to_string())),
     }
 }
 
@@ -63,10 +66,11 @@ mod tests {
 
     #[test]
     fn seconds_rejects_what_is_not_a_positive_duration() {
-        assert_eq!(seconds("2.5"), Ok(2.5));
+        assert_eq!(seconds("2.5").unwrap(), 2.5);
         for bad in ["0", "-1", "nan", "inf", "ten", ""] {
             assert!(seconds(bad)
                 .unwrap_err()
+                .to_string()
                 .contains("positive number of seconds"));
         }
     }

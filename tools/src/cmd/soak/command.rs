@@ -6,7 +6,7 @@ use super::args::SoakArgs;
 use super::faults::start_hogs;
 use super::probe::is_zombie;
 use super::soaker::Soaker;
-use super::verdict::{judge, Verdict};
+use super::verdict::{judge, RunEnd, Verdict};
 use crate::error::{Result, SwarmError};
 use crate::launch::agent_cmd::AgentCmds;
 use crate::launch::supervisor;
@@ -58,7 +58,7 @@ fn config(args: &SoakArgs) -> Result<(Config, AgentCmds)> {
     let wall = cfg.duration / cfg.clock.speed;
     if let Some(at) = args.world_kill_at {
         if at >= wall {
-            return Err(SwarmError::BadInput(format!(
+            return Err(SwarmError::bad(format!(
                 "--world-kill-at {at}: the run lasts {wall} s of wall time; choose a time below it"
             )));
         }
@@ -143,7 +143,7 @@ fn verdict(
     let verdict = Verdict {
         pass,
         status,
-        message: outcome.err(),
+        message: outcome.message(),
         agents: cfg.agents,
         wall_s: soaker.since_start().as_secs_f64(),
         warmup_s,
@@ -160,21 +160,13 @@ fn verdict(
     (verdict, interrupted)
 }
 
-/// How the run ended: `Ok`, or its error (`"interrupted"` for Ctrl-C); the verdict's
-/// status; whether it was interrupted.
-fn ending(
-    soaker: &Soaker,
-    result: &Result<Summary>,
-) -> (std::result::Result<(), String>, String, bool) {
+/// How the run ended; the verdict's status; whether it was interrupted.
+fn ending(soaker: &Soaker, result: &Result<Summary>) -> (RunEnd, String, bool) {
     match result {
-        Ok(_) => (Ok(()), "completed".to_string(), false),
-        Err(SwarmError::Interrupted) => (
-            Err("interrupted".to_string()),
-            "interrupted".to_string(),
-            true,
-        ),
+        Ok(_) => (RunEnd::Completed, "completed".to_string(), false),
+        Err(SwarmError::Interrupted) => (RunEnd::Interrupted, "interrupted".to_string(), true),
         Err(e) => (
-            Err(e.to_string()),
+            RunEnd::Failed(e.to_string()),
             if soaker.faults.world_killed_at.is_some() {
                 "world killed: stopped".to_string()
             } else {

@@ -81,13 +81,34 @@ pub(super) struct Verdict {
     pub leftover_processes: Vec<u32>,
 }
 
-/// Judges a finished soak from its faults and samples, how its run ended (`Err`: the
-/// error, `"interrupted"` for Ctrl-C), whether the agents exited by themselves after a
-/// killed world, and what the run left behind.
+/// How the run of a soak ended, as its verdict judges it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(super) enum RunEnd {
+    /// It ran to its end.
+    Completed,
+    /// Ctrl-C or SIGTERM stopped it.
+    Interrupted,
+    /// It failed: the error as the user saw it, which soak.json records.
+    Failed(String),
+}
+
+impl RunEnd {
+    /// The `message` of soak.json: none, `"interrupted"`, or the error.
+    pub(super) fn message(&self) -> Option<String> {
+        match self {
+            RunEnd::Completed => None,
+            RunEnd::Interrupted => Some("interrupted".to_string()),
+            RunEnd::Failed(e) => Some(e.clone()),
+        }
+    }
+}
+
+/// Judges a finished soak from its faults and samples, how its run ended, whether the
+/// agents exited by themselves after a killed world, and what the run left behind.
 pub(super) fn judge(
     faults: &Faults,
     samples: &[Sample],
-    outcome: &std::result::Result<(), String>,
+    outcome: &RunEnd,
     warmup_s: f64,
     agents_exited_alone: Option<bool>,
     leftover_shm: Vec<String>,
@@ -121,17 +142,17 @@ pub(super) fn judge(
 /// the run with every agent exiting by itself).
 fn world_never_crashed(
     faults: &Faults,
-    outcome: &std::result::Result<(), String>,
+    outcome: &RunEnd,
     agents_exited_alone: Option<bool>,
 ) -> Threshold {
     let world_detail = match (&faults.world_killed_at, outcome) {
-        (None, Ok(())) => (true, "the world ran to the end".to_string()),
-        (None, Err(e)) if e == "interrupted" => (
+        (None, RunEnd::Completed) => (true, "the world ran to the end".to_string()),
+        (None, RunEnd::Interrupted) => (
             false,
             "interrupted (Ctrl-C or SIGTERM) before the end: the soak is incomplete".to_string(),
         ),
-        (None, Err(e)) => (false, format!("the run failed: {e}")),
-        (Some(at), Ok(())) => match faults.world_recovered_after_s {
+        (None, RunEnd::Failed(e)) => (false, format!("the run failed: {e}")),
+        (Some(at), RunEnd::Completed) => match faults.world_recovered_after_s {
             Some(after) => (
                 true,
                 format!(
@@ -146,7 +167,7 @@ fn world_never_crashed(
         (Some(at), r) => {
             let alone = agents_exited_alone.unwrap_or(false);
             (
-                alone && r.is_err(),
+                alone && *r != RunEnd::Completed,
                 format!(
                     "the world was killed on purpose at {at:.1} s; the supervisor stopped the run{}",
                     if alone {
@@ -326,10 +347,18 @@ mod tests {
     }
 
     fn verdict(s: &Judged, name: &str) -> Threshold {
-        judge(&s.faults, &s.samples, &Ok(()), 0.0, None, vec![], vec![])
-            .into_iter()
-            .find(|t| t.name == name)
-            .unwrap()
+        judge(
+            &s.faults,
+            &s.samples,
+            &RunEnd::Completed,
+            0.0,
+            None,
+            vec![],
+            vec![],
+        )
+        .into_iter()
+        .find(|t| t.name == name)
+        .unwrap()
     }
 
     #[test]
@@ -374,7 +403,7 @@ mod tests {
         let t = judge(
             &s.faults,
             &s.samples,
-            &Ok(()),
+            &RunEnd::Completed,
             0.0,
             None,
             vec!["/dev/shm/x".into()],
@@ -390,7 +419,7 @@ mod tests {
         let t = judge(
             &s.faults,
             &s.samples,
-            &Err("the world process died".into()),
+            &RunEnd::Failed("the world process died".into()),
             0.0,
             None,
             vec![],

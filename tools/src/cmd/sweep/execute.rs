@@ -139,9 +139,45 @@ pub(super) fn already_completed(run: &RunSpec) -> Option<Summary> {
     (f.status == "completed" && cfg == run.cfg.to_toml()).then_some(f)
 }
 
+/// Why one run of a sweep failed before or after its experiment: its text (with every
+/// cause, see [`RunFailure::text`]) is the run's error in the result CSVs.
+#[derive(Debug, thiserror::Error)]
+enum RunFailure {
+    /// The run's `summary.json` could not be read back (named inline, as the CSVs have
+    /// always said it).
+    #[error("cannot read {0}")]
+    Summary(swarm_rundir::RunDirError),
+    /// This executable's path, to start `swarm run` with.
+    #[error("cannot find my own executable")]
+    Exe(#[source] std::io::Error),
+    /// The child's `stderr.log` could not be created.
+    #[error("cannot create {}", path.display())]
+    Log {
+        path: std::path::PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// `swarm run` could not be started.
+    #[error("cannot start `swarm run`")]
+    Spawn(#[source] std::io::Error),
+    /// `swarm run` could not be waited for.
+    #[error("cannot wait for `swarm run`")]
+    Wait(#[source] std::io::Error),
+    /// `swarm run` failed: how it ended, and the last line of its `stderr.log`.
+    #[error("`swarm run` failed ({status}): {why}")]
+    Child { status: String, why: String },
+}
+
+impl RunFailure {
+    /// The error and its causes, `what: why: ...`, as the result CSVs record it.
+    fn text(self) -> String {
+        format!("{:#}", anyhow::Error::new(self))
+    }
+}
+
 /// The `summary.json` of the run in `dir`.
-fn read_summary(dir: &std::path::Path) -> std::result::Result<Summary, String> {
-    Summary::read(dir).map_err(|e| format!("cannot read {e}"))
+fn read_summary(dir: &std::path::Path) -> std::result::Result<Summary, RunFailure> {
+    Summary::read(dir).map_err(RunFailure::Summary)
 }
 
 fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
@@ -169,11 +205,13 @@ fn last_error_line(log: &Path) -> Option<String> {
 
 /// Runs one experiment as a multi-process `swarm run` child (its stderr goes to the run
 /// directory's `stderr.log`, removed when empty); Ctrl-C is passed on to it.
-fn run_child(run: &RunSpec, agent_cmd: &[String]) -> std::result::Result<Outcome, String> {
-    let exe = std::env::current_exe().map_err(|e| format!("cannot find my own executable: {e}"))?;
+fn run_child(run: &RunSpec, agent_cmd: &[String]) -> std::result::Result<Outcome, RunFailure> {
+    let exe = std::env::current_exe().map_err(RunFailure::Exe)?;
     let log_path = run.dir.join("stderr.log");
-    let log = std::fs::File::create(&log_path)
-        .map_err(|e| format!("cannot create {}: {e}", log_path.display()))?;
+    let log = std::fs::File::create(&log_path).map_err(|source| RunFailure::Log {
+        path: log_path.clone(),
+        source,
+    })?;
     let mut child = Command::new(exe)
         .arg("run")
         .arg(run.dir.join(swarm_rundir::files::CONFIG))
@@ -185,7 +223,7 @@ fn run_child(run: &RunSpec, agent_cmd: &[String]) -> std::result::Result<Outcome
         .stdout(Stdio::null())
         .stderr(log)
         .spawn()
-        .map_err(|e| format!("cannot start `swarm run`: {e}"))?;
+        .map_err(RunFailure::Spawn)?;
     let mut told = false;
     let status = loop {
         match child.try_wait() {
@@ -200,7 +238,7 @@ fn run_child(run: &RunSpec, agent_cmd: &[String]) -> std::result::Result<Outcome
                 }
                 std::thread::sleep(Duration::from_millis(20));
             }
-            Err(e) => return Err(format!("cannot wait for `swarm run`: {e}")),
+            Err(e) => return Err(RunFailure::Wait(e)),
         }
     };
     if std::fs::metadata(&log_path).is_ok_and(|m| m.len() == 0) {
@@ -213,7 +251,10 @@ fn run_child(run: &RunSpec, agent_cmd: &[String]) -> std::result::Result<Outcome
         return Ok(Outcome::Interrupted);
     }
     let why = last_error_line(&log_path).unwrap_or_else(|| "no message".to_string());
-    Err(format!("`swarm run` failed ({}): {why}", describe(status)))
+    Err(RunFailure::Child {
+        status: describe(status),
+        why,
+    })
 }
 
 /// Runs one experiment into its (fresh) directory.
@@ -232,7 +273,7 @@ fn run_one(run: &RunSpec, processes: bool, agent_cmd: &[String]) -> Outcome {
         return failed(e.to_string());
     }
     if processes {
-        return run_child(run, agent_cmd).unwrap_or_else(failed);
+        return run_child(run, agent_cmd).unwrap_or_else(|e| failed(e.text()));
     }
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         engine::run(&run.cfg, &run.dir)
@@ -241,7 +282,7 @@ fn run_one(run: &RunSpec, processes: bool, agent_cmd: &[String]) -> Outcome {
         // Read back what was written, so that fresh and resumed runs give equal rows.
         Ok(Ok(_)) => read_summary(&run.dir)
             .map(|s| Outcome::Completed(Box::new(s)))
-            .unwrap_or_else(failed),
+            .unwrap_or_else(|e| failed(e.text())),
         Ok(Err(SwarmError::Interrupted)) => Outcome::Interrupted,
         Ok(Err(e)) => failed(e.to_string()),
         Err(p) => failed(format!(

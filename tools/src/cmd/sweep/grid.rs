@@ -70,10 +70,6 @@ pub type Point = Vec<(String, String)>;
 /// A run directory name longer than this is replaced by `point-<index>`.
 const MAX_NAME: usize = 200;
 
-fn bad<T>(message: String) -> Result<T> {
-    Err(SwarmError::BadInput(message))
-}
-
 /// Splits `list` at every `sep` that is not inside `[...]`, `{...}` or quotes; else
 /// what is wrong with its brackets or quotes.
 fn split_top(list: &str, sep: char) -> std::result::Result<Vec<String>, &'static str> {
@@ -109,9 +105,9 @@ fn split_top(list: &str, sep: char) -> std::result::Result<Vec<String>, &'static
 /// A key of `--vary`, checked against the key table.
 fn check_key(spec: &str, key: &str) -> Result<()> {
     if key == "seed" {
-        return bad(format!(
+        return Err(SwarmError::bad(format!(
             "bad --vary `{spec}`: the seed is not a grid key; use --seeds K (run s of every point uses seed = base seed + s, the base seed set with --seed)"
-        ));
+        )));
     }
     if !KEYS.iter().any(|s| s.key == key) {
         let valid: Vec<&str> = KEYS
@@ -122,10 +118,10 @@ fn check_key(spec: &str, key: &str) -> Result<()> {
         let hint = swarm_model::config::did_you_mean(key, valid.iter().copied())
             .map(|k| format!("did you mean `{k}`? "))
             .unwrap_or_default();
-        return bad(format!(
+        return Err(SwarmError::bad(format!(
             "bad --vary `{spec}`: unknown key `{key}`; {hint}valid keys: {}",
             valid.join(", ")
-        ));
+        )));
     }
     Ok(())
 }
@@ -136,13 +132,15 @@ fn check_key(spec: &str, key: &str) -> Result<()> {
 fn parse_vary(spec: &str) -> Result<Axis> {
     let usage = "expected key=v1,v2,... (e.g. --vary flocking.friction=10,20,50) or linked keys k1,k2=a1:a2,b1:b2 (e.g. --vary robot.outer_noise,robot.gps_sigma=0:0,0.2:0.005)";
     let Some((lhs, list)) = spec.split_once('=') else {
-        return bad(format!("bad --vary `{spec}`: no `=`; {usage}"));
+        return Err(SwarmError::bad(format!(
+            "bad --vary `{spec}`: no `=`; {usage}"
+        )));
     };
     let keys: Vec<String> = lhs.split(',').map(|k| k.trim().to_string()).collect();
     if keys.iter().any(String::is_empty) {
-        return bad(format!(
+        return Err(SwarmError::bad(format!(
             "bad --vary `{spec}`: no key before `=` (or an empty one among linked keys); {usage}"
-        ));
+        )));
     }
     for k in &keys {
         check_key(spec, k)?;
@@ -152,24 +150,24 @@ fn parse_vary(spec: &str) -> Result<Axis> {
         .enumerate()
         .find_map(|(i, k)| keys[..i].contains(k).then_some(k))
     {
-        return bad(format!(
+        return Err(SwarmError::bad(format!(
             "bad --vary `{spec}`: `{k}` is linked to itself; name each key once"
-        ));
+        )));
     }
     let what = keys.join(",");
     let points = match split_top(list, ',') {
         Ok(points) => points,
         Err(why) => {
-            return bad(format!(
+            return Err(SwarmError::bad(format!(
                 "bad --vary `{spec}`: {why} in the values of `{what}`"
-            ))
+            )))
         }
     };
     if let Some(i) = points.iter().position(String::is_empty) {
-        return bad(format!(
+        return Err(SwarmError::bad(format!(
             "bad --vary `{spec}`: value {} of `{what}` is empty; {usage}",
             i + 1
-        ));
+        )));
     }
     let mut values = Vec::new();
     for (i, p) in points.iter().enumerate() {
@@ -179,18 +177,18 @@ fn parse_vary(spec: &str) -> Result<Axis> {
             match split_top(p, ':') {
                 Ok(t) if t.len() == keys.len() && t.iter().all(|v| !v.is_empty()) => t,
                 _ => {
-                    return bad(format!(
+                    return Err(SwarmError::bad(format!(
                         "bad --vary `{spec}`: point {} (`{p}`) of the linked keys `{what}` needs {} values separated by `:`, one per key; {usage}",
                         i + 1,
                         keys.len()
-                    ))
+                    )))
                 }
             }
         };
         if values.contains(&tuple) {
-            return bad(format!(
+            return Err(SwarmError::bad(format!(
                 "bad --vary `{spec}`: value `{p}` of `{what}` is given twice"
-            ));
+            )));
         }
         values.push(tuple);
     }
@@ -204,9 +202,9 @@ pub(super) fn parse_all(vary: &[String]) -> Result<Vec<Axis>> {
         let axis = parse_vary(spec)?;
         for key in &axis.keys {
             if axes.iter().any(|a| a.keys.contains(key)) {
-                return bad(format!(
+                return Err(SwarmError::bad(format!(
                     "bad --vary `{spec}`: `{key}` is varied twice; give all its values in one --vary"
-                ));
+                )));
             }
         }
         axes.push(axis);

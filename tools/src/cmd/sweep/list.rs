@@ -9,9 +9,9 @@
 use super::args::SweepArgs;
 use super::execute::{completed_before, mine, pending};
 use super::plan::Plan;
-use crate::error::{Result, SwarmError};
+use crate::error::Result;
 use crate::rundir;
-use anyhow::anyhow;
+use anyhow::Context;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -57,11 +57,9 @@ fn command_line(exe: &Path, dir: &Path, args: &SweepArgs) -> String {
 /// Writes each pending run's directory with its `config.toml` (an unfinished earlier
 /// attempt's files removed) and prints its command line.
 pub(super) fn list(plan: &Plan, args: &SweepArgs) -> Result<()> {
-    let failed = |e: String| SwarmError::Failed(anyhow!(e));
-    let exe = std::env::current_exe()
-        .map_err(|e| failed(format!("cannot find my own executable: {e}")))?;
+    let exe = std::env::current_exe().context("cannot find my own executable")?;
     let root = std::fs::canonicalize(&plan.dir)
-        .map_err(|e| failed(format!("cannot resolve {}: {e}", plan.dir.display())))?;
+        .with_context(|| format!("cannot resolve {}", plan.dir.display()))?;
     let outcomes = completed_before(plan);
     let mut out = std::io::stdout().lock();
     for i in pending(&outcomes, &mine(plan, args)) {
@@ -69,11 +67,11 @@ pub(super) fn list(plan: &Plan, args: &SweepArgs) -> Result<()> {
         let rel = run.dir.strip_prefix(&plan.dir).unwrap_or(&run.dir);
         let dir: PathBuf = root.join(rel);
         if dir.exists() {
-            std::fs::remove_dir_all(&dir).map_err(|e| {
-                failed(format!(
-                    "cannot remove the unfinished run directory {}: {e}",
+            std::fs::remove_dir_all(&dir).with_context(|| {
+                format!(
+                    "cannot remove the unfinished run directory {}",
                     dir.display()
-                ))
+                )
             })?;
         }
         rundir::create(Some(&dir), &run.cfg)?;

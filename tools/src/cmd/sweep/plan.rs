@@ -32,15 +32,11 @@ pub(super) struct Plan {
     pub(super) file: SweepFile,
 }
 
-fn bad(m: String) -> SwarmError {
-    SwarmError::BadInput(m)
-}
-
 /// Plans the sweep of `args` (see the module documentation).
 pub(super) fn plan(args: &SweepArgs) -> Result<Plan> {
     check_counts(args)?;
     if args.processes {
-        swarm_ipc::limits::sense_slice_override().map_err(bad)?;
+        swarm_ipc::limits::sense_slice_override().map_err(SwarmError::bad)?;
     }
     let base = args.cfg.resolve(&[])?;
     let axes = axes(args)?;
@@ -75,10 +71,12 @@ pub(super) fn plan(args: &SweepArgs) -> Result<Plan> {
 /// `--seeds` and `--jobs` are at least 1.
 fn check_counts(args: &SweepArgs) -> Result<()> {
     if args.seeds == 0 {
-        return Err(bad("--seeds 0: need at least 1 run per grid point".into()));
+        return Err(SwarmError::bad(
+            "--seeds 0: need at least 1 run per grid point",
+        ));
     }
     if args.jobs == Some(0) {
-        return Err(bad("--jobs 0: need at least 1 job".into()));
+        return Err(SwarmError::bad("--jobs 0: need at least 1 job"));
     }
     Ok(())
 }
@@ -92,7 +90,7 @@ fn axes(args: &SweepArgs) -> Result<Vec<Axis>> {
             for (key, v) in keys.iter().zip(tuple) {
                 args.cfg
                     .resolve(&[format!("{key}={v}")])
-                    .map_err(|e| bad(format!("--vary {key}={v}: {e}")))?;
+                    .map_err(|e| SwarmError::bad(format!("--vary {key}={v}: {e}")))?;
             }
         }
     }
@@ -109,12 +107,12 @@ fn runs(args: &SweepArgs, base: &Config, points: &[Point], dir: &Path) -> Result
         let cfg = args
             .cfg
             .resolve(&overrides)
-            .map_err(|e| bad(format!("grid point {}: {e}", overrides.join(", "))))?;
+            .map_err(|e| SwarmError::bad(format!("grid point {}: {e}", overrides.join(", "))))?;
         AgentCmds::parse(&args.agent_cmd, cfg.agents)
-            .map_err(|e| bad(format!("grid point {}: {e}", overrides.join(", "))))?;
+            .map_err(|e| SwarmError::bad(format!("grid point {}: {e}", overrides.join(", "))))?;
         if !args.processes {
             engine::check_in_process(&cfg).map_err(|e| {
-                bad(format!(
+                SwarmError::bad(format!(
                     "grid point {}: {e}; add --processes",
                     overrides.join(", ")
                 ))
@@ -124,7 +122,7 @@ fn runs(args: &SweepArgs, base: &Config, points: &[Point], dir: &Path) -> Result
             let mut c = cfg.clone();
             c.seed = base.seed.saturating_add(u64::from(s));
             c.validate().map_err(|e| {
-                bad(format!(
+                SwarmError::bad(format!(
                     "--seeds {}: run {s} would use {e}; lower --seed or --seeds",
                     args.seeds
                 ))

@@ -28,23 +28,40 @@ impl fmt::Display for Shard {
     }
 }
 
+/// What `--shard K/N` takes, said after every error.
+const USAGE: &str = "expected K/N with 1 <= K <= N, e.g. --shard 2/8 (part 2 of 8; with a SLURM array: --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT and --array=1-N)";
+
+/// A `--shard` value that is not a part of a sweep; each message ends with [`USAGE`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ShardError {
+    /// No `/` between K and N.
+    #[error("`{0}` has no `/`; {USAGE}")]
+    NoSlash(String),
+    /// K or N is not a whole number.
+    #[error("`{part}` in `{text}` is not a whole number; {USAGE}")]
+    NotWhole { part: String, text: String },
+    /// Not 1 ≤ K ≤ N.
+    #[error("`{0}` is not a part of the sweep; {USAGE}")]
+    NotAPart(String),
+}
+
 impl FromStr for Shard {
-    type Err = String;
+    type Err = ShardError;
 
     /// `K/N` with 1 ≤ K ≤ N, e.g. `2/8`; the message of an error says what is valid.
-    fn from_str(s: &str) -> Result<Shard, String> {
-        let usage = "expected K/N with 1 <= K <= N, e.g. --shard 2/8 (part 2 of 8; with a SLURM array: --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT and --array=1-N)";
+    fn from_str(s: &str) -> Result<Shard, ShardError> {
         let (k, n) = s
             .split_once('/')
-            .ok_or_else(|| format!("`{s}` has no `/`; {usage}"))?;
+            .ok_or_else(|| ShardError::NoSlash(s.to_string()))?;
         let num = |x: &str| {
-            x.trim()
-                .parse::<u32>()
-                .map_err(|_| format!("`{x}` in `{s}` is not a whole number; {usage}"))
+            x.trim().parse::<u32>().map_err(|_| ShardError::NotWhole {
+                part: x.to_string(),
+                text: s.to_string(),
+            })
         };
         let (k, n) = (num(k)?, num(n)?);
         if n == 0 || k == 0 || k > n {
-            return Err(format!("`{s}` is not a part of the sweep; {usage}"));
+            return Err(ShardError::NotAPart(s.to_string()));
         }
         Ok(Shard { k, n })
     }
@@ -59,7 +76,7 @@ mod tests {
         assert_eq!("2/8".parse::<Shard>(), Ok(Shard { k: 2, n: 8 }));
         assert_eq!(" 1 / 1 ".parse::<Shard>(), Ok(Shard { k: 1, n: 1 }));
         for bad in ["0/3", "4/3", "1/0", "3", "a/3", "1/-2", "1/2/3", ""] {
-            let e = bad.parse::<Shard>().unwrap_err();
+            let e = bad.parse::<Shard>().unwrap_err().to_string();
             assert!(e.contains("expected K/N"), "{bad}: {e}");
         }
     }

@@ -90,27 +90,26 @@ const TMP_PREFIX: &str = ".sweep.toml.";
 /// `sweep.toml`, which fails if another part got there first, so there is one writer and
 /// no reader ever sees half a file (link(2) is atomic on NFS as on local disks).
 pub(super) fn prepare_dir(dir: &Path, file: &SweepFile) -> Result<()> {
-    let bad = |m: String| SwarmError::BadInput(m);
     let toml_path = dir.join(swarm_rundir::files::SWEEP_TOML);
     if toml_path.exists() {
         return check_same(&toml_path, dir, file);
     }
     if dir.exists() {
         let entries = std::fs::read_dir(dir)
-            .map_err(|e| bad(format!("cannot read {}: {e}", dir.display())))?;
+            .map_err(|e| SwarmError::bad(format!("cannot read {}: {e}", dir.display())))?;
         let foreign = entries.flatten().any(|e| {
             !e.file_name().to_string_lossy().starts_with(TMP_PREFIX)
                 && e.file_name() != swarm_rundir::files::SWEEP_TOML
         });
         if foreign && !toml_path.exists() {
-            return Err(bad(format!(
+            return Err(SwarmError::bad(format!(
                 "{} is not empty and holds no sweep.toml; choose another --out",
                 dir.display()
             )));
         }
     }
     std::fs::create_dir_all(dir).map_err(|e| {
-        bad(format!(
+        SwarmError::bad(format!(
             "cannot create sweep directory {}: {e}",
             dir.display()
         ))
@@ -144,11 +143,10 @@ pub(super) fn prepare_dir(dir: &Path, file: &SweepFile) -> Result<()> {
 /// The `sweep.toml` at `toml_path` describes the sweep `file`, or a bad-input error
 /// says what differs.
 fn check_same(toml_path: &Path, dir: &Path, file: &SweepFile) -> Result<()> {
-    let bad = |m: String| SwarmError::BadInput(m);
     let text = std::fs::read_to_string(toml_path)
-        .map_err(|e| bad(format!("cannot read {}: {e}", toml_path.display())))?;
+        .map_err(|e| SwarmError::bad(format!("cannot read {}: {e}", toml_path.display())))?;
     let theirs: SweepFile = toml::from_str(&text).map_err(|e| {
-        bad(format!(
+        SwarmError::bad(format!(
             "{} is not a sweep.toml this version can read ({}); choose another --out or remove it",
             toml_path.display(),
             e.to_string().trim()
@@ -158,7 +156,7 @@ fn check_same(toml_path: &Path, dir: &Path, file: &SweepFile) -> Result<()> {
     if what.is_empty() {
         return Ok(());
     }
-    Err(bad(format!(
+    Err(SwarmError::bad(format!(
         "{} holds a different sweep (it differs from this command in: {}); choose another --out, or rerun the command that made it to resume it",
         dir.display(),
         what.join(", ")
