@@ -1,19 +1,22 @@
 //! Reading the files that the figures are drawn from: a file's text, the fields of a
 //! CSV line (plain, or with RFC 4180 quoting), optional numbers and named columns.
-//! Every error is bad input naming the file.
+//! Every error is bad input naming the file, with the reader's error as its cause.
 //! Not for: what the files mean (see each figure's module, and `run_info`).
 
-use crate::error::{Result, SwarmError};
+use crate::error::{PlotError, Result};
 use std::fs;
 use std::path::Path;
 
 /// Bad input: the user's directory or files are wrong (exit 2).
 pub(super) fn input<T>(msg: String) -> Result<T> {
-    Err(SwarmError::BadInput(msg))
+    Err(PlotError::BadInput(msg))
 }
 
 pub(super) fn read_text(path: &Path) -> Result<String> {
-    fs::read_to_string(path).map_err(|e| SwarmError::BadInput(format!("{}: {e}", path.display())))
+    fs::read_to_string(path).map_err(|source| PlotError::Read {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// The fields of one CSV line (no field of our files holds a comma; quotes are dropped).
