@@ -67,4 +67,14 @@ impl From<swarm_rundir::RunDirError> for SwarmError {
     }
 }
 
+impl From<swarm_launch::error::SwarmError> for SwarmError {
+    fn from(e: swarm_launch::error::SwarmError) -> Self {
+        match e {
+            swarm_launch::error::SwarmError::BadInput(m) => SwarmError::BadInput(m),
+            swarm_launch::error::SwarmError::Failed(e) => SwarmError::Failed(e),
+            swarm_launch::error::SwarmError::Interrupted => SwarmError::Interrupted,
+        }
+    }
+}
+
 pub type Result<T> = std::result::Result<T, SwarmError>;

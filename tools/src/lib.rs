@@ -23,12 +23,10 @@
 pub mod cmd;
 mod config_args;
 mod error;
-mod launch;
-mod rundir;
 
 pub use config_args::ConfigArgs;
 pub use error::{Result, SwarmError};
-pub use launch::engine;
-pub use launch::log_setup;
-pub use launch::role::role_args;
-pub use rundir::Summary;
+pub use swarm_launch::engine;
+pub use swarm_launch::log_setup;
+pub use swarm_launch::role::role_args;
+pub use swarm_launch::run_files::Summary;

@@ -3,7 +3,7 @@
 //! Not for: the files of live runs, which their supervisor removes itself.
 
 use crate::error::Result;
-use crate::launch::supervisor;
+use swarm_launch::supervisor;
 
 /// `swarm clean`: removes the files and says how many.
 pub fn run() -> Result<()> {

@@ -4,10 +4,10 @@
 
 use crate::config_args::ConfigArgs;
 use crate::error::{Result, SwarmError};
-use crate::launch::agent_cmd::AgentCmds;
-use crate::launch::progress::Progress;
-use crate::launch::{engine, supervisor};
-use crate::rundir::{self, Summary};
+use swarm_launch::agent_cmd::AgentCmds;
+use swarm_launch::progress::Progress;
+use swarm_launch::{engine, supervisor};
+use swarm_launch::run_files::{self, Summary};
 use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
 use swarm_ipc::signals;
@@ -66,16 +66,16 @@ pub struct RunArgs {
 /// summary. Bad input (exit 2) is found before any file is written.
 pub fn run(args: &RunArgs) -> Result<()> {
     let (cfg, cmds) = config(args)?;
-    if let Some(w) = rundir::summary::steady_after_warning(&cfg).filter(|_| !args.quiet) {
+    if let Some(w) = run_files::summary::steady_after_warning(&cfg).filter(|_| !args.quiet) {
         eprintln!("swarm: {w}");
     }
     signals::install();
-    let dir = rundir::create(args.out.as_deref(), &cfg)?;
+    let dir = run_files::create(args.out.as_deref(), &cfg)?;
     let mut progress = Progress::new(cfg.duration, !args.quiet);
     let summary = launch(args, &cfg, cmds, &dir, &mut progress)?;
     progress.finish();
     if !args.quiet {
-        rundir::summary::print(&summary, &dir);
+        run_files::summary::print(&summary, &dir);
     }
     Ok(())
 }
@@ -137,7 +137,7 @@ fn launch(
     progress: &mut Progress,
 ) -> Result<Summary> {
     if args.in_process {
-        engine::run_shown(cfg, dir, progress)
+        Ok(engine::run_shown(cfg, dir, progress)?)
     } else {
         let opts = supervisor::Options {
             restart: args.restart == OnOff::On,
@@ -145,6 +145,6 @@ fn launch(
             world_restart: args.world_restart,
             agent_cmds: cmds,
         };
-        supervisor::run_watched(cfg, dir, &opts, Some(progress))
+        Ok(supervisor::run_watched(cfg, dir, &opts, Some(progress))?)
     }
 }

@@ -6,8 +6,8 @@ mod baseline;
 mod fixes;
 
 use crate::error::{Result, SwarmError};
-use crate::launch::agent_cmd::AgentCmds;
-use crate::launch::engine::{self, Engine};
+use swarm_launch::agent_cmd::AgentCmds;
+use swarm_launch::engine::{self, Engine};
 use anyhow::Context;
 use baseline::{Baseline, Spread};
 use clap::Args;

@@ -8,9 +8,9 @@ use super::probe::is_zombie;
 use super::soaker::Soaker;
 use super::verdict::{judge, Verdict};
 use crate::error::{Result, SwarmError};
-use crate::launch::agent_cmd::AgentCmds;
-use crate::launch::supervisor;
-use crate::rundir::{self, Summary};
+use swarm_launch::agent_cmd::AgentCmds;
+use swarm_launch::supervisor;
+use swarm_launch::run_files::{self, Summary};
 use anyhow::{anyhow, Context};
 use std::path::{Path, PathBuf};
 use std::process::Child;
@@ -23,7 +23,7 @@ use swarm_model::Config;
 pub fn run(args: &SoakArgs) -> Result<()> {
     let (cfg, cmds) = config(args)?;
     signals::install();
-    let dir = rundir::create(args.out.as_deref(), &cfg)?;
+    let dir = run_files::create(args.out.as_deref(), &cfg)?;
     let abs = std::fs::canonicalize(&dir)
         .map_err(|e| anyhow!("cannot resolve {}: {e}", dir.display()))?;
     let mut soaker = Soaker::new(args, &cfg, &abs)?;
@@ -79,7 +79,7 @@ fn hogs(args: &SoakArgs, dir: &Path) -> Result<Vec<Child>> {
     } else {
         Vec::new()
     };
-    let mut log = rundir::EventLog::open(dir)?;
+    let mut log = run_files::EventLog::open(dir)?;
     for l in &pre {
         log.log(0.0, l);
     }
@@ -100,7 +100,7 @@ fn supervise(
         world_restart: args.world_restart,
         agent_cmds: cmds,
     };
-    supervisor::run_watched(cfg, dir, &opts, Some(soaker))
+    Ok(supervisor::run_watched(cfg, dir, &opts, Some(soaker))?)
 }
 
 /// After the run: no agent stays stopped, the hogs go, the progress line ends.

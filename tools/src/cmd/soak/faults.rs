@@ -7,8 +7,8 @@
 use super::args::SoakArgs;
 use super::probe::FaultCounts;
 use crate::error::Result;
-use crate::launch;
-use crate::launch::supervisor::Run;
+use swarm_launch as launch;
+use swarm_launch::supervisor::Run;
 use anyhow::anyhow;
 use rand::RngExt;
 use serde::Serialize;

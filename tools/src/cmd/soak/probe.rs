@@ -7,8 +7,8 @@
 
 use super::args::SoakArgs;
 use crate::error::Result;
-use crate::launch::supervisor::Run;
-use crate::rundir::{Sample, SOAK_HEADER};
+use swarm_launch::supervisor::Run;
+use swarm_launch::run_files::{Sample, SOAK_HEADER};
 use anyhow::Context;
 use std::io::{IsTerminal, Write};
 use std::os::unix::fs::MetadataExt;

@@ -7,7 +7,7 @@ use super::args::SoakArgs;
 use super::faults::Faults;
 use super::probe::Probe;
 use crate::error::Result;
-use crate::launch::supervisor::{Run, Watch};
+use swarm_launch::supervisor::{Run, Watch};
 use std::collections::BTreeSet;
 use std::path::Path;
 use std::time::{Duration, Instant};

@@ -5,7 +5,7 @@
 //! Not for: taking the samples (see `probe`) or injecting the faults (see `faults`).
 
 use super::faults::{Faults, Kill, Stall};
-use crate::rundir::Sample;
+use swarm_launch::run_files::Sample;
 use serde::Serialize;
 
 /// The limit of the recovery thresholds (s).

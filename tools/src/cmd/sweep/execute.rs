@@ -7,8 +7,8 @@
 use super::args::SweepArgs;
 use super::plan::{Plan, RunSpec};
 use crate::error::SwarmError;
-use crate::launch::engine;
-use crate::rundir;
+use swarm_launch::engine;
+use swarm_launch::run_files;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::Path;
@@ -228,14 +228,14 @@ fn run_one(run: &RunSpec, processes: bool, agent_cmd: &[String]) -> Outcome {
             ));
         }
     }
-    if let Err(e) = rundir::create(Some(&run.dir), &run.cfg) {
+    if let Err(e) = run_files::create(Some(&run.dir), &run.cfg) {
         return failed(e.to_string());
     }
     if processes {
         return run_child(run, agent_cmd).unwrap_or_else(failed);
     }
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        engine::run(&run.cfg, &run.dir)
+        engine::run(&run.cfg, &run.dir).map_err(SwarmError::from)
     }));
     match result {
         // Read back what was written, so that fresh and resumed runs give equal rows.

@@ -10,7 +10,7 @@ use super::args::SweepArgs;
 use super::execute::{completed_before, mine, pending};
 use super::plan::Plan;
 use crate::error::{Result, SwarmError};
-use crate::rundir;
+use swarm_launch::run_files;
 use anyhow::anyhow;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -76,7 +76,7 @@ pub(super) fn list(plan: &Plan, args: &SweepArgs) -> Result<()> {
                 ))
             })?;
         }
-        rundir::create(Some(&dir), &run.cfg)?;
+        run_files::create(Some(&dir), &run.cfg)?;
         if writeln!(out, "{}", command_line(&exe, &dir, args)).is_err() {
             // The reader went away (e.g. `| head`): nothing more to say.
             return Ok(());

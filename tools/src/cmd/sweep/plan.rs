@@ -7,8 +7,8 @@ use super::args::SweepArgs;
 use super::grid::{keys, parse_all, point_names, product, Axis, Point};
 use super::sweep_dir::{sweep_dir, SweepFile};
 use crate::error::{Result, SwarmError};
-use crate::launch::agent_cmd::AgentCmds;
-use crate::launch::engine;
+use swarm_launch::agent_cmd::AgentCmds;
+use swarm_launch::engine;
 use std::path::{Path, PathBuf};
 use swarm_model::Config;
 
@@ -50,7 +50,7 @@ pub(super) fn plan(args: &SweepArgs) -> Result<Plan> {
     let runs = runs(args, &base, &points, &dir)?;
     if let Some(w) = runs
         .iter()
-        .find_map(|r| crate::rundir::summary::steady_after_warning(&r.cfg))
+        .find_map(|r| swarm_launch::run_files::summary::steady_after_warning(&r.cfg))
     {
         if !args.list && !args.quiet {
             eprintln!("swarm: {w} (in at least one run of the sweep)");
@@ -61,7 +61,7 @@ pub(super) fn plan(args: &SweepArgs) -> Result<Plan> {
         vary: axes,
         base,
         agent_cmd: Some(args.agent_cmd.clone()),
-        provenance: Some(crate::rundir::provenance::now()),
+        provenance: Some(swarm_launch::run_files::provenance::now()),
     };
     Ok(Plan {
         dir,

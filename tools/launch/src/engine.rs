@@ -5,8 +5,8 @@
 
 use super::progress::Progress;
 use crate::error::{Result, SwarmError};
-use crate::rundir::EventLog;
-use crate::rundir::Summary;
+use crate::run_files::EventLog;
+use crate::run_files::Summary;
 use std::path::Path;
 use swarm_agent::Agent;
 use swarm_ipc::signals;
@@ -124,7 +124,7 @@ pub fn run(cfg: &Config, dir: &Path) -> Result<Summary> {
 
 /// [`run`], telling `progress` how far it is.
 pub fn run_shown(cfg: &Config, dir: &Path, progress: &mut Progress) -> Result<Summary> {
-    let provenance = crate::rundir::provenance::now();
+    let provenance = crate::run_files::provenance::now();
     let mut world = World::new(cfg)?;
     let mut agents = InProcess::join_all(cfg, &mut world);
     let mut log = EventLog::open(dir)?;

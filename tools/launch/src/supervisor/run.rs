@@ -4,8 +4,8 @@
 //! Not for: starting, restarting or stopping processes (see `setup`, `restart`,
 //! `teardown`).
 
-use crate::launch::agent_cmd::AgentCmds;
-use crate::rundir::EventLog;
+use crate::agent_cmd::AgentCmds;
+use crate::run_files::EventLog;
 use std::io::Write;
 use std::os::unix::process::ExitStatusExt;
 use std::path::Path;

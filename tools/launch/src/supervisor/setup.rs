@@ -6,8 +6,8 @@
 
 use super::run::{AgentProc, Options, Run};
 use crate::error::Result;
-use crate::launch::{agent_cmd, role};
-use crate::rundir::EventLog;
+use crate::{agent_cmd, role};
+use crate::run_files::EventLog;
 use anyhow::anyhow;
 use crossbeam_channel::{unbounded, Receiver};
 use std::io::{BufRead, BufReader};
@@ -67,7 +67,7 @@ pub(super) fn set_up<'a>(
     opts: &'a Options,
     ns: &str,
 ) -> Result<(Run<'a>, WorldProc)> {
-    let provenance = crate::rundir::provenance::now();
+    let provenance = crate::run_files::provenance::now();
     let mut log = EventLog::open(dir)?;
     match clean_stale(ns) {
         Ok((0, _)) => {}

@@ -208,7 +208,7 @@ pub fn external(cmd: &str, args: &[String]) -> Command {
         "SWARM_PROTOCOL_VERSION",
         swarm_model::protocol::PROTOCOL_VERSION.to_string(),
     );
-    crate::launch::role::isolate(&mut c);
+    crate::role::isolate(&mut c);
     // SAFETY: prctl(PR_SET_PDEATHSIG) is async-signal-safe; it survives the exec, so the
     // program gets SIGTERM if the supervisor dies without stopping it.
     unsafe {

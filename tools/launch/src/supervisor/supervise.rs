@@ -7,7 +7,7 @@ use super::run::Options;
 use super::setup::{set_up, SigpipeIgnored};
 use super::watch::{supervise, Watch};
 use crate::error::Result;
-use crate::rundir::Summary;
+use crate::run_files::Summary;
 use anyhow::anyhow;
 use std::path::Path;
 use swarm_ipc as ipc;

@@ -7,8 +7,10 @@
 
 pub mod agent_cmd;
 pub mod engine;
+pub mod error;
 pub mod progress;
 pub mod role;
+pub mod run_files;
 pub mod supervisor;
 
 pub use role::role;

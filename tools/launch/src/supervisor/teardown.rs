@@ -6,7 +6,7 @@
 use super::run::{describe, Run};
 use super::setup::WorldProc;
 use crate::error::{Result, SwarmError};
-use crate::rundir::Summary;
+use crate::run_files::Summary;
 use std::time::{Duration, Instant};
 use swarm_ipc as ipc;
 use swarm_world::WorldReport;
