@@ -67,13 +67,23 @@ impl From<swarm_rundir::RunDirError> for SwarmError {
     }
 }
 
-impl From<swarm_launch::error::SwarmError> for SwarmError {
-    fn from(e: swarm_launch::error::SwarmError) -> Self {
-        match e {
-            swarm_launch::error::SwarmError::BadInput(m) => SwarmError::BadInput(m),
-            swarm_launch::error::SwarmError::Failed(e) => SwarmError::Failed(e),
-            swarm_launch::error::SwarmError::Interrupted => SwarmError::Interrupted,
+/// The launch layer's error keeps its kind (bad input 2, interrupted 130, else 1) and,
+/// for a failure, itself as the cause. (`BadInput` holds the text, the whole chain.)
+impl From<swarm_launch::LaunchError> for SwarmError {
+    fn from(e: swarm_launch::LaunchError) -> Self {
+        if e.is_interrupted() {
+            SwarmError::Interrupted
+        } else if e.is_bad_input() {
+            SwarmError::BadInput(format!("{:#}", anyhow::Error::new(e)))
+        } else {
+            SwarmError::Failed(anyhow::Error::new(e))
         }
+    }
+}
+
+impl From<swarm_launch::AgentCmdError> for SwarmError {
+    fn from(e: swarm_launch::AgentCmdError) -> Self {
+        swarm_launch::LaunchError::from(e).into()
     }
 }
 

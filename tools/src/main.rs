@@ -93,7 +93,7 @@ fn main() -> ExitCode {
         // SAFETY: restoring the default disposition of a signal.
         unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
         if let Err(e) = swarm_tools::log_setup(cli.verbose) {
-            return exit(Err(e.into()));
+            return exit(Err(e));
         }
     }
     let result = match &cli.command {

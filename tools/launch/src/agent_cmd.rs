@@ -34,35 +34,31 @@ impl AgentCmds {
     /// agent not named by another) or `IDS=CMD` with IDS a list of ids and ranges
     /// (`3`, `0-2`, `0,4,7-9`). No id may be named twice, every id must be below `agents`,
     /// and the program a simple command starts must exist.
-    pub fn parse(specs: &[String], agents: u32) -> Result<AgentCmds, String> {
+    pub fn parse(specs: &[String], agents: u32) -> Result<AgentCmds, AgentCmdError> {
         let mut by_id = BTreeMap::new();
         let mut default: Option<&str> = None;
         for spec in specs {
             let (ids, cmd) = split_spec(spec);
             let cmd = cmd.trim();
+            let bad = |problem| AgentCmdError {
+                spec: spec.clone(),
+                problem,
+            };
             if cmd.is_empty() {
-                return Err(format!(
-                    "--agent-cmd {spec:?}: the command is empty; give 'CMD' or 'IDS=CMD', e.g. '0-2=python3 my_agent.py'"
-                ));
+                return Err(bad(Problem::Empty));
             }
-            check_program(cmd).map_err(|e| format!("--agent-cmd {spec:?}: {e}"))?;
+            check_program(cmd).map_err(bad)?;
             match ids {
                 None => {
                     if default.is_some() {
-                        return Err(format!(
-                            "--agent-cmd {spec:?}: a second command for every agent; give one 'CMD' and name the others' ids ('IDS=CMD')"
-                        ));
+                        return Err(bad(Problem::SecondDefault));
                     }
                     default = Some(cmd);
                 }
                 Some(ids) => {
-                    for id in
-                        parse_ids(ids, agents).map_err(|e| format!("--agent-cmd {spec:?}: {e}"))?
-                    {
+                    for id in parse_ids(ids, agents).map_err(bad)? {
                         if by_id.insert(id, cmd.to_string()).is_some() {
-                            return Err(format!(
-                                "--agent-cmd {spec:?}: agent {id} already has a command; name each agent once"
-                            ));
+                            return Err(bad(Problem::NamedTwice(id)));
                         }
                     }
                 }
@@ -87,6 +83,48 @@ impl AgentCmds {
     }
 }
 
+/// An `--agent-cmd` argument that is wrong: the argument, and what is wrong with it
+/// (bad input, found before the run).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("--agent-cmd {spec:?}: {problem}")]
+pub struct AgentCmdError {
+    /// The argument as given.
+    pub spec: String,
+    /// What is wrong with it.
+    pub problem: Problem,
+}
+
+/// What is wrong with an `--agent-cmd` argument.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Problem {
+    /// `IDS=` with nothing after it.
+    #[error("the command is empty; give 'CMD' or 'IDS=CMD', e.g. '0-2=python3 my_agent.py'")]
+    Empty,
+    /// Two commands without ids.
+    #[error(
+        "a second command for every agent; give one 'CMD' and name the others' ids ('IDS=CMD')"
+    )]
+    SecondDefault,
+    /// One id in two lists.
+    #[error("agent {0} already has a command; name each agent once")]
+    NamedTwice(u32),
+    /// A word of an id list that is no id.
+    #[error("{text:?} is not an agent id (agents are 0..{agents}; write ids and ranges like 3, 0-2 or 0,4,7-9)")]
+    NotAnId { text: String, agents: u32 },
+    /// A range whose end is below its start.
+    #[error("the range {lo}-{hi} is empty (agents are 0..{agents}; write ids and ranges like 3, 0-2 or 0,4,7-9)")]
+    EmptyRange { lo: u32, hi: u32, agents: u32 },
+    /// An id not below the number of agents.
+    #[error("no agent {id} (agents are 0..{agents}; write ids and ranges like 3, 0-2 or 0,4,7-9)")]
+    NoSuchAgent { id: u32, agents: u32 },
+    /// The program of a simple command, given as a path, cannot be run.
+    #[error("the program {0} does not exist or is not executable (a path is relative to this directory)")]
+    NotExecutable(String),
+    /// The program of a simple command is not found in `PATH`.
+    #[error("the program {0} is not in PATH")]
+    NotInPath(String),
+}
+
 /// `IDS=CMD` → (Some(IDS), CMD) when what precedes the first `=` is an id list; else the
 /// whole spec is the command (`FOO=1 prog` sets a variable: its left side is no id list).
 fn split_spec(spec: &str) -> (Option<&str>, &str) {
@@ -105,12 +143,12 @@ fn split_spec(spec: &str) -> (Option<&str>, &str) {
 }
 
 /// `0,4,7-9` → [0, 4, 7, 8, 9], each below `agents`.
-fn parse_ids(list: &str, agents: u32) -> Result<Vec<u32>, String> {
-    let valid = format!("agents are 0..{agents}; write ids and ranges like 3, 0-2 or 0,4,7-9");
+fn parse_ids(list: &str, agents: u32) -> Result<Vec<u32>, Problem> {
     let id = |s: &str| {
-        s.trim()
-            .parse::<u32>()
-            .map_err(|_| format!("{s:?} is not an agent id ({valid})"))
+        s.trim().parse::<u32>().map_err(|_| Problem::NotAnId {
+            text: s.to_string(),
+            agents,
+        })
     };
     let mut out = Vec::new();
     for part in list.split(',') {
@@ -122,10 +160,10 @@ fn parse_ids(list: &str, agents: u32) -> Result<Vec<u32>, String> {
             }
         };
         if lo > hi {
-            return Err(format!("the range {}-{} is empty ({valid})", lo, hi));
+            return Err(Problem::EmptyRange { lo, hi, agents });
         }
         if hi >= agents {
-            return Err(format!("no agent {hi} ({valid})"));
+            return Err(Problem::NoSuchAgent { id: hi, agents });
         }
         out.extend(lo..=hi);
     }
@@ -135,7 +173,7 @@ fn parse_ids(list: &str, agents: u32) -> Result<Vec<u32>, String> {
 /// A simple command whose program cannot be found is bad input, found before the run.
 /// Command lines with shell syntax, variable assignments or shell builtins are left to
 /// the shell (their failure shows as the agent's exit).
-fn check_program(cmd: &str) -> Result<(), String> {
+fn check_program(cmd: &str) -> Result<(), Problem> {
     if !is_simple(cmd) {
         return Ok(());
     }
@@ -158,11 +196,9 @@ fn check_program(cmd: &str) -> Result<(), String> {
     if found {
         Ok(())
     } else if prog.contains('/') {
-        Err(format!(
-            "the program {prog} does not exist or is not executable (a path is relative to this directory)"
-        ))
+        Err(Problem::NotExecutable(prog.to_string()))
     } else {
-        Err(format!("the program {prog} is not in PATH"))
+        Err(Problem::NotInPath(prog.to_string()))
     }
 }
 
@@ -224,7 +260,7 @@ pub fn external(cmd: &str, args: &[String]) -> Command {
 mod tests {
     use super::*;
 
-    fn parse(specs: &[&str], n: u32) -> Result<AgentCmds, String> {
+    fn parse(specs: &[&str], n: u32) -> Result<AgentCmds, AgentCmdError> {
         AgentCmds::parse(&specs.iter().map(|s| s.to_string()).collect::<Vec<_>>(), n)
     }
 
@@ -259,21 +295,23 @@ mod tests {
 
     #[test]
     fn bad_specs_say_what_is_wrong() {
-        let e = parse(&["0-12=true"], 10).unwrap_err();
+        let e = parse(&["0-12=true"], 10).unwrap_err().to_string();
         assert!(e.contains("no agent 12") && e.contains("0..10"), "{e}");
-        let e = parse(&["3-1=true"], 10).unwrap_err();
+        let e = parse(&["3-1=true"], 10).unwrap_err().to_string();
         assert!(e.contains("range 3-1 is empty"), "{e}");
-        let e = parse(&["0-2=true", "2=false"], 10).unwrap_err();
+        let e = parse(&["0-2=true", "2=false"], 10).unwrap_err().to_string();
         assert!(e.contains("agent 2 already has a command"), "{e}");
-        let e = parse(&["true", "false"], 10).unwrap_err();
+        let e = parse(&["true", "false"], 10).unwrap_err().to_string();
         assert!(e.contains("second command for every agent"), "{e}");
-        let e = parse(&["1="], 10).unwrap_err();
+        let e = parse(&["1="], 10).unwrap_err().to_string();
         assert!(e.contains("the command is empty"), "{e}");
-        let e = parse(&["1,,2=true"], 10).unwrap_err();
+        let e = parse(&["1,,2=true"], 10).unwrap_err().to_string();
         assert!(e.contains("is not an agent id"), "{e}");
-        let e = parse(&["no-such-program-here x"], 2).unwrap_err();
+        let e = parse(&["no-such-program-here x"], 2)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("no-such-program-here is not in PATH"), "{e}");
-        let e = parse(&["./nope/agent.py"], 2).unwrap_err();
+        let e = parse(&["./nope/agent.py"], 2).unwrap_err().to_string();
         assert!(e.contains("does not exist or is not executable"), "{e}");
     }
 

@@ -3,8 +3,9 @@
 //! lockstep run reproduces bit for bit, and the fast path for sweeps.
 //! Not for: processes, shared memory or wall-clock pacing.
 
-use super::progress::Progress;
-use crate::error::{Result, SwarmError};
+use crate::error::{LaunchError, Result};
+use crate::interrupt::Interrupt;
+use crate::observe::{Observer, Progress};
 use crate::run_files::EventLog;
 use crate::run_files::Summary;
 use std::path::Path;
@@ -39,6 +40,7 @@ impl InProcess {
 
 impl Exchange for InProcess {
     fn exchange(&mut self, world: &mut World, due: &[u32]) -> std::result::Result<(), String> {
+        // (The `Exchange` trait's error type is swarm-world's.)
         for &id in due {
             let agent = &mut self.agents[id as usize];
             match world.sense_with(id, |h, msgs| agent.on_sense(h, &msgs)) {
@@ -87,43 +89,57 @@ impl Engine {
 /// Refuses what the in-process engine cannot do: it has no wall clock, so
 /// `clock.mode = "realtime"` and `"free"` (which measure the processes' own timing)
 /// need processes.
-pub fn check_in_process(cfg: &Config) -> std::result::Result<(), String> {
+pub fn check_in_process(cfg: &Config) -> Result<()> {
     let mode = cfg.clock.mode;
     if mode.is_paced() {
-        return Err(format!(
-            "clock.mode = \"{}\" needs the multi-process emulator: the in-process engine runs in simulated time only (clock.mode = \"lockstep\")",
-            mode.name()
-        ));
+        return Err(LaunchError::NeedsProcesses(mode.name()));
     }
     Ok(())
 }
 
-/// The in-process agents with a progress line told the time at every step.
+/// The in-process agents with an observer told the time at every step, and an
+/// interrupt besides SIGINT/SIGTERM.
 struct Shown<'a> {
     agents: &'a mut InProcess,
-    progress: &'a mut Progress,
+    observer: &'a mut dyn Observer,
+    interrupt: &'a Interrupt,
+    duration: f64,
 }
 
 impl Exchange for Shown<'_> {
     fn exchange(&mut self, world: &mut World, due: &[u32]) -> std::result::Result<(), String> {
-        self.progress.update(world.time());
+        self.observer.progress(Progress {
+            t: world.time(),
+            duration: self.duration,
+        });
         self.agents.exchange(world, due)
     }
 
     fn should_stop(&mut self) -> bool {
-        self.agents.should_stop()
+        self.agents.should_stop() || self.interrupt.is_set()
     }
 }
 
 /// Runs a whole experiment in-process, writing `trajectory.csv`, `metrics.csv`,
 /// `events.log` and `summary.json` into `dir` (which holds `config.toml` already).
-/// SIGINT/SIGTERM end it early with everything recorded so far.
+/// SIGINT/SIGTERM end it early with everything recorded so far, and
+/// [`LaunchError::Interrupted`].
 pub fn run(cfg: &Config, dir: &Path) -> Result<Summary> {
-    run_shown(cfg, dir, &mut Progress::new(cfg.duration, false))
+    let summary = run_observed(cfg, dir, &mut (), &Interrupt::new())?;
+    if summary.status == Status::Interrupted.name() {
+        return Err(LaunchError::Interrupted);
+    }
+    Ok(summary)
 }
 
-/// [`run`], telling `progress` how far it is.
-pub fn run_shown(cfg: &Config, dir: &Path, progress: &mut Progress) -> Result<Summary> {
+/// [`run`], telling `observer` how far it is at every step and stopping at `interrupt`
+/// too; an interrupted run is a summary whose status says so.
+pub(crate) fn run_observed(
+    cfg: &Config,
+    dir: &Path,
+    observer: &mut dyn Observer,
+    interrupt: &Interrupt,
+) -> Result<Summary> {
     let provenance = crate::run_files::provenance::now();
     let mut world = World::new(cfg)?;
     let mut agents = InProcess::join_all(cfg, &mut world);
@@ -138,7 +154,9 @@ pub fn run_shown(cfg: &Config, dir: &Path, progress: &mut Progress) -> Result<Su
     );
     let mut shown = Shown {
         agents: &mut agents,
-        progress,
+        observer,
+        interrupt,
+        duration: cfg.duration,
     };
     let out = driver::run(&mut world, &mut shown, recorder)?;
     if agents.faults > 0 {
@@ -163,8 +181,5 @@ pub fn run_shown(cfg: &Config, dir: &Path, progress: &mut Progress) -> Result<Su
     let mut summary = report.summary(cfg, "in-process", 0);
     summary.provenance = Some(provenance);
     summary.write(dir)?;
-    if out.status == Status::Interrupted {
-        return Err(SwarmError::Interrupted);
-    }
     Ok(summary)
 }

@@ -1,57 +1,143 @@
-//! (temporary, until the launch layer has its own errors) The errors of the moved launch code.
-//! Not for: the exit codes of the `swarm` command (see `swarm-tools`).
+//! [`LaunchError`]: why a run could not be built, started or finished, with the kind a
+//! front end acts on: bad input ([`LaunchError::is_bad_input`], exit 2 of `swarm`),
+//! interrupted ([`LaunchError::is_interrupted`], 130), or a failure (1). A variant says
+//! what the launch layer was doing; its source, when there is one, says why.
+//! Not for: the exit codes themselves (the `swarm` command's, see `swarm-tools`), or
+//! the `--agent-cmd` parse errors in detail (see `agent_cmd`).
 
+use crate::agent_cmd::AgentCmdError;
+use std::path::PathBuf;
+
+/// Why a run could not be built, started or finished.
 #[derive(Debug, thiserror::Error)]
-pub enum SwarmError {
-    /// A configuration, argument or file the user gave is wrong.
-    #[error("{0}")]
-    BadInput(String),
-    /// Something failed while running.
-    #[error("{0:#}")]
-    Failed(#[from] anyhow::Error),
-    /// Stopped by SIGINT/SIGTERM.
+#[non_exhaustive]
+pub enum LaunchError {
+    /// The run directory given already holds a run (bad input).
+    #[error("{} already holds a run; choose another --out or remove it", .0.display())]
+    RunDirTaken(PathBuf),
+    /// The run directory cannot be created (bad input: the path the user gave).
+    #[error("cannot create run directory {}", .dir.display())]
+    CreateDir {
+        dir: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// `config.toml` cannot be written into the run directory.
+    #[error("cannot write {}/config.toml", .dir.display())]
+    WriteConfig {
+        dir: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// `events.log` cannot be opened.
+    #[error("cannot open {}", .path.display())]
+    OpenEvents {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The run directory's absolute path cannot be found (the processes need it).
+    #[error("cannot resolve {}", .dir.display())]
+    ResolveDir {
+        dir: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The executable to re-execute in the roles of a run cannot be found.
+    #[error("cannot find my own executable")]
+    OwnExecutable(#[source] std::io::Error),
+    /// The world process cannot be started.
+    #[error("cannot start the world process")]
+    SpawnWorld(#[source] std::io::Error),
+    /// An agent process cannot be started (`agent` names it, and its program if external).
+    #[error("cannot start {agent} (process or file-descriptor limit?)")]
+    SpawnAgent {
+        agent: String,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The thread of a started run cannot be made.
+    #[error("cannot start the thread of the run")]
+    SpawnThread(#[source] std::io::Error),
+    /// What only a multi-process run can do was asked of an in-process one (bad input).
+    #[error("{0} needs processes: the in-process engine runs our controllers in this one process")]
+    ProcessesOnly(&'static str),
+    /// The world did not report its services created in time.
+    #[error("the world did not create its services within 60 s")]
+    WorldNotReady,
+    /// The world process ended before it had created its services (`how` it ended).
+    #[error("the world process ended before it was ready ({how})")]
+    WorldEndedEarly { how: String },
+    /// The world process died during the run; what it recorded is kept in `dir`.
+    #[error("the world process died ({how}); what it recorded so far is in {}", .dir.display())]
+    WorldDied { how: String, dir: PathBuf },
+    /// The world reported a failure of its own on its control line.
+    #[error("the world failed: {0}")]
+    WorldFailed(String),
+    /// Agents did not join within the join timeout: how many, which (the first 20), and
+    /// why each did not, as the supervisor saw it (one line each).
+    #[error("{missing} of {agents} agents did not join within {waited_s:.0} s: agents {ids}; see their errors above\n  {why}")]
+    NotJoined {
+        missing: usize,
+        agents: u32,
+        waited_s: f64,
+        ids: String,
+        why: String,
+    },
+    /// An agent kept dying before the run started (`last`: how its last process ended).
+    #[error("{agent} died {times} times before the run started (the last: {last}); see its errors above")]
+    AgentKeepsDying {
+        agent: String,
+        times: usize,
+        last: String,
+    },
+    /// The in-process engine cannot run this clock mode (bad input).
+    #[error("clock.mode = \"{0}\" needs the multi-process emulator: the in-process engine runs in simulated time only (clock.mode = \"lockstep\")")]
+    NeedsProcesses(&'static str),
+    /// An `--agent-cmd` is wrong (bad input).
+    #[error(transparent)]
+    AgentCmd(#[from] AgentCmdError),
+    /// The world cannot start from this configuration (bad input).
+    #[error(transparent)]
+    Init(#[from] swarm_world::InitError),
+    /// Shared memory or the run's identity (bad input when the namespace is).
+    #[error(transparent)]
+    Ipc(#[from] swarm_ipc::IpcError),
+    /// The recorder of the in-process engine failed.
+    #[error(transparent)]
+    Record(#[from] swarm_world::RecordError),
+    /// The in-process world loop failed.
+    #[error(transparent)]
+    Loop(#[from] swarm_world::driver::LoopError),
+    /// `summary.json` cannot be written.
+    #[error(transparent)]
+    RunDir(#[from] swarm_rundir::RunDirError),
+    /// Stopped by SIGINT/SIGTERM or by an [`Interrupt`](crate::Interrupt) before the run
+    /// had a summary.
     #[error("interrupted")]
     Interrupted,
 }
 
-impl From<swarm_model::config::ConfigError> for SwarmError {
-    fn from(e: swarm_model::config::ConfigError) -> Self {
-        SwarmError::BadInput(e.to_string())
-    }
-}
-
-impl From<swarm_world::InitError> for SwarmError {
-    fn from(e: swarm_world::InitError) -> Self {
-        SwarmError::BadInput(e.to_string())
-    }
-}
-
-impl From<swarm_ipc::IpcError> for SwarmError {
-    fn from(e: swarm_ipc::IpcError) -> Self {
-        if e.is_bad_input() {
-            SwarmError::BadInput(e.to_string())
-        } else {
-            SwarmError::Failed(anyhow::anyhow!(e.to_string()))
+impl LaunchError {
+    /// Whether the user's input is wrong (a front end's exit 2): found before anything
+    /// runs.
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            LaunchError::RunDirTaken(_)
+            | LaunchError::CreateDir { .. }
+            | LaunchError::NeedsProcesses(_)
+            | LaunchError::ProcessesOnly(_)
+            | LaunchError::AgentCmd(_)
+            | LaunchError::Init(_) => true,
+            LaunchError::Ipc(e) => e.is_bad_input(),
+            _ => false,
         }
     }
-}
 
-impl From<swarm_world::RecordError> for SwarmError {
-    fn from(e: swarm_world::RecordError) -> Self {
-        SwarmError::Failed(anyhow::anyhow!(e.to_string()))
+    /// Whether the run was interrupted (a front end's exit 130).
+    pub fn is_interrupted(&self) -> bool {
+        matches!(self, LaunchError::Interrupted)
     }
 }
 
-impl From<swarm_world::driver::LoopError> for SwarmError {
-    fn from(e: swarm_world::driver::LoopError) -> Self {
-        SwarmError::Failed(anyhow::anyhow!(e.to_string()))
-    }
-}
-
-impl From<swarm_rundir::RunDirError> for SwarmError {
-    fn from(e: swarm_rundir::RunDirError) -> Self {
-        SwarmError::Failed(anyhow::anyhow!(e.to_string()))
-    }
-}
-
-pub type Result<T> = std::result::Result<T, SwarmError>;
+pub type Result<T> = std::result::Result<T, LaunchError>;

@@ -1,27 +1,28 @@
-//! The progress line of `swarm run` on a terminal: simulated time of the total, the
-//! speed-up over real time and the time left, redrawn twice a second on stderr and
-//! cleared at the end. Nothing is drawn when stdout or stderr is not a terminal, or with
-//! `-q`: the output of a script or a sweep stays what it was.
-//! Not for: the sweep's progress bar (see `cmd::sweep`), or what the run measures.
+//! The progress line of `swarm run` on a terminal ([`ProgressLine`], an [`Observer`]):
+//! simulated time of the total, the speed-up over real time and the time left, redrawn
+//! twice a second on stderr and cleared at the end. Nothing is drawn when stdout or
+//! stderr is not a terminal, or with `-q`: the output of a script or a sweep stays what
+//! it was.
+//! Not for: the sweep's progress bar (see `swarm-tools`' `cmd::sweep`), or the typed
+//! progress value (see `observe`).
 
-use super::supervisor::{Run, Watch};
+use crate::observe::{Observer, Progress};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::time::{Duration, Instant};
-use swarm_world::ToSupervisor;
 
 /// The progress line of one run.
-pub struct Progress {
+pub struct ProgressLine {
     bar: ProgressBar,
     total_s: f64,
     started: Instant,
     last: Option<Instant>,
 }
 
-impl Progress {
+impl ProgressLine {
     /// A line for a run of `total_s` simulated seconds: drawn only when `wanted` and both
     /// stdout and stderr are terminals.
-    pub fn new(total_s: f64, wanted: bool) -> Progress {
+    pub fn new(total_s: f64, wanted: bool) -> ProgressLine {
         let shown = wanted && std::io::stdout().is_terminal() && std::io::stderr().is_terminal();
         let bar = if shown {
             let b = ProgressBar::with_draw_target(
@@ -36,7 +37,7 @@ impl Progress {
         } else {
             ProgressBar::hidden()
         };
-        Progress {
+        ProgressLine {
             bar,
             total_s,
             started: Instant::now(),
@@ -74,16 +75,14 @@ impl Progress {
     }
 }
 
-/// A multi-process run shows its progress as the world reports its time.
-impl Watch for Progress {
-    fn tick(&mut self, run: &mut Run<'_>) {
-        self.update(run.sim_time());
+/// A run shows its progress as it reports its time.
+impl Observer for ProgressLine {
+    fn progress(&mut self, p: Progress) {
+        self.update(p.t);
     }
-
-    fn on_world(&mut self, _run: &mut Run<'_>, _m: &ToSupervisor) {}
 }
 
-impl Drop for Progress {
+impl Drop for ProgressLine {
     fn drop(&mut self) {
         self.bar.finish_and_clear();
     }
@@ -109,7 +108,7 @@ pub(super) fn line(t: f64, total: f64, wall: f64) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::{line, Progress};
+    use super::{line, ProgressLine};
 
     #[test]
     fn the_line_says_time_speed_and_what_is_left() {
@@ -130,8 +129,8 @@ mod tests {
     #[test]
     fn nothing_is_drawn_without_a_terminal_or_with_quiet() {
         // The tests' stdout is not a terminal (cargo captures it), and `wanted` is false.
-        assert!(!Progress::new(10.0, false).is_shown());
-        let mut p = Progress::new(10.0, true);
+        assert!(!ProgressLine::new(10.0, false).is_shown());
+        let mut p = ProgressLine::new(10.0, true);
         if !std::io::IsTerminal::is_terminal(&std::io::stdout()) {
             assert!(!p.is_shown());
         }

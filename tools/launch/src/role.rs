@@ -4,18 +4,22 @@
 //! Not for: what a role does (see `swarm-world`, `swarm-agent` and `cmd::soak`), or
 //! watching the processes (see `supervisor`).
 
-use crate::error::Result;
-use anyhow::anyhow;
+use crate::error::{LaunchError, Result};
 use std::os::unix::process::CommandExt;
+use std::path::Path;
 use std::process::Command;
 
-/// A command that re-executes this executable in a role, isolated as [`isolate`] does,
+/// A command that re-executes `program` (`None`: this executable) in a role, isolated
+/// as [`isolate`] does,
 /// but without code run in the child between fork and exec, so that the standard
 /// library starts it with `posix_spawn` (a `vfork`: nothing of the supervisor's memory
 /// is copied) instead of `fork`. Spawn it right away: the descriptors it must not
 /// inherit are marked close-on-exec when it is made.
-pub fn role(args: &[String]) -> Result<Command> {
-    let exe = std::env::current_exe().map_err(|e| anyhow!("cannot find my own executable: {e}"))?;
+pub fn role(program: Option<&Path>, args: &[String]) -> Result<Command> {
+    let exe = match program {
+        Some(p) => p.to_path_buf(),
+        None => std::env::current_exe().map_err(LaunchError::OwnExecutable)?,
+    };
     let mut c = Command::new(exe);
     c.args(args);
     isolate_spawned(&mut c);

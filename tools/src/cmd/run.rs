@@ -1,16 +1,14 @@
 //! `swarm run`: one experiment into a run directory, in-process (`--in-process`, the
 //! reference engine) or as processes under the supervisor, ending with its summary.
-//! Not for: running it (see `launch`), or its files (see `rundir`).
+//! It is one front end of `swarm-launch`: its options become a `Launch`.
+//! Not for: running it or its files (see `swarm-launch`).
 
 use crate::config_args::ConfigArgs;
 use crate::error::{Result, SwarmError};
-use swarm_launch::agent_cmd::AgentCmds;
-use swarm_launch::progress::Progress;
-use swarm_launch::{engine, supervisor};
-use swarm_launch::run_files::{self, Summary};
 use clap::{Args, ValueEnum};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use swarm_ipc::signals;
+use swarm_launch::{AgentCmds, Launch, ProgressLine};
 use swarm_model::Config;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -66,16 +64,18 @@ pub struct RunArgs {
 /// summary. Bad input (exit 2) is found before any file is written.
 pub fn run(args: &RunArgs) -> Result<()> {
     let (cfg, cmds) = config(args)?;
-    if let Some(w) = run_files::summary::steady_after_warning(&cfg).filter(|_| !args.quiet) {
+    if let Some(w) = swarm_launch::steady_after_warning(&cfg).filter(|_| !args.quiet) {
         eprintln!("swarm: {w}");
     }
     signals::install();
-    let dir = run_files::create(args.out.as_deref(), &cfg)?;
-    let mut progress = Progress::new(cfg.duration, !args.quiet);
-    let summary = launch(args, &cfg, cmds, &dir, &mut progress)?;
+    let mut progress = ProgressLine::new(cfg.duration, !args.quiet);
+    let finished = launch(args, cfg, cmds).run(&mut progress)?;
+    if finished.interrupted {
+        return Err(SwarmError::Interrupted);
+    }
     progress.finish();
     if !args.quiet {
-        run_files::summary::print(&summary, &dir);
+        swarm_launch::print_summary(&finished.summary, &finished.dir);
     }
     Ok(())
 }
@@ -99,7 +99,7 @@ fn config(args: &RunArgs) -> Result<(Config, AgentCmds)> {
             cfg.agents
         )));
     }
-    let cmds = AgentCmds::parse(&args.agent_cmd, cfg.agents).map_err(SwarmError::BadInput)?;
+    let cmds = AgentCmds::parse(&args.agent_cmd, cfg.agents)?;
     if let Some(&both) = args.hostile.iter().find(|&&h| cmds.for_agent(h).is_some()) {
         return Err(SwarmError::BadInput(format!(
             "--hostile {both}: that agent runs an --agent-cmd program; only our own agents can be made hostile"
@@ -116,7 +116,7 @@ fn config(args: &RunArgs) -> Result<(Config, AgentCmds)> {
         ));
     }
     if args.in_process {
-        engine::check_in_process(&cfg)
+        swarm_launch::check_in_process(&cfg)
             .map_err(|e| SwarmError::BadInput(format!("{e}; drop --in-process")))?;
     }
     if !args.in_process {
@@ -127,24 +127,21 @@ fn config(args: &RunArgs) -> Result<(Config, AgentCmds)> {
     Ok((cfg, cmds))
 }
 
-/// Runs the experiment into `dir`: by the in-process engine or by the supervisor, with
-/// the external agent programs `cmds`.
-fn launch(
-    args: &RunArgs,
-    cfg: &Config,
-    cmds: AgentCmds,
-    dir: &Path,
-    progress: &mut Progress,
-) -> Result<Summary> {
-    if args.in_process {
-        Ok(engine::run_shown(cfg, dir, progress)?)
+/// The run of the experiment: by the in-process engine or as processes (in the
+/// configuration's clock mode), with the external agent programs `cmds`.
+fn launch(args: &RunArgs, cfg: Config, cmds: AgentCmds) -> Launch {
+    let mode = if args.in_process {
+        swarm_launch::Mode::InProcess
     } else {
-        let opts = supervisor::Options {
-            restart: args.restart == OnOff::On,
-            hostile: args.hostile.clone(),
-            world_restart: args.world_restart,
-            agent_cmds: cmds,
-        };
-        Ok(supervisor::run_watched(cfg, dir, &opts, Some(progress))?)
+        swarm_launch::Mode::processes(cfg.clock.mode)
+    };
+    let mut l = Launch::new(cfg, mode)
+        .restart(args.restart == OnOff::On)
+        .hostile(args.hostile.clone())
+        .world_restart(args.world_restart)
+        .agent_cmds(cmds);
+    if let Some(out) = &args.out {
+        l = l.out(out);
     }
+    l
 }

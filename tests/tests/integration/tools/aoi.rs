@@ -1,12 +1,12 @@
 //! Age of information and the flocking-state means of whole in-process runs, read back
 //! from `summary.json` and `aoi.csv` as a user would.
 
+use swarm_launch::run_in_process;
 use swarm_model::config::{Config, Phase, Scenario};
-use swarm_tools::engine;
 
 fn run(cfg: &Config) -> (serde_json::Value, String) {
     let dir = tempfile::tempdir().unwrap();
-    engine::run(cfg, dir.path()).expect("run completes");
+    run_in_process(cfg, dir.path()).expect("run completes");
     let s = std::fs::read_to_string(dir.path().join("summary.json")).unwrap();
     let aoi = std::fs::read_to_string(dir.path().join("aoi.csv")).unwrap();
     (serde_json::from_str(&s).unwrap(), aoi)

@@ -21,7 +21,7 @@ fn bad_input(e: SwarmError) -> String {
 fn make_run(cfg: &Config) -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     fs::write(dir.path().join("config.toml"), cfg.to_toml()).unwrap();
-    swarm_tools::engine::run(cfg, dir.path()).expect("run completes");
+    swarm_launch::run_in_process(cfg, dir.path()).expect("run completes");
     dir
 }
 

@@ -1,12 +1,12 @@
 //! Scenario tests of the in-process engine: the paper's qualitative results that the
 //! model must reproduce (Section 5), each over several seeds.
 
+use swarm_launch::run_in_process;
 use swarm_model::config::{Config, Scenario};
-use swarm_tools::engine;
 
-fn run(cfg: &Config) -> swarm_tools::Summary {
+fn run(cfg: &Config) -> swarm_launch::Summary {
     let dir = tempfile::tempdir().unwrap();
-    engine::run(cfg, dir.path()).expect("run completes")
+    run_in_process(cfg, dir.path()).expect("run completes")
 }
 
 fn no_noise(mut cfg: Config) -> Config {
@@ -89,7 +89,7 @@ fn a_moving_target_is_followed() {
     cfg.target.velocity = [0.5, 0.0, 0.0];
     cfg.duration = 200.0;
     let dir = tempfile::tempdir().unwrap();
-    engine::run(&cfg, dir.path()).unwrap();
+    run_in_process(&cfg, dir.path()).unwrap();
     let traj = std::fs::read_to_string(dir.path().join("trajectory.csv")).unwrap();
     let last: Vec<Vec<f64>> = traj
         .lines()
@@ -113,7 +113,7 @@ fn three_dimensional_flocking_runs() {
     cfg.space.dims = 3;
     cfg.duration = 60.0;
     let dir = tempfile::tempdir().unwrap();
-    let s = engine::run(&cfg, dir.path()).unwrap();
+    let s = run_in_process(&cfg, dir.path()).unwrap();
     assert!(s.psi_scal_mean.is_some_and(f64::is_finite));
     let traj = std::fs::read_to_string(dir.path().join("trajectory.csv")).unwrap();
     // The start draws z too, so z being non-zero proves nothing: every agent's z must
@@ -155,10 +155,10 @@ fn collisions_at(dir: &std::path::Path, t: &str) -> u64 {
 /// Runs a 2018-model preset and returns its summary and the collisions it had after the
 /// start (the first 10 s: every agent starts 8 m from the nearest, in a random direction,
 /// and hears nobody for the first t_del = 1 s).
-fn run_2018(cfg: &Config) -> (swarm_tools::Summary, u64) {
+fn run_2018(cfg: &Config) -> (swarm_launch::Summary, u64) {
     assert_eq!(cfg.agent.controller, "vasarhelyi2018");
     let dir = tempfile::tempdir().unwrap();
-    let s = engine::run(cfg, dir.path()).expect("run completes");
+    let s = run_in_process(cfg, dir.path()).expect("run completes");
     let after_start = s.collisions - collisions_at(dir.path(), "10.00");
     (s, after_start)
 }

@@ -2,8 +2,7 @@
 //! Not for: the trajectory and metrics files (see `record`) or the summary (see
 //! `summary`).
 
-use crate::error::{Result, SwarmError};
-use anyhow::Context;
+use crate::error::{LaunchError, Result};
 use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -62,20 +61,22 @@ pub fn create(out: Option<&Path>, cfg: &Config) -> Result<PathBuf> {
             if p.join(swarm_rundir::files::SUMMARY).exists()
                 || p.join(swarm_rundir::files::TRAJECTORY).exists()
             {
-                return Err(SwarmError::BadInput(format!(
-                    "{} already holds a run; choose another --out or remove it",
-                    p.display()
-                )));
+                return Err(LaunchError::RunDirTaken(p.to_path_buf()));
             }
             p.to_path_buf()
         }
         None => fresh(&format!("{}-{}", timestamp(), cfg.scenario.name())),
     };
-    std::fs::create_dir_all(&dir)
-        .with_context(|| format!("cannot create run directory {}", dir.display()))
-        .map_err(|e| SwarmError::BadInput(format!("{e:#}")))?;
-    std::fs::write(dir.join(swarm_rundir::files::CONFIG), cfg.to_toml())
-        .with_context(|| format!("cannot write {}/config.toml", dir.display()))?;
+    std::fs::create_dir_all(&dir).map_err(|source| LaunchError::CreateDir {
+        dir: dir.clone(),
+        source,
+    })?;
+    std::fs::write(dir.join(swarm_rundir::files::CONFIG), cfg.to_toml()).map_err(|source| {
+        LaunchError::WriteConfig {
+            dir: dir.clone(),
+            source,
+        }
+    })?;
     Ok(dir)
 }
 
@@ -91,7 +92,7 @@ impl EventLog {
             .create(true)
             .append(true)
             .open(&path)
-            .with_context(|| format!("cannot open {}", path.display()))?;
+            .map_err(|source| LaunchError::OpenEvents { path, source })?;
         Ok(EventLog { file })
     }
 

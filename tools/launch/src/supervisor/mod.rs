@@ -21,5 +21,5 @@ mod watch;
 
 pub use run::{Options, Run};
 pub use setup::clean_stale;
-pub use supervise::run_watched;
+pub(crate) use supervise::run_watched;
 pub use watch::Watch;

@@ -5,8 +5,7 @@
 
 use super::run::Run;
 use super::setup::{spawn_world, WorldProc};
-use crate::error::{Result, SwarmError};
-use anyhow::anyhow;
+use crate::error::{LaunchError, Result};
 use std::time::{Duration, Instant};
 use swarm_ipc as ipc;
 
@@ -33,10 +32,11 @@ impl Run<'_> {
                     self.event(&format!(
                         "agent {agent} died {MAX_RESTARTS_IN_WINDOW} times before the run started"
                     ));
-                    return Err(SwarmError::Failed(anyhow!(
-                        "{} died {MAX_RESTARTS_IN_WINDOW} times before the run started (the last: {last}); see its errors above",
-                        self.agent_name(agent)
-                    )));
+                    return Err(LaunchError::AgentKeepsDying {
+                        agent: self.agent_name(agent),
+                        times: MAX_RESTARTS_IN_WINDOW,
+                        last,
+                    });
                 }
                 let what = format!(
                     "died {MAX_RESTARTS_IN_WINDOW} times within {} s: not restarted again, robot stays on failsafe",
@@ -82,7 +82,8 @@ impl Run<'_> {
             ));
             return Ok(None);
         }
-        let mut world = spawn_world(self.dir, &self.run_id, true, true)?;
+        let program = self.opts.program.as_deref();
+        let mut world = spawn_world(program, self.dir, &self.run_id, true, true)?;
         self.world_restarts += 1;
         self.world_pid = world.child.id();
         self.world_in = world.child.stdin.take();

@@ -5,10 +5,11 @@
 //! `teardown`).
 
 use crate::agent_cmd::AgentCmds;
+use crate::interrupt::Interrupt;
 use crate::run_files::EventLog;
 use std::io::Write;
 use std::os::unix::process::ExitStatusExt;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, ExitStatus};
 use std::time::Instant;
 use swarm_ipc::RunId;
@@ -27,6 +28,13 @@ pub struct Options {
     pub world_restart: bool,
     /// The agents that run an external program (`--agent-cmd`) instead of ours.
     pub agent_cmds: AgentCmds,
+    /// The executable re-executed in the roles of the run (`swarm world`, `swarm
+    /// agent`); `None`: this one.
+    pub program: Option<PathBuf>,
+    /// The iceoryx2 namespace of the run's id; `None`: `SWARM_NAMESPACE` or the default.
+    pub namespace: Option<String>,
+    /// Stops the run as SIGINT/SIGTERM does.
+    pub interrupt: Interrupt,
 }
 
 pub(super) struct AgentProc {
@@ -96,6 +104,11 @@ impl Run<'_> {
         let wall = self.started.elapsed().as_secs_f64();
         swarm_ipc::debug!("t={:.3} wall={wall:.3} {what}", self.sim_t);
         self.log.log(self.sim_t, &format!("wall={wall:.3} {what}"));
+    }
+
+    /// Whether the run was asked to stop (SIGINT/SIGTERM or its [`Interrupt`]).
+    pub(super) fn interrupted(&self) -> bool {
+        self.opts.interrupt.is_set()
     }
 
     /// The simulated time the world last reported (s).

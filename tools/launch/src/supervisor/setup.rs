@@ -5,10 +5,9 @@
 //! Not for: waiting for the world's services or watching the run (see `watch`).
 
 use super::run::{AgentProc, Options, Run};
-use crate::error::Result;
-use crate::{agent_cmd, role};
+use crate::error::{LaunchError, Result};
 use crate::run_files::EventLog;
-use anyhow::anyhow;
+use crate::{agent_cmd, role};
 use crossbeam_channel::{unbounded, Receiver};
 use std::io::{BufRead, BufReader};
 use std::path::Path;
@@ -79,7 +78,8 @@ pub(super) fn set_up<'a>(
     }
     let _ = ipc::raise_fd_limit();
     let run_id = RunId::new(ns);
-    let mut world = spawn_world(dir, &run_id, opts.world_restart, false)?;
+    let program = opts.program.as_deref();
+    let mut world = spawn_world(program, dir, &run_id, opts.world_restart, false)?;
     let mut run = Run {
         cfg,
         dir,
@@ -105,8 +105,10 @@ pub(super) fn set_up<'a>(
     Ok((run, world))
 }
 
-/// Starts the world role of run `run_id` in `dir`, with its control line.
+/// Starts the world role of run `run_id` in `dir`, with its control line (`program`:
+/// the executable, `None` this one).
 pub(super) fn spawn_world(
+    program: Option<&Path>,
     dir: &Path,
     run_id: &RunId,
     write_resume: bool,
@@ -125,12 +127,12 @@ pub(super) fn spawn_world(
     if resume {
         args.push("--resume".into());
     }
-    let mut child = role(&args)?
+    let mut child = role(program, &args)?
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
         .spawn()
-        .map_err(|e| anyhow!("cannot start the world process: {e}"))?;
+        .map_err(LaunchError::SpawnWorld)?;
     let from = reader(child.stdout.take().expect("piped stdout"));
     Ok(WorldProc { child, from })
 }
@@ -182,7 +184,7 @@ impl Run<'_> {
                 if self.opts.hostile.contains(&id) {
                     args.push("--hostile".into());
                 }
-                let mut c = role(&args)?;
+                let mut c = role(self.opts.program.as_deref(), &args)?;
                 c.stdout(Stdio::null());
                 c
             }
@@ -191,11 +193,9 @@ impl Run<'_> {
             .stdin(Stdio::null())
             .stderr(Stdio::inherit())
             .spawn()
-            .map_err(|e| {
-                anyhow!(
-                    "cannot start {}: {e} (process or file-descriptor limit?)",
-                    self.agent_name(id)
-                )
+            .map_err(|source| LaunchError::SpawnAgent {
+                agent: self.agent_name(id),
+                source,
             })?;
         let pid = child.id();
         let what = match external {

@@ -6,26 +6,31 @@
 use super::run::Options;
 use super::setup::{set_up, SigpipeIgnored};
 use super::watch::{supervise, Watch};
-use crate::error::Result;
+use crate::error::{LaunchError, Result};
 use crate::run_files::Summary;
-use anyhow::anyhow;
 use std::path::Path;
 use swarm_ipc as ipc;
 use swarm_model::config::Config;
 
 /// Runs an experiment as processes (`dir` holds `config.toml` already), with a
-/// [`Watch`] that sees the run as it goes, if any.
-pub fn run_watched(
+/// [`Watch`] that sees the run as it goes, if any. Returns the summary and whether the
+/// run was interrupted.
+pub(crate) fn run_watched(
     cfg: &Config,
     dir: &Path,
     opts: &Options,
     mut watch: Option<&mut dyn Watch>,
-) -> Result<Summary> {
+) -> Result<(Summary, bool)> {
     let _sigpipe = SigpipeIgnored::new();
-    let ns = ipc::namespace()?;
+    let ns = match &opts.namespace {
+        Some(ns) => ns.clone(),
+        None => ipc::namespace()?,
+    };
     // Children get an absolute path: they may resolve it from elsewhere.
-    let abs =
-        std::fs::canonicalize(dir).map_err(|e| anyhow!("cannot resolve {}: {e}", dir.display()))?;
+    let abs = std::fs::canonicalize(dir).map_err(|source| LaunchError::ResolveDir {
+        dir: dir.to_path_buf(),
+        source,
+    })?;
     let (mut run, mut world) = set_up(cfg, &abs, opts, &ns)?;
     let result = loop {
         let r = supervise(&mut run, &mut world, &mut watch);

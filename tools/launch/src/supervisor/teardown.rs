@@ -5,7 +5,7 @@
 
 use super::run::{describe, Run};
 use super::setup::WorldProc;
-use crate::error::{Result, SwarmError};
+use crate::error::Result;
 use crate::run_files::Summary;
 use std::time::{Duration, Instant};
 use swarm_ipc as ipc;
@@ -116,8 +116,12 @@ impl Run<'_> {
     }
 
     /// The end of a torn-down run: `summary.json` from the world's report, the last
-    /// event, and the outcome (the summary, or why there is none).
-    pub(super) fn summarise(&mut self, result: Result<(WorldReport, bool)>) -> Result<Summary> {
+    /// event, and the outcome (the summary and whether the run was interrupted, or why
+    /// there is no summary).
+    pub(super) fn summarise(
+        &mut self,
+        result: Result<(WorldReport, bool)>,
+    ) -> Result<(Summary, bool)> {
         let (report, interrupted) = result?;
         let engine = self.cfg.clock.mode.name();
         let mut summary = report.summary(self.cfg, engine, self.restarts);
@@ -125,9 +129,6 @@ impl Run<'_> {
         summary.provenance = Some(self.provenance.clone());
         summary.write(self.dir)?;
         self.event(&format!("run {}", report.status));
-        if interrupted {
-            return Err(SwarmError::Interrupted);
-        }
-        Ok(summary)
+        Ok((summary, interrupted))
     }
 }

@@ -5,11 +5,9 @@
 
 use super::run::{describe, Run};
 use super::setup::WorldProc;
-use crate::error::{Result, SwarmError};
-use anyhow::anyhow;
+use crate::error::{LaunchError, Result};
 use crossbeam_channel::RecvTimeoutError;
 use std::time::{Duration, Instant};
-use swarm_ipc::signals;
 use swarm_world::WorldReport;
 use swarm_world::{ToSupervisor, ToWorld};
 
@@ -64,13 +62,11 @@ fn await_ready(run: &mut Run<'_>, world: &mut WorldProc, spawned: &mut [bool]) -
     let ready_by = Instant::now() + Duration::from_secs(60);
     loop {
         // Checked at every message too: the world reports its progress often.
-        if signals::interrupted() {
-            return Err(SwarmError::Interrupted);
+        if run.interrupted() {
+            return Err(LaunchError::Interrupted);
         }
         if Instant::now() > ready_by {
-            return Err(SwarmError::Failed(anyhow!(
-                "the world did not create its services within 60 s"
-            )));
+            return Err(LaunchError::WorldNotReady);
         }
         match world.from.recv_timeout(Duration::from_millis(50)) {
             Ok(Some(ToSupervisor::Ready)) => return Ok(()),
@@ -82,9 +78,7 @@ fn await_ready(run: &mut Run<'_>, world: &mut WorldProc, spawned: &mut [bool]) -
             }
             Ok(None) | Err(RecvTimeoutError::Disconnected) => {
                 let s = world.child.wait().map(describe).unwrap_or_default();
-                return Err(SwarmError::Failed(anyhow!(
-                    "the world process ended before it was ready ({s})"
-                )));
+                return Err(LaunchError::WorldEndedEarly { how: s });
             }
             Err(RecvTimeoutError::Timeout) => {}
         }
@@ -100,7 +94,7 @@ fn watch_until_done(
     let mut interrupted = false;
     let mut stop_sent_at: Option<Instant> = None;
     loop {
-        if signals::interrupted() && stop_sent_at.is_none() {
+        if run.interrupted() && stop_sent_at.is_none() {
             interrupted = true;
             run.event("interrupted: stopping the run");
             // From now on exits are expected: neither reported to the world nor restarted.
@@ -110,7 +104,7 @@ fn watch_until_done(
         }
         if let Some(at) = stop_sent_at {
             if at.elapsed() > Duration::from_millis(1200) {
-                return Err(SwarmError::Interrupted);
+                return Err(LaunchError::Interrupted);
             }
         }
         run.reap_agents();
@@ -142,15 +136,15 @@ fn watch_until_done(
                 let s = world.child.wait().map(describe).unwrap_or_default();
                 if stop_sent_at.is_some() {
                     // Stopped before the run began (Ctrl-C while agents were joining).
-                    return Err(SwarmError::Interrupted);
+                    return Err(LaunchError::Interrupted);
                 }
                 run.event(&format!("process exit world {s} before the end of the run"));
                 run.world_died = true;
                 run.await_orphans(Duration::from_millis(2500));
-                return Err(SwarmError::Failed(anyhow!(
-                    "the world process died ({s}); what it recorded so far is in {}",
-                    run.dir.display()
-                )));
+                return Err(LaunchError::WorldDied {
+                    how: s,
+                    dir: run.dir.to_path_buf(),
+                });
             }
             Err(RecvTimeoutError::Timeout) => {}
         }
@@ -232,7 +226,7 @@ impl Run<'_> {
                 return Ok(Some(*report));
             }
             ToSupervisor::Failed { message } => {
-                return Err(SwarmError::Failed(anyhow!("the world failed: {message}")));
+                return Err(LaunchError::WorldFailed(message));
             }
             ToSupervisor::JoinTimeout { missing, waited_s } => {
                 let list: Vec<String> = missing.iter().take(20).map(|i| i.to_string()).collect();
@@ -250,13 +244,13 @@ impl Run<'_> {
                     .take(20)
                     .map(|&id| format!("{}: {}", self.agent_name(id), self.why_not_joined(id)))
                     .collect();
-                return Err(SwarmError::Failed(anyhow!(
-                    "{} of {} agents did not join within {waited_s:.0} s: agents {}{more}; see their errors above\n  {}",
-                    missing.len(),
-                    self.cfg.agents,
-                    list.join(", "),
-                    why.join("\n  ")
-                )));
+                return Err(LaunchError::NotJoined {
+                    missing: missing.len(),
+                    agents: self.cfg.agents,
+                    waited_s,
+                    ids: format!("{}{more}", list.join(", ")),
+                    why: why.join("\n  "),
+                });
             }
             ToSupervisor::Created { .. }
             | ToSupervisor::Ready

@@ -6,14 +6,13 @@ mod baseline;
 mod fixes;
 
 use crate::error::{Result, SwarmError};
-use swarm_launch::agent_cmd::AgentCmds;
-use swarm_launch::engine::{self, Engine};
 use anyhow::Context;
 use baseline::{Baseline, Spread};
 use clap::Args;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use swarm_launch::{AgentCmds, Engine};
 use swarm_model::Config;
 use swarm_rundir::files;
 use swarm_world::World;
@@ -211,7 +210,7 @@ fn reference_row(label: &str, cfg: &Config) -> Result<ReferenceRow> {
     ));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).context("cannot create a temporary run directory")?;
-    let summary = engine::run(cfg, &dir)?;
+    let summary = swarm_launch::run_in_process(cfg, &dir)?;
     let _ = std::fs::remove_dir_all(&dir);
     Ok(ReferenceRow {
         label: label.to_string(),
@@ -485,7 +484,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         fix_transport: Vec::new(),
     };
     if let Some(cmd) = &args.agent_cmd {
-        AgentCmds::parse(std::slice::from_ref(cmd), 1).map_err(SwarmError::BadInput)?;
+        AgentCmds::parse(std::slice::from_ref(cmd), 1)?;
     }
     let ext = args.agent_cmd.as_deref();
     if args.free.contains(&0) {

@@ -177,7 +177,7 @@ pub(super) fn soak_figures(dir: &Path) -> Result<Vec<PathBuf>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use swarm_launch::run_files::SOAK_HEADER;
+    use swarm_launch::SOAK_HEADER;
 
     #[test]
     fn a_soak_csv_is_read_and_drawn() {

@@ -8,13 +8,11 @@ use super::probe::is_zombie;
 use super::soaker::Soaker;
 use super::verdict::{judge, Verdict};
 use crate::error::{Result, SwarmError};
-use swarm_launch::agent_cmd::AgentCmds;
-use swarm_launch::supervisor;
-use swarm_launch::run_files::{self, Summary};
 use anyhow::{anyhow, Context};
 use std::path::{Path, PathBuf};
 use std::process::Child;
 use swarm_ipc::{self as ipc, signals};
+use swarm_launch::{AgentCmds, Launch, Mode, Summary};
 use swarm_model::config::ClockMode;
 use swarm_model::Config;
 
@@ -23,12 +21,19 @@ use swarm_model::Config;
 pub fn run(args: &SoakArgs) -> Result<()> {
     let (cfg, cmds) = config(args)?;
     signals::install();
-    let dir = run_files::create(args.out.as_deref(), &cfg)?;
+    let mut launch = launch(args, &cfg, cmds);
+    let dir = launch.create_dir()?.to_path_buf();
     let abs = std::fs::canonicalize(&dir)
         .map_err(|e| anyhow!("cannot resolve {}: {e}", dir.display()))?;
     let mut soaker = Soaker::new(args, &cfg, &abs)?;
     let mut hogs = hogs(args, &abs)?;
-    let result = supervise(args, &cfg, cmds, &abs, &mut soaker);
+    let result = launch
+        .run_watched(&mut soaker)
+        .map_err(SwarmError::from)
+        .and_then(|f| match f.interrupted {
+            true => Err(SwarmError::Interrupted),
+            false => Ok(f.summary),
+        });
     stop(&mut soaker, &mut hogs);
     let (verdict, interrupted) = verdict(args, &cfg, &soaker, &hogs, &result, &abs);
     let path = write_verdict(&verdict, &abs)?;
@@ -66,7 +71,7 @@ fn config(args: &SoakArgs) -> Result<(Config, AgentCmds)> {
     if args.stall_every.is_some() && cfg.agents < 2 && args.kill_every.is_some() {
         eprintln!("swarm soak: with one agent, kills and stalls take turns on it");
     }
-    let cmds = AgentCmds::parse(&args.agent_cmd, cfg.agents).map_err(SwarmError::BadInput)?;
+    let cmds = AgentCmds::parse(&args.agent_cmd, cfg.agents)?;
     swarm_world::initial_state(&cfg)?;
     Ok((cfg, cmds))
 }
@@ -79,28 +84,24 @@ fn hogs(args: &SoakArgs, dir: &Path) -> Result<Vec<Child>> {
     } else {
         Vec::new()
     };
-    let mut log = run_files::EventLog::open(dir)?;
+    let mut log = swarm_launch::EventLog::open(dir)?;
     for l in &pre {
         log.log(0.0, l);
     }
     Ok(hogs)
 }
 
-/// The multi-process run, with agent restarts on, watched by the soak.
-fn supervise(
-    args: &SoakArgs,
-    cfg: &Config,
-    cmds: AgentCmds,
-    dir: &Path,
-    soaker: &mut Soaker,
-) -> Result<Summary> {
-    let opts = supervisor::Options {
-        restart: true,
-        hostile: Vec::new(),
-        world_restart: args.world_restart,
-        agent_cmds: cmds,
-    };
-    Ok(supervisor::run_watched(cfg, dir, &opts, Some(soaker))?)
+/// The multi-process run (in the configuration's clock mode, realtime or free), with
+/// agent restarts on, into `--out` or a fresh directory.
+fn launch(args: &SoakArgs, cfg: &Config, cmds: AgentCmds) -> Launch {
+    let mut l = Launch::new(cfg.clone(), Mode::processes(cfg.clock.mode))
+        .restart(true)
+        .world_restart(args.world_restart)
+        .agent_cmds(cmds);
+    if let Some(out) = &args.out {
+        l = l.out(out);
+    }
+    l
 }
 
 /// After the run: no agent stays stopped, the hogs go, the progress line ends.

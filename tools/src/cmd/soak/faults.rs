@@ -7,14 +7,14 @@
 use super::args::SoakArgs;
 use super::probe::FaultCounts;
 use crate::error::Result;
-use swarm_launch as launch;
-use swarm_launch::supervisor::Run;
 use anyhow::anyhow;
 use rand::RngExt;
 use serde::Serialize;
 use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
 use swarm_ipc as ipc;
+use swarm_launch as launch;
+use swarm_launch::Run;
 use swarm_model::rng::{stream, SimRng, Stream};
 use swarm_model::Config;
 
@@ -276,7 +276,7 @@ pub(super) fn start_hogs(run_log: &mut Vec<String>) -> Result<Vec<Child>> {
         .unwrap_or(2);
     let mut hogs = Vec::new();
     for _ in 0..n {
-        let c = launch::role(&["hog".to_string()])?
+        let c = launch::role(None, &["hog".to_string()])?
             .stdin(Stdio::null())
             .stdout(Stdio::null())
             .spawn()

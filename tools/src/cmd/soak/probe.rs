@@ -7,14 +7,14 @@
 
 use super::args::SoakArgs;
 use crate::error::Result;
-use swarm_launch::supervisor::Run;
-use swarm_launch::run_files::{Sample, SOAK_HEADER};
 use anyhow::Context;
 use std::io::{IsTerminal, Write};
 use std::os::unix::fs::MetadataExt;
 use std::path::Path;
 use std::time::Duration;
 use swarm_ipc::{self as ipc, RunId};
+use swarm_launch::Run;
+use swarm_launch::{Sample, SOAK_HEADER};
 use swarm_model::Config;
 use swarm_world::Health;
 

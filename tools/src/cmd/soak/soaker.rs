@@ -7,11 +7,11 @@ use super::args::SoakArgs;
 use super::faults::Faults;
 use super::probe::Probe;
 use crate::error::Result;
-use swarm_launch::supervisor::{Run, Watch};
 use std::collections::BTreeSet;
 use std::path::Path;
 use std::time::{Duration, Instant};
 use swarm_ipc::RunId;
+use swarm_launch::{Run, Watch};
 use swarm_model::Config;
 use swarm_world::ToSupervisor;
 

@@ -5,8 +5,8 @@
 //! Not for: taking the samples (see `probe`) or injecting the faults (see `faults`).
 
 use super::faults::{Faults, Kill, Stall};
-use swarm_launch::run_files::Sample;
 use serde::Serialize;
+use swarm_launch::Sample;
 
 /// The limit of the recovery thresholds (s).
 pub const RECOVERY_LIMIT_S: f64 = 2.0;

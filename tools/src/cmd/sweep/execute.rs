@@ -7,8 +7,6 @@
 use super::args::SweepArgs;
 use super::plan::{Plan, RunSpec};
 use crate::error::SwarmError;
-use swarm_launch::engine;
-use swarm_launch::run_files;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::Path;
@@ -17,6 +15,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 use swarm_ipc::signals;
+use swarm_launch::{Launch, Mode};
 use swarm_rundir::Summary;
 
 /// How one run ended.
@@ -228,22 +227,25 @@ fn run_one(run: &RunSpec, processes: bool, agent_cmd: &[String]) -> Outcome {
             ));
         }
     }
-    if let Err(e) = run_files::create(Some(&run.dir), &run.cfg) {
-        return failed(e.to_string());
-    }
     if processes {
+        if let Err(e) = swarm_launch::create_run_dir(Some(&run.dir), &run.cfg) {
+            return failed(SwarmError::from(e).to_string());
+        }
         return run_child(run, agent_cmd).unwrap_or_else(failed);
     }
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        engine::run(&run.cfg, &run.dir).map_err(SwarmError::from)
+        Launch::new(run.cfg.clone(), Mode::InProcess)
+            .out(&run.dir)
+            .run(&mut ())
     }));
     match result {
+        Ok(Ok(f)) if f.interrupted => Outcome::Interrupted,
         // Read back what was written, so that fresh and resumed runs give equal rows.
         Ok(Ok(_)) => read_summary(&run.dir)
             .map(|s| Outcome::Completed(Box::new(s)))
             .unwrap_or_else(failed),
-        Ok(Err(SwarmError::Interrupted)) => Outcome::Interrupted,
-        Ok(Err(e)) => failed(e.to_string()),
+        Ok(Err(e)) if e.is_interrupted() => Outcome::Interrupted,
+        Ok(Err(e)) => failed(SwarmError::from(e).to_string()),
         Err(p) => failed(format!(
             "the engine panicked: {}",
             panic_message(p.as_ref())

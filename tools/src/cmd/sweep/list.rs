@@ -10,7 +10,6 @@ use super::args::SweepArgs;
 use super::execute::{completed_before, mine, pending};
 use super::plan::Plan;
 use crate::error::{Result, SwarmError};
-use swarm_launch::run_files;
 use anyhow::anyhow;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -76,7 +75,7 @@ pub(super) fn list(plan: &Plan, args: &SweepArgs) -> Result<()> {
                 ))
             })?;
         }
-        run_files::create(Some(&dir), &run.cfg)?;
+        swarm_launch::create_run_dir(Some(&dir), &run.cfg)?;
         if writeln!(out, "{}", command_line(&exe, &dir, args)).is_err() {
             // The reader went away (e.g. `| head`): nothing more to say.
             return Ok(());

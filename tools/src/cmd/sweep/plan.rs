@@ -7,9 +7,8 @@ use super::args::SweepArgs;
 use super::grid::{keys, parse_all, point_names, product, Axis, Point};
 use super::sweep_dir::{sweep_dir, SweepFile};
 use crate::error::{Result, SwarmError};
-use swarm_launch::agent_cmd::AgentCmds;
-use swarm_launch::engine;
 use std::path::{Path, PathBuf};
+use swarm_launch::AgentCmds;
 use swarm_model::Config;
 
 /// One run of the sweep.
@@ -50,7 +49,7 @@ pub(super) fn plan(args: &SweepArgs) -> Result<Plan> {
     let runs = runs(args, &base, &points, &dir)?;
     if let Some(w) = runs
         .iter()
-        .find_map(|r| swarm_launch::run_files::summary::steady_after_warning(&r.cfg))
+        .find_map(|r| swarm_launch::steady_after_warning(&r.cfg))
     {
         if !args.list && !args.quiet {
             eprintln!("swarm: {w} (in at least one run of the sweep)");
@@ -61,7 +60,7 @@ pub(super) fn plan(args: &SweepArgs) -> Result<Plan> {
         vary: axes,
         base,
         agent_cmd: Some(args.agent_cmd.clone()),
-        provenance: Some(swarm_launch::run_files::provenance::now()),
+        provenance: Some(swarm_launch::provenance_now()),
     };
     Ok(Plan {
         dir,
@@ -113,7 +112,7 @@ fn runs(args: &SweepArgs, base: &Config, points: &[Point], dir: &Path) -> Result
         AgentCmds::parse(&args.agent_cmd, cfg.agents)
             .map_err(|e| bad(format!("grid point {}: {e}", overrides.join(", "))))?;
         if !args.processes {
-            engine::check_in_process(&cfg).map_err(|e| {
+            swarm_launch::check_in_process(&cfg).map_err(|e| {
                 bad(format!(
                     "grid point {}: {e}; add --processes",
                     overrides.join(", ")

@@ -6,7 +6,6 @@
 
 use super::grid::Axis;
 use crate::error::{Result, SwarmError};
-use swarm_launch::run_files;
 use anyhow::{anyhow, Context};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -77,7 +76,7 @@ const SWEEP_TOML_HEADER: &str = "\
 pub(super) fn sweep_dir(out: Option<&Path>) -> PathBuf {
     match out {
         Some(p) => p.to_path_buf(),
-        None => run_files::fresh(&format!("{}-sweep", run_files::timestamp())),
+        None => swarm_launch::fresh(&format!("{}-sweep", swarm_launch::timestamp())),
     }
 }
 
@@ -120,7 +119,7 @@ pub(super) fn prepare_dir(dir: &Path, file: &SweepFile) -> Result<()> {
         .map_err(SwarmError::Failed)?;
     let tmp = dir.join(format!(
         "{TMP_PREFIX}{}.{}",
-        swarm_launch::run_files::provenance::host_name(),
+        swarm_launch::host_name(),
         std::process::id()
     ));
     std::fs::write(&tmp, format!("{SWEEP_TOML_HEADER}{text}"))
