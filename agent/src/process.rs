@@ -67,12 +67,22 @@ impl AgentArgs {
     }
 }
 
+/// The exit code of an agent that stopped because the world process is gone: its
+/// supervisor, which saw the world die, says so once for every agent (and keeps each
+/// agent's line in `events.log`); the agent's own line shows at `-v`.
+pub const EXIT_WORLD_GONE: i32 = 3;
+
 /// Entry point of the agent role; returns the process exit code.
 pub fn main(args: AgentArgs) -> i32 {
     run_ipc::die_with_parent();
     signals::install();
     match run(&args) {
         Ok(()) => 0,
+        // Whatever failed, the world's death is why (a send to it fails too).
+        Err(e) if !run_ipc::process_alive(args.world_pid) => {
+            swarm_ipc::info!("{e}");
+            EXIT_WORLD_GONE
+        }
         Err(e) => {
             eprintln!("swarm agent {}: {e}", args.id);
             1

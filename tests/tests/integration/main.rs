@@ -20,11 +20,13 @@ mod world {
     mod statistics;
 }
 
-/// The tools library: age of information, Parquet export, plots, the paper's scenarios,
-/// sweeps (and their cluster side: shards, `--list`, linked axes, provenance).
+/// The tools library: age of information, Parquet export, the launch API, plots, the
+/// paper's scenarios, sweeps (and their cluster side: shards, `--list`, linked axes,
+/// provenance).
 mod tools {
     mod aoi;
     mod export;
+    mod launch_api;
     mod plot;
     mod scenarios;
     mod sweep;

@@ -646,6 +646,30 @@ fn a_killed_world_stops_the_run_and_keeps_what_was_recorded() {
     assert!(events.contains("process exit world signal 9"), "{events}");
     // They went by themselves: the supervisor did not have to stop any.
     assert!(events.contains("every agent exited by itself"), "{events}");
+    // One event, one line: the supervisor says once how many agents noticed the world's
+    // death; each agent's exit is in events.log, not on the terminal.
+    let agents: usize = String::from_utf8(read(&dir, "config.toml"))
+        .unwrap()
+        .lines()
+        .find_map(|l| l.strip_prefix("agents = ")?.trim().parse().ok())
+        .expect("config.toml names the agents");
+    let gone: Vec<&str> = err.lines().filter(|l| l.contains("is gone")).collect();
+    assert_eq!(gone.len(), 1, "{err}");
+    assert!(
+        gone[0].starts_with(&format!(
+            "swarm: the world (pid {}) is gone: {agents} of {agents} agents noticed",
+            world[0]
+        )),
+        "{err}"
+    );
+    let per_agent = events
+        .lines()
+        .filter(|l| {
+            l.contains("process exit agent")
+                && l.contains(&format!("the world (pid {}) is gone", world[0]))
+        })
+        .count();
+    assert_eq!(per_agent, agents, "{events}");
 }
 
 #[test]

@@ -69,6 +69,18 @@ impl AgentProc {
 
 pub(super) fn describe(status: ExitStatus) -> String {
     match (status.code(), status.signal()) {
+        (Some(c), _) if c == swarm_agent::process::EXIT_WORLD_GONE => {
+            format!("exit code {c} (the world is gone)")
+        }
+        (Some(c), _) => format!("exit code {c}"),
+        (None, Some(s)) => format!("signal {s}"),
+        _ => "unknown status".into(),
+    }
+}
+
+/// `exit code N` (or the signal) without the reading of [`describe`].
+pub(super) fn describe_code(status: ExitStatus) -> String {
+    match (status.code(), status.signal()) {
         (Some(c), _) => format!("exit code {c}"),
         (None, Some(s)) => format!("signal {s}"),
         _ => "unknown status".into(),
@@ -95,6 +107,8 @@ pub struct Run<'a> {
     pub(super) joined: bool,
     /// The world process died before the end of the run.
     pub(super) world_died: bool,
+    /// Agents that exited because the world is gone (since its last start).
+    pub(super) saw_world_gone: u32,
     pub world_restarts: u32,
 }
 

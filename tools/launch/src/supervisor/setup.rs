@@ -96,6 +96,7 @@ pub(super) fn set_up<'a>(
         stopping: false,
         joined: false,
         world_died: false,
+        saw_world_gone: 0,
         world_restarts: 0,
     };
     run.event(&format!(

@@ -3,7 +3,7 @@
 //! run's shared memory goes, and `summary.json` is written from the world's report.
 //! Not for: deciding that the run is over (see `watch`).
 
-use super::run::{describe, Run};
+use super::run::{describe, describe_code, Run};
 use super::setup::WorldProc;
 use crate::error::Result;
 use crate::run_files::Summary;
@@ -27,18 +27,48 @@ impl Run<'_> {
         left
     }
 
+    /// Forgets the agent processes that have exited, logging those that exited because
+    /// the world is gone, and returns the ids of those still running.
+    fn orphans_running(&mut self) -> Vec<usize> {
+        let mut left = Vec::new();
+        for id in 0..self.agents.len() {
+            let Some(c) = self.agents[id].child.as_mut() else {
+                continue;
+            };
+            match c.try_wait() {
+                Ok(None) => left.push(id),
+                Ok(Some(s)) => {
+                    self.agents[id].child = None;
+                    if s.code() == Some(swarm_agent::process::EXIT_WORLD_GONE) {
+                        self.saw_world_gone += 1;
+                        let pid = self.world_pid;
+                        self.event(&format!(
+                            "process exit agent {id} {}: the world (pid {pid}) is gone",
+                            describe_code(s)
+                        ));
+                    }
+                }
+                Err(_) => self.agents[id].child = None,
+            }
+        }
+        left
+    }
+
     /// After the world died: the agents notice by themselves (they watch its pid) and
-    /// exit. Waits up to `limit` for that and logs how long it took, or who was left.
+    /// exit. Waits up to `limit` for that and logs how long it took, or who was left;
+    /// says once on stderr how many agents noticed (each one's exit is in
+    /// `events.log`, its own line at `-v`).
     pub(super) fn await_orphans(&mut self, limit: Duration) {
         self.stopping = true;
         let since = Instant::now();
         loop {
-            let left = self.still_running();
+            let left = self.orphans_running();
             if left.is_empty() {
                 let s = since.elapsed().as_secs_f64();
                 self.event(&format!(
                     "every agent exited by itself {s:.2} s after the world died"
                 ));
+                self.say_world_gone();
                 return;
             }
             if since.elapsed() >= limit {
@@ -49,9 +79,23 @@ impl Run<'_> {
                     limit.as_secs_f64(),
                     ids.join(",")
                 ));
+                self.say_world_gone();
                 return;
             }
             std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+
+    /// The one line on stderr for the agents that noticed the world's death.
+    fn say_world_gone(&mut self) {
+        let n = std::mem::take(&mut self.saw_world_gone);
+        if n > 0 {
+            eprintln!(
+                "swarm: the world (pid {}) is gone: {n} of {} agents noticed and exited (each in {})",
+                self.world_pid,
+                self.cfg.agents,
+                swarm_rundir::files::EVENTS
+            );
         }
     }
 

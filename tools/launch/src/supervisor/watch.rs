@@ -164,6 +164,9 @@ impl Run<'_> {
                 _ => continue,
             };
             let how = describe(status);
+            if status.code() == Some(swarm_agent::process::EXIT_WORLD_GONE) {
+                self.saw_world_gone += 1;
+            }
             let a = &mut self.agents[id as usize];
             a.child = None;
             a.last_exit = Some(how.clone());
