@@ -4,11 +4,12 @@
 //! Not for: starting, restarting or stopping processes (see `setup`, `restart`,
 //! `teardown`).
 
-use crate::launch::agent_cmd::AgentCmds;
-use crate::rundir::EventLog;
+use crate::agent_cmd::AgentCmds;
+use crate::interrupt::Interrupt;
+use crate::run_files::EventLog;
 use std::io::Write;
 use std::os::unix::process::ExitStatusExt;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, ExitStatus};
 use std::time::Instant;
 use swarm_ipc::RunId;
@@ -27,6 +28,13 @@ pub struct Options {
     pub world_restart: bool,
     /// The agents that run an external program (`--agent-cmd`) instead of ours.
     pub agent_cmds: AgentCmds,
+    /// The executable re-executed in the roles of the run (`swarm world`, `swarm
+    /// agent`); `None`: this one.
+    pub program: Option<PathBuf>,
+    /// The iceoryx2 namespace of the run's id; `None`: `SWARM_NAMESPACE` or the default.
+    pub namespace: Option<String>,
+    /// Stops the run as SIGINT/SIGTERM does.
+    pub interrupt: Interrupt,
 }
 
 pub(super) struct AgentProc {
@@ -61,6 +69,18 @@ impl AgentProc {
 
 pub(super) fn describe(status: ExitStatus) -> String {
     match (status.code(), status.signal()) {
+        (Some(c), _) if c == swarm_agent::process::EXIT_WORLD_GONE => {
+            format!("exit code {c} (the world is gone)")
+        }
+        (Some(c), _) => format!("exit code {c}"),
+        (None, Some(s)) => format!("signal {s}"),
+        _ => "unknown status".into(),
+    }
+}
+
+/// `exit code N` (or the signal) without the reading of [`describe`].
+pub(super) fn describe_code(status: ExitStatus) -> String {
+    match (status.code(), status.signal()) {
         (Some(c), _) => format!("exit code {c}"),
         (None, Some(s)) => format!("signal {s}"),
         _ => "unknown status".into(),
@@ -87,6 +107,8 @@ pub struct Run<'a> {
     pub(super) joined: bool,
     /// The world process died before the end of the run.
     pub(super) world_died: bool,
+    /// Agents that exited because the world is gone (since its last start).
+    pub(super) saw_world_gone: u32,
     pub world_restarts: u32,
 }
 
@@ -96,6 +118,11 @@ impl Run<'_> {
         let wall = self.started.elapsed().as_secs_f64();
         swarm_ipc::debug!("t={:.3} wall={wall:.3} {what}", self.sim_t);
         self.log.log(self.sim_t, &format!("wall={wall:.3} {what}"));
+    }
+
+    /// Whether the run was asked to stop (SIGINT/SIGTERM or its [`Interrupt`]).
+    pub(super) fn interrupted(&self) -> bool {
+        self.opts.interrupt.is_set()
     }
 
     /// The simulated time the world last reported (s).
