@@ -8,6 +8,9 @@
 //! (`swarm_e2e::run::swarm_bin`): `cargo build --release` first, as the README's test
 //! command does.
 
+/// docs/ARCHITECTURE.md's code map against the modules of every crate.
+mod code_map;
+
 /// The agent's equations and `Agent::on_sense`.
 mod agent {
     mod properties;
