@@ -34,6 +34,9 @@ pub mod trajectory;
 pub use error::RunDirError;
 pub use metrics::MetricsRow;
 pub use provenance::Provenance;
-pub use summary::{ConfinedMeans, FreeTiming, Latency, Messages, Metric, Pacing, Summary, METRICS};
+pub use summary::{
+    ConfinedMeans, FreeTiming, Latency, Messages, Metric, MoreMeans, OrderMeans, Pacing,
+    RecordStats, Summary, METRICS,
+};
 pub use time::TimeFormat;
 pub use trajectory::TrajectoryRow;

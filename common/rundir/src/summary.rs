@@ -100,6 +100,61 @@ pub struct ConfinedMeans {
     pub min_dist_mean: Option<f64>,
 }
 
+/// What the world's recorder measured for `summary.json`, filled row by row as it
+/// records and handed over whole: [`Summary`] embeds its two parts where their keys are
+/// written (`order` after `seed`, `more` after `world_restarts`) and its `rows` as
+/// `records`. The world process sends it to the supervisor in its report and a resume
+/// point keeps it, as one object: `rows`, then the keys of both parts.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RecordStats {
+    /// Rows recorded (one per recorded instant, as in `metrics.csv`).
+    pub rows: u64,
+    #[serde(flatten)]
+    pub order: OrderMeans,
+    #[serde(flatten)]
+    pub more: MoreMeans,
+}
+
+/// The steady-state means of the paper's order parameters and the smallest distance of
+/// the run: the first figures of `summary.json`, null without a recorded row at `t >=
+/// steady_after` (the minimum: without a recorded pair of agents).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct OrderMeans {
+    /// ψ_scal averaged over the recorded rows with `t >= steady_after`.
+    pub psi_scal_mean: Option<f64>,
+    /// ψ_vel (m/s), averaged likewise.
+    pub psi_vel_mean: Option<f64>,
+    /// The mean nearest-neighbour distance (m), averaged likewise.
+    pub mean_nn_dist_mean: Option<f64>,
+    /// The smallest pair distance (m) over every recorded row of the run.
+    pub min_dist_min: Option<f64>,
+}
+
+/// The recorder's other figures, written after the counters: target tracking, the age
+/// of information and the order parameters of Vásárhelyi et al. 2018.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct MoreMeans {
+    /// First recorded time at which every agent was within 2 r_CoM of the target.
+    pub target_reached_s: Option<f64>,
+    /// Means over the flocking state of target tracking: `steady_after <= t <
+    /// target_reached_s` (to the end if the target is never reached; null if the flock
+    /// starts there, as in the hover scenario).
+    #[serde(default)]
+    pub psi_scal_flocking_mean: Option<f64>,
+    #[serde(default)]
+    pub psi_vel_flocking_mean: Option<f64>,
+    /// Age of the radio information the committed commands were computed from: effect
+    /// time minus emission time, per sender the newest message of each sense sample
+    /// (`aoi.csv` holds the histogram), up to the last recorded instant. Null if no
+    /// message was heard.
+    #[serde(default)]
+    pub age_of_information_s: Option<AgeStats>,
+    /// The order parameters of Vásárhelyi et al. 2018, each a key of its own (see
+    /// [`ConfinedMeans`]).
+    #[serde(flatten)]
+    pub confined: ConfinedMeans,
+}
+
 /// Everything `summary.json` holds, in the order it is written. Keys that were added
 /// after the first version read as their default when a run of an older version lacks
 /// them, so that a sweep can go on in a directory an older build began.
@@ -112,10 +167,9 @@ pub struct Summary {
     pub scenario: String,
     pub agents: u32,
     pub seed: u64,
-    pub psi_scal_mean: Option<f64>,
-    pub psi_vel_mean: Option<f64>,
-    pub mean_nn_dist_mean: Option<f64>,
-    pub min_dist_min: Option<f64>,
+    /// The recorder's steady-state means (see [`RecordStats`]).
+    #[serde(flatten)]
+    pub order: OrderMeans,
     pub collisions: u64,
     pub agent_ticks: u64,
     pub late_ticks: u64,
@@ -129,26 +183,12 @@ pub struct Summary {
     /// World processes restarted from a resume point (`--world-restart`).
     #[serde(default)]
     pub world_restarts: u32,
-    /// First recorded time at which every agent was within 2 r_CoM of the target.
-    pub target_reached_s: Option<f64>,
-    /// Means over the flocking state of target tracking: `steady_after <= t <
-    /// target_reached_s` (to the end if the target is never reached; null if the flock
-    /// starts there, as in the hover scenario).
-    #[serde(default)]
-    pub psi_scal_flocking_mean: Option<f64>,
-    #[serde(default)]
-    pub psi_vel_flocking_mean: Option<f64>,
-    /// Age of the radio information the committed commands were computed from: effect
-    /// time minus emission time, per sender the newest message of each sense sample
-    /// (`aoi.csv` holds the histogram). Null if no message was heard.
-    #[serde(default)]
-    pub age_of_information_s: Option<AgeStats>,
-    /// The order parameters of Vásárhelyi et al. 2018, each a key of its own (see
-    /// [`ConfinedMeans`]).
+    /// The recorder's other figures (see [`RecordStats`]).
     #[serde(flatten)]
-    pub confined: ConfinedMeans,
+    pub more: MoreMeans,
     #[serde(default)]
     pub steady_after: f64,
+    /// The recorder's `rows`.
     #[serde(default)]
     pub records: u64,
     pub sim_s: f64,
@@ -260,27 +300,27 @@ pub const METRICS_IN_RUN_COLUMNS: usize = 10;
 impl Summary {
     /// The value of metric `METRICS[i]` for this run (`None` if it has none).
     pub fn metric(&self, i: usize) -> Option<f64> {
-        let aoi = self.age_of_information_s;
+        let aoi = self.more.age_of_information_s;
         match METRICS.get(i)?.key {
-            "psi_scal_mean" => self.psi_scal_mean,
-            "psi_vel_mean" => self.psi_vel_mean,
-            "mean_nn_dist_mean" => self.mean_nn_dist_mean,
-            "min_dist_min" => self.min_dist_min,
+            "psi_scal_mean" => self.order.psi_scal_mean,
+            "psi_vel_mean" => self.order.psi_vel_mean,
+            "mean_nn_dist_mean" => self.order.mean_nn_dist_mean,
+            "min_dist_min" => self.order.min_dist_min,
             "collisions" => Some(self.collisions as f64),
-            "target_reached_s" => self.target_reached_s,
-            "psi_scal_flocking_mean" => self.psi_scal_flocking_mean,
-            "psi_vel_flocking_mean" => self.psi_vel_flocking_mean,
+            "target_reached_s" => self.more.target_reached_s,
+            "psi_scal_flocking_mean" => self.more.psi_scal_flocking_mean,
+            "psi_vel_flocking_mean" => self.more.psi_vel_flocking_mean,
             "aoi_mean_s" => aoi.map(|a| a.mean),
             "aoi_p99_s" => aoi.map(|a| a.p99),
-            "vel_corr_cluster_mean" => self.confined.vel_corr_cluster_mean,
-            "largest_cluster_frac_mean" => self.confined.largest_cluster_frac_mean,
-            "isolated_frac_mean" => self.confined.isolated_frac_mean,
-            "outside_frac_mean" => self.confined.outside_frac_mean,
-            "outside_ever_frac" => self.confined.outside_ever_frac,
-            "outside_dist_mean" => self.confined.outside_dist_mean,
-            "outside_dist_max" => self.confined.outside_dist_max,
-            "collision_ratio_mean" => self.confined.collision_ratio_mean,
-            "min_dist_mean" => self.confined.min_dist_mean,
+            "vel_corr_cluster_mean" => self.more.confined.vel_corr_cluster_mean,
+            "largest_cluster_frac_mean" => self.more.confined.largest_cluster_frac_mean,
+            "isolated_frac_mean" => self.more.confined.isolated_frac_mean,
+            "outside_frac_mean" => self.more.confined.outside_frac_mean,
+            "outside_ever_frac" => self.more.confined.outside_ever_frac,
+            "outside_dist_mean" => self.more.confined.outside_dist_mean,
+            "outside_dist_max" => self.more.confined.outside_dist_max,
+            "collision_ratio_mean" => self.more.confined.collision_ratio_mean,
+            "min_dist_mean" => self.more.confined.min_dist_mean,
             _ => None,
         }
     }
@@ -317,10 +357,12 @@ mod tests {
             scenario: "flocking".into(),
             agents: 10,
             seed: 3,
-            psi_scal_mean: Some(0.1 + 0.2),
-            psi_vel_mean: Some(1.0 / 3.0),
-            mean_nn_dist_mean: None,
-            min_dist_min: Some(5e-324),
+            order: OrderMeans {
+                psi_scal_mean: Some(0.1 + 0.2),
+                psi_vel_mean: Some(1.0 / 3.0),
+                mean_nn_dist_mean: None,
+                min_dist_min: Some(5e-324),
+            },
             collisions: 7,
             agent_ticks: 30_000,
             late_ticks: 0,
@@ -338,27 +380,29 @@ mod tests {
             rejected_commands: 0,
             restarts: 1,
             world_restarts: 0,
-            target_reached_s: None,
-            psi_scal_flocking_mean: Some(0.9),
-            psi_vel_flocking_mean: None,
-            age_of_information_s: Some(AgeStats {
-                count: 4,
-                mean: 1.05,
-                p50: 1.0,
-                p90: 1.2,
-                p99: 1.2,
-                max: 1.2,
-            }),
-            confined: ConfinedMeans {
-                vel_corr_cluster_mean: Some(0.95),
-                largest_cluster_frac_mean: Some(0.9),
-                isolated_frac_mean: Some(0.05),
-                outside_frac_mean: Some(0.01),
-                outside_ever_frac: Some(0.4),
-                outside_dist_mean: Some(1.5),
-                outside_dist_max: Some(4.25),
-                collision_ratio_mean: Some(0.0),
-                min_dist_mean: None,
+            more: MoreMeans {
+                target_reached_s: None,
+                psi_scal_flocking_mean: Some(0.9),
+                psi_vel_flocking_mean: None,
+                age_of_information_s: Some(AgeStats {
+                    count: 4,
+                    mean: 1.05,
+                    p50: 1.0,
+                    p90: 1.2,
+                    p99: 1.2,
+                    max: 1.2,
+                }),
+                confined: ConfinedMeans {
+                    vel_corr_cluster_mean: Some(0.95),
+                    largest_cluster_frac_mean: Some(0.9),
+                    isolated_frac_mean: Some(0.05),
+                    outside_frac_mean: Some(0.01),
+                    outside_ever_frac: Some(0.4),
+                    outside_dist_mean: Some(1.5),
+                    outside_dist_max: Some(4.25),
+                    collision_ratio_mean: Some(0.0),
+                    min_dist_mean: None,
+                },
             },
             steady_after: 60.0,
             records: 6001,
@@ -391,6 +435,53 @@ mod tests {
         );
         assert!(text.ends_with("}\n"));
         assert_eq!(Summary::read(dir.path()).unwrap(), s);
+    }
+
+    /// The keys of a JSON object text in the order written (the top level only).
+    fn keys_in_order(text: &str) -> Vec<String> {
+        text.lines()
+            .filter_map(|l| l.strip_prefix("  \""))
+            .map(|l| l[..l.find('"').unwrap()].to_string())
+            .collect()
+    }
+
+    #[test]
+    fn summary_keys_keep_their_order_with_the_recorded_figures_embedded() {
+        let dir = tempfile::tempdir().unwrap();
+        example().write(dir.path()).unwrap();
+        let text = std::fs::read_to_string(dir.path().join("summary.json")).unwrap();
+        let want = "status engine scenario agents seed psi_scal_mean psi_vel_mean \
+            mean_nn_dist_mean min_dist_min collisions agent_ticks late_ticks latency_us \
+            pacing messages rejected_commands restarts world_restarts target_reached_s \
+            psi_scal_flocking_mean psi_vel_flocking_mean age_of_information_s \
+            vel_corr_cluster_mean largest_cluster_frac_mean isolated_frac_mean \
+            outside_frac_mean outside_ever_frac outside_dist_mean outside_dist_max \
+            collision_ratio_mean min_dist_mean steady_after records sim_s wall_s speedup \
+            provenance";
+        assert_eq!(
+            keys_in_order(&text),
+            want.split_whitespace().collect::<Vec<_>>()
+        );
+        // The recorder's object: its rows, then the keys of both parts in the same order.
+        let st = RecordStats {
+            rows: 3,
+            order: example().order,
+            more: example().more,
+        };
+        let json = serde_json::to_string_pretty(&st).unwrap();
+        let got = keys_in_order(&json);
+        assert_eq!(got[0], "rows");
+        assert_eq!(
+            got[1..5],
+            [
+                "psi_scal_mean",
+                "psi_vel_mean",
+                "mean_nn_dist_mean",
+                "min_dist_min"
+            ]
+        );
+        assert_eq!(got[5..], keys_in_order(&text)[18..31]);
+        assert_eq!(serde_json::from_str::<RecordStats>(&json).unwrap(), st);
     }
 
     #[test]
@@ -457,11 +548,14 @@ mod tests {
         std::fs::write(dir.path().join("summary.json"), v.to_string()).unwrap();
         let s = Summary::read(dir.path()).unwrap();
         assert_eq!(
-            (s.records, s.age_of_information_s, s.metric(8)),
+            (s.records, s.more.age_of_information_s, s.metric(8)),
             (0, None, None)
         );
-        assert_eq!(s.psi_scal_mean, Some(0.30000000000000004));
-        assert_eq!((s.confined.outside_dist_max, s.metric(18)), (None, None));
+        assert_eq!(s.order.psi_scal_mean, Some(0.30000000000000004));
+        assert_eq!(
+            (s.more.confined.outside_dist_max, s.metric(18)),
+            (None, None)
+        );
         std::fs::write(dir.path().join("summary.json"), "{\"status\": 3}").unwrap();
         let e = Summary::read(dir.path()).unwrap_err().to_string();
         assert!(e.contains("summary.json"), "{e}");

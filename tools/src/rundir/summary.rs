@@ -7,7 +7,7 @@ pub use swarm_rundir::Summary;
 
 /// Why the steady-state means of a run are empty, if they are.
 pub fn why_no_means(s: &Summary) -> Option<String> {
-    if s.psi_scal_mean.is_some() || s.psi_vel_mean.is_some() {
+    if s.order.psi_scal_mean.is_some() || s.order.psi_vel_mean.is_some() {
         return None;
     }
     Some(if s.records == 0 {
@@ -44,16 +44,16 @@ pub fn print(s: &Summary, dir: &Path) {
     );
     println!(
         "  psi_scal {}  psi_vel {} m/s  (means over t >= {} s)  min distance {} m  collisions {}",
-        f(s.psi_scal_mean),
-        f(s.psi_vel_mean),
+        f(s.order.psi_scal_mean),
+        f(s.order.psi_vel_mean),
         s.steady_after,
-        f(s.min_dist_min),
+        f(s.order.min_dist_min),
         s.collisions
     );
     if let Some(why) = why_no_means(s) {
         println!("  ({why})");
     }
-    if let Some(a) = s.age_of_information_s {
+    if let Some(a) = s.more.age_of_information_s {
         println!(
             "  age of information p50 {} s  p99 {} s  max {} s",
             a.p50, a.p99, a.max
@@ -110,7 +110,8 @@ mod tests {
                "target_reached_s":null,"sim_s":0,"wall_s":0,"speedup":0}"#,
         )
         .unwrap();
-        (s.records, s.steady_after, s.sim_s, s.psi_scal_mean) = (records, steady_after, sim_s, psi);
+        (s.records, s.steady_after, s.sim_s, s.order.psi_scal_mean) =
+            (records, steady_after, sim_s, psi);
         s
     }
 

@@ -8,35 +8,11 @@
 
 use crate::sim::stats::{ConfinedRow, Snapshot};
 use serde::{Deserialize, Serialize};
-use swarm_model::aoi::AgeStats;
 use swarm_model::Vec3;
+/// What the recorder accumulates for `summary.json`: `swarm_rundir`'s, which the
+/// summary embeds.
+pub use swarm_rundir::RecordStats;
 use swarm_rundir::{ConfinedMeans, MetricsRow};
-
-/// What the recorder accumulated for `summary.json`.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct RecordStats {
-    pub rows: u64,
-    /// Time averages over `t >= record.steady_after`.
-    pub psi_scal_mean: Option<f64>,
-    pub psi_vel_mean: Option<f64>,
-    pub mean_nn_dist_mean: Option<f64>,
-    /// Over the whole run.
-    pub min_dist_min: Option<f64>,
-    /// First recorded time at which every agent was within 2 r_CoM of the target.
-    pub target_reached_s: Option<f64>,
-    /// Time averages over the flocking state, `steady_after <= t < target_reached_s`
-    /// (the whole run from `steady_after` if the target is never reached).
-    #[serde(default)]
-    pub psi_scal_flocking_mean: Option<f64>,
-    #[serde(default)]
-    pub psi_vel_flocking_mean: Option<f64>,
-    /// Age of information (s) up to the last recorded instant, see [`AgeHistogram`].
-    #[serde(default)]
-    pub age_of_information_s: Option<AgeStats>,
-    /// Vásárhelyi et al. 2018's order parameters over `t >= record.steady_after`.
-    #[serde(default, flatten)]
-    pub confined: ConfinedMeans,
-}
 
 /// The running sums behind [`RecordStats`]: which rows count in which average.
 #[derive(Debug, Clone)]
@@ -162,12 +138,13 @@ impl Averages {
     ) {
         st.rows += 1;
         if let Some(md) = m.min_dist {
-            st.min_dist_min = Some(st.min_dist_min.map_or(md, |x: f64| x.min(md)));
+            let min = st.order.min_dist_min;
+            st.order.min_dist_min = Some(min.map_or(md, |x: f64| x.min(md)));
         }
-        if st.target_reached_s.is_none() {
+        if st.more.target_reached_s.is_none() {
             let r = self.reach_radius;
             if !s.pos.is_empty() && s.pos.iter().all(|p| (p - trg).norm() <= r) {
-                st.target_reached_s = Some(s.t);
+                st.more.target_reached_s = Some(s.t);
             }
         }
         if s.t >= self.steady_after - 1e-9 {
@@ -180,7 +157,7 @@ impl Averages {
             }
             self.confined.add(m, c);
             // The row at which the target is reached already belongs to the hovering.
-            if st.target_reached_s.is_none() {
+            if st.more.target_reached_s.is_none() {
                 self.flocking[0] += m.psi_scal;
                 self.flocking[1] += m.psi_vel;
                 self.flocking_rows += 1;
@@ -213,12 +190,12 @@ impl Averages {
 
     pub(crate) fn finish(&self, st: &mut RecordStats) {
         let mean = |sum: f64, n: u64| (n > 0).then(|| sum / n as f64);
-        st.psi_scal_mean = mean(self.steady[0], self.steady_rows);
-        st.psi_vel_mean = mean(self.steady[1], self.steady_rows);
-        st.mean_nn_dist_mean = mean(self.nn, self.nn_rows);
-        st.psi_scal_flocking_mean = mean(self.flocking[0], self.flocking_rows);
-        st.psi_vel_flocking_mean = mean(self.flocking[1], self.flocking_rows);
-        self.confined.finish(&mut st.confined);
+        st.order.psi_scal_mean = mean(self.steady[0], self.steady_rows);
+        st.order.psi_vel_mean = mean(self.steady[1], self.steady_rows);
+        st.order.mean_nn_dist_mean = mean(self.nn, self.nn_rows);
+        st.more.psi_scal_flocking_mean = mean(self.flocking[0], self.flocking_rows);
+        st.more.psi_vel_flocking_mean = mean(self.flocking[1], self.flocking_rows);
+        self.confined.finish(&mut st.more.confined);
     }
 }
 
@@ -298,14 +275,14 @@ mod tests {
         ];
         let (st, _) = averaged(1.0, &rows);
         assert_eq!(st.rows, 5);
-        assert_eq!(st.target_reached_s, Some(3.0));
+        assert_eq!(st.more.target_reached_s, Some(3.0));
         // Flocking state: t = 1 and 2 only.
-        assert_eq!(st.psi_scal_flocking_mean, Some(-0.5));
-        assert_eq!(st.psi_vel_flocking_mean, Some(1.5));
+        assert_eq!(st.more.psi_scal_flocking_mean, Some(-0.5));
+        assert_eq!(st.more.psi_vel_flocking_mean, Some(1.5));
         // Steady state: t = 1..4, hovering included.
-        assert_eq!(st.psi_scal_mean, Some(0.25));
-        assert_eq!(st.psi_vel_mean, Some(1.0));
-        assert_eq!(st.min_dist_min, Some(7.0));
+        assert_eq!(st.order.psi_scal_mean, Some(0.25));
+        assert_eq!(st.order.psi_vel_mean, Some(1.0));
+        assert_eq!(st.order.min_dist_min, Some(7.0));
     }
 
     #[test]
@@ -313,9 +290,9 @@ mod tests {
         let near = [[3.0, 0.0], [-4.0, 0.0]];
         let rows = [0.0, 1.0].map(|t| snap(t, near, [[1.0, 0.0], [1.0, 0.0]]));
         let (st, _) = averaged(0.0, &rows);
-        assert_eq!(st.target_reached_s, Some(0.0));
-        assert_eq!(st.psi_scal_flocking_mean, None);
-        assert_eq!(st.psi_scal_mean, Some(1.0));
+        assert_eq!(st.more.target_reached_s, Some(0.0));
+        assert_eq!(st.more.psi_scal_flocking_mean, None);
+        assert_eq!(st.order.psi_scal_mean, Some(1.0));
     }
 
     #[test]
@@ -345,20 +322,20 @@ mod tests {
             assert!((x - want).abs() < 1e-12, "{x} != {want}");
         };
         // Largest cluster 2/3, 3/3, 1/3 of N; isolated 1/3, 0, 3/3.
-        near(st.confined.largest_cluster_frac_mean, 2.0 / 3.0);
-        near(st.confined.isolated_frac_mean, 4.0 / 9.0);
+        near(st.more.confined.largest_cluster_frac_mean, 2.0 / 3.0);
+        near(st.more.confined.isolated_frac_mean, 4.0 / 9.0);
         // Outside: 1/3, 0, 2/3 of N; agents 0 and 2 at some steady row, 1 never.
-        near(st.confined.outside_frac_mean, 1.0 / 3.0);
-        near(st.confined.outside_ever_frac, 2.0 / 3.0);
+        near(st.more.confined.outside_frac_mean, 1.0 / 3.0);
+        near(st.more.confined.outside_ever_frac, 2.0 / 3.0);
         // Mean distance outside at the rows with someone outside: 2 and (5 + 7) / 2.
-        near(st.confined.outside_dist_mean, 4.0);
-        near(st.confined.outside_dist_max, 7.0);
+        near(st.more.confined.outside_dist_mean, 4.0);
+        near(st.more.confined.outside_dist_max, 7.0);
         // Correlation within clusters at t = 1 and 2 only.
-        near(st.confined.vel_corr_cluster_mean, 0.5);
-        near(st.confined.collision_ratio_mean, 2.0 / 9.0);
-        near(st.confined.min_dist_mean, 65.0 / 3.0);
+        near(st.more.confined.vel_corr_cluster_mean, 0.5);
+        near(st.more.confined.collision_ratio_mean, 2.0 / 9.0);
+        near(st.more.confined.min_dist_mean, 65.0 / 3.0);
         // The minimum over the whole run: 2 m at t = 2.
-        assert_eq!(st.min_dist_min, Some(2.0));
+        assert_eq!(st.order.min_dist_min, Some(2.0));
         // A recorder resumed from these sums (through a resume point's JSON) finishes
         // with the same figures.
         let json = serde_json::to_string(&avg.sums()).unwrap();
@@ -372,15 +349,15 @@ mod tests {
 
     fn confined_figures(st: &RecordStats) -> [Option<f64>; 9] {
         [
-            st.confined.vel_corr_cluster_mean,
-            st.confined.largest_cluster_frac_mean,
-            st.confined.isolated_frac_mean,
-            st.confined.outside_frac_mean,
-            st.confined.outside_ever_frac,
-            st.confined.outside_dist_mean,
-            st.confined.outside_dist_max,
-            st.confined.collision_ratio_mean,
-            st.confined.min_dist_mean,
+            st.more.confined.vel_corr_cluster_mean,
+            st.more.confined.largest_cluster_frac_mean,
+            st.more.confined.isolated_frac_mean,
+            st.more.confined.outside_frac_mean,
+            st.more.confined.outside_ever_frac,
+            st.more.confined.outside_dist_mean,
+            st.more.confined.outside_dist_max,
+            st.more.confined.collision_ratio_mean,
+            st.more.confined.min_dist_mean,
         ]
     }
 
@@ -395,16 +372,22 @@ mod tests {
             )],
         );
         assert_eq!(
-            (st.confined.outside_frac_mean, st.confined.outside_ever_frac),
+            (
+                st.more.confined.outside_frac_mean,
+                st.more.confined.outside_ever_frac
+            ),
             (Some(0.0), Some(0.0))
         );
         assert_eq!(
-            (st.confined.outside_dist_mean, st.confined.outside_dist_max),
+            (
+                st.more.confined.outside_dist_mean,
+                st.more.confined.outside_dist_max
+            ),
             (Some(0.0), Some(0.0))
         );
         // Two agents 30 m apart with r_c = 10: both alone, no pair to correlate.
-        assert_eq!(st.confined.isolated_frac_mean, Some(1.0));
-        assert_eq!(st.confined.vel_corr_cluster_mean, None);
+        assert_eq!(st.more.confined.isolated_frac_mean, Some(1.0));
+        assert_eq!(st.more.confined.vel_corr_cluster_mean, None);
         // An older resume point without these sums reads with empty ones.
         let old = r#"{"steady":[1.0,2.0],"steady_rows":1,"nn":0.0,"nn_rows":0,
             "flocking":[0.0,0.0],"flocking_rows":0}"#;

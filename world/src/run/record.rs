@@ -107,7 +107,7 @@ impl Writer {
         self.flush()?;
         self.avg.finish(&mut self.stats);
         let cfg = &self.cfg;
-        self.stats.age_of_information_s = self.aoi.stats(|k| cfg.time_of(k));
+        self.stats.more.age_of_information_s = self.aoi.stats(|k| cfg.time_of(k));
         let mut w = BufWriter::new(File::create(&self.aoi_path)?);
         aoi::write(&mut w, &self.aoi, |k| cfg.time_of(k))?;
         w.flush()?;

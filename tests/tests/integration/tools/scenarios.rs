@@ -24,7 +24,7 @@ fn strong_friction_flocks_without_collisions() {
         cfg.radio.delay = 0.0;
         cfg.flocking.friction = 100.0;
         let s = run(&cfg);
-        let psi = s.psi_scal_mean.unwrap();
+        let psi = s.order.psi_scal_mean.unwrap();
         assert!(psi > 0.9, "seed {seed}: <psi_scal> = {psi}");
         assert_eq!(s.collisions, 0, "seed {seed}");
     }
@@ -39,7 +39,7 @@ fn no_friction_with_delay_and_noise_stays_disordered() {
         cfg.flocking.friction = 0.0;
         assert_eq!(cfg.radio.delay, 1.0);
         let s = run(&cfg);
-        let psi = s.psi_scal_mean.unwrap();
+        let psi = s.order.psi_scal_mean.unwrap();
         assert!(psi < 0.2, "seed {seed}: <psi_scal> = {psi}");
     }
 }
@@ -55,11 +55,11 @@ fn hover_settles_around_the_target() {
         cfg.duration = 300.0;
         cfg.record.steady_after = 120.0;
         let s = run(&cfg);
-        let v = s.psi_vel_mean.unwrap();
+        let v = s.order.psi_vel_mean.unwrap();
         assert!(v < 0.2, "seed {seed}: <psi_vel> after 120 s = {v} m/s");
         assert_eq!(s.collisions, 0, "seed {seed}");
         // The hover start (a disc of radius r_trg = 6.5 m) is within 2 r_CoM = 24.6 m.
-        assert_eq!(s.target_reached_s, Some(0.0), "seed {seed}");
+        assert_eq!(s.more.target_reached_s, Some(0.0), "seed {seed}");
     }
 }
 
@@ -72,7 +72,7 @@ fn target_tracking_reaches_the_target() {
         cfg.scenario = Scenario::Target;
         cfg.duration = 300.0;
         let s = run(&cfg);
-        let t = s.target_reached_s.expect("target reached");
+        let t = s.more.target_reached_s.expect("target reached");
         // The farthest start is ~117 m from the target, 92 m outside 2 r_CoM: at most
         // v_max = 4 m/s that takes 23 s; the paper's Fig. 4 (right) has ~50 s at
         // C_frict = 20 m², t_del = 1 s, so 120 s catches a flock that barely moves.
@@ -114,7 +114,7 @@ fn three_dimensional_flocking_runs() {
     cfg.duration = 60.0;
     let dir = tempfile::tempdir().unwrap();
     let s = engine::run(&cfg, dir.path()).unwrap();
-    assert!(s.psi_scal_mean.is_some_and(f64::is_finite));
+    assert!(s.order.psi_scal_mean.is_some_and(f64::is_finite));
     let traj = std::fs::read_to_string(dir.path().join("trajectory.csv")).unwrap();
     // The start draws z too, so z being non-zero proves nothing: every agent's z must
     // have changed between t = 0 and t = 60 s.
@@ -176,8 +176,8 @@ fn the_2018_model_with_its_optimised_parameters_flocks_without_collisions() {
         cfg.agents = agents;
         cfg.seed = seed;
         let (s, late) = run_2018(&cfg);
-        let psi = s.psi_scal_mean.unwrap();
-        let speed = s.psi_vel_mean.unwrap();
+        let psi = s.order.psi_scal_mean.unwrap();
+        let speed = s.order.psi_vel_mean.unwrap();
         assert!(psi > 0.85, "N = {agents}, seed {seed}: <psi_scal> = {psi}");
         assert!(
             speed > 2.5 && speed < 4.0,
@@ -202,14 +202,14 @@ fn the_2018_models_ordered_preset_is_clearly_ordered() {
         cfg.agents = agents;
         cfg.seed = seed;
         let (s, late) = run_2018(&cfg);
-        let psi = s.psi_scal_mean.unwrap();
+        let psi = s.order.psi_scal_mean.unwrap();
         assert!(psi > 0.93, "N = {agents}, seed {seed}: <psi_scal> = {psi}");
         assert_eq!(s.collisions, 0, "N = {agents}, seed {seed}: {late} late");
         let mut weaker = optimised.clone();
         weaker.agents = agents;
         weaker.seed = seed;
         let (w, _) = run_2018(&weaker);
-        let w_psi = w.psi_scal_mean.unwrap();
+        let w_psi = w.order.psi_scal_mean.unwrap();
         assert!(w_psi < psi, "N = {agents}, seed {seed}: {w_psi} >= {psi}");
     }
 }
@@ -222,8 +222,8 @@ fn the_2018_model_runs_robotsims_shipped_parameters() {
     let cfg = preset("vasarhelyi2018-robotsim.toml");
     assert_eq!((cfg.agents, cfg.flocking.arena_size), (100, 460.0));
     let (s, late) = run_2018(&cfg);
-    let speed = s.psi_vel_mean.unwrap();
+    let speed = s.order.psi_vel_mean.unwrap();
     assert!(speed > 3.5 && speed < 4.2, "<psi_vel> = {speed}");
     assert_eq!(late, 0);
-    assert!(s.psi_scal_mean.unwrap().is_finite());
+    assert!(s.order.psi_scal_mean.unwrap().is_finite());
 }

@@ -57,18 +57,18 @@ pub(super) fn write_results(plan: &Plan, outcomes: &[Option<Outcome>]) -> Result
                 vec![
                     "completed".into(),
                     String::new(),
-                    opt(f.psi_scal_mean),
-                    opt(f.psi_vel_mean),
-                    opt(f.mean_nn_dist_mean),
-                    opt(f.min_dist_min),
+                    opt(f.order.psi_scal_mean),
+                    opt(f.order.psi_vel_mean),
+                    opt(f.order.mean_nn_dist_mean),
+                    opt(f.order.min_dist_min),
                     f.collisions.to_string(),
-                    opt(f.target_reached_s),
+                    opt(f.more.target_reached_s),
                     f.sim_s.to_string(),
                     f.wall_s.to_string(),
-                    opt(f.psi_scal_flocking_mean),
-                    opt(f.psi_vel_flocking_mean),
-                    opt(f.age_of_information_s.map(|a| a.mean)),
-                    opt(f.age_of_information_s.map(|a| a.p99)),
+                    opt(f.more.psi_scal_flocking_mean),
+                    opt(f.more.psi_vel_flocking_mean),
+                    opt(f.more.age_of_information_s.map(|a| a.mean)),
+                    opt(f.more.age_of_information_s.map(|a| a.p99)),
                 ]
                 .into_iter()
                 .chain(sweep::later_metrics().map(|i| opt(f.metric(i))))
