@@ -28,7 +28,7 @@ pub use run::control::{ToSupervisor, ToWorld};
 pub use run::driver;
 pub use run::process;
 pub use run::record::{RecordError, Recorder};
-pub use run::report::{Health, LatencyHistogram, WorldReport};
+pub use run::report::{Health, LatencyHistogram, TransportStats, WorldReport};
 pub use run::resume::{ResumeError, ResumePoint, RESUME_FILE};
 pub use sim::free::{FreeStats, Taken};
 pub use sim::gps::{gps_step, stationary_gps_error, GpsError, GpsParams, GPS_LAMBDA};

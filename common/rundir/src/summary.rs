@@ -105,7 +105,7 @@ pub struct ConfinedMeans {
 /// written (`order` after `seed`, `more` after `world_restarts`) and its `rows` as
 /// `records`. The world process sends it to the supervisor in its report and a resume
 /// point keeps it, as one object: `rows`, then the keys of both parts.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct RecordStats {
     /// Rows recorded (one per recorded instant, as in `metrics.csv`).
     pub rows: u64,

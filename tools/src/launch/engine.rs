@@ -15,7 +15,7 @@ use swarm_world::driver::{self, Exchange, Status};
 use swarm_world::InitError;
 use swarm_world::Recorder;
 use swarm_world::World;
-use swarm_world::WorldReport;
+use swarm_world::{TransportStats, WorldReport};
 
 /// The agents of an in-process run, answering by direct calls.
 pub struct InProcess {
@@ -148,18 +148,7 @@ pub fn run_shown(cfg: &Config, dir: &Path, progress: &mut Progress) -> Result<Su
         );
     }
     log.log(world.time(), &format!("engine exit {}", out.status.name()));
-    let report = WorldReport {
-        status: out.status.name().to_string(),
-        world: world.stats(),
-        radio: world.radio_stats(),
-        collisions: world.collisions(),
-        record: out.record,
-        latency_us: None,
-        pacing: None,
-        sim_s: world.time(),
-        wall_s: out.wall_s,
-        free: None,
-    };
+    let report = WorldReport::new(&world, &out, TransportStats::default());
     let mut summary = report.summary(cfg, "in-process", 0);
     summary.provenance = Some(provenance);
     summary.write(dir)?;

@@ -15,7 +15,7 @@ use crate::run::exchange::{IpcExchange, WaitEnd};
 use crate::run::free_state::FreeRun;
 use crate::run::ports::Ports;
 use crate::run::record::Recorder;
-use crate::run::report::{LatencyHistogram, WorldReport};
+use crate::run::report::{LatencyHistogram, TransportStats, WorldReport};
 use crate::run::resume::ResumePoint;
 use crate::run::telemetry::Telemetry;
 use crate::sim::step::{SlotState, World};
@@ -271,18 +271,12 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         .ended(&world, out.status == Status::Interrupted);
 
     ex.ports.shutdown_all(&world);
-    let report = WorldReport {
-        status: out.status.name().to_string(),
-        world: world.stats(),
-        radio: world.radio_stats(),
-        collisions: world.collisions(),
-        record: out.record,
+    let transport = TransportStats {
         latency_us: ex.latency.latency(),
         pacing: cfg.clock.mode.is_paced().then_some(ex.pacing),
-        sim_s: world.time(),
-        wall_s: out.wall_s,
         free: ex.free.as_ref().map(|f| f.timing(&world)),
     };
+    let report = WorldReport::new(&world, &out, transport);
     swarm_ipc::info!(
         "{} at t = {} s after {:.3} s of stepping",
         out.status.name(),

@@ -57,12 +57,7 @@ impl Writer {
                 Some(w) => Some(at(w)?),
                 None => None,
             };
-            self.before_last = Some((
-                traj,
-                at(&self.metrics)?,
-                self.avg.sums(),
-                self.stats.clone(),
-            ));
+            self.before_last = Some((traj, at(&self.metrics)?, self.avg.sums(), self.stats));
         }
         if let Some(w) = self.traj.as_mut() {
             trajectory::write_instant(w, self.time, s.t, &s.pos, &s.vel)?;
@@ -94,7 +89,7 @@ impl Writer {
                 world: s.world,
                 radio: s.radio,
                 sums: sums.clone(),
-                stats: stats.clone(),
+                stats: *stats,
                 trajectory_bytes: *traj,
                 metrics_bytes: *metrics,
             };
@@ -206,7 +201,7 @@ impl Recorder {
         let mut aoi = AgeHistogram::default();
         if let Some(p) = resume {
             avg = avg.resumed(&p.sums);
-            stats = p.stats.clone();
+            stats = p.stats;
             aoi = p.aoi.clone();
         }
         let every = cfg

@@ -4,8 +4,10 @@
 //! Not for: the summary's layout (see `swarm_rundir::summary`).
 
 use crate::run::averages::RecordStats;
+use crate::run::driver::LoopResult;
 use crate::sim::radio::RadioStats;
 use crate::sim::stats::WorldStats;
+use crate::sim::step::World;
 use serde::{Deserialize, Serialize};
 use swarm_model::Config;
 use swarm_rundir::{FreeTiming, Latency, Messages, Pacing, Summary};
@@ -122,7 +124,36 @@ pub struct WorldReport {
     pub free: Option<FreeTiming>,
 }
 
+/// What the world process's transport measured on the wall clock, for its report; the
+/// in-process engine measures none of it (`TransportStats::default()`).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TransportStats {
+    /// Sense-to-command latency (see [`LatencyHistogram::latency`]).
+    pub latency_us: Option<Latency>,
+    /// Realtime and free runs only.
+    pub pacing: Option<Pacing>,
+    /// Free runs only.
+    pub free: Option<FreeTiming>,
+}
+
 impl WorldReport {
+    /// The account of `world`'s run that the step loop ended with `out`, with what the
+    /// transport measured.
+    pub fn new(world: &World, out: &LoopResult, transport: TransportStats) -> WorldReport {
+        WorldReport {
+            status: out.status.name().to_string(),
+            world: world.stats(),
+            radio: world.radio_stats(),
+            collisions: world.collisions(),
+            record: out.record,
+            latency_us: transport.latency_us,
+            pacing: transport.pacing,
+            sim_s: world.time(),
+            wall_s: out.wall_s,
+            free: transport.free,
+        }
+    }
+
     /// The `summary.json` of a run of `cfg` by `engine` ("in-process", "lockstep",
     /// "realtime") that this report ends, with the supervisor's restart count.
     pub fn summary(&self, cfg: &Config, engine: &str, restarts: u64) -> Summary {
