@@ -50,51 +50,24 @@
 
 use crate::controller::{Controller, Measured};
 use crate::neighbours::NeighbourTable;
+use swarm_model::config::Vasarhelyi;
 use swarm_model::vecmath::unit_or_zero;
 use swarm_model::{Config, Vec3};
 
-/// The model's parameters (the `[vasarhelyi]` table) and its arena.
+/// The walls of the square (cube) arena of side `flocking.arena_size` centred on the
+/// origin, where the shill agents of Eq. (8)–(9) sit.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct VasarhelyiParams {
-    /// v^flock (m/s), Eq. (10).
-    pub v_flock: f64,
-    /// r_0^rep (m) and p^rep (1/s), Eq. (2).
-    pub r0_rep: f64,
-    pub p_rep: f64,
-    /// r_0^frict (m), C^frict, v^frict (m/s), p^frict (1/s), a^frict (m/s²), Eq. (4)–(6).
-    pub r0_frict: f64,
-    pub c_frict: f64,
-    pub v_frict: f64,
-    pub p_frict: f64,
-    pub a_frict: f64,
-    /// r_0^shill (m), v^shill (m/s), p^shill (1/s), a^shill (m/s²), Eq. (8)–(9).
-    pub r0_shill: f64,
-    pub v_shill: f64,
-    pub p_shill: f64,
-    pub a_shill: f64,
-    /// Side of the square (cube) arena centred on the origin (m): `flocking.arena_size`.
-    pub arena_size: f64,
+pub struct Walls {
+    /// Half the arena's side (m): the walls are at ±`half` on each axis.
+    pub half: f64,
     /// 2 or 3: how many axes have walls.
     pub dims: usize,
 }
 
-impl VasarhelyiParams {
+impl Walls {
     pub fn from_config(cfg: &Config) -> Self {
-        let v = &cfg.vasarhelyi;
-        VasarhelyiParams {
-            v_flock: v.v_flock,
-            r0_rep: v.r0_rep,
-            p_rep: v.p_rep,
-            r0_frict: v.r0_frict,
-            c_frict: v.c_frict,
-            v_frict: v.v_frict,
-            p_frict: v.p_frict,
-            a_frict: v.a_frict,
-            r0_shill: v.r0_shill,
-            v_shill: v.v_shill,
-            p_shill: v.p_shill,
-            a_shill: v.a_shill,
-            arena_size: cfg.flocking.arena_size,
+        Walls {
+            half: cfg.flocking.arena_size / 2.0,
             dims: cfg.dims(),
         }
     }
@@ -134,7 +107,7 @@ pub fn repulsion(x_i: &Vec3, x_j: &Vec3, r0_rep: f64, p_rep: f64) -> Vec3 {
 
 /// Eq. (4): the velocity difference tolerated between agents `r_ij` apart,
 /// `max(v^frict, D(r_ij − r_0^frict, a^frict, p^frict))`.
-pub fn tolerated_velocity_difference(r_ij: f64, p: &VasarhelyiParams) -> f64 {
+pub fn tolerated_velocity_difference(r_ij: f64, p: &Vasarhelyi) -> f64 {
     p.v_frict
         .max(braking_curve(r_ij - p.r0_frict, p.a_frict, p.p_frict))
 }
@@ -143,7 +116,7 @@ pub fn tolerated_velocity_difference(r_ij: f64, p: &VasarhelyiParams) -> f64 {
 /// |v_i − v_j|` exceeds the tolerated one of Eq. (4), `C^frict (v_ij − v_ij^frictmax)
 /// (v_j − v_i)/v_ij` (towards the neighbour's velocity, removing the share C^frict of the
 /// excess); otherwise zero.
-pub fn alignment(x_i: &Vec3, v_i: &Vec3, x_j: &Vec3, v_j: &Vec3, p: &VasarhelyiParams) -> Vec3 {
+pub fn alignment(x_i: &Vec3, v_i: &Vec3, x_j: &Vec3, v_j: &Vec3, p: &Vasarhelyi) -> Vec3 {
     let towards = v_j - v_i;
     let v_ij = towards.norm();
     let tolerated = tolerated_velocity_difference((x_i - x_j).norm(), p);
@@ -156,7 +129,7 @@ pub fn alignment(x_i: &Vec3, v_i: &Vec3, x_j: &Vec3, v_j: &Vec3, p: &VasarhelyiP
 /// Eq. (8)–(9) for one shill agent: the agent is `r_is` from the wall (negative beyond
 /// it) and the shill moves at `v_s`. Where `v_is = |v_i − v_s|` exceeds
 /// `D(r_is − r_0^shill, a^shill, p^shill)`, `(v_is − D) (v_s − v_i)/v_is`; otherwise zero.
-pub fn shill(r_is: f64, v_i: &Vec3, v_s: &Vec3, p: &VasarhelyiParams) -> Vec3 {
+pub fn shill(r_is: f64, v_i: &Vec3, v_s: &Vec3, p: &Vasarhelyi) -> Vec3 {
     let towards = v_s - v_i;
     let v_is = towards.norm();
     let tolerated = braking_curve(r_is - p.r0_shill, p.a_shill, p.p_shill);
@@ -166,16 +139,15 @@ pub fn shill(r_is: f64, v_i: &Vec3, v_s: &Vec3, p: &VasarhelyiParams) -> Vec3 {
     towards * ((v_is - tolerated) / v_is)
 }
 
-/// Σ_s of Eq. (9) over the walls of the square (cube) arena of side `arena_size`
-/// centred on the origin: on each axis k < dims the wall at `+R/2` (distance `R/2 − x_k`,
-/// shill velocity `−v^shill e_k`), then the wall at `−R/2` (distance `R/2 + x_k`, shill
-/// velocity `+v^shill e_k`), axes in order.
-pub fn arena_shills(x_i: &Vec3, v_i: &Vec3, p: &VasarhelyiParams) -> Vec3 {
-    let half = p.arena_size / 2.0;
+/// Σ_s of Eq. (9) over the walls of the square (cube) arena centred on the origin: on
+/// each axis k < dims the wall at `+half` (distance `half − x_k`, shill velocity
+/// `−v^shill e_k`), then the wall at `−half` (distance `half + x_k`, shill velocity
+/// `+v^shill e_k`), axes in order.
+pub fn arena_shills(x_i: &Vec3, v_i: &Vec3, p: &Vasarhelyi, walls: &Walls) -> Vec3 {
     let mut sum = Vec3::zeros();
-    for k in 0..p.dims {
+    for k in 0..walls.dims {
         for side in [1.0, -1.0] {
-            let r_is = half - side * x_i[k];
+            let r_is = walls.half - side * x_i[k];
             let mut v_s = Vec3::zeros();
             v_s[k] = -side * p.v_shill;
             sum += shill(r_is, v_i, &v_s, p);
@@ -198,23 +170,32 @@ pub fn vasarhelyi_velocity<'a>(
     x_i: &Vec3,
     v_i: &Vec3,
     neighbours: impl Iterator<Item = (&'a Vec3, &'a Vec3)>,
-    p: &VasarhelyiParams,
+    p: &Vasarhelyi,
+    walls: &Walls,
 ) -> Vec3 {
     let (mut rep, mut frict) = (Vec3::zeros(), Vec3::zeros());
     for (x_j, v_j) in neighbours {
         rep += repulsion(x_i, x_j, p.r0_rep, p.p_rep);
         frict += alignment(x_i, v_i, x_j, v_j, p);
     }
-    self_propulsion(v_i, p.v_flock) + rep + frict + arena_shills(x_i, v_i, p)
+    self_propulsion(v_i, p.v_flock) + rep + frict + arena_shills(x_i, v_i, p, walls)
 }
 
-/// The 2018 controller (registry name `vasarhelyi2018`).
+/// The 2018 controller (registry name `vasarhelyi2018`): the `[vasarhelyi]` table as
+/// configured and the arena's walls.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Vasarhelyi2018(pub VasarhelyiParams);
+pub struct Vasarhelyi2018 {
+    /// The model's parameters: the configuration's section itself.
+    pub params: Vasarhelyi,
+    pub walls: Walls,
+}
 
 impl Vasarhelyi2018 {
     pub fn from_config(cfg: &Config) -> Self {
-        Vasarhelyi2018(VasarhelyiParams::from_config(cfg))
+        Vasarhelyi2018 {
+            params: cfg.vasarhelyi,
+            walls: Walls::from_config(cfg),
+        }
     }
 }
 
@@ -226,7 +207,7 @@ impl Controller for Vasarhelyi2018 {
     /// Eq. (10) on the measured state and the neighbours heard; the target is not used.
     fn desired_velocity(&self, own: &Measured, neighbours: &NeighbourTable) -> Vec3 {
         let n = neighbours.iter().map(|n| (&n.pos, &n.vel));
-        vasarhelyi_velocity(&own.pos, &own.vel, n, &self.0)
+        vasarhelyi_velocity(&own.pos, &own.vel, n, &self.params, &self.walls)
     }
 }
 
@@ -245,8 +226,8 @@ mod tests {
 
     /// Small round numbers for the hand-worked cases: the alignment's curve switches at
     /// a/p² = 4/2² = 1 m, the walls' at 1/1² = 1 m.
-    fn params() -> VasarhelyiParams {
-        VasarhelyiParams {
+    fn params() -> Vasarhelyi {
+        Vasarhelyi {
             v_flock: 4.0,
             r0_rep: 10.0,
             p_rep: 0.5,
@@ -259,10 +240,14 @@ mod tests {
             v_shill: 2.0,
             p_shill: 1.0,
             a_shill: 1.0,
-            arena_size: 100.0,
-            dims: 2,
         }
     }
+
+    /// The walls of a square arena of side 100 (at ±50 m).
+    const WALLS: Walls = Walls {
+        half: 50.0,
+        dims: 2,
+    };
 
     #[test]
     fn braking_curve_is_zero_at_and_below_zero_distance() {
@@ -393,18 +378,18 @@ mod tests {
                           //   v_is = 3 > 1: (3 − 1) · (−3, 0)/3 = (−2, 0).
                           // −x wall: r_is = 98, D(97) = sqrt(193) = 13.89 > |(1,0) − (2,0)| = 1: 0.
                           // ±y walls: r_is = 50, D(49) = sqrt(97) = 9.85 > |(1, ±2)| = 2.24: 0.
-        let got = arena_shills(&v(48.0, 0.0), &v(1.0, 0.0), &p);
+        let got = arena_shills(&v(48.0, 0.0), &v(1.0, 0.0), &p, &WALLS);
         assert!(close(&got, &v(-2.0, 0.0), 1e-15), "{got:?}");
         // The single wall term, by itself.
         let one = shill(2.0, &v(1.0, 0.0), &v(-2.0, 0.0), &p);
         assert!(close(&one, &v(-2.0, 0.0), 1e-15));
         // In the corner (49.5, 49.5) at rest: r_is = 0.5 on both near walls, D(−0.5) = 0:
         // the whole difference to each shill, (−2, 0) + (0, −2).
-        let got = arena_shills(&v(49.5, 49.5), &Vec3::zeros(), &p);
+        let got = arena_shills(&v(49.5, 49.5), &Vec3::zeros(), &p, &WALLS);
         assert!(close(&got, &v(-2.0, -2.0), 1e-15), "{got:?}");
         // In the middle at rest: every wall 50 away, D(49) = 9.85 > 2: nothing.
         assert_eq!(
-            arena_shills(&Vec3::zeros(), &Vec3::zeros(), &p),
+            arena_shills(&Vec3::zeros(), &Vec3::zeros(), &p, &WALLS),
             Vec3::zeros()
         );
     }
@@ -414,22 +399,22 @@ mod tests {
         let p = params();
         // x = (53, 0), v = (1, 0): 3 m beyond the +x wall, r_is = −3, D = 0: the whole
         // difference, v_s − v_i = (−2, 0) − (1, 0) = (−3, 0). Other walls: as inside, 0.
-        let got = arena_shills(&v(53.0, 0.0), &v(1.0, 0.0), &p);
+        let got = arena_shills(&v(53.0, 0.0), &v(1.0, 0.0), &p, &WALLS);
         assert!(close(&got, &v(-3.0, 0.0), 1e-15), "{got:?}");
         // Beyond the −y wall at rest: (0, +2).
-        let got = arena_shills(&v(0.0, -60.0), &Vec3::zeros(), &p);
+        let got = arena_shills(&v(0.0, -60.0), &Vec3::zeros(), &p, &WALLS);
         assert!(close(&got, &v(0.0, 2.0), 1e-15), "{got:?}");
     }
 
     #[test]
     fn shill_walls_in_3d_include_the_floor_and_ceiling() {
-        let mut p = params();
+        let p = params();
         let x = Vec3::new(0.0, 0.0, 49.5);
         // 2D: there is no z wall.
-        assert_eq!(arena_shills(&x, &Vec3::zeros(), &p), Vec3::zeros());
+        assert_eq!(arena_shills(&x, &Vec3::zeros(), &p, &WALLS), Vec3::zeros());
         // 3D: the +z wall is 0.5 m away, D(−0.5) = 0: (0, 0, −2).
-        p.dims = 3;
-        let got = arena_shills(&x, &Vec3::zeros(), &p);
+        let walls = Walls { dims: 3, ..WALLS };
+        let got = arena_shills(&x, &Vec3::zeros(), &p, &walls);
         assert!(close(&got, &Vec3::new(0.0, 0.0, -2.0), 1e-15), "{got:?}");
     }
 
@@ -478,6 +463,15 @@ mod tests {
         cfg.flocking.arena_size = 250.0;
         cfg.agent.controller = "vasarhelyi2018".into();
         let c = Vasarhelyi2018::from_config(&cfg);
+        // The section itself, and the walls at ±125 m.
+        assert_eq!(c.params, cfg.vasarhelyi);
+        assert_eq!(
+            c.walls,
+            Walls {
+                half: 125.0,
+                dims: 2
+            }
+        );
         let mut table = NeighbourTable::new();
         table.merge(
             0,

@@ -208,7 +208,7 @@ impl Default for Flocking {
 /// model's units, with the published optimised values as defaults. The arena is the
 /// square (cube) of side `flocking.arena_size` centred on the origin, the same arena as
 /// the 2014 flocking's Eq. (5); the speed cap of Eq. (11) is `robot.v_max`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Vasarhelyi {
     /// v_flock (m/s): the magnitude of the self-propulsion term, Eq. (10).
