@@ -203,13 +203,23 @@ pub struct Summary {
     pub provenance: Option<crate::provenance::Provenance>,
 }
 
-/// A summary metric that sweeps tabulate (`sweep.csv`, `sweep-summary.csv`) and plot.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// A summary metric that sweeps tabulate (`sweep.csv`, `sweep-summary.csv`) and plot,
+/// with the accessor that reads it from a [`Summary`]: an entry cannot lack one.
+#[derive(Debug, Clone, Copy)]
 pub struct Metric {
     /// Column name in the sweep files, figure name `<key>.png`.
     pub key: &'static str,
     /// Axis label of its figure.
     pub label: &'static str,
+    /// Its value in a run's summary (`None` where the run has none).
+    pub value: fn(&Summary) -> Option<f64>,
+}
+
+impl Metric {
+    /// This metric's value for the run `s` summarises.
+    pub fn of(&self, s: &Summary) -> Option<f64> {
+        (self.value)(s)
+    }
 }
 
 /// The summary metrics of a sweep, in column order (new ones are appended, so that
@@ -218,78 +228,97 @@ pub const METRICS: [Metric; 19] = [
     Metric {
         key: "psi_scal_mean",
         label: "ψ_scal, time average",
+        value: |s| s.order.psi_scal_mean,
     },
     Metric {
         key: "psi_vel_mean",
         label: "ψ_vel, time average (m/s)",
+        value: |s| s.order.psi_vel_mean,
     },
     Metric {
         key: "mean_nn_dist_mean",
         label: "mean nearest-neighbour distance, time average (m)",
+        value: |s| s.order.mean_nn_dist_mean,
     },
     Metric {
         key: "min_dist_min",
         label: "minimum distance over the run (m)",
+        value: |s| s.order.min_dist_min,
     },
     Metric {
         key: "collisions",
         label: "collisions (count)",
+        value: |s| Some(s.collisions as f64),
     },
     Metric {
         key: "target_reached_s",
         label: "time to reach the target (s)",
+        value: |s| s.more.target_reached_s,
     },
     Metric {
         key: "psi_scal_flocking_mean",
         label: "ψ_scal, average over the flocking state",
+        value: |s| s.more.psi_scal_flocking_mean,
     },
     Metric {
         key: "psi_vel_flocking_mean",
         label: "ψ_vel, average over the flocking state (m/s)",
+        value: |s| s.more.psi_vel_flocking_mean,
     },
     Metric {
         key: "aoi_mean_s",
         label: "age of information, mean (s)",
+        value: |s| s.more.age_of_information_s.map(|a| a.mean),
     },
     Metric {
         key: "aoi_p99_s",
         label: "age of information, 99th percentile (s)",
+        value: |s| s.more.age_of_information_s.map(|a| a.p99),
     },
     Metric {
         key: "vel_corr_cluster_mean",
         label: "velocity correlation within clusters, time average",
+        value: |s| s.more.confined.vel_corr_cluster_mean,
     },
     Metric {
         key: "largest_cluster_frac_mean",
         label: "largest cluster / N, time average",
+        value: |s| s.more.confined.largest_cluster_frac_mean,
     },
     Metric {
         key: "isolated_frac_mean",
         label: "isolated agents / N, time average",
+        value: |s| s.more.confined.isolated_frac_mean,
     },
     Metric {
         key: "outside_frac_mean",
         label: "agents outside the arena / N, time average",
+        value: |s| s.more.confined.outside_frac_mean,
     },
     Metric {
         key: "outside_ever_frac",
         label: "agents ever outside the arena / N",
+        value: |s| s.more.confined.outside_ever_frac,
     },
     Metric {
         key: "outside_dist_mean",
         label: "distance outside the arena, mean (m)",
+        value: |s| s.more.confined.outside_dist_mean,
     },
     Metric {
         key: "outside_dist_max",
         label: "distance outside the arena, max (m)",
+        value: |s| s.more.confined.outside_dist_max,
     },
     Metric {
         key: "collision_ratio_mean",
         label: "pairs in collision / all pairs, time average",
+        value: |s| s.more.confined.collision_ratio_mean,
     },
     Metric {
         key: "min_dist_mean",
         label: "minimum distance, time average (m)",
+        value: |s| s.more.confined.min_dist_mean,
     },
 ];
 
@@ -298,31 +327,10 @@ pub const METRICS: [Metric; 19] = [
 pub const METRICS_IN_RUN_COLUMNS: usize = 10;
 
 impl Summary {
-    /// The value of metric `METRICS[i]` for this run (`None` if it has none).
+    /// The value of metric `METRICS[i]` for this run (`None` if it has none, or if there
+    /// is no such metric).
     pub fn metric(&self, i: usize) -> Option<f64> {
-        let aoi = self.more.age_of_information_s;
-        match METRICS.get(i)?.key {
-            "psi_scal_mean" => self.order.psi_scal_mean,
-            "psi_vel_mean" => self.order.psi_vel_mean,
-            "mean_nn_dist_mean" => self.order.mean_nn_dist_mean,
-            "min_dist_min" => self.order.min_dist_min,
-            "collisions" => Some(self.collisions as f64),
-            "target_reached_s" => self.more.target_reached_s,
-            "psi_scal_flocking_mean" => self.more.psi_scal_flocking_mean,
-            "psi_vel_flocking_mean" => self.more.psi_vel_flocking_mean,
-            "aoi_mean_s" => aoi.map(|a| a.mean),
-            "aoi_p99_s" => aoi.map(|a| a.p99),
-            "vel_corr_cluster_mean" => self.more.confined.vel_corr_cluster_mean,
-            "largest_cluster_frac_mean" => self.more.confined.largest_cluster_frac_mean,
-            "isolated_frac_mean" => self.more.confined.isolated_frac_mean,
-            "outside_frac_mean" => self.more.confined.outside_frac_mean,
-            "outside_ever_frac" => self.more.confined.outside_ever_frac,
-            "outside_dist_mean" => self.more.confined.outside_dist_mean,
-            "outside_dist_max" => self.more.confined.outside_dist_max,
-            "collision_ratio_mean" => self.more.confined.collision_ratio_mean,
-            "min_dist_mean" => self.more.confined.min_dist_mean,
-            _ => None,
-        }
+        METRICS.get(i)?.of(self)
     }
 
     /// Writes `dir/summary.json` (pretty-printed, one trailing newline).
@@ -512,7 +520,16 @@ mod tests {
                 None
             ]
         );
-        // Every metric has its own arm (a key without one would read as null).
+        // Every metric carries its accessor (an entry without one does not compile), and
+        // each reads the key of summary.json it is named after, where there is one (all
+        // but the age of information's, whose keys are inside `age_of_information_s`).
+        let json = serde_json::to_value(&s).unwrap();
+        for m in METRICS {
+            match json.get(m.key) {
+                Some(v) => assert_eq!(m.of(&s), v.as_f64(), "{}", m.key),
+                None => assert!(m.key.starts_with("aoi_"), "{}", m.key),
+            }
+        }
         let mut keys: Vec<&str> = METRICS.iter().map(|m| m.key).collect();
         keys.sort_unstable();
         keys.dedup();
