@@ -2,8 +2,13 @@
 //! radio timing, the age of information.
 
 use super::*;
-use swarm_model::config::Phase;
-use swarm_model::protocol::Broadcast;
+use crate::sim::gps::gps_step;
+use crate::sim::rejection::Rejection;
+use rand::RngExt;
+use rand_distr::StandardNormal;
+use swarm_model::config::{BroadcastAt, Phase};
+use swarm_model::protocol::{Broadcast, RadioMsg, SenseHeader, PROTOCOL_VERSION};
+use swarm_model::vecmath::arr;
 
 fn quiet(n: u32) -> Config {
     let mut c = Config::default();
