@@ -47,6 +47,15 @@ impl RunDirError {
         }
     }
 
+    /// A Parquet file or table at `path` that does not hold what this version writes,
+    /// and why.
+    pub(crate) fn columnar(path: &std::path::Path, detail: String) -> RunDirError {
+        RunDirError::Columnar {
+            path: path.to_path_buf(),
+            detail,
+        }
+    }
+
     pub(crate) fn io(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> RunDirError + '_ {
         move |source| RunDirError::Io {
             path: path.to_path_buf(),
