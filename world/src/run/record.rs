@@ -57,12 +57,7 @@ impl Writer {
                 Some(w) => Some(at(w)?),
                 None => None,
             };
-            self.before_last = Some((
-                traj,
-                at(&self.metrics)?,
-                self.avg.sums(),
-                self.stats.clone(),
-            ));
+            self.before_last = Some((traj, at(&self.metrics)?, self.avg.sums(), self.stats));
         }
         if let Some(w) = self.traj.as_mut() {
             trajectory::write_instant(w, self.time, s.t, &s.pos, &s.vel)?;
@@ -94,7 +89,7 @@ impl Writer {
                 world: s.world,
                 radio: s.radio,
                 sums: sums.clone(),
-                stats: stats.clone(),
+                stats: *stats,
                 trajectory_bytes: *traj,
                 metrics_bytes: *metrics,
             };
@@ -107,7 +102,7 @@ impl Writer {
         self.flush()?;
         self.avg.finish(&mut self.stats);
         let cfg = &self.cfg;
-        self.stats.age_of_information_s = self.aoi.stats(|k| cfg.time_of(k));
+        self.stats.more.age_of_information_s = self.aoi.stats(|k| cfg.time_of(k));
         let mut w = BufWriter::new(File::create(&self.aoi_path)?);
         aoi::write(&mut w, &self.aoi, |k| cfg.time_of(k))?;
         w.flush()?;
@@ -206,7 +201,7 @@ impl Recorder {
         let mut aoi = AgeHistogram::default();
         if let Some(p) = resume {
             avg = avg.resumed(&p.sums);
-            stats = p.stats.clone();
+            stats = p.stats;
             aoi = p.aoi.clone();
         }
         let every = cfg

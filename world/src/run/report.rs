@@ -4,8 +4,10 @@
 //! Not for: the summary's layout (see `swarm_rundir::summary`).
 
 use crate::run::averages::RecordStats;
+use crate::run::driver::LoopResult;
 use crate::sim::radio::RadioStats;
 use crate::sim::stats::WorldStats;
+use crate::sim::step::World;
 use serde::{Deserialize, Serialize};
 use swarm_model::Config;
 use swarm_rundir::{FreeTiming, Latency, Messages, Pacing, Summary};
@@ -122,7 +124,36 @@ pub struct WorldReport {
     pub free: Option<FreeTiming>,
 }
 
+/// What the world process's transport measured on the wall clock, for its report; the
+/// in-process engine measures none of it (`TransportStats::default()`).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TransportStats {
+    /// Sense-to-command latency (see [`LatencyHistogram::latency`]).
+    pub latency_us: Option<Latency>,
+    /// Realtime and free runs only.
+    pub pacing: Option<Pacing>,
+    /// Free runs only.
+    pub free: Option<FreeTiming>,
+}
+
 impl WorldReport {
+    /// The account of `world`'s run that the step loop ended with `out`, with what the
+    /// transport measured.
+    pub fn new(world: &World, out: &LoopResult, transport: TransportStats) -> WorldReport {
+        WorldReport {
+            status: out.status.name().to_string(),
+            world: world.stats(),
+            radio: world.radio_stats(),
+            collisions: world.collisions(),
+            record: out.record,
+            latency_us: transport.latency_us,
+            pacing: transport.pacing,
+            sim_s: world.time(),
+            wall_s: out.wall_s,
+            free: transport.free,
+        }
+    }
+
     /// The `summary.json` of a run of `cfg` by `engine` ("in-process", "lockstep",
     /// "realtime") that this report ends, with the supervisor's restart count.
     pub fn summary(&self, cfg: &Config, engine: &str, restarts: u64) -> Summary {
@@ -133,10 +164,7 @@ impl WorldReport {
             scenario: cfg.scenario.name().to_string(),
             agents: cfg.agents,
             seed: cfg.seed,
-            psi_scal_mean: r.record.psi_scal_mean,
-            psi_vel_mean: r.record.psi_vel_mean,
-            mean_nn_dist_mean: r.record.mean_nn_dist_mean,
-            min_dist_min: r.record.min_dist_min,
+            order: r.record.order,
             collisions: r.collisions,
             agent_ticks: r.world.agent_ticks,
             late_ticks: r.world.late_ticks,
@@ -150,11 +178,7 @@ impl WorldReport {
             rejected_commands: r.world.rejected_commands,
             restarts,
             world_restarts: 0,
-            target_reached_s: r.record.target_reached_s,
-            psi_scal_flocking_mean: r.record.psi_scal_flocking_mean,
-            psi_vel_flocking_mean: r.record.psi_vel_flocking_mean,
-            age_of_information_s: r.record.age_of_information_s,
-            confined: r.record.confined,
+            more: r.record.more,
             steady_after: cfg.record.steady_after,
             records: r.record.rows,
             sim_s: r.sim_s,

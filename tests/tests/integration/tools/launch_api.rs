@@ -70,7 +70,7 @@ fn in_process_and_lockstep_runs_through_the_api_agree_bit_for_bit() {
     }
     assert_eq!(a.summary.engine, "in-process");
     assert_eq!(b.summary.engine, "lockstep");
-    assert!(a.summary.psi_scal_mean.is_some());
+    assert!(a.summary.order.psi_scal_mean.is_some());
     assert_eq!(figures(&a), figures(&b));
     assert_eq!(
         std::fs::read(a.dir.join("trajectory.csv")).unwrap(),
