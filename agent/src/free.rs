@@ -14,12 +14,13 @@
 //! Not for: the lockstep and realtime loop (see `process`).
 
 use crate::agent::Agent;
+use crate::error::AgentError;
 use crate::hostile::garbage;
 use crate::ports::Ports;
 use iceoryx2::prelude::*;
 use std::time::{Duration, Instant};
 use swarm_ipc::timer::{monotonic_ns, sleep_until, Epoch, Wake};
-use swarm_ipc::{self as run_ipc, err, signals, Side};
+use swarm_ipc::{self as run_ipc, signals, IpcError, Side};
 use swarm_model::config::Config;
 use swarm_model::protocol::{Fix, RadioMsg, SenseHeader, PROTOCOL_VERSION, SENSE_FLAG_SHUTDOWN};
 
@@ -48,15 +49,15 @@ struct FixReader {
 }
 
 impl FixReader {
-    fn open(node: &Node<ipc::Service>, id: u32, agents: usize) -> Result<FixReader, String> {
+    fn open(node: &Node<ipc::Service>, id: u32, agents: usize) -> Result<FixReader, IpcError> {
         let service = run_ipc::fixes_service(node, agents, Side::Agent)?;
         let reader = service
             .reader_builder()
             .create()
-            .map_err(err("cannot read the fixes blackboard"))?;
-        let entry = reader
-            .entry::<Fix>(&id)
-            .map_err(err("my entry of the fixes blackboard is missing"))?;
+            .map_err(IpcError::port("cannot read the fixes blackboard"))?;
+        let entry = reader.entry::<Fix>(&id).map_err(IpcError::port(
+            "my entry of the fixes blackboard is missing",
+        ))?;
         Ok(FixReader {
             entry,
             _reader: reader,
@@ -89,7 +90,7 @@ pub(crate) fn run(
     cfg: &Config,
     node: &Node<ipc::Service>,
     ports: &Ports,
-) -> Result<(), String> {
+) -> Result<(), AgentError> {
     swarm_ipc::timer::set_timer_slack_ns(1);
     let fixes = FixReader::open(node, args.id, cfg.agents as usize)?;
     let rejoin = fixes.get().rejoin;
@@ -108,11 +109,11 @@ pub(crate) fn run(
 }
 
 impl FreeAgent<'_> {
-    fn world_gone(&mut self) -> Result<(), String> {
+    fn world_gone(&mut self) -> Result<(), AgentError> {
         if self.last_world_check.elapsed() >= WORLD_CHECK {
             self.last_world_check = Instant::now();
             if !run_ipc::process_alive(self.args.world_pid) {
-                return Err(format!("the world (pid {}) is gone", self.args.world_pid));
+                return Err(AgentError::WorldGone(self.args.world_pid));
             }
         }
         Ok(())
@@ -121,7 +122,7 @@ impl FreeAgent<'_> {
     /// Says hello with a fresh controller and waits for the run's epoch; returns it
     /// with the first tick to serve, its inbox emptied (a new controller starts with an
     /// empty table). `None`: the run is over.
-    fn hello(&mut self) -> Result<Option<(Epoch, f64)>, String> {
+    fn hello(&mut self) -> Result<Option<(Epoch, f64)>, AgentError> {
         self.agent = Agent::new(self.args.id, self.cfg);
         self.seq = 0;
         self.ports.send(&self.agent.hello())?;
@@ -155,7 +156,7 @@ impl FreeAgent<'_> {
 
     /// Takes every inbox sample that arrived: their messages into `msgs` if `keep`,
     /// else dropped (and `msgs` emptied). `false`: a sample said the run is over.
-    fn drain_inbox(&mut self, keep: bool) -> Result<bool, String> {
+    fn drain_inbox(&mut self, keep: bool) -> Result<bool, AgentError> {
         if !keep {
             self.msgs.clear();
         }
@@ -163,7 +164,7 @@ impl FreeAgent<'_> {
             .ports
             .sense
             .receive()
-            .map_err(err("cannot receive an inbox sample"))?
+            .map_err(IpcError::port("cannot receive an inbox sample"))?
         {
             let h = sample.user_header();
             if h.flags & SENSE_FLAG_SHUTDOWN != 0 {
@@ -184,7 +185,7 @@ impl FreeAgent<'_> {
     }
 
     /// Flies until the shutdown flag or a signal (`Ok`) or a failure (`Err`).
-    fn fly(&mut self) -> Result<(), String> {
+    fn fly(&mut self) -> Result<(), AgentError> {
         let Some((mut epoch, mut next)) = self.hello()? else {
             return Ok(());
         };

@@ -36,6 +36,7 @@ pub mod agent;
 pub mod clock;
 pub mod controller;
 pub mod controllers;
+mod error;
 pub mod flocking;
 mod free;
 mod hostile;
@@ -47,3 +48,4 @@ pub mod sigmoid;
 pub mod tracking;
 
 pub use agent::Agent;
+pub use error::AgentError;

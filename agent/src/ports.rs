@@ -9,7 +9,7 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use std::time::Duration;
-use swarm_ipc::{self as run_ipc, err, limits, Side};
+use swarm_ipc::{self as run_ipc, limits, IpcError, Side};
 use swarm_model::config::Config;
 use swarm_model::protocol::{Command, RadioMsg, SenseHeader};
 
@@ -22,30 +22,34 @@ pub(crate) struct Ports {
 }
 
 impl Ports {
-    pub(crate) fn open(node: &Node<ipc::Service>, id: u32, cfg: &Config) -> Result<Ports, String> {
+    pub(crate) fn open(
+        node: &Node<ipc::Service>,
+        id: u32,
+        cfg: &Config,
+    ) -> Result<Ports, IpcError> {
         let agents = cfg.agents as usize;
         let buffer = limits::sense_buffer(cfg);
         let sense = run_ipc::sense_service(node, id, buffer, Side::Agent)?
             .subscriber_builder()
             .buffer_size(buffer)
             .create()
-            .map_err(err("cannot subscribe to my sense service"))?;
+            .map_err(IpcError::port("cannot subscribe to my sense service"))?;
         let command = run_ipc::command_service(node, id, Side::Agent)?
             .publisher_builder()
             .backpressure_strategy(BackpressureStrategy::DiscardData)
             .create()
-            .map_err(err(
+            .map_err(IpcError::port(
                 "cannot publish on my command service (another process holds it?)",
             ))?;
         let wake = run_ipc::wake_service(node, id, Side::Agent)?
             .listener_builder()
             .create()
-            .map_err(err("cannot listen on my wake event"))?;
+            .map_err(IpcError::port("cannot listen on my wake event"))?;
         let answered = run_ipc::answered_service(node, agents, Side::Agent)?
             .notifier_builder()
             .default_event_id(EventId::new(id as usize))
             .create()
-            .map_err(err("cannot notify on the answered event"))?;
+            .map_err(IpcError::port("cannot notify on the answered event"))?;
         Ok(Ports {
             sense,
             command,
@@ -61,20 +65,20 @@ impl Ports {
     }
 
     /// Sends a command and notifies the world.
-    pub(crate) fn send(&self, c: &Command) -> Result<(), String> {
+    pub(crate) fn send(&self, c: &Command) -> Result<(), IpcError> {
         self.publish(c)?;
         self.answered
             .notify()
-            .map_err(err("cannot notify the world"))?;
+            .map_err(IpcError::port("cannot notify the world"))?;
         Ok(())
     }
 
     /// Sends a command without notifying anyone (free mode: the world reads its
     /// commands every step).
-    pub(crate) fn publish(&self, c: &Command) -> Result<(), String> {
+    pub(crate) fn publish(&self, c: &Command) -> Result<(), IpcError> {
         self.command
             .send_copy(*c)
-            .map_err(err("cannot send a command"))?;
+            .map_err(IpcError::port("cannot send a command"))?;
         Ok(())
     }
 }

@@ -9,63 +9,15 @@
 //! Not for: anything the world decides (range, delay, physics).
 
 use crate::agent::Agent;
+use crate::error::AgentError;
 use crate::hostile::garbage;
 use crate::ports::Ports;
 use iceoryx2::prelude::*;
-use std::path::PathBuf;
 use std::time::Duration;
 use swarm_ipc::signals;
-use swarm_ipc::{self as run_ipc, err, RunId};
+use swarm_ipc::{self as run_ipc, AgentArgs, IpcError};
 use swarm_model::config::{ClockMode, Config};
 use swarm_model::protocol::{SENSE_FLAG_REJOIN, SENSE_FLAG_SHUTDOWN};
-
-/// Arguments of the agent role.
-#[derive(Debug, Clone)]
-pub struct AgentArgs {
-    /// The run directory, for `config.toml`.
-    pub run_dir: PathBuf,
-    pub run_id: RunId,
-    pub id: u32,
-    /// The world process: the agent exits when it is gone.
-    pub world_pid: u32,
-    /// Send malformed commands too (tests of the world's input checks).
-    pub hostile: bool,
-}
-
-impl AgentArgs {
-    /// Parses `--run-dir DIR --run-id ID --id N --world-pid PID [--hostile]`.
-    pub fn parse(args: &[String]) -> Result<AgentArgs, String> {
-        let (mut run_dir, mut run_id, mut id, mut world_pid, mut hostile) =
-            (None, None, None, None, false);
-        let mut it = args.iter();
-        while let Some(a) = it.next() {
-            let mut value = || {
-                it.next()
-                    .cloned()
-                    .ok_or_else(|| format!("{a} needs a value"))
-            };
-            match a.as_str() {
-                "--run-dir" => run_dir = Some(PathBuf::from(value()?)),
-                "--run-id" => run_id = Some(RunId::parse(&value()?)?),
-                "--id" => id = Some(value()?.parse::<u32>().map_err(|e| format!("--id: {e}"))?),
-                "--world-pid" => world_pid = Some(value()?.parse::<u32>().map_err(|e| format!("--world-pid: {e}"))?),
-                "--hostile" => hostile = true,
-                other => {
-                    return Err(format!(
-                        "unknown argument {other:?}; expected --run-dir DIR --run-id ID --id N --world-pid PID [--hostile]"
-                    ))
-                }
-            }
-        }
-        Ok(AgentArgs {
-            run_dir: run_dir.ok_or("missing --run-dir DIR")?,
-            run_id: run_id.ok_or("missing --run-id ID")?,
-            id: id.ok_or("missing --id N")?,
-            world_pid: world_pid.ok_or("missing --world-pid PID")?,
-            hostile,
-        })
-    }
-}
 
 /// Entry point of the agent role; returns the process exit code.
 pub fn main(args: AgentArgs) -> i32 {
@@ -74,31 +26,39 @@ pub fn main(args: AgentArgs) -> i32 {
     match run(&args) {
         Ok(()) => 0,
         Err(e) => {
-            eprintln!("swarm agent {}: {e}", args.id);
+            eprintln!("swarm agent {}: {}", args.id, run_ipc::chain(&e));
             1
         }
     }
 }
 
-fn run(args: &AgentArgs) -> Result<(), String> {
+fn run(args: &AgentArgs) -> Result<(), AgentError> {
     let path = args.run_dir.join("config.toml");
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let cfg = Config::from_toml(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let text = std::fs::read_to_string(&path).map_err(|source| AgentError::ReadConfig {
+        path: path.clone(),
+        source,
+    })?;
+    let cfg = Config::from_toml(&text).map_err(|source| AgentError::BadConfig {
+        path: path.clone(),
+        source,
+    })?;
     if args.id >= cfg.agents {
-        return Err(format!(
-            "agent id {} is out of range: the run has {} agents (0..{})",
-            args.id, cfg.agents, cfg.agents
-        ));
+        return Err(AgentError::IdOutOfRange {
+            id: args.id,
+            agents: cfg.agents,
+        });
     }
     let iox = run_ipc::iceoryx_config(&args.run_id)?;
     swarm_ipc::log::init(&format!("agent {}", args.id));
     let node = NodeBuilder::new()
-        .name(&NodeName::new(&format!("agent-{}", args.id)).map_err(err("bad node name"))?)
+        .name(
+            &NodeName::new(&format!("agent-{}", args.id))
+                .map_err(IpcError::port("bad node name"))?,
+        )
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .config(&iox)
         .create::<ipc::Service>()
-        .map_err(err("cannot create my iceoryx2 node"))?;
+        .map_err(IpcError::port("cannot create my iceoryx2 node"))?;
     let ports = Ports::open(&node, args.id, &cfg)?;
     if cfg.clock.mode == ClockMode::Free {
         let me = crate::free::Me {
@@ -123,7 +83,7 @@ fn run(args: &AgentArgs) -> Result<(), String> {
         while let Some(sample) = ports
             .sense
             .receive()
-            .map_err(err("cannot receive a sense sample"))?
+            .map_err(IpcError::port("cannot receive a sense sample"))?
         {
             got = true;
             let h = *sample.user_header();
@@ -157,7 +117,7 @@ fn run(args: &AgentArgs) -> Result<(), String> {
             }
         }
         if !got && !run_ipc::process_alive(args.world_pid) {
-            return Err(format!("the world (pid {}) is gone", args.world_pid));
+            return Err(AgentError::WorldGone(args.world_pid));
         }
     }
 }

@@ -1,14 +1,20 @@
 //! The errors the `swarm` command ends with, and their exit codes (docs/DESIGN.md §6):
-//! 2 bad input, 1 anything else, 130 interrupted. Not for: error text of the model
-//! crates (they bring their own).
+//! 2 bad input, 1 anything else, 130 interrupted. Every library error is kept as it is
+//! (never turned into its text), so that the one line the user sees,
+//! [`SwarmError::message`], names every cause down to iceoryx2's or the system's own
+//! words. Not for: error text of the model crates (they bring their own).
 
 use std::process::ExitCode;
 
 #[derive(Debug, thiserror::Error)]
 pub enum SwarmError {
-    /// A configuration, argument or file the user gave is wrong.
+    /// A configuration, argument or file the user gave is wrong (said in our words).
     #[error("{0}")]
     BadInput(String),
+    /// A configuration, argument or file the user gave is wrong, as a library found it
+    /// (the library's error, with its causes).
+    #[error(transparent)]
+    BadInputError(Box<dyn std::error::Error + Send + Sync>),
     /// Something failed while running.
     #[error("{0:#}")]
     Failed(#[from] anyhow::Error),
@@ -20,51 +26,104 @@ pub enum SwarmError {
 impl SwarmError {
     pub fn exit_code(&self) -> ExitCode {
         ExitCode::from(match self {
-            SwarmError::BadInput(_) => 2,
+            SwarmError::BadInput(_) | SwarmError::BadInputError(_) => 2,
             SwarmError::Failed(_) => 1,
             SwarmError::Interrupted => 130,
         })
+    }
+
+    /// Bad input said in the CLI's own words.
+    pub fn bad(message: impl Into<String>) -> SwarmError {
+        SwarmError::BadInput(message.into())
+    }
+
+    /// Bad input that a library found: its error itself, with every cause.
+    pub fn bad_input(e: impl std::error::Error + Send + Sync + 'static) -> SwarmError {
+        SwarmError::BadInputError(Box::new(e))
+    }
+
+    /// The one line the user sees after `swarm: `: what failed, each cause once, the root
+    /// after `caused by` (`swarm_ipc::chain`).
+    pub fn message(&self) -> String {
+        match self {
+            // `{:#}` of the display already names the causes: the chain walks them instead.
+            SwarmError::Failed(e) => swarm_ipc::chain(e.as_ref()),
+            other => swarm_ipc::chain(other),
+        }
     }
 }
 
 impl From<swarm_model::config::ConfigError> for SwarmError {
     fn from(e: swarm_model::config::ConfigError) -> Self {
-        SwarmError::BadInput(e.to_string())
+        SwarmError::bad_input(e)
     }
 }
 
 impl From<swarm_world::InitError> for SwarmError {
     fn from(e: swarm_world::InitError) -> Self {
-        SwarmError::BadInput(e.to_string())
+        SwarmError::bad_input(e)
     }
 }
 
 impl From<swarm_ipc::IpcError> for SwarmError {
     fn from(e: swarm_ipc::IpcError) -> Self {
         if e.is_bad_input() {
-            SwarmError::BadInput(e.to_string())
+            SwarmError::bad_input(e)
         } else {
-            SwarmError::Failed(anyhow::anyhow!(e.to_string()))
+            SwarmError::Failed(anyhow::Error::new(e))
         }
+    }
+}
+
+impl From<swarm_ipc::RoleArgsError> for SwarmError {
+    fn from(e: swarm_ipc::RoleArgsError) -> Self {
+        SwarmError::bad_input(e)
     }
 }
 
 impl From<swarm_world::RecordError> for SwarmError {
     fn from(e: swarm_world::RecordError) -> Self {
-        SwarmError::Failed(anyhow::anyhow!(e.to_string()))
+        SwarmError::Failed(anyhow::Error::new(e))
     }
 }
 
-impl From<swarm_world::driver::LoopError> for SwarmError {
-    fn from(e: swarm_world::driver::LoopError) -> Self {
-        SwarmError::Failed(anyhow::anyhow!(e.to_string()))
+impl<E: std::error::Error + Send + Sync + 'static> From<swarm_world::driver::LoopError<E>>
+    for SwarmError
+{
+    fn from(e: swarm_world::driver::LoopError<E>) -> Self {
+        SwarmError::Failed(anyhow::Error::new(e))
     }
 }
 
 impl From<swarm_rundir::RunDirError> for SwarmError {
     fn from(e: swarm_rundir::RunDirError) -> Self {
-        SwarmError::Failed(anyhow::anyhow!(e.to_string()))
+        SwarmError::Failed(anyhow::Error::new(e))
     }
 }
 
 pub type Result<T> = std::result::Result<T, SwarmError>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_line_keeps_every_cause_and_the_kind_its_exit_code() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "no such thing");
+        let e = SwarmError::Failed(anyhow::Error::new(io).context("cannot read x"));
+        assert_eq!(e.message(), "cannot read x: caused by no such thing");
+        assert_eq!(e.exit_code(), ExitCode::from(1));
+        let e = SwarmError::from(swarm_ipc::IpcError::BadRunId("X".into()));
+        assert_eq!(e.exit_code(), ExitCode::from(2));
+        assert_eq!(
+            e.message(),
+            "run id \"X\" is not of the form <namespace><pid>x<hex>"
+        );
+        let e = SwarmError::from(swarm_ipc::IpcError::Port {
+            what: "cannot notify".into(),
+            source: Box::new(std::io::Error::other("the root")),
+        });
+        assert_eq!(e.message(), "cannot notify: caused by the root");
+        assert_eq!(e.exit_code(), ExitCode::from(1));
+    }
+}

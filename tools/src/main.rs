@@ -120,26 +120,27 @@ fn main() -> ExitCode {
 
 /// (internal) The world role of a run, started by its supervisor.
 fn world(args: &[String]) -> ExitCode {
-    match swarm_world::process::WorldArgs::parse(args) {
+    match swarm_ipc::WorldArgs::parse(args) {
         Ok(a) => ExitCode::from(swarm_world::process::main(a) as u8),
-        Err(e) => exit(Err(SwarmError::BadInput(e))),
+        Err(e) => exit(Err(SwarmError::from(e))),
     }
 }
 
 /// (internal) An agent role of a run, started by its supervisor.
 fn agent(args: &[String]) -> ExitCode {
-    match swarm_agent::process::AgentArgs::parse(args) {
+    match swarm_ipc::AgentArgs::parse(args) {
         Ok(a) => ExitCode::from(swarm_agent::process::main(a) as u8),
-        Err(e) => exit(Err(SwarmError::BadInput(e))),
+        Err(e) => exit(Err(SwarmError::from(e))),
     }
 }
 
-/// The exit of a command: 0, or its error on stderr (`swarm: ...`) and its exit code.
+/// The exit of a command: 0, or its error on stderr as one line (`swarm: <what>: …:
+/// caused by <root>`) and its exit code.
 fn exit(result: Result<()>) -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("swarm: {e}");
+            eprintln!("swarm: {}", e.message());
             e.exit_code()
         }
     }

@@ -4,10 +4,10 @@
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    match swarm_agent::process::AgentArgs::parse(&args) {
+    match swarm_ipc::AgentArgs::parse(&args) {
         Ok(a) => std::process::exit(swarm_agent::process::main(a)),
         Err(e) => {
-            eprintln!("swarm-agent: {e}");
+            eprintln!("swarm-agent: {}", swarm_ipc::chain(&e));
             std::process::exit(2);
         }
     }

@@ -11,13 +11,17 @@
 //! * [`timer`], the run's shared monotonic clock with absolute-deadline sleeps, and
 //!   [`wait_and_take`], a listener's wait in one poll(2);
 //! * [`log`], one log level for every process of a run and iceoryx2 (`SWARM_LOG`, `swarm -v`);
+//! * the command lines of the world and agent roles ([`RoleArgs`], [`WorldArgs`],
+//!   [`AgentArgs`]), built by the supervisor and parsed by the roles, one type each;
 //! * [`signals`] (SIGINT/SIGTERM as a polled flag) and process helpers
 //!   ([`raise_fd_limit`], [`die_with_parent`], [`process_alive`]).
 //!
 //! The wire messages themselves are model types (`swarm_model::protocol`); this crate
 //! turns on their `ZeroCopySend` derive.
 //!
-//! Every fallible operation returns [`IpcError`], whose kind tells bad input from failure.
+//! Every fallible operation returns [`IpcError`], whose kind tells bad input from failure
+//! and which keeps iceoryx2's own error as its source; [`chain`] is the one line every
+//! swarm process prints an error as (`…: caused by <iceoryx2's words>`).
 //!
 //! Not for: the loops that use the services (see `swarm_world::process` and
 //! `swarm_agent::process`), or the model (see `swarm-model`).
@@ -29,6 +33,7 @@ pub mod log;
 mod process;
 #[cfg(test)]
 mod protocol_doc;
+mod role_args;
 mod run;
 mod services;
 pub mod signals;
@@ -38,11 +43,12 @@ mod wait;
 mod wire_names;
 
 pub use cleanup::{active_runs, files_of, find_runs, remove_run_files, StaleRun};
-pub use error::IpcError;
+pub use error::{chain, Cause, IpcError};
 pub use process::{die_with_parent, process_alive, raise_fd_limit};
+pub use role_args::{AgentArgs, RoleArgs, RoleArgsError, WorldArgs};
 pub use run::{iceoryx_config, iceoryx_config_at, namespace, RunId, DEFAULT_NAMESPACE, SHM_DIR};
 pub use services::{
-    answered_service, command_name, command_service, err, fixes_service, sense_name, sense_service,
+    answered_service, command_name, command_service, fixes_service, sense_name, sense_service,
     telemetry_service, wake_name, wake_service, CommandService, EventService, FixesService,
     SenseService, Side, TelemetryService, ANSWERED_NAME, FIXES_NAME, TELEMETRY_NAME,
     VIEWER_NODE_NAME,

@@ -8,6 +8,7 @@
 //! trace: everything).
 //! Not for: `events.log`, the run's record of what happened, which is always written.
 
+use crate::error::IpcError;
 use std::sync::OnceLock;
 
 /// The environment variable that sets the level of every process of a run.
@@ -31,9 +32,9 @@ impl Level {
         Self::NAMES[self as usize]
     }
 
-    /// The level of a `SWARM_LOG` value (case-insensitive), or a message naming the
-    /// valid ones.
-    pub fn parse(text: &str) -> Result<Level, String> {
+    /// The level of a `SWARM_LOG` value (case-insensitive), or bad input whose message
+    /// names the valid ones.
+    pub fn parse(text: &str) -> Result<Level, IpcError> {
         let t = text.trim().to_ascii_lowercase();
         [
             Level::Error,
@@ -45,10 +46,10 @@ impl Level {
         .into_iter()
         .find(|l| l.name() == t)
         .ok_or_else(|| {
-            format!(
+            IpcError::BadLogLevel(format!(
                 "{ENV}={text:?} is not a log level; valid: {}",
                 Self::NAMES.join(", ")
-            )
+            ))
         })
     }
 
@@ -108,8 +109,8 @@ pub fn init(role: &str) {
     });
 }
 
-/// `SWARM_LOG` is unset, empty or a level; else a message naming the valid ones.
-pub fn check_env() -> Result<(), String> {
+/// `SWARM_LOG` is unset, empty or a level; else bad input naming the valid ones.
+pub fn check_env() -> Result<(), IpcError> {
     match std::env::var(ENV) {
         Ok(v) if !v.trim().is_empty() => Level::parse(&v).map(|_| ()),
         _ => Ok(()),
@@ -158,9 +159,11 @@ mod tests {
 
     #[test]
     fn levels_parse_order_and_come_from_the_v_count() {
-        assert_eq!(Level::parse("debug"), Ok(Level::Debug));
-        assert_eq!(Level::parse(" TRACE "), Ok(Level::Trace));
+        assert_eq!(Level::parse("debug").ok(), Some(Level::Debug));
+        assert_eq!(Level::parse(" TRACE ").ok(), Some(Level::Trace));
         let e = Level::parse("loud").unwrap_err();
+        assert!(e.is_bad_input());
+        let e = e.to_string();
         assert!(
             e.contains("SWARM_LOG") && e.contains("error, warn, info, debug, trace"),
             "{e}"
@@ -171,7 +174,7 @@ mod tests {
         assert_eq!(Level::from_verbosity(2), Some(Level::Debug));
         assert_eq!(Level::from_verbosity(7), Some(Level::Trace));
         for (i, n) in Level::NAMES.iter().enumerate() {
-            assert_eq!(Level::parse(n).map(|l| l as usize), Ok(i));
+            assert_eq!(Level::parse(n).map(|l| l as usize).ok(), Some(i));
         }
     }
 }

@@ -100,12 +100,15 @@ pub fn iceoryx_config(run: &RunId) -> Result<Config, IpcError> {
 /// raw ping-pong baseline of `swarm bench` measures iceoryx2 with the run's settings.
 pub fn iceoryx_config_at(prefix: &str, root: &str) -> Result<Config, IpcError> {
     let mut cfg = Config::default();
-    cfg.global.prefix = FileName::new(prefix.as_bytes())
-        .map_err(|e| IpcError::Config(format!("bad prefix {prefix:?}: {e:?}")))?;
-    cfg.global.set_root_path(
-        &Path::new(root.as_bytes())
-            .map_err(|e| IpcError::Config(format!("bad root path {root:?}: {e:?}")))?,
-    );
+    cfg.global.prefix = FileName::new(prefix.as_bytes()).map_err(|e| IpcError::Config {
+        what: format!("bad prefix {prefix:?}"),
+        source: Box::new(e),
+    })?;
+    cfg.global
+        .set_root_path(&Path::new(root.as_bytes()).map_err(|e| IpcError::Config {
+            what: format!("bad root path {root:?}"),
+            source: Box::new(e),
+        })?);
     cfg.global.node.cleanup_dead_nodes_on_creation = false;
     cfg.global.node.cleanup_dead_nodes_on_destruction = false;
     cfg.global.service.cleanup_dead_nodes_on_open = false;

@@ -52,22 +52,23 @@ pub type TelemetryService = iceoryx2::service::port_factory::publish_subscribe::
     TelemetryHeader,
 >;
 
-/// Maps an iceoryx2 error to a message that says what was being done:
-/// `.map_err(err("cannot create the answered listener"))`.
-pub fn err<E: std::fmt::Debug>(what: &str) -> impl FnOnce(E) -> String + '_ {
-    move |e| format!("{what}: {e:?}")
-}
-
 fn name(s: &str) -> Result<ServiceName, IpcError> {
-    ServiceName::new(s).map_err(|e| IpcError::Config(format!("bad service name {s:?}: {e:?}")))
+    ServiceName::new(s).map_err(|e| IpcError::Config {
+        what: format!("bad service name {s:?}"),
+        source: Box::new(e),
+    })
 }
 
-fn opened<T, E: std::fmt::Debug>(r: Result<T, E>, side: Side, what: &str) -> Result<T, IpcError> {
+fn opened<T, E: std::error::Error + Send + Sync + 'static>(
+    r: Result<T, E>,
+    side: Side,
+    what: &str,
+) -> Result<T, IpcError> {
     r.map_err(|e| {
-        let (what, detail) = (what.to_string(), format!("{e:?}"));
+        let (what, source) = (what.to_string(), Box::new(e) as crate::error::Cause);
         match side {
-            Side::World => IpcError::Create { what, detail },
-            Side::Agent => IpcError::Open { what, detail },
+            Side::World => IpcError::Create { what, source },
+            Side::Agent => IpcError::Open { what, source },
         }
     })
 }

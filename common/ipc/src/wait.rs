@@ -6,18 +6,19 @@
 //! tick"). Here the socket stays non-blocking.
 //! Not for: which events mean what (see the world's exchange and the agent's loop).
 
-use iceoryx2::port::listener::Listener;
+use iceoryx2::port::listener::{Listener, ListenerWaitError};
 use iceoryx2::prelude::*;
 use std::time::Duration;
 
 /// Waits until `listener` has a notification, `timeout` passes or a signal arrives, then
 /// calls `f` for every notification waiting. Returns how many there were (0 on a
-/// timeout or a signal) or the listener's error.
+/// timeout or a signal) or the listener's error (`ListenerWaitError::InterruptSignal`
+/// when a signal came between the poll and the take).
 pub fn wait_and_take<S: Service>(
     listener: &Listener<S>,
     timeout: Duration,
     f: impl FnMut(EventActivation),
-) -> Result<u64, String>
+) -> Result<u64, ListenerWaitError>
 where
     Listener<S>: FileDescriptorBased,
 {
@@ -32,9 +33,7 @@ where
     let ms = timeout.as_micros().div_ceil(1000).min(i32::MAX as u128) as i32;
     // SAFETY: one valid pollfd; an error (EINTR) only ends the wait early.
     unsafe { libc::poll(&mut p, 1, ms) };
-    listener
-        .try_wait(f)
-        .map_err(|e| format!("cannot take the notifications: {e:?}"))
+    listener.try_wait(f)
 }
 
 #[cfg(test)]

@@ -154,7 +154,7 @@ fn main() {
     // Flood the answered event: spurious ids (the world reads those agents and finds
     // nothing new), and ids beyond the run's agents (refused by iceoryx2).
     match run_ipc::answered_service(&node, agents, Side::Agent)
-        .map_err(String::from)
+        .map_err(|e| run_ipc::chain(&e))
         .and_then(|s| s.notifier_builder().create().map_err(|e| format!("{e:?}")))
     {
         Ok(n) => {

@@ -121,20 +121,24 @@ fn run(a: &Args) -> Result<(), String> {
         ));
     }
     let buffer = limits::sense_buffer(&cfg);
-    let sense = run_ipc::sense_service(&node, a.id, buffer, Side::Agent)?
+    let sense = run_ipc::sense_service(&node, a.id, buffer, Side::Agent)
+        .map_err(|e| run_ipc::chain(&e))?
         .subscriber_builder()
         .buffer_size(buffer)
         .create()
         .map_err(|e| format!("sense: {e:?}"))?;
-    let command = run_ipc::command_service(&node, a.id, Side::Agent)?
+    let command = run_ipc::command_service(&node, a.id, Side::Agent)
+        .map_err(|e| run_ipc::chain(&e))?
         .publisher_builder()
         .create()
         .map_err(|e| format!("command: {e:?}"))?;
-    let wake = run_ipc::wake_service(&node, a.id, Side::Agent)?
+    let wake = run_ipc::wake_service(&node, a.id, Side::Agent)
+        .map_err(|e| run_ipc::chain(&e))?
         .listener_builder()
         .create()
         .map_err(|e| format!("wake: {e:?}"))?;
-    let answered = run_ipc::answered_service(&node, cfg.agents as usize, Side::Agent)?
+    let answered = run_ipc::answered_service(&node, cfg.agents as usize, Side::Agent)
+        .map_err(|e| run_ipc::chain(&e))?
         .notifier_builder()
         .default_event_id(EventId::new(a.id as usize))
         .create()

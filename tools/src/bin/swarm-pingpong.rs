@@ -61,7 +61,7 @@ fn err<E: core::fmt::Debug>(what: &'static str) -> impl FnOnce(E) -> String {
 
 /// The per-run iceoryx2 configuration, built in code with the emulator's settings.
 fn make_config(prefix: &str, root: &str) -> Res<Config> {
-    swarm_ipc::iceoryx_config_at(prefix, root).map_err(String::from)
+    swarm_ipc::iceoryx_config_at(prefix, root).map_err(|e| swarm_ipc::chain(&e))
 }
 
 type PubSub =

@@ -120,7 +120,7 @@ fn config(args: &RunArgs) -> Result<(Config, AgentCmds)> {
             .map_err(|e| SwarmError::BadInput(format!("{e}; drop --in-process")))?;
     }
     if !args.in_process {
-        swarm_ipc::limits::sense_slice_override().map_err(SwarmError::BadInput)?;
+        swarm_ipc::limits::sense_slice_override()?;
     }
     // Pre-flight: an impossible start is bad input, found before any file is written.
     swarm_world::initial_state(&cfg)?;

@@ -38,7 +38,9 @@ impl InProcess {
 }
 
 impl Exchange for InProcess {
-    fn exchange(&mut self, world: &mut World, due: &[u32]) -> std::result::Result<(), String> {
+    type Error = std::convert::Infallible;
+
+    fn exchange(&mut self, world: &mut World, due: &[u32]) -> std::result::Result<(), Self::Error> {
         for &id in due {
             let agent = &mut self.agents[id as usize];
             match world.sense_with(id, |h, msgs| agent.on_sense(h, &msgs)) {
@@ -105,7 +107,9 @@ struct Shown<'a> {
 }
 
 impl Exchange for Shown<'_> {
-    fn exchange(&mut self, world: &mut World, due: &[u32]) -> std::result::Result<(), String> {
+    type Error = std::convert::Infallible;
+
+    fn exchange(&mut self, world: &mut World, due: &[u32]) -> std::result::Result<(), Self::Error> {
         self.progress.update(world.time());
         self.agents.exchange(world, due)
     }

@@ -21,7 +21,7 @@ pub fn log_setup(verbose: u8) -> crate::error::Result<()> {
         // Before any thread or child exists: the children inherit it.
         std::env::set_var(swarm_ipc::log::ENV, level.name());
     }
-    swarm_ipc::log::check_env().map_err(crate::error::SwarmError::BadInput)?;
+    swarm_ipc::log::check_env()?;
     swarm_ipc::log::init("supervisor");
     Ok(())
 }

@@ -3,10 +3,10 @@
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    match swarm_world::process::WorldArgs::parse(&args) {
+    match swarm_ipc::WorldArgs::parse(&args) {
         Ok(a) => std::process::exit(swarm_world::process::main(a)),
         Err(e) => {
-            eprintln!("swarm-world: {e}");
+            eprintln!("swarm-world: {}", swarm_ipc::chain(&e));
             std::process::exit(2);
         }
     }

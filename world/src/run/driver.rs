@@ -12,10 +12,13 @@ use std::time::Instant;
 
 /// How sense samples reach the agents and commands come back.
 pub trait Exchange {
+    /// Why an exchange failed (`std::convert::Infallible` for one that cannot).
+    type Error: std::error::Error + Send + Sync + 'static;
+
     /// Senses every agent in `due` (sorted by id) and submits the answers that count for
     /// this step. Lockstep transports wait for all of them; realtime ones take what has
     /// arrived by the end of the step.
-    fn exchange(&mut self, world: &mut World, due: &[u32]) -> Result<(), String>;
+    fn exchange(&mut self, world: &mut World, due: &[u32]) -> Result<(), Self::Error>;
 
     /// Polled once per step; `true` ends the run early.
     fn should_stop(&mut self) -> bool;
@@ -38,15 +41,16 @@ impl Status {
     }
 }
 
-/// Why the loop stopped before the end. What was recorded until then is on disk.
+/// Why the loop stopped before the end. What was recorded until then is on disk. `E` is
+/// the error of the [`Exchange`].
 #[derive(Debug, thiserror::Error)]
-pub enum LoopError {
+pub enum LoopError<E: std::error::Error + Send + Sync + 'static> {
     /// The recorder failed (see [`RecordError`]).
     #[error(transparent)]
     Record(#[from] RecordError),
     /// The transport failed to exchange samples and commands with the agents.
-    #[error("{0}")]
-    Exchange(String),
+    #[error(transparent)]
+    Exchange(E),
 }
 
 /// What the loop produced.
@@ -59,11 +63,11 @@ pub struct LoopResult {
 
 /// Runs `world` to its configured duration (or until the exchange says stop),
 /// recording every `record.interval`.
-pub fn run(
+pub fn run<X: Exchange>(
     world: &mut World,
-    exchange: &mut impl Exchange,
+    exchange: &mut X,
     recorder: Recorder,
-) -> Result<LoopResult, LoopError> {
+) -> Result<LoopResult, LoopError<X::Error>> {
     let total = world.config().total_steps();
     let started = Instant::now();
     let mut due = Vec::new();

@@ -6,6 +6,7 @@
 
 use crate::run::control::{emit, ToSupervisor, ToWorld};
 use crate::run::driver::Exchange;
+use crate::run::error::ExchangeError;
 use crate::run::free_state::FreeRun;
 use crate::run::ports::{clean_dead_nodes, Ports};
 use crate::run::report::{Health, LatencyHistogram};
@@ -13,6 +14,7 @@ use crate::run::telemetry::Telemetry;
 use crate::sim::rejection::Rejection;
 use crate::sim::step::{SlotState, World};
 use crossbeam_channel::Receiver;
+use iceoryx2::port::listener::ListenerWaitError;
 use std::time::{Duration, Instant};
 use swarm_ipc::signals;
 use swarm_model::config::ClockMode;
@@ -220,8 +222,14 @@ impl IpcExchange {
     }
 
     /// Takes the agents' words (answers, hellos) that arrive until `until` passes, or
-    /// until `end` is reached if that is sooner.
-    pub(super) fn collect(&mut self, world: &mut World, until: Instant, end: WaitEnd) {
+    /// until `end` is reached if that is sooner. A wait that a signal ended goes round
+    /// to the checks; one that failed otherwise is an error.
+    pub(super) fn collect(
+        &mut self,
+        world: &mut World,
+        until: Instant,
+        end: WaitEnd,
+    ) -> Result<(), ExchangeError> {
         let n = self.ports.command.len() as u32;
         let all_active =
             |world: &World| (0..n).all(|i| world.slot_state(i) == Some(SlotState::Active));
@@ -229,11 +237,11 @@ impl IpcExchange {
         loop {
             self.poll_control(world);
             if self.stop || (lockstep && self.n_waiting == 0) {
-                return;
+                return Ok(());
             }
             let now = Instant::now();
             if now >= until {
-                return;
+                return Ok(());
             }
             let slice = (until - now).min(Duration::from_millis(50));
             self.notified.clear();
@@ -245,7 +253,7 @@ impl IpcExchange {
             // The poll looks at the awaited agents' command subscribers, in shared memory
             // (no system call); the event is drained once it found something, so that
             // the agents' notifications never fill its socket.
-            let mut r: Result<u64, ()> = Ok(0);
+            let mut r: Result<u64, ListenerWaitError> = Ok(0);
             if lockstep {
                 let spin_until = Instant::now() + spin();
                 while notified.is_empty() && Instant::now() < spin_until {
@@ -258,8 +266,7 @@ impl IpcExchange {
                         r = self
                             .ports
                             .answered
-                            .try_wait(|e| notified.push(e.id.as_value() as u32))
-                            .map_err(|_| ());
+                            .try_wait(|e| notified.push(e.id.as_value() as u32));
                         break;
                     }
                     std::thread::yield_now();
@@ -272,19 +279,20 @@ impl IpcExchange {
                     r = self
                         .ports
                         .answered
-                        .try_wait(|e| notified.push(e.id.as_value() as u32))
-                        .map_err(|_| ());
+                        .try_wait(|e| notified.push(e.id.as_value() as u32));
                     std::thread::yield_now();
                 } else {
                     r = swarm_ipc::wait_and_take(&self.ports.answered, slice, |e| {
                         notified.push(e.id.as_value() as u32)
-                    })
-                    .map_err(|_| ());
+                    });
                 }
             }
-            if r.is_err() {
-                // Interrupted wait (a signal): loop to the checks.
-                continue;
+            if let Err(e) = r {
+                match ExchangeError::of_wait(e) {
+                    Some(failed) => return Err(failed),
+                    // Interrupted wait (a signal): loop to the checks.
+                    None => continue,
+                }
             }
             self.notified.sort_unstable();
             self.notified.dedup();
@@ -293,7 +301,7 @@ impl IpcExchange {
                 self.handle(world, id);
             }
             if end == WaitEnd::AllJoined && !self.notified.is_empty() && all_active(world) {
-                return;
+                return Ok(());
             }
         }
     }
@@ -323,7 +331,9 @@ impl IpcExchange {
 }
 
 impl Exchange for IpcExchange {
-    fn exchange(&mut self, world: &mut World, due: &[u32]) -> Result<(), String> {
+    type Error = ExchangeError;
+
+    fn exchange(&mut self, world: &mut World, due: &[u32]) -> Result<(), ExchangeError> {
         self.telemetry.step(world);
         let now = Instant::now();
         for &id in due {
@@ -348,7 +358,7 @@ impl Exchange for IpcExchange {
             ClockMode::Free => return self.free_step(world),
             ClockMode::Lockstep => {
                 let deadline = now + self.agent_timeout;
-                self.collect(world, deadline, WaitEnd::AllAnswered);
+                self.collect(world, deadline, WaitEnd::AllAnswered)?;
                 if !self.stop && self.n_waiting > 0 && Instant::now() >= deadline {
                     for id in 0..self.waiting.len() as u32 {
                         if self.waiting[id as usize] {
@@ -372,7 +382,7 @@ impl Exchange for IpcExchange {
                 let lag = Instant::now()
                     .saturating_duration_since(end - Duration::from_secs_f64(per_step));
                 self.note_lag(world, lag.as_secs_f64() - per_step, per_step);
-                self.collect(world, end, WaitEnd::Deadline);
+                self.collect(world, end, WaitEnd::Deadline)?;
                 if self.last_stall_scan.elapsed() >= Duration::from_millis(100) {
                     self.last_stall_scan = Instant::now();
                     let stalled: Vec<u32> = (0..self.sent_at.len() as u32)

@@ -12,6 +12,7 @@
 //! fixes take effect at the steps their ticks fall in.
 //! Not for: the rules of taking commands (see `sim::step::free`) or the agents' timers.
 
+use super::error::ExchangeError;
 use super::exchange::IpcExchange;
 use super::free_state::{start_lead, FreeRun, STALL_SCAN};
 use crate::sim::step::{SlotState, World};
@@ -44,7 +45,7 @@ impl IpcExchange {
     }
 
     /// One step of free mode (see the module doc).
-    pub(super) fn free_step(&mut self, world: &mut World) -> Result<(), String> {
+    pub(super) fn free_step(&mut self, world: &mut World) -> Result<(), ExchangeError> {
         // What the previous commit took.
         let mut taken = std::mem::take(&mut self.free_run().taken);
         world.drain_taken(&mut taken);

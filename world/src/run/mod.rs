@@ -6,6 +6,7 @@
 pub mod averages;
 pub mod control;
 pub mod driver;
+mod error;
 mod exchange;
 mod free;
 mod free_state;

@@ -4,13 +4,14 @@
 //! dead agent nodes.
 //! Not for: what travels through them (see `exchange`).
 
+use super::error::ExchangeError;
 use super::sense_port::SensePort;
 use crate::sim::step::World;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
-use swarm_ipc::{self as run_ipc, err, limits, Side};
+use swarm_ipc::{self as run_ipc, limits, IpcError, Side};
 use swarm_model::config::{ClockMode, Config};
 use swarm_model::delivered::Delivered;
 use swarm_model::protocol::{Command, Fix, SenseHeader, PROTOCOL_VERSION, SENSE_FLAG_SHUTDOWN};
@@ -27,19 +28,19 @@ pub(super) struct FixWriter {
 }
 
 impl FixWriter {
-    fn create(node: &Node<ipc::Service>, n: usize) -> Result<FixWriter, String> {
+    fn create(node: &Node<ipc::Service>, n: usize) -> Result<FixWriter, IpcError> {
         let service = run_ipc::fixes_service(node, n, Side::World)?;
         let writer = service
             .writer_builder()
             .create()
-            .map_err(err("cannot create the fixes writer"))?;
+            .map_err(IpcError::port("cannot create the fixes writer"))?;
         let entries = (0..n as u32)
             .map(|i| {
                 writer
                     .entry::<Fix>(&i)
-                    .map_err(err("cannot get a fixes blackboard entry"))
+                    .map_err(IpcError::port("cannot get a fixes blackboard entry"))
             })
-            .collect::<Result<Vec<_>, String>>()?;
+            .collect::<Result<Vec<_>, IpcError>>()?;
         Ok(FixWriter {
             entries,
             _writer: writer,
@@ -71,12 +72,12 @@ impl Ports {
         node: &Node<ipc::Service>,
         cfg: &Config,
         mut created: impl FnMut(usize) -> bool,
-    ) -> Result<Option<Ports>, String> {
+    ) -> Result<Option<Ports>, IpcError> {
         let n = cfg.agents as usize;
         let answered = run_ipc::answered_service(node, n, Side::World)?
             .listener_builder()
             .create()
-            .map_err(err("cannot create the answered listener"))?;
+            .map_err(IpcError::port("cannot create the answered listener"))?;
         let fixes = match cfg.clock.mode {
             ClockMode::Free => Some(FixWriter::create(node, n)?),
             _ => None,
@@ -98,11 +99,11 @@ impl Ports {
                 .subscriber_builder()
                 .buffer_size(limits::COMMAND_BUFFER)
                 .create()
-                .map_err(err("cannot create a command subscriber"))?;
+                .map_err(IpcError::port("cannot create a command subscriber"))?;
             let wake = run_ipc::wake_service(node, i, Side::World)?
                 .notifier_builder()
                 .create()
-                .map_err(err("cannot create a wake notifier"))?;
+                .map_err(IpcError::port("cannot create a wake notifier"))?;
             ports.sense.push(sense);
             ports.command.push(command);
             ports.wake.push(wake);
@@ -120,7 +121,7 @@ impl Ports {
         id: u32,
         h: &SenseHeader,
         msgs: &M,
-    ) -> Result<bool, String> {
+    ) -> Result<bool, ExchangeError> {
         self.sense[id as usize].publish(id, h, msgs)
     }
 
@@ -133,11 +134,11 @@ impl Ports {
         id: u32,
         h: &SenseHeader,
         msgs: &M,
-    ) -> Result<bool, String> {
+    ) -> Result<bool, ExchangeError> {
         let delivered = self.publish(id, h, msgs)?;
         let woken = self.wake[id as usize]
             .notify()
-            .map_err(err("cannot wake an agent"))?;
+            .map_err(IpcError::port("cannot wake an agent"))?;
         Ok(delivered && woken > 0)
     }
 

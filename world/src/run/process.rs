@@ -11,6 +11,7 @@
 
 use crate::run::control::{emit, ToSupervisor, ToWorld};
 use crate::run::driver::{self, Status};
+use crate::run::error::WorldError;
 use crate::run::exchange::{IpcExchange, WaitEnd};
 use crate::run::free_state::FreeRun;
 use crate::run::ports::Ports;
@@ -22,59 +23,12 @@ use crate::sim::step::{SlotState, World};
 use crossbeam_channel::{unbounded, Receiver};
 use iceoryx2::prelude::*;
 use std::io::BufRead;
-use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 use swarm_ipc::signals;
-use swarm_ipc::{self as run_ipc, err, RunId};
+use swarm_ipc::{self as run_ipc, IpcError, WorldArgs};
 use swarm_model::config::{ClockMode, Config};
 use swarm_rundir::Pacing;
-
-/// Arguments of the world role.
-#[derive(Debug, Clone)]
-pub struct WorldArgs {
-    /// The run directory: `config.toml` is read from it, the recorder writes into it.
-    pub run_dir: PathBuf,
-    pub run_id: RunId,
-    /// Write resume points (`resume.json`) as the recorder flushes.
-    pub write_resume: bool,
-    /// Continue the run from the run directory's resume point.
-    pub resume: bool,
-}
-
-impl WorldArgs {
-    /// Parses `--run-dir DIR --run-id ID [--write-resume] [--resume]`.
-    pub fn parse(args: &[String]) -> Result<WorldArgs, String> {
-        let mut run_dir = None;
-        let mut run_id = None;
-        let (mut write_resume, mut resume) = (false, false);
-        let mut it = args.iter();
-        while let Some(a) = it.next() {
-            let mut value = || {
-                it.next()
-                    .cloned()
-                    .ok_or_else(|| format!("{a} needs a value"))
-            };
-            match a.as_str() {
-                "--run-dir" => run_dir = Some(PathBuf::from(value()?)),
-                "--run-id" => run_id = Some(RunId::parse(&value()?)?),
-                "--write-resume" => write_resume = true,
-                "--resume" => resume = true,
-                other => {
-                    return Err(format!(
-                        "unknown argument {other:?}; expected --run-dir DIR --run-id ID [--write-resume] [--resume]"
-                    ))
-                }
-            }
-        }
-        Ok(WorldArgs {
-            run_dir: run_dir.ok_or("missing --run-dir DIR")?,
-            run_id: run_id.ok_or("missing --run-id ID")?,
-            write_resume,
-            resume,
-        })
-    }
-}
 
 /// Entry point of the world role; returns the process exit code.
 pub fn main(args: WorldArgs) -> i32 {
@@ -82,7 +36,8 @@ pub fn main(args: WorldArgs) -> i32 {
     match run(&args) {
         Ok(Status::Completed) => 0,
         Ok(Status::Interrupted) => 130,
-        Err(message) => {
+        Err(e) => {
+            let message = run_ipc::chain(&e);
             eprintln!("swarm world: {message}");
             emit(&ToSupervisor::Failed { message });
             1
@@ -135,13 +90,18 @@ fn join_timeout(agents: u32) -> Duration {
     Duration::from_secs_f64((30.0f64).max(agents as f64 * 0.05))
 }
 
-fn run(args: &WorldArgs) -> Result<Status, String> {
+fn run(args: &WorldArgs) -> Result<Status, WorldError> {
     signals::install();
     let _ = run_ipc::raise_fd_limit();
     let path = args.run_dir.join(swarm_rundir::files::CONFIG);
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let cfg = Config::from_toml(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let text = std::fs::read_to_string(&path).map_err(|source| WorldError::ReadConfig {
+        path: path.clone(),
+        source,
+    })?;
+    let cfg = Config::from_toml(&text).map_err(|source| WorldError::BadConfig {
+        path: path.clone(),
+        source,
+    })?;
     let iox = run_ipc::iceoryx_config(&args.run_id)?;
     swarm_ipc::log::init("world");
     swarm_ipc::info!(
@@ -151,11 +111,11 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         cfg.clock.mode.name()
     );
     let node = NodeBuilder::new()
-        .name(&NodeName::new("world").map_err(err("bad node name"))?)
+        .name(&NodeName::new("world").map_err(IpcError::port("bad node name"))?)
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .config(&iox)
         .create::<ipc::Service>()
-        .map_err(err("cannot create the world's iceoryx2 node"))?;
+        .map_err(IpcError::port("cannot create the world's iceoryx2 node"))?;
     let n = cfg.agents as usize;
     let t0 = Instant::now();
     // Read from here on: a Ctrl-C while the services are created ends the world at once.
@@ -178,10 +138,10 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         "created the services of {n} agents in {:.3} s",
         t0.elapsed().as_secs_f64()
     );
-    let mut world = World::new(&cfg).map_err(|e| e.to_string())?;
+    let mut world = World::new(&cfg)?;
     let resume = if args.resume {
-        let p = ResumePoint::read(&args.run_dir).map_err(|e| e.to_string())?;
-        p.apply(&mut world).map_err(|e| e.to_string())?;
+        let p = ResumePoint::read(&args.run_dir)?;
+        p.apply(&mut world)?;
         Some(p)
     } else {
         None
@@ -233,14 +193,14 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
                 waited_s: started.elapsed().as_secs_f64(),
             });
             ex.ports.shutdown_all(&world);
-            return Err("not every agent joined in time".into());
+            return Err(WorldError::JoinTimeout);
         }
         ex.telemetry.joining(&world);
         ex.collect(
             &mut world,
             (Instant::now() + Duration::from_millis(200)).min(deadline),
             WaitEnd::AllJoined,
-        );
+        )?;
         for &i in &missing {
             ex.handle(&mut world, i);
         }
@@ -264,9 +224,8 @@ fn run(args: &WorldArgs) -> Result<Status, String> {
         connecting.elapsed().as_secs_f64()
     );
 
-    let recorder = Recorder::start_with(&args.run_dir, &cfg, args.write_resume, resume.as_ref())
-        .map_err(|e| e.to_string())?;
-    let out = driver::run(&mut world, &mut ex, recorder).map_err(|e| e.to_string())?;
+    let recorder = Recorder::start_with(&args.run_dir, &cfg, args.write_resume, resume.as_ref())?;
+    let out = driver::run(&mut world, &mut ex, recorder)?;
     ex.telemetry
         .ended(&world, out.status == Status::Interrupted);
 

@@ -119,17 +119,18 @@ impl Writer {
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
     /// A file of the run directory could not be created (or, resuming, reopened).
-    #[error("cannot open {}: {source}", path.display())]
+    #[error("cannot open {}", path.display())]
     Open {
         path: std::path::PathBuf,
+        #[source]
         source: std::io::Error,
     },
     /// Writing or flushing the run directory failed (disk full, directory gone).
-    #[error("cannot write the run directory: {0}")]
-    Write(std::io::Error),
+    #[error("cannot write the run directory")]
+    Write(#[source] std::io::Error),
     /// The recorder thread could not be started.
-    #[error("cannot start the recorder thread: {0}")]
-    Thread(std::io::Error),
+    #[error("cannot start the recorder thread")]
+    Thread(#[source] std::io::Error),
     /// The recorder thread is gone (it stopped on a write error, reported by `finish`).
     #[error("the recorder thread stopped (disk full?)")]
     Stopped,
@@ -382,9 +383,9 @@ mod tests {
         }
         let e = rec.finish().unwrap_err();
         assert!(matches!(e, RecordError::Write(_)), "{e:?}");
-        let msg = e.to_string();
+        let msg = swarm_ipc::chain(&e);
         assert!(
-            msg.contains("cannot write the run directory") && msg.contains("No space left"),
+            msg.contains("cannot write the run directory: caused by No space left"),
             "{msg}"
         );
         let (k, e) = refused.expect("the recorder stops taking snapshots once it failed");

@@ -22,16 +22,18 @@ pub const RESUME_FILE: &str = swarm_rundir::files::RESUME;
 #[derive(Debug, thiserror::Error)]
 pub enum ResumeError {
     /// `resume.json` is missing or unreadable.
-    #[error("cannot read the resume point {}: {source}", path.display())]
+    #[error("cannot read the resume point {}", path.display())]
     Read {
         path: std::path::PathBuf,
+        #[source]
         source: std::io::Error,
     },
     /// It is not a resume point of this version.
-    #[error("{} is not a resume point: {detail}", path.display())]
+    #[error("{} is not a resume point", path.display())]
     Parse {
         path: std::path::PathBuf,
-        detail: String,
+        #[source]
+        source: serde_json::Error,
     },
 }
 
@@ -85,9 +87,6 @@ impl ResumePoint {
             path: path.clone(),
             source,
         })?;
-        serde_json::from_slice(&text).map_err(|e| ResumeError::Parse {
-            path,
-            detail: e.to_string(),
-        })
+        serde_json::from_slice(&text).map_err(|source| ResumeError::Parse { path, source })
     }
 }

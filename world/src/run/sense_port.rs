@@ -12,10 +12,11 @@
 //! before them (iceoryx2 keeps a departed publisher's delivered samples readable).
 //! Not for: what a sample holds (see `exchange` and `free`), the other ports (`ports`).
 
+use super::error::ExchangeError;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
-use swarm_ipc::{err, SenseService};
+use swarm_ipc::{IpcError, SenseService};
 use swarm_model::delivered::Delivered;
 use swarm_model::protocol::{RadioMsg, SenseHeader};
 
@@ -31,7 +32,7 @@ pub(super) struct SensePort {
 
 impl SensePort {
     /// A publisher on `service` with room for `room` radio messages per sample.
-    pub(super) fn create(service: SenseService, room: usize) -> Result<SensePort, String> {
+    pub(super) fn create(service: SenseService, room: usize) -> Result<SensePort, IpcError> {
         let room = room.max(1);
         let publisher = Some(publisher(&service, room)?);
         Ok(SensePort {
@@ -47,7 +48,7 @@ impl SensePort {
         agent: u32,
         h: &SenseHeader,
         msgs: &M,
-    ) -> Result<bool, String> {
+    ) -> Result<bool, ExchangeError> {
         let n = msgs.count();
         if n > self.room {
             self.grow(agent, n)?;
@@ -55,24 +56,26 @@ impl SensePort {
         let publisher = self
             .publisher
             .as_ref()
-            .ok_or_else(|| format!("agent {agent}'s sense publisher is gone"))?;
+            .ok_or(ExchangeError::NoSensePublisher(agent))?;
         let mut sample = publisher
             .loan_slice_uninit(n)
-            .map_err(err("cannot loan a sense sample"))?;
+            .map_err(IpcError::port("cannot loan a sense sample"))?;
         *sample.user_header_mut() = *h;
         let sample = sample.write_from_fn(|k| *msgs.msg(k));
-        let delivered = sample.send().map_err(err("cannot send a sense sample"))?;
+        let delivered = sample
+            .send()
+            .map_err(IpcError::port("cannot send a sense sample"))?;
         Ok(delivered > 0)
     }
 
     /// Connects the publisher to the subscribers there are now (the agent's), which it
     /// would otherwise do in its first send: mapping their queues is the slow part of a
     /// first send, and the world does it before its clock starts.
-    pub(super) fn connect(&self) -> Result<(), String> {
+    pub(super) fn connect(&self) -> Result<(), IpcError> {
         match &self.publisher {
-            Some(p) => p
-                .update_connections()
-                .map_err(err("cannot connect a sense publisher to its agent")),
+            Some(p) => p.update_connections().map_err(IpcError::port(
+                "cannot connect a sense publisher to its agent",
+            )),
             None => Ok(()),
         }
     }
@@ -80,7 +83,7 @@ impl SensePort {
     /// Replaces the publisher by one with room for at least `needed` messages (twice
     /// the old room or more). The service allows one publisher, so the old one goes
     /// first; if the new one cannot be created the port has none and says so.
-    fn grow(&mut self, agent: u32, needed: usize) -> Result<(), String> {
+    fn grow(&mut self, agent: u32, needed: usize) -> Result<(), IpcError> {
         let room = needed.max(2 * self.room);
         self.publisher = None;
         self.publisher = Some(publisher(&self.service, room)?);
@@ -93,12 +96,12 @@ impl SensePort {
     }
 }
 
-fn publisher(service: &SenseService, room: usize) -> Result<SensePub, String> {
+fn publisher(service: &SenseService, room: usize) -> Result<SensePub, IpcError> {
     service
         .publisher_builder()
         .initial_max_slice_len(room)
         .allocation_strategy(AllocationStrategy::Static)
         .backpressure_strategy(BackpressureStrategy::DiscardData)
         .create()
-        .map_err(err("cannot create a sense publisher"))
+        .map_err(IpcError::port("cannot create a sense publisher"))
 }

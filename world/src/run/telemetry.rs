@@ -14,7 +14,7 @@ use crate::sim::step::{SlotState, World};
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::prelude::*;
 use std::time::{Duration, Instant};
-use swarm_ipc::{self as run_ipc, err, Side};
+use swarm_ipc::{self as run_ipc, IpcError, Side};
 use swarm_model::config::{ClockMode, Scenario};
 use swarm_model::grid::SpatialGrid;
 use swarm_model::order::{psi_scal, psi_vel, spacing};
@@ -54,7 +54,7 @@ pub struct Telemetry {
 
 impl Telemetry {
     /// Creates the service and its publisher for a run of `world`'s configuration.
-    pub fn create(node: &Node<ipc::Service>, world: &World) -> Result<Telemetry, String> {
+    pub fn create(node: &Node<ipc::Service>, world: &World) -> Result<Telemetry, IpcError> {
         let n = world.agents();
         let publisher = run_ipc::telemetry_service(node, Side::World)?
             .publisher_builder()
@@ -62,7 +62,7 @@ impl Telemetry {
             .allocation_strategy(AllocationStrategy::Static)
             .backpressure_strategy(BackpressureStrategy::DiscardData)
             .create()
-            .map_err(err("cannot create the telemetry publisher"))?;
+            .map_err(IpcError::port("cannot create the telemetry publisher"))?;
         let cfg = world.config();
         let every = cfg
             .record_every()
@@ -137,17 +137,14 @@ impl Telemetry {
         self.last = Some(Instant::now());
         let h = self.header(world, flags);
         let buf = &self.buf;
-        let r = self
-            .publisher
-            .loan_slice_uninit(buf.len())
-            .map_err(|e| format!("{e:?}"))
-            .and_then(|mut s| {
+        let sent = match self.publisher.loan_slice_uninit(buf.len()) {
+            Ok(mut s) => {
                 *s.user_header_mut() = h;
-                s.write_from_fn(|k| buf[k])
-                    .send()
-                    .map_err(|e| format!("{e:?}"))
-            });
-        if r.is_err() {
+                s.write_from_fn(|k| buf[k]).send().is_ok()
+            }
+            Err(_) => false,
+        };
+        if !sent {
             self.errors += 1;
         }
     }

@@ -8,7 +8,7 @@
 use iceoryx2::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
-use swarm_ipc::{self as ipc_run, err, RunId};
+use swarm_ipc::{self as ipc_run, RunId};
 use swarm_model::protocol::Fix;
 
 /// Per-agent costs (ns) of one step's fixes.
@@ -31,19 +31,25 @@ pub fn measure(n: u32, steps: u32) -> Result<FixCost, String> {
     r
 }
 
+/// An iceoryx2 error as text, after what was being done.
+fn err<E: std::error::Error>(what: &str) -> impl FnOnce(E) -> String + '_ {
+    move |e| format!("{what}: {}", swarm_ipc::chain(&e))
+}
+
 fn per_agent(t: Instant, n: u32, steps: u32) -> f64 {
     t.elapsed().as_secs_f64() * 1e9 / (n as f64 * steps as f64)
 }
 
 fn measure_in(run: &RunId, n: u32, steps: u32) -> Result<FixCost, String> {
-    let iox = ipc_run::iceoryx_config(run)?;
+    let iox = ipc_run::iceoryx_config(run).map_err(|e| ipc_run::chain(&e))?;
     let node = NodeBuilder::new()
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .config(&iox)
         .create::<ipc::Service>()
         .map_err(err("cannot create a node"))?;
     // One blackboard, n entries.
-    let service = ipc_run::fixes_service(&node, n as usize, ipc_run::Side::World)?;
+    let service = ipc_run::fixes_service(&node, n as usize, ipc_run::Side::World)
+        .map_err(|e| ipc_run::chain(&e))?;
     let writer = service
         .writer_builder()
         .create()

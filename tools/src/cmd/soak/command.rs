@@ -49,7 +49,7 @@ pub fn run(args: &SoakArgs) -> Result<()> {
 /// The run's configuration, in realtime unless it asks for free mode, and its external
 /// agent programs, checked against the options and against an impossible start.
 fn config(args: &SoakArgs) -> Result<(Config, AgentCmds)> {
-    ipc::limits::sense_slice_override().map_err(SwarmError::BadInput)?;
+    ipc::limits::sense_slice_override()?;
     let mut cfg = args.cfg.resolve(&[])?;
     // No rule of the configuration depends on the mode, so it is set after the checks.
     if cfg.clock.mode != ClockMode::Free {

@@ -40,7 +40,7 @@ fn bad(m: String) -> SwarmError {
 pub(super) fn plan(args: &SweepArgs) -> Result<Plan> {
     check_counts(args)?;
     if args.processes {
-        swarm_ipc::limits::sense_slice_override().map_err(bad)?;
+        swarm_ipc::limits::sense_slice_override()?;
     }
     let base = args.cfg.resolve(&[])?;
     let axes = axes(args)?;

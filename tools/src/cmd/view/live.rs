@@ -10,7 +10,7 @@ use iceoryx2::node::NodeView;
 use iceoryx2::port::subscriber::{Subscriber, SubscriberCreateError};
 use iceoryx2::prelude::*;
 use std::time::{Duration, Instant};
-use swarm_ipc::{self as run_ipc, err, RunId, Side, VIEWER_NODE_NAME};
+use swarm_ipc::{self as run_ipc, RunId, Side, VIEWER_NODE_NAME};
 use swarm_model::protocol::{
     TelemetryAgent, TelemetryHeader, PROTOCOL_VERSION, TELEMETRY_FLAG_ENDED,
     TELEMETRY_FLAG_INTERRUPTED,
@@ -60,13 +60,18 @@ fn clean_dead_viewers(iox: &iceoryx2::config::Config) {
     });
 }
 
+/// An iceoryx2 error as text, after what was being done.
+fn err<E: std::error::Error>(what: &str) -> impl FnOnce(E) -> String + '_ {
+    move |e| format!("{what}: {}", swarm_ipc::chain(&e))
+}
+
 impl Live {
     /// Attaches to run `run`, which must be active.
     pub fn attach(run: &RunId) -> Result<Live, String> {
         if !is_active(run) {
             return Err(format!("run {} is not active on this machine", run.0));
         }
-        let iox = run_ipc::iceoryx_config(run)?;
+        let iox = run_ipc::iceoryx_config(run).map_err(|e| run_ipc::chain(&e))?;
         iceoryx2::prelude::set_log_level(LogLevel::Fatal);
         clean_dead_viewers(&iox);
         let node = NodeBuilder::new()
@@ -81,7 +86,7 @@ impl Live {
                 Ok(s) => break s,
                 Err(e) => {
                     if Instant::now() >= until || !is_active(run) {
-                        return Err(format!("run {}: {e}", run.0));
+                        return Err(format!("run {}: {}", run.0, run_ipc::chain(&e)));
                     }
                     std::thread::sleep(Duration::from_millis(50));
                 }

@@ -69,7 +69,7 @@ impl Run<'_> {
         let point = match swarm_world::ResumePoint::read(self.dir) {
             Ok(p) => p,
             Err(e) => {
-                self.event(&format!("cannot restart the world: {e}"));
+                self.event(&format!("cannot restart the world: {}", ipc::chain(&e)));
                 return Ok(None);
             }
         };
