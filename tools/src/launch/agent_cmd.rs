@@ -11,6 +11,7 @@ use std::collections::BTreeMap;
 use std::os::unix::process::CommandExt;
 use std::path::Path;
 use std::process::Command;
+use swarm_ipc::AgentArgs;
 
 /// The shell an agent command line runs in.
 const SHELL: &str = "/bin/sh";
@@ -176,34 +177,25 @@ fn is_simple(cmd: &str) -> bool {
 }
 
 /// The process of an external agent: `/bin/sh -c '[exec ]CMD "$@"' sh ARGS...` with
-/// `args` our agent's arguments (`--run-dir DIR --run-id ID --id N --world-pid PID`) and
-/// their values in the environment too. A simple command is `exec`ed (unless it says
+/// ARGS our agent's arguments (`args.to_argv()`: `--run-dir DIR --run-id ID --id N
+/// --world-pid PID`) and their values in the environment too. A simple command is `exec`ed (unless it says
 /// `exec` itself), so the pid the supervisor watches and signals is the program's.
-pub fn external(cmd: &str, args: &[String]) -> Command {
+pub fn external(cmd: &str, args: &AgentArgs) -> Command {
     let script = if is_simple(cmd) && cmd.split_whitespace().next() != Some("exec") {
         format!("exec {cmd} \"$@\"")
     } else {
         format!("{cmd} \"$@\"")
     };
     let mut c = Command::new(SHELL);
-    c.arg("-c").arg(script).arg("sh").args(args);
-    let mut it = args.iter();
-    while let (Some(k), Some(v)) = (it.next(), it.next()) {
-        let var = match k.as_str() {
-            "--run-dir" => {
-                c.env(
-                    "SWARM_CONFIG",
-                    Path::new(v).join(swarm_rundir::files::CONFIG),
-                );
-                "SWARM_RUN_DIR"
-            }
-            "--run-id" => "SWARM_RUN_ID",
-            "--id" => "SWARM_AGENT_ID",
-            "--world-pid" => "SWARM_WORLD_PID",
-            _ => continue,
-        };
-        c.env(var, v);
-    }
+    c.arg("-c").arg(script).arg("sh").args(args.to_argv());
+    c.env(
+        "SWARM_CONFIG",
+        args.run_dir.join(swarm_rundir::files::CONFIG),
+    )
+    .env("SWARM_RUN_DIR", &args.run_dir)
+    .env("SWARM_RUN_ID", &args.run_id.0)
+    .env("SWARM_AGENT_ID", args.id.to_string())
+    .env("SWARM_WORLD_PID", args.world_pid.to_string());
     c.env(
         "SWARM_PROTOCOL_VERSION",
         swarm_model::protocol::PROTOCOL_VERSION.to_string(),
@@ -282,27 +274,24 @@ mod tests {
         assert!(parse(&["cd /tmp && no-such-program-here"], 2).is_ok());
         // A quoted path (one with spaces, say) is the shell's to resolve, and runs.
         let c = parse(&["0='/bin/echo' quoted"], 1).unwrap();
-        let out = external(c.for_agent(0).unwrap(), &["--id".into(), "0".into()])
+        let out = external(c.for_agent(0).unwrap(), &agent_args())
             .output()
             .unwrap();
-        assert_eq!(String::from_utf8_lossy(&out.stdout), "quoted --id 0\n");
+        assert_eq!(
+            String::from_utf8_lossy(&out.stdout),
+            "quoted --run-dir /r --run-id sw1x2 --id 4 --world-pid 9\n"
+        );
     }
 
     /// Our agent's four arguments, as the supervisor passes them.
-    fn agent_args() -> Vec<String> {
-        [
-            "--run-dir",
-            "/r",
-            "--run-id",
-            "sw1x2",
-            "--id",
-            "4",
-            "--world-pid",
-            "9",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect()
+    fn agent_args() -> AgentArgs {
+        AgentArgs {
+            run_dir: "/r".into(),
+            run_id: swarm_ipc::RunId("sw1x2".into()),
+            id: 4,
+            world_pid: 9,
+            hostile: false,
+        }
     }
 
     #[test]

@@ -14,7 +14,7 @@ use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Child, Stdio};
 use std::time::Instant;
-use swarm_ipc::{self as ipc, RunId};
+use swarm_ipc::{self as ipc, AgentArgs, RoleArgs, RunId, WorldArgs};
 use swarm_model::config::Config;
 use swarm_world::ToSupervisor;
 
@@ -112,20 +112,13 @@ pub(super) fn spawn_world(
     write_resume: bool,
     resume: bool,
 ) -> Result<WorldProc> {
-    let mut args = vec![
-        "world".to_string(),
-        "--run-dir".into(),
-        dir.display().to_string(),
-        "--run-id".into(),
-        run_id.0.clone(),
-    ];
-    if write_resume {
-        args.push("--write-resume".into());
-    }
-    if resume {
-        args.push("--resume".into());
-    }
-    let mut child = role(&args)?
+    let args = RoleArgs::World(WorldArgs {
+        run_dir: dir.to_path_buf(),
+        run_id: run_id.clone(),
+        write_resume,
+        resume,
+    });
+    let mut child = role(&args.to_argv())?
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
@@ -158,31 +151,25 @@ fn reader(stdout: std::process::ChildStdout) -> Receiver<Option<ToSupervisor>> {
 impl Run<'_> {
     /// Starts agent `id`'s process (again, after a restart).
     pub(super) fn spawn_agent(&mut self, id: u32) -> Result<()> {
-        let mut args = vec![
-            "agent".to_string(),
-            "--run-dir".into(),
-            self.dir.display().to_string(),
-            "--run-id".into(),
-            self.run_id.0.clone(),
-            "--id".into(),
-            id.to_string(),
-            "--world-pid".into(),
-            self.world_pid.to_string(),
-        ];
+        let mut args = AgentArgs {
+            run_dir: self.dir.to_path_buf(),
+            run_id: self.run_id.clone(),
+            id,
+            world_pid: self.world_pid,
+            hostile: false,
+        };
         let external = self.opts.agent_cmds.for_agent(id);
         let mut command = match external {
             Some(cmd) => {
                 // Our agent's arguments, without the role.
-                let mut c = agent_cmd::external(cmd, &args[1..]);
+                let mut c = agent_cmd::external(cmd, &args);
                 // What it prints goes where the supervisor's errors go.
                 c.stdout(std::io::stderr());
                 c
             }
             None => {
-                if self.opts.hostile.contains(&id) {
-                    args.push("--hostile".into());
-                }
-                let mut c = role(&args)?;
+                args.hostile = self.opts.hostile.contains(&id);
+                let mut c = role(&RoleArgs::Agent(args).to_argv())?;
                 c.stdout(Stdio::null());
                 c
             }
