@@ -761,3 +761,47 @@ fn a_sample_larger_than_its_segment_replaces_the_publisher_and_changes_nothing()
         assert!(!t.join("bad").exists(), "{cmd:?}: bad input writes nothing");
     }
 }
+
+/// An agent whose run has no world fails in iceoryx2's open of its first service, and its
+/// one line on stderr carries the whole chain: which agent, what it was doing, and
+/// iceoryx2's own words after `caused by`.
+#[test]
+fn an_agent_without_a_world_says_why_in_iceoryx2s_words() {
+    let _g = serial();
+    let tmp = scratch();
+    std::fs::write(tmp.path().join("config.toml"), "agents = 2\n").unwrap();
+    // A run of this test process, which no world ever created.
+    let run = swarm_ipc::RunId::new(swarm_e2e::run::NAMESPACE);
+    let me = std::process::id().to_string();
+    let dir = tmp.path().display().to_string();
+    let out = swarm_cmd(
+        tmp.path(),
+        &[
+            "agent",
+            "--run-dir",
+            &dir,
+            "--run-id",
+            &run.0,
+            "--id",
+            "1",
+            "--world-pid",
+            &me,
+        ],
+    )
+    .output()
+    .expect("spawn swarm agent");
+    let err = String::from_utf8_lossy(&out.stderr);
+    // The agent's node made the run's root; nothing else of the run exists.
+    swarm_ipc::remove_run_files(&swarm_ipc::files_of(&run)).unwrap();
+    assert!(leftovers_of(std::process::id()).is_empty());
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("swarm agent 1: "))
+        .unwrap_or_else(|| panic!("no line of agent 1: {err}"));
+    assert_eq!(
+        line,
+        "swarm agent 1: cannot open the sense service of agent 1 (is the world running?): \
+         caused by PublishSubscribeOpenError::DoesNotExist"
+    );
+}
