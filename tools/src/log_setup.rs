@@ -2,7 +2,7 @@
 //! sets `SWARM_LOG` for the children, else `SWARM_LOG` is taken as it is.
 //! Not for: the log itself (see `swarm_ipc::log`).
 
-use crate::error::{Result, SwarmError};
+use crate::error::Result;
 
 /// Sets the level from `-v` (before any thread or child exists); a bad `SWARM_LOG` is
 /// bad input.
@@ -11,7 +11,7 @@ pub fn log_setup(verbose: u8) -> Result<()> {
         // Before any thread or child exists: the children inherit it.
         std::env::set_var(swarm_ipc::log::ENV, level.name());
     }
-    swarm_ipc::log::check_env().map_err(SwarmError::BadInput)?;
+    swarm_ipc::log::check_env()?;
     swarm_ipc::log::init("supervisor");
     Ok(())
 }

@@ -108,7 +108,7 @@ pub enum LaunchError {
     Record(#[from] swarm_world::RecordError),
     /// The in-process world loop failed.
     #[error(transparent)]
-    Loop(#[from] swarm_world::driver::LoopError),
+    Loop(#[from] swarm_world::driver::LoopError<std::convert::Infallible>),
     /// `summary.json` cannot be written.
     #[error(transparent)]
     RunDir(#[from] swarm_rundir::RunDirError),

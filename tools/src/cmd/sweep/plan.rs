@@ -35,7 +35,7 @@ pub(super) struct Plan {
 pub(super) fn plan(args: &SweepArgs) -> Result<Plan> {
     check_counts(args)?;
     if args.processes {
-        swarm_ipc::limits::sense_slice_override().map_err(SwarmError::bad)?;
+        swarm_ipc::limits::sense_slice_override()?;
     }
     let base = args.cfg.resolve(&[])?;
     let axes = axes(args)?;
