@@ -7,6 +7,7 @@
 //! Not for: supervising the program once it runs (see `supervisor`: it is watched,
 //! restarted and stopped exactly like our agents).
 
+pub use crate::error::{AgentCmdError, Problem};
 use std::collections::BTreeMap;
 use std::os::unix::process::CommandExt;
 use std::path::Path;
@@ -81,48 +82,6 @@ impl AgentCmds {
     pub fn is_empty(&self) -> bool {
         self.by_id.is_empty()
     }
-}
-
-/// An `--agent-cmd` argument that is wrong: the argument, and what is wrong with it
-/// (bad input, found before the run).
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("--agent-cmd {spec:?}: {problem}")]
-pub struct AgentCmdError {
-    /// The argument as given.
-    pub spec: String,
-    /// What is wrong with it.
-    pub problem: Problem,
-}
-
-/// What is wrong with an `--agent-cmd` argument.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum Problem {
-    /// `IDS=` with nothing after it.
-    #[error("the command is empty; give 'CMD' or 'IDS=CMD', e.g. '0-2=python3 my_agent.py'")]
-    Empty,
-    /// Two commands without ids.
-    #[error(
-        "a second command for every agent; give one 'CMD' and name the others' ids ('IDS=CMD')"
-    )]
-    SecondDefault,
-    /// One id in two lists.
-    #[error("agent {0} already has a command; name each agent once")]
-    NamedTwice(u32),
-    /// A word of an id list that is no id.
-    #[error("{text:?} is not an agent id (agents are 0..{agents}; write ids and ranges like 3, 0-2 or 0,4,7-9)")]
-    NotAnId { text: String, agents: u32 },
-    /// A range whose end is below its start.
-    #[error("the range {lo}-{hi} is empty (agents are 0..{agents}; write ids and ranges like 3, 0-2 or 0,4,7-9)")]
-    EmptyRange { lo: u32, hi: u32, agents: u32 },
-    /// An id not below the number of agents.
-    #[error("no agent {id} (agents are 0..{agents}; write ids and ranges like 3, 0-2 or 0,4,7-9)")]
-    NoSuchAgent { id: u32, agents: u32 },
-    /// The program of a simple command, given as a path, cannot be run.
-    #[error("the program {0} does not exist or is not executable (a path is relative to this directory)")]
-    NotExecutable(String),
-    /// The program of a simple command is not found in `PATH`.
-    #[error("the program {0} is not in PATH")]
-    NotInPath(String),
 }
 
 /// `IDS=CMD` → (Some(IDS), CMD) when what precedes the first `=` is an id list; else the

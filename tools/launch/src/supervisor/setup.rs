@@ -5,9 +5,10 @@
 //! Not for: waiting for the world's services or watching the run (see `watch`).
 
 use super::run::{AgentProc, Options, Run};
+use crate::agent_cmd;
 use crate::error::{LaunchError, Result};
+use crate::role::role;
 use crate::run_files::EventLog;
-use crate::{agent_cmd, role};
 use crossbeam_channel::{unbounded, Receiver};
 use std::io::{BufRead, BufReader};
 use std::path::Path;
