@@ -62,7 +62,7 @@ pub enum RecordingError {
     Config {
         path: PathBuf,
         #[source]
-        source: swarm_model::config::ConfigError,
+        source: Box<swarm_model::config::ConfigError>,
     },
     /// It has no `trajectory.csv`: the run recorded no positions.
     #[error(

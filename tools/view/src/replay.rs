@@ -110,7 +110,7 @@ impl Recording {
         let cfg = Config::from_toml(&read(swarm_rundir::files::CONFIG)?).map_err(|source| {
             RecordingError::Config {
                 path: cfg_path,
-                source,
+                source: Box::new(source),
             }
         })?;
         if !dir.join(swarm_rundir::files::TRAJECTORY).is_file() {
