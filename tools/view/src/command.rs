@@ -7,22 +7,12 @@ use super::live;
 use super::model::RunStatus;
 use super::replay::Recording;
 use super::session::{event_loop, Source};
-use super::target::{check_speed, target, Target};
+use super::target::{check_speed, target, Target, ViewOptions};
 use super::terminal::install_signals;
 use crate::error::{Result, ViewError};
 use std::io::{IsTerminal, Write};
 use std::path::Path;
 use swarm_ipc::RunId;
-
-/// What `swarm view` is asked to watch, and how.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ViewOptions {
-    /// A run id or a recorded run directory; `None`: the only active run of this
-    /// machine's namespace, or (on a terminal) the one the user picks.
-    pub target: Option<String>,
-    /// Replay speed: simulated seconds per wall second, in (0, 1000].
-    pub speed: f64,
-}
 
 /// `swarm view`: what to watch, the terminal, the event loop, and on the way out the
 /// terminal restored and (live) the run let go of, saying how it ended.

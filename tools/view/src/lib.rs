@@ -43,6 +43,7 @@ mod target;
 mod terminal;
 mod viewport;
 
-pub use command::{replay, run, watch, ViewOptions};
+pub use command::{replay, run, watch};
 pub use error::{AttachError, RecordingError, Result, TrajectoryError, ViewError};
 pub use swarm_ipc::RunId;
+pub use target::ViewOptions;

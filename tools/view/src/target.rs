@@ -3,13 +3,22 @@
 //! run's directory).
 //! Not for: attaching to it (see `live`) or reading it (see `replay`).
 
-use super::command::ViewOptions;
 use super::live;
 use super::replay;
 use crate::error::{Result, ViewError};
 use std::io::{BufRead, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use swarm_ipc::{self as run_ipc, RunId};
+
+/// What `swarm view` is asked to watch, and how.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ViewOptions {
+    /// A run id or a recorded run directory; `None`: the only active run of this
+    /// machine's namespace, or (on a terminal) the one the user picks.
+    pub target: Option<String>,
+    /// Replay speed: simulated seconds per wall second, in (0, 1000].
+    pub speed: f64,
+}
 
 /// What to watch, before anything is attached.
 pub(super) enum Target {
