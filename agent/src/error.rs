@@ -21,7 +21,7 @@ pub enum AgentError {
     BadConfig {
         path: PathBuf,
         #[source]
-        source: swarm_model::config::ConfigError,
+        source: Box<swarm_model::config::ConfigError>,
     },
     /// The agent's id is not one of the run's (bad input).
     #[error("agent id {id} is out of range: the run has {agents} agents (0..{agents})")]

@@ -38,9 +38,9 @@ fn run(args: &AgentArgs) -> Result<(), AgentError> {
         path: path.clone(),
         source,
     })?;
-    let cfg = Config::from_toml(&text).map_err(|source| AgentError::BadConfig {
+    let cfg = Config::from_toml(&text).map_err(|e| AgentError::BadConfig {
         path: path.clone(),
-        source,
+        source: Box::new(e),
     })?;
     if args.id >= cfg.agents {
         return Err(AgentError::IdOutOfRange {

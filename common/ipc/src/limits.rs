@@ -67,13 +67,13 @@ pub const SENSE_SLICE_VAR: &str = "SWARM_SENSE_SLICE";
 
 /// The override of the initial room of a sense sample, if `SWARM_SENSE_SLICE` is set: a
 /// whole number of radio messages, at least 1 (else bad input).
-pub fn sense_slice_override() -> Result<Option<usize>, crate::IpcError> {
+pub fn sense_slice_override() -> Result<Option<usize>, crate::error::IpcError> {
     let Ok(v) = std::env::var(SENSE_SLICE_VAR) else {
         return Ok(None);
     };
     match v.trim().parse::<usize>() {
         Ok(n) if n > 0 => Ok(Some(n)),
-        _ => Err(crate::IpcError::BadSenseSlice(format!(
+        _ => Err(crate::error::IpcError::BadSenseSlice(format!(
             "{SENSE_SLICE_VAR} must be a whole number of radio messages of at least 1, not {v:?}"
         ))),
     }

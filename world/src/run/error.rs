@@ -46,7 +46,7 @@ pub enum WorldError {
     BadConfig {
         path: PathBuf,
         #[source]
-        source: swarm_model::config::ConfigError,
+        source: Box<swarm_model::config::ConfigError>,
     },
     /// Its node, a service or a port could not be made (iceoryx2 says why).
     #[error(transparent)]

@@ -98,9 +98,9 @@ fn run(args: &WorldArgs) -> Result<Status, WorldError> {
         path: path.clone(),
         source,
     })?;
-    let cfg = Config::from_toml(&text).map_err(|source| WorldError::BadConfig {
+    let cfg = Config::from_toml(&text).map_err(|e| WorldError::BadConfig {
         path: path.clone(),
-        source,
+        source: Box::new(e),
     })?;
     let iox = run_ipc::iceoryx_config(&args.run_id)?;
     swarm_ipc::log::init("world");
