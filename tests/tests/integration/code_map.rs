@@ -93,15 +93,22 @@ fn parent_file(src: &Path, file: &Path) -> PathBuf {
 }
 
 /// Every module of the crate in `dir`, as it appears in the map (`run::exchange`,
-/// `bin/swarm-world`), but the test-only ones.
-fn modules(dir: &Path) -> BTreeSet<String> {
+/// `bin/swarm-world`, `main` for the binary beside a library), and apart the test-only
+/// ones (which the map may name, but need not).
+fn modules(dir: &Path) -> (BTreeSet<String>, BTreeSet<String>) {
     let src = dir.join("src");
     let mut files = Vec::new();
     rs_files(&src, &mut files);
-    let mut out = BTreeSet::new();
+    let (mut out, mut test_only) = (BTreeSet::new(), BTreeSet::new());
     for f in files {
         let rel = f.strip_prefix(&src).unwrap().to_string_lossy().into_owned();
-        if rel == "lib.rs" || rel == "main.rs" {
+        if rel == "lib.rs" {
+            continue;
+        }
+        if rel == "main.rs" {
+            if src.join("lib.rs").exists() {
+                out.insert("main".to_string());
+            }
             continue;
         }
         if let Some(bin) = rel.strip_prefix("bin/") {
@@ -111,11 +118,12 @@ fn modules(dir: &Path) -> BTreeSet<String> {
         let path = rel.trim_end_matches(".rs").trim_end_matches("/mod");
         let name = path.rsplit('/').next().unwrap();
         if name == "tests" || declared_test_only(&parent_file(&src, &f), name) {
+            test_only.insert(path.replace('/', "::"));
             continue;
         }
         out.insert(path.replace('/', "::"));
     }
-    out
+    (out, test_only)
 }
 
 /// `a::{b, c::{d, e}}` → a::b, a::c::d, a::c::e; a plain path is itself.
@@ -208,14 +216,14 @@ fn every_module_of_every_crate_is_in_the_code_map_and_nothing_else_is() {
         }
         let named: BTreeSet<String> = mine.into_iter().flatten().cloned().collect();
         let named = &named;
-        let actual = modules(&dir);
+        let (actual, test_only) = modules(&dir);
         for m in actual.difference(named) {
             problems.push(format!(
                 "module `{m}` of `{name}` ({}) is missing from its code-map row",
                 dir.strip_prefix(&root).unwrap().display()
             ));
         }
-        for m in named.difference(&actual) {
+        for m in named.difference(&actual).filter(|m| !test_only.contains(*m)) {
             problems.push(format!(
                 "the code-map row of `{name}` names `{m}`, which is not a module of it"
             ));
