@@ -27,6 +27,7 @@
 //! | `flocking` | [`controllers::flocking::Flocking`], Eq. (7) |
 //! | `tracking` | [`controllers::tracking::Tracking`], Eq. (10) |
 //! | `boids` | [`controllers::boids::Boids`], an example that is not the paper's |
+//! | `vasarhelyi2018` | [`controllers::vasarhelyi2018::Vasarhelyi2018`], the successor model of Vásárhelyi et al. 2018 (keys of `[vasarhelyi]`) |
 //!
 //! Adding one is a file in `controllers/` and its row in the registry
 //! (docs/ARCHITECTURE.md, *Adding a controller*). Not for: physics, true positions or

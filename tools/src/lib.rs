@@ -3,8 +3,9 @@
 //! Read it top-down; each layer uses only the layers below it:
 //!
 //! * [`cmd`]: one module per subcommand (`run`, `sweep`, `plot`, `export`, `bench`,
-//!   `view`, `soak`, `clean`), each holding its clap arguments and its logic; `main.rs` parses
-//!   the command line and calls the command's `run`. No command uses another.
+//!   `view`, `soak`, `clean`, `manual`), each holding its clap arguments and its logic (for
+//!   `plot` and `view`, the `swarm-plot` and `swarm-view` crates'); `main.rs` parses the
+//!   command line and calls the command's `run`. No command uses another.
 //! * `config_args` ([`ConfigArgs`]): the configuration options shared by `run`, `sweep`
 //!   and `soak`, resolved into a validated configuration.
 //! * `log_setup` ([`log_setup`]): the log level of the command and of every process it

@@ -1,9 +1,10 @@
-//! The subcommands of `swarm`, one module each, holding its clap arguments and its
-//! logic together; each has an entry point `run` that `main.rs` calls. A command uses
-//! the launch layer, the shared configuration options and the run-directory formats,
-//! never another command.
-//! Not for: how an experiment runs (see `launch`), or the files of a run directory
-//! (see `rundir`).
+//! The subcommands of `swarm`, one module each, holding its clap arguments and, but for
+//! `plot` and `view` (whose logic is the `swarm-plot` and `swarm-view` crates'), its logic;
+//! each has an entry point `run` that `main.rs` calls. A command starts runs through
+//! `swarm-launch` and reads run directories through `swarm-rundir`, never through another
+//! command.
+//! Not for: how an experiment runs (see `swarm-launch`), or the files of a run directory
+//! (see `swarm-rundir`, and `swarm-launch`'s `run_files` for those the tools write).
 
 pub mod bench;
 pub mod clean;
