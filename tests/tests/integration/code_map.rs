@@ -12,7 +12,10 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
 }
 
 /// The member directories of the workspace, from its `Cargo.toml`.
@@ -81,7 +84,11 @@ fn parent_file(src: &Path, file: &Path) -> PathBuf {
     comps.pop();
     if comps.is_empty() {
         let lib = src.join("lib.rs");
-        return if lib.exists() { lib } else { src.join("main.rs") };
+        return if lib.exists() {
+            lib
+        } else {
+            src.join("main.rs")
+        };
     }
     let dir = src.join(comps.join("/"));
     let as_file = dir.with_extension("rs");
@@ -168,7 +175,9 @@ fn expand(expr: &str) -> Vec<String> {
 
 /// The code map's rows: crate name → the modules its second cell names.
 fn map_rows(page: &str) -> Vec<(String, BTreeSet<String>)> {
-    let start = page.find("## Code map").expect("docs/ARCHITECTURE.md has a ## Code map");
+    let start = page
+        .find("## Code map")
+        .expect("docs/ARCHITECTURE.md has a ## Code map");
     let section = &page[start..];
     let end = section[3..].find("\n## ").map_or(section.len(), |e| e + 3);
     let mut rows = Vec::new();
@@ -193,7 +202,14 @@ fn map_rows(page: &str) -> Vec<(String, BTreeSet<String>)> {
 fn the_brace_groups_of_the_map_expand_to_module_paths() {
     assert_eq!(
         expand("run::{driver, sense::{port, room}, x}"),
-        ["run", "run::driver", "run::sense", "run::sense::port", "run::sense::room", "run::x"]
+        [
+            "run",
+            "run::driver",
+            "run::sense",
+            "run::sense::port",
+            "run::sense::room",
+            "run::x"
+        ]
     );
     assert_eq!(expand(" config "), ["config"]);
     assert_eq!(expand("{a, b}"), ["a", "b"]);
@@ -208,8 +224,11 @@ fn every_module_of_every_crate_is_in_the_code_map_and_nothing_else_is() {
     let mut problems = Vec::new();
     for dir in members(&root) {
         let name = package_name(&dir);
-        let mine: Vec<&BTreeSet<String>> =
-            rows.iter().filter(|(n, _)| *n == name).map(|(_, m)| m).collect();
+        let mine: Vec<&BTreeSet<String>> = rows
+            .iter()
+            .filter(|(n, _)| *n == name)
+            .map(|(_, m)| m)
+            .collect();
         if mine.is_empty() {
             problems.push(format!("crate `{name}` has no row in the code map"));
             continue;
@@ -223,7 +242,10 @@ fn every_module_of_every_crate_is_in_the_code_map_and_nothing_else_is() {
                 dir.strip_prefix(&root).unwrap().display()
             ));
         }
-        for m in named.difference(&actual).filter(|m| !test_only.contains(*m)) {
+        for m in named
+            .difference(&actual)
+            .filter(|m| !test_only.contains(*m))
+        {
             problems.push(format!(
                 "the code-map row of `{name}` names `{m}`, which is not a module of it"
             ));
@@ -231,7 +253,9 @@ fn every_module_of_every_crate_is_in_the_code_map_and_nothing_else_is() {
     }
     for (name, _) in &rows {
         if !members(&root).iter().any(|d| package_name(d) == *name) {
-            problems.push(format!("the code map has a row for `{name}`, which is not a crate of the workspace"));
+            problems.push(format!(
+                "the code map has a row for `{name}`, which is not a crate of the workspace"
+            ));
         }
     }
     assert!(

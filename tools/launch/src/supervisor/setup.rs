@@ -173,7 +173,10 @@ impl Run<'_> {
             }
             None => {
                 args.hostile = self.opts.hostile.contains(&id);
-                let mut c = role(self.opts.program.as_deref(), &RoleArgs::Agent(args).to_argv())?;
+                let mut c = role(
+                    self.opts.program.as_deref(),
+                    &RoleArgs::Agent(args).to_argv(),
+                )?;
                 c.stdout(Stdio::null());
                 c
             }
