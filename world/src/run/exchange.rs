@@ -4,47 +4,39 @@
 //! with rejoins, timeouts, health samples and the sense-to-command latency.
 //! Not for: the services' set-up (see `ports`) or the process's lifecycle (see `process`).
 
+use crate::run::awaited::Awaited;
 use crate::run::control::{emit, ToSupervisor, ToWorld};
 use crate::run::driver::Exchange;
 use crate::run::error::ExchangeError;
 use crate::run::free_state::FreeRun;
-use crate::run::ports::{clean_dead_nodes, Ports};
-use crate::run::report::{Health, LatencyHistogram};
+use crate::run::ports::Ports;
+use crate::run::report::Health;
+use crate::run::supervisor_link::SupervisorLink;
 use crate::run::telemetry::Telemetry;
-use crate::sim::rejection::Rejection;
+use crate::run::timing::Timing;
 use crate::sim::step::{SlotState, World};
 use crossbeam_channel::Receiver;
 use iceoryx2::port::listener::ListenerWaitError;
 use std::time::{Duration, Instant};
 use swarm_ipc::signals;
-use swarm_model::config::ClockMode;
+use swarm_model::config::{ClockMode, Config};
 use swarm_model::protocol::{Command, SenseHeader, HELLO_SEQ, PROTOCOL_VERSION, SENSE_FLAG_REJOIN};
-use swarm_rundir::Pacing;
 
 /// The world's side of the sense/command exchange over iceoryx2.
 pub(super) struct IpcExchange {
     pub(super) ports: Ports,
-    pub(super) iox: iceoryx2::config::Config,
-    pub(super) control: Receiver<ToWorld>,
-    pub(super) mode: ClockMode,
+    mode: ClockMode,
     pub(super) agent_timeout: Duration,
-    /// Realtime: wall instant of step 0 and wall seconds per step.
-    pub(super) pace: Option<(Instant, u64, f64)>,
-    /// When the outstanding sample of each agent was sent.
-    pub(super) sent_at: Vec<Option<Instant>>,
-    pub(super) waiting: Vec<bool>,
-    pub(super) n_waiting: usize,
-    /// Sense-to-command latency of the whole run, and since the last health sample.
-    pub(super) latency: LatencyHistogram,
-    pub(super) latency_window: LatencyHistogram,
-    pub(super) pacing: Pacing,
-    pub(super) rejected_reported: Vec<u32>,
-    pub(super) stop: bool,
-    pub(super) cmds: Vec<Command>,
-    pub(super) notified: Vec<u32>,
-    pub(super) last_progress: Instant,
-    pub(super) last_stall_scan: Instant,
+    /// Whom the world waits for, and since when.
+    awaited: Awaited,
+    /// Latency and pacing.
+    pub(super) timing: Timing,
+    /// Control messages in, throttled reports out.
+    link: SupervisorLink,
     pub(super) telemetry: Telemetry,
+    /// Scratch: the commands read from one agent, the agents that notified.
+    cmds: Vec<Command>,
+    notified: Vec<u32>,
     /// Free mode only.
     pub(super) free: Option<FreeRun>,
 }
@@ -77,10 +69,36 @@ fn spin() -> Duration {
     })
 }
 
-/// Rejections logged per agent before the world only counts them.
-const REJECTIONS_LOGGED_PER_AGENT: u32 = 20;
-
 impl IpcExchange {
+    /// The exchange of a run of `cfg` over `ports`, reading the supervisor's `control`
+    /// messages; `iox` is the run's iceoryx2 configuration.
+    pub(super) fn new(
+        cfg: &Config,
+        ports: Ports,
+        iox: iceoryx2::config::Config,
+        control: Receiver<ToWorld>,
+        telemetry: Telemetry,
+    ) -> IpcExchange {
+        let n = cfg.agents as usize;
+        IpcExchange {
+            ports,
+            mode: cfg.clock.mode,
+            agent_timeout: Duration::from_secs_f64(cfg.clock.agent_timeout),
+            awaited: Awaited::new(n),
+            timing: Timing::default(),
+            link: SupervisorLink::new(control, iox, n),
+            telemetry,
+            cmds: Vec::new(),
+            notified: Vec::new(),
+            free: (cfg.clock.mode == ClockMode::Free).then(|| FreeRun::new(n)),
+        }
+    }
+
+    /// Whether the supervisor asked the world to stop.
+    pub(super) fn stop_requested(&self) -> bool {
+        self.link.stop_requested()
+    }
+
     fn rejoin_request(&mut self, world: &World, id: u32) {
         let h = SenseHeader {
             version: PROTOCOL_VERSION,
@@ -91,14 +109,6 @@ impl IpcExchange {
             ..Default::default()
         };
         let _ = self.ports.send(id, &h, &[]);
-    }
-
-    fn stop_waiting_for(&mut self, id: u32) {
-        if self.waiting[id as usize] {
-            self.waiting[id as usize] = false;
-            self.n_waiting -= 1;
-        }
-        self.sent_at[id as usize] = None;
     }
 
     /// Reads and applies everything agent `id` sent.
@@ -112,7 +122,7 @@ impl IpcExchange {
             if c.seq == HELLO_SEQ && c.version == PROTOCOL_VERSION && c.agent == id {
                 let was = world.slot_state(id);
                 world.join(id, c.next_tick);
-                self.stop_waiting_for(id);
+                self.awaited.forget(id);
                 if let Some(f) = &mut self.free {
                     f.heard(id);
                 }
@@ -133,58 +143,40 @@ impl IpcExchange {
                         }
                     }
                     Ok(false) => {}
-                    Err(r) => self.report_rejection(world, id, &r),
+                    Err(r) => self.link.report_rejection(world, id, &r),
                 }
                 continue;
             }
             match world.submit(id, c) {
                 Ok(()) => {
-                    if let Some(at) = self.sent_at[id as usize] {
-                        let us = at.elapsed().as_secs_f64() * 1e6;
-                        self.latency.add(us);
-                        self.latency_window.add(us);
+                    if let Some(at) = self.awaited.sent_at(id) {
+                        self.timing.add_latency(at.elapsed().as_secs_f64() * 1e6);
                     }
-                    self.stop_waiting_for(id);
+                    self.awaited.forget(id);
                 }
-                Err(r) => self.report_rejection(world, id, &r),
+                Err(r) => self.link.report_rejection(world, id, &r),
             }
         }
         self.cmds = cmds;
     }
 
-    fn report_rejection(&mut self, world: &World, id: u32, r: &Rejection) {
-        let n = &mut self.rejected_reported[id as usize];
-        *n += 1;
-        if *n <= REJECTIONS_LOGGED_PER_AGENT {
-            let mut reason = r.to_string();
-            if *n == REJECTIONS_LOGGED_PER_AGENT {
-                reason.push_str(" (further rejections of this agent are only counted)");
-            }
-            emit(&ToSupervisor::Rejected {
-                agent: id,
-                t: world.time(),
-                reason,
-            });
-        }
-    }
-
     pub(super) fn poll_control(&mut self, world: &mut World) {
-        while let Ok(m) = self.control.try_recv() {
+        while let Some(m) = self.link.next() {
             match m {
-                ToWorld::Stop => self.stop = true,
+                // Noted by the link.
+                ToWorld::Stop => {}
                 ToWorld::Sample => {
                     let health = Health {
                         t: world.time(),
                         world: world.stats(),
                         radio: world.radio_stats(),
                         collisions: world.collisions(),
-                        latency_us: self.latency_window.latency(),
-                        pacing: self.pacing,
+                        latency_us: self.timing.take_window(),
+                        pacing: self.timing.pacing(),
                         active: (0..world.agents() as u32)
                             .filter(|&i| world.slot_state(i) == Some(SlotState::Active))
                             .count() as u32,
                     };
-                    self.latency_window.clear();
                     emit(&ToSupervisor::Health {
                         health: Box::new(health),
                     });
@@ -193,8 +185,8 @@ impl IpcExchange {
                     if (agent as usize) < world.agents() {
                         world.set_down(agent);
                         self.telemetry.down(agent);
-                        self.stop_waiting_for(agent);
-                        let removed_nodes = clean_dead_nodes(&self.iox);
+                        self.awaited.forget(agent);
+                        let removed_nodes = self.link.clean_dead_nodes();
                         emit(&ToSupervisor::Cleaned {
                             agent,
                             t: world.time(),
@@ -210,7 +202,7 @@ impl IpcExchange {
     pub(super) fn time_out(&mut self, world: &mut World, id: u32) {
         world.set_down(id);
         self.telemetry.stalled(id);
-        self.stop_waiting_for(id);
+        self.awaited.forget(id);
         match &mut self.free {
             Some(f) => f.request_rejoin(id),
             None => self.rejoin_request(world, id),
@@ -236,7 +228,7 @@ impl IpcExchange {
         let lockstep = end == WaitEnd::AllAnswered;
         loop {
             self.poll_control(world);
-            if self.stop || (lockstep && self.n_waiting == 0) {
+            if self.link.stop_requested() || (lockstep && self.awaited.n_waiting() == 0) {
                 return Ok(());
             }
             let now = Instant::now();
@@ -257,9 +249,9 @@ impl IpcExchange {
             if lockstep {
                 let spin_until = Instant::now() + spin();
                 while notified.is_empty() && Instant::now() < spin_until {
-                    for (id, _) in self.waiting.iter().enumerate().filter(|(_, w)| **w) {
-                        if self.ports.has_command(id as u32) {
-                            notified.push(id as u32);
+                    for id in self.awaited.waiting_ids() {
+                        if self.ports.has_command(id) {
+                            notified.push(id);
                         }
                     }
                     if !notified.is_empty() {
@@ -306,27 +298,8 @@ impl IpcExchange {
         }
     }
 
-    /// The pacing of realtime and free mode: this step began `lag_s` after its wall
-    /// instant; one that began more than a step (`per_step_s`) late is behind, counted
-    /// and named in the debug log.
-    pub(super) fn note_lag(&mut self, world: &World, lag_s: f64, per_step_s: f64) {
-        self.pacing.max_lag_s = self.pacing.max_lag_s.max(lag_s.max(0.0));
-        if lag_s > per_step_s {
-            self.pacing.behind_steps += 1;
-            swarm_ipc::debug!(
-                "step {} (t = {:.3} s) began {:.1} ms late",
-                world.step(),
-                world.time(),
-                lag_s * 1e3
-            );
-        }
-    }
-
     pub(super) fn progress(&mut self, world: &World) {
-        if self.last_progress.elapsed() >= Duration::from_millis(500) {
-            self.last_progress = Instant::now();
-            emit(&ToSupervisor::Progress { t: world.time() });
-        }
+        self.link.progress(world);
     }
 }
 
@@ -347,11 +320,7 @@ impl Exchange for IpcExchange {
                 self.time_out(world, id);
                 continue;
             }
-            self.sent_at[id as usize] = Some(now);
-            if !self.waiting[id as usize] {
-                self.waiting[id as usize] = true;
-                self.n_waiting += 1;
-            }
+            self.awaited.sent(id, now);
         }
         match self.mode {
             // No agent is ever due in free mode, and nobody is waited for.
@@ -359,38 +328,21 @@ impl Exchange for IpcExchange {
             ClockMode::Lockstep => {
                 let deadline = now + self.agent_timeout;
                 self.collect(world, deadline, WaitEnd::AllAnswered)?;
-                if !self.stop && self.n_waiting > 0 && Instant::now() >= deadline {
-                    for id in 0..self.waiting.len() as u32 {
-                        if self.waiting[id as usize] {
+                if !self.link.stop_requested()
+                    && self.awaited.n_waiting() > 0
+                    && Instant::now() >= deadline
+                {
+                    for id in 0..self.awaited.agents() {
+                        if self.awaited.is_waiting(id) {
                             self.time_out(world, id);
                         }
                     }
                 }
             }
             ClockMode::Realtime => {
-                let (t0, k0, per_step) = *self.pace.get_or_insert((now, world.step(), 0.0));
-                let per_step = if per_step > 0.0 {
-                    per_step
-                } else {
-                    let p = world.config().clock.dt / world.config().clock.speed;
-                    self.pace = Some((t0, k0, p));
-                    p
-                };
-                let end = t0 + Duration::from_secs_f64((world.step() + 1 - k0) as f64 * per_step);
-                // Behind the clock by more than a whole step (the previous steps took too
-                // long): count it. The lag is measured against the end of this step.
-                let lag = Instant::now()
-                    .saturating_duration_since(end - Duration::from_secs_f64(per_step));
-                self.note_lag(world, lag.as_secs_f64() - per_step, per_step);
+                let end = self.timing.realtime_end(world, now);
                 self.collect(world, end, WaitEnd::Deadline)?;
-                if self.last_stall_scan.elapsed() >= Duration::from_millis(100) {
-                    self.last_stall_scan = Instant::now();
-                    let stalled: Vec<u32> = (0..self.sent_at.len() as u32)
-                        .filter(|&i| {
-                            self.sent_at[i as usize]
-                                .is_some_and(|t| t.elapsed() >= self.agent_timeout)
-                        })
-                        .collect();
+                if let Some(stalled) = self.awaited.stalled(self.agent_timeout) {
                     for id in stalled {
                         self.time_out(world, id);
                     }
@@ -402,6 +354,6 @@ impl Exchange for IpcExchange {
     }
 
     fn should_stop(&mut self) -> bool {
-        self.stop || signals::interrupted()
+        self.link.stop_requested() || signals::interrupted()
     }
 }

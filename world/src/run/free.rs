@@ -51,9 +51,7 @@ impl IpcExchange {
         world.drain_taken(&mut taken);
         for t in &taken {
             self.free_run().hist.add(t);
-            let us = t.compute_ns as f64 * 1e-3;
-            self.latency.add(us);
-            self.latency_window.add(us);
+            self.timing.add_latency(t.compute_ns as f64 * 1e-3);
         }
         self.free_run().taken = taken;
         // Pace: sleep until this step's wall instant. The first step falls `start_lead`
@@ -89,7 +87,8 @@ impl IpcExchange {
             }
         }
         let lag_ns = monotonic_ns().saturating_sub(deadline);
-        self.note_lag(world, lag_ns as f64 * 1e-9, world.config().clock.dt / speed);
+        self.timing
+            .note_lag(world, lag_ns as f64 * 1e-9, world.config().clock.dt / speed);
         self.poll_control(world);
         // Every robot's fix, and the copies delivered to each since the last step.
         self.write_fixes(world, epoch);

@@ -4,6 +4,7 @@
 //! Not for: the model (see `sim`).
 
 pub mod averages;
+mod awaited;
 pub mod control;
 pub mod driver;
 mod error;
@@ -16,4 +17,6 @@ pub mod record;
 pub mod report;
 pub mod resume;
 mod sense_port;
+mod supervisor_link;
 pub mod telemetry;
+mod timing;

@@ -13,10 +13,9 @@ use crate::run::control::{emit, ToSupervisor, ToWorld};
 use crate::run::driver::{self, Status};
 use crate::run::error::WorldError;
 use crate::run::exchange::{IpcExchange, WaitEnd};
-use crate::run::free_state::FreeRun;
 use crate::run::ports::Ports;
 use crate::run::record::Recorder;
-use crate::run::report::{LatencyHistogram, TransportStats, WorldReport};
+use crate::run::report::{TransportStats, WorldReport};
 use crate::run::resume::ResumePoint;
 use crate::run::telemetry::Telemetry;
 use crate::sim::step::{SlotState, World};
@@ -28,7 +27,6 @@ use std::time::{Duration, Instant};
 use swarm_ipc::signals;
 use swarm_ipc::{self as run_ipc, IpcError, WorldArgs};
 use swarm_model::config::{ClockMode, Config};
-use swarm_rundir::Pacing;
 
 /// Entry point of the world role; returns the process exit code.
 pub fn main(args: WorldArgs) -> i32 {
@@ -153,28 +151,7 @@ fn run(args: &WorldArgs) -> Result<Status, WorldError> {
     let telemetry = Telemetry::create(&node, &world)?;
     emit(&ToSupervisor::Ready);
 
-    let mut ex = IpcExchange {
-        ports,
-        iox,
-        control,
-        mode: cfg.clock.mode,
-        agent_timeout: Duration::from_secs_f64(cfg.clock.agent_timeout),
-        pace: None,
-        sent_at: vec![None; n],
-        waiting: vec![false; n],
-        n_waiting: 0,
-        latency: LatencyHistogram::default(),
-        latency_window: LatencyHistogram::default(),
-        pacing: Pacing::default(),
-        rejected_reported: vec![0; n],
-        stop: false,
-        cmds: Vec::new(),
-        notified: Vec::new(),
-        last_progress: Instant::now(),
-        last_stall_scan: Instant::now(),
-        telemetry,
-        free: (cfg.clock.mode == ClockMode::Free).then(|| FreeRun::new(n)),
-    };
+    let mut ex = IpcExchange::new(&cfg, ports, iox, control, telemetry);
 
     // Join: every agent says hello with its first tick before step 0.
     let started = Instant::now();
@@ -204,7 +181,7 @@ fn run(args: &WorldArgs) -> Result<Status, WorldError> {
         for &i in &missing {
             ex.handle(&mut world, i);
         }
-        if ex.stop || signals::interrupted() {
+        if ex.stop_requested() || signals::interrupted() {
             ex.ports.shutdown_all(&world);
             ex.telemetry.ended(&world, true);
             return Ok(Status::Interrupted);
@@ -231,8 +208,8 @@ fn run(args: &WorldArgs) -> Result<Status, WorldError> {
 
     ex.ports.shutdown_all(&world);
     let transport = TransportStats {
-        latency_us: ex.latency.latency(),
-        pacing: cfg.clock.mode.is_paced().then_some(ex.pacing),
+        latency_us: ex.timing.run_latency(),
+        pacing: cfg.clock.mode.is_paced().then_some(ex.timing.pacing()),
         free: ex.free.as_ref().map(|f| f.timing(&world)),
     };
     let report = WorldReport::new(&world, &out, transport);
