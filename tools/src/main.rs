@@ -90,8 +90,7 @@ fn main() -> ExitCode {
         // A user's command piped into `head` ends quietly, as Unix tools do, instead of
         // panicking on a closed stdout. (The world keeps Rust's default: a write to a
         // closed control line fails, and it notices its supervisor's end on stdin.)
-        // SAFETY: restoring the default disposition of a signal.
-        unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
+        swarm_ipc::sys::default_signal(swarm_ipc::sys::SIGPIPE);
         if let Err(e) = swarm_tools::log_setup(cli.verbose) {
             return exit(Err(e));
         }

@@ -14,7 +14,9 @@
 //! * the command lines of the world and agent roles ([`RoleArgs`], [`WorldArgs`],
 //!   [`AgentArgs`]), built by the supervisor and parsed by the roles, one type each;
 //! * [`signals`] (SIGINT/SIGTERM as a polled flag) and process helpers
-//!   ([`raise_fd_limit`], [`die_with_parent`], [`process_alive`]).
+//!   ([`raise_fd_limit`], [`die_with_parent`], [`process_alive`]);
+//! * [`sys`], every libc call of the workspace behind a safe function that says why the
+//!   standard library is not enough.
 //!
 //! The wire messages themselves are model types (`swarm_model::protocol`); this crate
 //! turns on their `ZeroCopySend` derive.
@@ -37,6 +39,7 @@ mod role_args;
 mod run;
 mod services;
 pub mod signals;
+pub mod sys;
 pub mod timer;
 mod wait;
 #[cfg(test)]

@@ -2,21 +2,20 @@
 //! flushes what it recorded; used by the supervisor, the world and the agents alike.
 //! Not for: child-process signalling.
 
+use crate::sys;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
-extern "C" fn on_signal(_: libc::c_int) {
+extern "C" fn on_signal(_: sys::Signal) {
     INTERRUPTED.store(true, Ordering::SeqCst);
 }
 
 /// Installs the handler for SIGINT and SIGTERM (idempotent).
 pub fn install() {
-    // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
-    unsafe {
-        libc::signal(libc::SIGINT, on_signal as *const () as libc::sighandler_t);
-        libc::signal(libc::SIGTERM, on_signal as *const () as libc::sighandler_t);
-    }
+    // The handler only stores to an atomic, which is async-signal-safe.
+    sys::handle_signal(sys::SIGINT, on_signal);
+    sys::handle_signal(sys::SIGTERM, on_signal);
 }
 
 /// Whether SIGINT or SIGTERM arrived since start-up.

@@ -67,7 +67,8 @@ pub fn process_alive(pid: u32) -> bool {
 /// Sends `signal` to process `pid` (`kill`): the standard library sends only SIGKILL, and
 /// only to its own children. Ok if it was sent.
 pub fn signal_process(pid: u32, signal: Signal) -> io::Result<()> {
-    let pid = libc::pid_t::try_from(pid).map_err(|_| io::Error::from(io::ErrorKind::InvalidInput))?;
+    let pid =
+        libc::pid_t::try_from(pid).map_err(|_| io::Error::from(io::ErrorKind::InvalidInput))?;
     // SAFETY: kill() with a positive pid and a valid signal number.
     match unsafe { libc::kill(pid, signal) } {
         0 => Ok(()),
@@ -78,7 +79,8 @@ pub fn signal_process(pid: u32, signal: Signal) -> io::Result<()> {
 /// Sends `signal` to the process group led by `pid` (`kill(-pid)`): an agent program and
 /// the children of its shell go together.
 pub fn signal_group(pid: u32, signal: Signal) -> io::Result<()> {
-    let pid = libc::pid_t::try_from(pid).map_err(|_| io::Error::from(io::ErrorKind::InvalidInput))?;
+    let pid =
+        libc::pid_t::try_from(pid).map_err(|_| io::Error::from(io::ErrorKind::InvalidInput))?;
     // SAFETY: kill() with a negative pid names a process group.
     match unsafe { libc::kill(-pid, signal) } {
         0 => Ok(()),

@@ -5,24 +5,7 @@
 //! paces its steps on it (docs/DESIGN.md §2).
 //! Not for: simulated time (the world's step index is its only clock).
 
-/// Nanoseconds of `CLOCK_MONOTONIC` now.
-pub fn monotonic_ns() -> u64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: `ts` is a valid timespec to write; CLOCK_MONOTONIC always exists on Linux.
-    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
-    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
-}
-
-/// Asks the kernel to wake this thread at most `ns` after a deadline (its timer slack,
-/// 50 µs by default, lets it batch wake-ups). Free-running processes set 1 ns: their
-/// timer lateness is what the experiment measures.
-pub fn set_timer_slack_ns(ns: u64) {
-    // SAFETY: PR_SET_TIMERSLACK takes an unsigned long and touches nothing else.
-    unsafe { libc::prctl(libc::PR_SET_TIMERSLACK, ns as libc::c_ulong, 0, 0, 0) };
-}
+pub use crate::sys::{monotonic_ns, set_timer_slack_ns};
 
 /// How a sleep until a deadline ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -35,23 +18,10 @@ pub enum Wake {
 
 /// Sleeps until `CLOCK_MONOTONIC` reaches `deadline_ns`; returns at once if it has.
 pub fn sleep_until(deadline_ns: u64) -> Wake {
-    let ts = libc::timespec {
-        tv_sec: (deadline_ns / 1_000_000_000) as libc::time_t,
-        tv_nsec: (deadline_ns % 1_000_000_000) as libc::c_long,
-    };
-    // SAFETY: a valid absolute timespec; no remainder is asked for with TIMER_ABSTIME.
-    let r = unsafe {
-        libc::clock_nanosleep(
-            libc::CLOCK_MONOTONIC,
-            libc::TIMER_ABSTIME,
-            &ts,
-            std::ptr::null_mut(),
-        )
-    };
-    if r == libc::EINTR {
-        Wake::Signal
-    } else {
+    if crate::sys::sleep_until_ns(deadline_ns) {
         Wake::Deadline
+    } else {
+        Wake::Signal
     }
 }
 

@@ -24,15 +24,9 @@ where
 {
     // SAFETY: the descriptor belongs to the listener, which outlives this call.
     let fd = unsafe { listener.file_descriptor().native_handle() };
-    let mut p = libc::pollfd {
-        fd,
-        events: libc::POLLIN,
-        revents: 0,
-    };
-    // Rounded up, so that a wait of less than 1 ms still sleeps instead of spinning.
-    let ms = timeout.as_micros().div_ceil(1000).min(i32::MAX as u128) as i32;
-    // SAFETY: one valid pollfd; an error (EINTR) only ends the wait early.
-    unsafe { libc::poll(&mut p, 1, ms) };
+    // Rounded up to whole ms by poll_fd, so that a wait of less than 1 ms still sleeps
+    // instead of spinning; an error (EINTR) only ends the wait early.
+    crate::sys::poll_fd(fd, timeout);
     listener.try_wait(f)
 }
 

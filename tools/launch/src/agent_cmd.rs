@@ -196,11 +196,12 @@ pub fn external(cmd: &str, args: &AgentArgs) -> Command {
         swarm_model::protocol::PROTOCOL_VERSION.to_string(),
     );
     crate::role::isolate(&mut c);
-    // SAFETY: prctl(PR_SET_PDEATHSIG) is async-signal-safe; it survives the exec, so the
-    // program gets SIGTERM if the supervisor dies without stopping it.
+    // SAFETY: prctl(PR_SET_PDEATHSIG) is an async-signal-safe syscall (no allocation); it
+    // survives the exec, so the program gets SIGTERM if the supervisor dies without
+    // stopping it.
     unsafe {
         c.pre_exec(|| {
-            libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM);
+            swarm_ipc::sys::term_with_parent();
             Ok(())
         });
     }

@@ -8,6 +8,7 @@ use crate::error::{LaunchError, Result};
 use std::os::unix::process::CommandExt;
 use std::path::Path;
 use std::process::Command;
+use swarm_ipc::sys;
 
 /// A command that re-executes `program` (`None`: this executable) in a role, isolated
 /// as [`isolate`] does,
@@ -43,11 +44,11 @@ pub fn role_args(argv: impl Iterator<Item = std::ffi::OsString>) -> Option<(Stri
 /// Every inherited file descriptor above stderr closed in the child, and the child in its
 /// own process group (signalled as a group: a shell's children go with it).
 pub fn isolate(c: &mut Command) {
-    // SAFETY: close_range and setpgid are async-signal-safe syscalls.
+    // SAFETY: close_range and setpgid are async-signal-safe syscalls (no allocation).
     unsafe {
         c.pre_exec(|| {
-            libc::syscall(libc::SYS_close_range, 3u32, u32::MAX, 0u32);
-            libc::setpgid(0, 0);
+            sys::close_fds_above_stderr();
+            sys::own_process_group();
             Ok(())
         });
     }
@@ -60,34 +61,8 @@ pub fn isolate(c: &mut Command) {
 /// through `posix_spawn`'s attributes. The command's own stdio is dup'ed onto 0–2, which
 /// clears the flag there.
 pub fn isolate_spawned(c: &mut Command) {
-    mark_inherited_cloexec();
+    sys::mark_fds_cloexec_above_stderr();
     c.process_group(0);
-}
-
-/// Marks every file descriptor above stderr close-on-exec (`close_range` with
-/// `CLOSE_RANGE_CLOEXEC`, Linux ≥ 5.11); where that is not supported, one by one.
-fn mark_inherited_cloexec() {
-    const CLOSE_RANGE_CLOEXEC: libc::c_uint = 1 << 2;
-    // SAFETY: close_range only changes descriptor flags of this process.
-    let r = unsafe { libc::syscall(libc::SYS_close_range, 3u32, u32::MAX, CLOSE_RANGE_CLOEXEC) };
-    if r == 0 {
-        return;
-    }
-    if let Ok(dir) = std::fs::read_dir("/proc/self/fd") {
-        let fds: Vec<i32> = dir
-            .filter_map(|e| e.ok()?.file_name().to_str()?.parse().ok())
-            .filter(|&fd| fd > 2)
-            .collect();
-        for fd in fds {
-            // SAFETY: F_GETFD/F_SETFD on a descriptor number; a closed one only fails.
-            unsafe {
-                let flags = libc::fcntl(fd, libc::F_GETFD);
-                if flags >= 0 {
-                    libc::fcntl(fd, libc::F_SETFD, flags | libc::FD_CLOEXEC);
-                }
-            }
-        }
-    }
 }
 
 #[cfg(test)]
@@ -102,11 +77,7 @@ mod tests {
         // SAFETY: open(2) of a constant path without O_CLOEXEC.
         let fd = unsafe { libc::open(c"/dev/null".as_ptr(), libc::O_RDONLY) };
         assert!(fd > 2);
-        // SAFETY: reading the flags of our own descriptor.
-        assert_eq!(
-            unsafe { libc::fcntl(fd, libc::F_GETFD) } & libc::FD_CLOEXEC,
-            0
-        );
+        assert_eq!(sys::is_cloexec(fd), Some(false));
         let mut c = Command::new("/bin/sh");
         // Fields of /proc/PID/stat: pid (comm) state ppid pgrp ...
         let script = format!(

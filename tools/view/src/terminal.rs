@@ -5,10 +5,11 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
+use swarm_ipc::sys;
 
 static HANGUP: AtomicBool = AtomicBool::new(false);
 
-extern "C" fn on_hangup(_: libc::c_int) {
+extern "C" fn on_hangup(_: sys::Signal) {
     HANGUP.store(true, Ordering::SeqCst);
 }
 
@@ -16,10 +17,8 @@ extern "C" fn on_hangup(_: libc::c_int) {
 /// ours: the loop sees them and leaves cleanly, letting go of the run's shared memory.
 pub(super) fn install_signals() {
     swarm_ipc::signals::install();
-    // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
-    unsafe {
-        libc::signal(libc::SIGHUP, on_hangup as *const () as libc::sighandler_t);
-    }
+    // The handler only stores to an atomic, which is async-signal-safe.
+    sys::handle_signal(sys::SIGHUP, on_hangup);
 }
 
 pub(super) fn signalled() -> bool {
@@ -29,26 +28,12 @@ pub(super) fn signalled() -> bool {
 /// Whether the terminal hung up (its emulator or tmux server went away). Not every
 /// such end sends this process a SIGHUP, and crossterm then only reads end-of-file.
 pub(super) fn terminal_gone() -> bool {
-    let mut fds = [libc::pollfd {
-        fd: 0,
-        events: 0,
-        revents: 0,
-    }];
-    // SAFETY: poll on a local array of one descriptor, without waiting.
-    let n = unsafe { libc::poll(fds.as_mut_ptr(), 1, 0) };
-    n > 0 && fds[0].revents & (libc::POLLHUP | libc::POLLERR | libc::POLLNVAL) != 0
+    sys::poll_fd(0, Duration::ZERO).gone
 }
 
 /// Waits up to `d` for input on the terminal (or its hang-up, or a signal such as
 /// SIGWINCH); returns whether the terminal has something to read.
 pub(super) fn wait_for_input(d: Duration) -> bool {
-    let mut fds = [libc::pollfd {
-        fd: 0,
-        events: libc::POLLIN,
-        revents: 0,
-    }];
-    let ms = d.as_millis().clamp(1, 1000) as libc::c_int;
-    // SAFETY: poll on a local array of one descriptor.
-    let n = unsafe { libc::poll(fds.as_mut_ptr(), 1, ms) };
-    n > 0 && fds[0].revents & libc::POLLIN != 0
+    let ms = d.as_millis().clamp(1, 1000) as u64;
+    sys::poll_fd(0, Duration::from_millis(ms)).readable
 }

@@ -161,10 +161,10 @@ impl Run<'_> {
 
     /// Sends `signal` to agent `id`'s process group (an external program's children
     /// too); false if it is not running.
-    pub fn signal_agent(&self, id: u32, signal: libc::c_int) -> bool {
+    pub fn signal_agent(&self, id: u32, signal: swarm_ipc::sys::Signal) -> bool {
         match self.agent_pid(id) {
-            // SAFETY: kill() on the group of our own unreaped child (its pid is its pgid).
-            Some(pid) => unsafe { libc::kill(-(pid as libc::pid_t), signal) == 0 },
+            // The group of our own unreaped child (its pid is its pgid).
+            Some(pid) => swarm_ipc::sys::signal_group(pid, signal).is_ok(),
             None => false,
         }
     }

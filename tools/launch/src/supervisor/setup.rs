@@ -14,6 +14,7 @@ use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Child, Stdio};
 use std::time::Instant;
+use swarm_ipc::sys;
 use swarm_ipc::{self as ipc, AgentArgs, RoleArgs, RunId, WorldArgs};
 use swarm_model::config::Config;
 use swarm_world::ToSupervisor;
@@ -34,21 +35,17 @@ pub fn clean_stale(namespace: &str) -> std::io::Result<(usize, usize)> {
 /// supervisor writes to its world's stdin; a world that has just exited must show as a
 /// failed write (handled by `tell_world`), not kill the supervisor, whatever the command
 /// chose for its own stdout (user commands take SIGPIPE's default, see `main.rs`).
-pub(super) struct SigpipeIgnored(libc::sighandler_t);
+pub(super) struct SigpipeIgnored(sys::Disposition);
 
 impl SigpipeIgnored {
     pub(super) fn new() -> Self {
-        // SAFETY: setting a signal's disposition to SIG_IGN.
-        SigpipeIgnored(unsafe { libc::signal(libc::SIGPIPE, libc::SIG_IGN) })
+        SigpipeIgnored(sys::ignore_signal(sys::SIGPIPE))
     }
 }
 
 impl Drop for SigpipeIgnored {
     fn drop(&mut self) {
-        if self.0 != libc::SIG_ERR {
-            // SAFETY: restoring the disposition `new` replaced.
-            unsafe { libc::signal(libc::SIGPIPE, self.0) };
-        }
+        sys::restore_signal(sys::SIGPIPE, self.0);
     }
 }
 
@@ -173,7 +170,10 @@ impl Run<'_> {
             }
             None => {
                 args.hostile = self.opts.hostile.contains(&id);
-                let mut c = role(self.opts.program.as_deref(), &RoleArgs::Agent(args).to_argv())?;
+                let mut c = role(
+                    self.opts.program.as_deref(),
+                    &RoleArgs::Agent(args).to_argv(),
+                )?;
                 c.stdout(Stdio::null());
                 c
             }

@@ -103,7 +103,7 @@ impl Run<'_> {
     pub(super) fn stop_agents(&mut self, grace: Duration) {
         self.stopping = true;
         for id in 0..self.agents.len() as u32 {
-            self.signal_agent(id, libc::SIGTERM);
+            self.signal_agent(id, swarm_ipc::sys::SIGTERM);
         }
         let until = Instant::now() + grace;
         loop {
@@ -112,7 +112,7 @@ impl Run<'_> {
             }
             if Instant::now() >= until {
                 for id in 0..self.agents.len() as u32 {
-                    self.signal_agent(id, libc::SIGKILL);
+                    self.signal_agent(id, swarm_ipc::sys::SIGKILL);
                 }
                 for a in &mut self.agents {
                     if let Some(mut c) = a.child.take() {

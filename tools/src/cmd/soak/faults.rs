@@ -13,6 +13,7 @@ use serde::Serialize;
 use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
 use swarm_ipc as ipc;
+use swarm_ipc::sys;
 use swarm_launch as launch;
 use swarm_launch::Run;
 use swarm_model::rng::{stream, SimRng, Stream};
@@ -133,7 +134,7 @@ impl Faults {
             self.next_kill += self.kill_every.unwrap_or(Duration::MAX);
             if !quiet_end {
                 if let Some((id, pid)) = self.victim(run) {
-                    signal_group(pid, libc::SIGKILL);
+                    signal_group(pid, sys::SIGKILL);
                     run.event(&format!("fault: SIGKILL agent {id} pid={pid}"));
                     self.kill_started[id as usize] = Some(Instant::now());
                     self.kills.push(Kill {
@@ -148,7 +149,7 @@ impl Faults {
             self.next_stall += self.stall_every.unwrap_or(Duration::MAX);
             if now + self.stall_for + QUIET_END < self.wall && !world_kill_near {
                 if let Some((id, pid)) = self.victim(run) {
-                    signal_group(pid, libc::SIGSTOP);
+                    signal_group(pid, sys::SIGSTOP);
                     run.event(&format!(
                         "fault: SIGSTOP agent {id} pid={pid} for {:.1} s",
                         self.stall_for.as_secs_f64()
@@ -168,7 +169,7 @@ impl Faults {
         let mut resumed = Vec::new();
         for s in &mut self.stalls {
             if s.resumed_at.is_none() && Instant::now() >= s.resume_at {
-                signal_group(s.pid, libc::SIGCONT);
+                signal_group(s.pid, sys::SIGCONT);
                 s.resumed_at = Some(Instant::now());
                 resumed.push((s.agent, s.timed_out));
                 if !s.timed_out {
@@ -190,8 +191,8 @@ impl Faults {
         if let Some(at) = self.world_kill_at {
             if now >= at && self.world_killed_at.is_none() {
                 let pid = run.world_pid();
-                // SAFETY: signalling a child of this process.
-                unsafe { libc::kill(pid as libc::pid_t, libc::SIGKILL) };
+                // A child of this process.
+                let _ = sys::signal_process(pid, sys::SIGKILL);
                 self.world_killed_at = Some(now.as_secs_f64());
                 self.world_killed = Some(Instant::now());
                 run.event(&format!("fault: SIGKILL world pid={pid}"));
@@ -205,7 +206,7 @@ impl Faults {
             if s.resumed_at.is_none() {
                 // A reaped pid is harmless within the instant between its exit and the
                 // end of the soak.
-                signal_group(s.pid, libc::SIGCONT);
+                signal_group(s.pid, sys::SIGCONT);
                 s.resumed_at = Some(Instant::now());
             }
         }
@@ -298,7 +299,7 @@ pub fn hog() -> ! {
 
 /// Signals the process group of agent process `pid` (it leads its own group): an external
 /// agent program's children share its fault.
-fn signal_group(pid: u32, signal: libc::c_int) {
-    // SAFETY: signalling the group of a child of this process.
-    unsafe { libc::kill(-(pid as libc::pid_t), signal) };
+fn signal_group(pid: u32, signal: sys::Signal) {
+    // The group of a child of this process; a failure (it just ended) is harmless.
+    let _ = sys::signal_group(pid, signal);
 }

@@ -22,9 +22,7 @@ use swarm_world::Health;
 pub fn rss_kb(pid: u32) -> Option<u64> {
     let s = std::fs::read_to_string(format!("/proc/{pid}/statm")).ok()?;
     let pages: u64 = s.split_whitespace().nth(1)?.parse().ok()?;
-    // SAFETY: sysconf has no preconditions.
-    let page = unsafe { libc::sysconf(libc::_SC_PAGESIZE) }.max(1) as u64;
-    Some(pages * page / 1024)
+    Some(pages * ipc::sys::page_size() / 1024)
 }
 
 /// A `kB` field of `/proc/<pid>/status`, e.g. `RssAnon:`.

@@ -229,10 +229,8 @@ fn run_child(run: &RunSpec, agent_cmd: &[String]) -> std::result::Result<Outcome
             Ok(Some(s)) => break s,
             Ok(None) => {
                 if signals::interrupted() && !told {
-                    if let Ok(pid) = libc::pid_t::try_from(child.id()) {
-                        // SAFETY: kill() on our own child's pid, which we have not reaped.
-                        unsafe { libc::kill(pid, libc::SIGINT) };
-                    }
+                    // Our own child's pid, which we have not reaped.
+                    let _ = swarm_ipc::sys::signal_process(child.id(), swarm_ipc::sys::SIGINT);
                     told = true;
                 }
                 std::thread::sleep(Duration::from_millis(20));
