@@ -32,6 +32,11 @@ impl SwarmError {
         })
     }
 
+    /// Whether the user gave something invalid (exit 2), in the CLI's words or a library's.
+    pub fn is_bad_input(&self) -> bool {
+        matches!(self, SwarmError::BadInput(_) | SwarmError::BadInputError(_))
+    }
+
     /// Bad input said in the CLI's own words.
     pub fn bad(message: impl Into<String>) -> SwarmError {
         SwarmError::BadInput(message.into())

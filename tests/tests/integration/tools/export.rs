@@ -17,10 +17,8 @@ use swarm_tools::cmd::sweep::{self, SweepArgs};
 use swarm_tools::{ConfigArgs, SwarmError};
 
 fn bad_input(e: SwarmError) -> String {
-    match e {
-        SwarmError::BadInput(m) => m,
-        other => panic!("expected bad input, got {other:?}"),
-    }
+    assert!(e.is_bad_input(), "expected bad input, got {e:?}");
+    e.message()
 }
 
 fn args(dir: &Path) -> ExportArgs {

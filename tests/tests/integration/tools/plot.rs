@@ -366,7 +366,7 @@ fn a_directory_that_is_neither_is_refused() {
         x: None,
         lines: None,
     };
-    assert!(matches!(plot_command(&args), Err(SwarmError::BadInput(_))));
+    assert!(plot_command(&args).is_err_and(|e| e.is_bad_input()));
 
     // A run directory is not a sweep directory, and --x is for sweeps.
     fs::write(dir.join("config.toml"), Config::default().to_toml()).unwrap();
@@ -381,5 +381,5 @@ fn a_directory_that_is_neither_is_refused() {
         x: Some("flocking.friction".into()),
         lines: None,
     };
-    assert!(matches!(plot_command(&args), Err(SwarmError::BadInput(_))));
+    assert!(plot_command(&args).is_err_and(|e| e.is_bad_input()));
 }

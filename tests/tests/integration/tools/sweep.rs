@@ -73,10 +73,8 @@ fn column(rows: &[Vec<String>], name: &str) -> Vec<String> {
 }
 
 pub(super) fn bad_input(e: SwarmError) -> String {
-    match e {
-        SwarmError::BadInput(m) => m,
-        other => panic!("expected bad input, got {other:?}"),
-    }
+    assert!(e.is_bad_input(), "expected bad input, got {e:?}");
+    e.message()
 }
 
 #[test]
