@@ -8,8 +8,8 @@
 //! read; Eq. 1 is an order parameter of the Results, not a control term):
 //!
 //! * Eq. (2) linear repulsion within r_0^rep: `v_ij^rep = p^rep (r_0^rep − r_ij)
-//!   (x_i − x_j)/r_ij` for `r_ij < r_0^rep`, else 0; Eq. (3) sums it over j
-//!   ([`repulsion`]).
+//!   (x_i − x_j)/r_ij` for `r_ij < r_0^rep`, else 0 (its magnitude optionally capped at
+//!   V_Rep, robotsim's); Eq. (3) sums it over j ([`repulsion`]).
 //! * Eq. (5) the braking curve `D(r, a, p)`: 0 for `r ≤ 0`, `r p` for `0 < r p < a/p`,
 //!   `sqrt(2 a r − a²/p²)` beyond; the two branches meet with equal value `a/p` and
 //!   equal slope `p` at `r = a/p²` ([`braking_curve`]).
@@ -27,7 +27,8 @@
 //!   + Σ_j v_ij^frict + Σ_s v_is^shill` ([`self_propulsion`], [`vasarhelyi_velocity`]).
 //! * Eq. (11) the cap `v_i^d = ṽ_i^d/|ṽ_i^d| min(|ṽ_i^d|, v^max)` is the
 //!   [`Agent`](crate::Agent)'s saturation at `robot.v_max`, the same for every
-//!   controller; the functions here return ṽ_i^d.
+//!   controller; the functions here return ṽ_i^d (with `vasarhelyi.magnitude =
+//!   "rescale"`, robotsim's `v^flock ṽ_i^d/|ṽ_i^d|` instead, [`desired_magnitude`]).
 //!
 //! Decisions (docs/EXPERIMENTS.md, *The 2018 model*, lists them with the differences to
 //! the authors' simulator robotsim):
@@ -42,15 +43,19 @@
 //!   an unsigned distance would let the wall weaken as the agent leaves).
 //! * **An agent at rest** has no self-propulsion (every normalisation of a zero vector
 //!   gives zero, as in the 2014 controllers); the paper does not say.
-//! * No repulsion cap per pair and no renormalisation of the sum to v_flock: the paper's
-//!   Eq. (2) and (11) have neither (robotsim has both, see the page above).
+//! * **Two of robotsim's departures are keys, off by default** (the paper's Eq. 2 and 11
+//!   have neither): `vasarhelyi.v_rep` caps each pair's repulsion at V_Rep
+//!   (`min(p^rep (r_0^rep − r_ij), V_Rep)`, robotsim's `SigmoidLin`; 0 = no cap,
+//!   [`repulsion`]), and `vasarhelyi.magnitude = "rescale"` scales the summed velocity to
+//!   exactly v^flock instead of leaving it to the Agent's cap at v^max (robotsim's
+//!   `CutOffMode = false`, [`desired_magnitude`]).
 //!
 //! Not for: the robot model, the delay and the noise (the world's), the v_max cap (see
 //! `agent`), or the 2014 equations (see `flocking` and `pair`).
 
 use crate::controller::{Controller, Measured};
 use crate::neighbours::NeighbourTable;
-use swarm_model::config::Vasarhelyi;
+use swarm_model::config::{Magnitude, Vasarhelyi};
 use swarm_model::vecmath::unit_or_zero;
 use swarm_model::{Config, Vec3};
 
@@ -95,14 +100,34 @@ pub fn braking_curve(r: f64, a: f64, p: f64) -> f64 {
 
 /// Eq. (2): the linear repulsion of agent i from neighbour j, `p^rep (r_0^rep − r_ij)
 /// (x_i − x_j)/r_ij` for `r_ij < r_0^rep`; zero beyond, and zero for two agents at one
-/// point (no direction).
-pub fn repulsion(x_i: &Vec3, x_j: &Vec3, r0_rep: f64, p_rep: f64) -> Vec3 {
+/// point (no direction). With `v_rep = Some(V)` its magnitude is `min(p^rep (r_0^rep −
+/// r_ij), V)`, robotsim's per-pair cap (`SigmoidLin`); `None` is the paper's form.
+pub fn repulsion(x_i: &Vec3, x_j: &Vec3, r0_rep: f64, p_rep: f64, v_rep: Option<f64>) -> Vec3 {
     let away = x_i - x_j;
     let r = away.norm();
     if r >= r0_rep || r == 0.0 {
         return Vec3::zeros();
     }
-    away * (p_rep * (r0_rep - r) / r)
+    let speed = p_rep * (r0_rep - r);
+    match v_rep {
+        Some(cap) if speed > cap => away * (cap / r),
+        _ => away * (speed / r),
+    }
+}
+
+/// The per-pair repulsion cap of `vasarhelyi.v_rep`: 0 is none.
+pub fn repulsion_cap(p: &Vasarhelyi) -> Option<f64> {
+    (p.v_rep > 0.0).then_some(p.v_rep)
+}
+
+/// The bound on the summed desired velocity ṽ_i^d by `vasarhelyi.magnitude`: under
+/// `cap` it is returned as it is (the Agent caps it at v^max, Eq. 11); under `rescale`
+/// it becomes `v^flock ṽ/|ṽ|` (robotsim), zero for ṽ = 0.
+pub fn desired_magnitude(v: Vec3, magnitude: Magnitude, v_flock: f64) -> Vec3 {
+    match magnitude {
+        Magnitude::Cap => v,
+        Magnitude::Rescale => unit_or_zero(&v) * v_flock,
+    }
 }
 
 /// Eq. (4): the velocity difference tolerated between agents `r_ij` apart,
@@ -165,7 +190,8 @@ pub fn self_propulsion(v_i: &Vec3, v_flock: f64) -> Vec3 {
 
 /// Eq. (10): `v^flock v_i/|v_i| + Σ_j v_ij^rep + Σ_j v_ij^frict + Σ_s v_is^shill`, the
 /// sums over the neighbours in the order given (each accumulated on its own, then added
-/// in that order). Not yet capped at v_max (Eq. 11, the Agent's).
+/// in that order). Not yet bounded (see [`desired_magnitude`]; Eq. 11's cap at v_max is
+/// the Agent's).
 pub fn vasarhelyi_velocity<'a>(
     x_i: &Vec3,
     v_i: &Vec3,
@@ -174,8 +200,9 @@ pub fn vasarhelyi_velocity<'a>(
     walls: &Walls,
 ) -> Vec3 {
     let (mut rep, mut frict) = (Vec3::zeros(), Vec3::zeros());
+    let cap = repulsion_cap(p);
     for (x_j, v_j) in neighbours {
-        rep += repulsion(x_i, x_j, p.r0_rep, p.p_rep);
+        rep += repulsion(x_i, x_j, p.r0_rep, p.p_rep, cap);
         frict += alignment(x_i, v_i, x_j, v_j, p);
     }
     self_propulsion(v_i, p.v_flock) + rep + frict + arena_shills(x_i, v_i, p, walls)
@@ -207,7 +234,8 @@ impl Controller for Vasarhelyi2018 {
     /// Eq. (10) on the measured state and the neighbours heard; the target is not used.
     fn desired_velocity(&self, own: &Measured, neighbours: &NeighbourTable) -> Vec3 {
         let n = neighbours.iter().map(|n| (&n.pos, &n.vel));
-        vasarhelyi_velocity(&own.pos, &own.vel, n, &self.params, &self.walls)
+        let sum = vasarhelyi_velocity(&own.pos, &own.vel, n, &self.params, &self.walls);
+        desired_magnitude(sum, self.params.magnitude, self.params.v_flock)
     }
 }
 
@@ -240,6 +268,8 @@ mod tests {
             v_shill: 2.0,
             p_shill: 1.0,
             a_shill: 1.0,
+            magnitude: Magnitude::Cap,
+            v_rep: 0.0,
         }
     }
 
@@ -311,25 +341,106 @@ mod tests {
     fn repulsion_by_hand() {
         // r0 = 10, p = 0.5. Neighbour at (6, 0): 0.5 · (10 − 6) · (−6, 0)/6 = (−2, 0).
         assert_eq!(
-            repulsion(&Vec3::zeros(), &v(6.0, 0.0), 10.0, 0.5),
+            repulsion(&Vec3::zeros(), &v(6.0, 0.0), 10.0, 0.5, None),
             v(-2.0, 0.0)
         );
         // At r0 and beyond: nothing; at the same point: nothing.
         assert_eq!(
-            repulsion(&Vec3::zeros(), &v(10.0, 0.0), 10.0, 0.5),
+            repulsion(&Vec3::zeros(), &v(10.0, 0.0), 10.0, 0.5, None),
             Vec3::zeros()
         );
         assert_eq!(
-            repulsion(&Vec3::zeros(), &v(0.0, 12.0), 10.0, 0.5),
+            repulsion(&Vec3::zeros(), &v(0.0, 12.0), 10.0, 0.5, None),
             Vec3::zeros()
         );
         assert_eq!(
-            repulsion(&v(3.0, 3.0), &v(3.0, 3.0), 10.0, 0.5),
+            repulsion(&v(3.0, 3.0), &v(3.0, 3.0), 10.0, 0.5, None),
             Vec3::zeros()
         );
         // 3D: neighbour at (2, 3, 6), r = 7: 0.5 · 3 · (−2, −3, −6)/7 = (−3, −4.5, −9)/7.
-        let got = repulsion(&Vec3::zeros(), &Vec3::new(2.0, 3.0, 6.0), 10.0, 0.5);
+        let got = repulsion(&Vec3::zeros(), &Vec3::new(2.0, 3.0, 6.0), 10.0, 0.5, None);
         assert!(close(&got, &(Vec3::new(-3.0, -4.5, -9.0) / 7.0), 1e-15));
+    }
+
+    #[test]
+    fn repulsion_cap_limits_each_pair_to_v_rep() {
+        // r0 = 10, p = 0.5, cap V_Rep = 1.5. At r = 6 the linear term is 2 > 1.5: the pair
+        // gives (−1.5, 0). At r = 8 it is 1 < 1.5: unchanged (−1, 0). At r0: nothing.
+        let cap = Some(1.5);
+        assert_eq!(
+            repulsion(&Vec3::zeros(), &v(6.0, 0.0), 10.0, 0.5, cap),
+            v(-1.5, 0.0)
+        );
+        assert_eq!(
+            repulsion(&Vec3::zeros(), &v(8.0, 0.0), 10.0, 0.5, cap),
+            v(-1.0, 0.0)
+        );
+        assert_eq!(
+            repulsion(&Vec3::zeros(), &v(10.0, 0.0), 10.0, 0.5, cap),
+            Vec3::zeros()
+        );
+        // The cap is per pair, not on the sum: two neighbours at r = 6 on the same side
+        // give 2 · 1.5 = 3 m/s.
+        let p = Vasarhelyi {
+            v_rep: 1.5,
+            v_flock: 0.0,
+            c_frict: 0.0,
+            ..params()
+        };
+        let far = Walls { half: 1e6, dims: 2 };
+        let (x1, x2, z) = (v(-6.0, 0.0), v(-6.0, 0.0), Vec3::zeros());
+        let n = [(&x1, &z), (&x2, &z)];
+        let sum = vasarhelyi_velocity(&z, &z, n.into_iter(), &p, &far);
+        assert!(close(&sum, &v(3.0, 0.0), 1e-15), "{sum:?}");
+        // v_rep = 0 is no cap: the same pair gives the paper's 2 m/s each.
+        let p0 = Vasarhelyi { v_rep: 0.0, ..p };
+        assert_eq!(repulsion_cap(&p0), None);
+        let sum = vasarhelyi_velocity(&z, &z, n.into_iter(), &p0, &far);
+        assert!(close(&sum, &v(4.0, 0.0), 1e-15), "{sum:?}");
+    }
+
+    #[test]
+    fn rescale_gives_exactly_v_flock_and_cap_leaves_the_sum() {
+        // A sum of (3, 4) (|ṽ| = 5) under rescale with v_flock = 4: (2.4, 3.2).
+        let got = desired_magnitude(v(3.0, 4.0), Magnitude::Rescale, 4.0);
+        assert!(close(&got, &v(2.4, 3.2), 1e-15), "{got:?}");
+        assert!((got.norm() - 4.0).abs() < 1e-12);
+        // A small sum is scaled up, not only a large one down.
+        let got = desired_magnitude(Vec3::new(1e-3, -2e-3, 5e-4), Magnitude::Rescale, 4.0);
+        assert!((got.norm() - 4.0).abs() < 1e-12, "{got:?}");
+        // Zero stays zero (no direction); cap returns the sum unchanged.
+        assert_eq!(
+            desired_magnitude(Vec3::zeros(), Magnitude::Rescale, 4.0),
+            Vec3::zeros()
+        );
+        assert_eq!(
+            desired_magnitude(v(30.0, 40.0), Magnitude::Cap, 4.0),
+            v(30.0, 40.0)
+        );
+    }
+
+    #[test]
+    fn the_controller_rescales_under_rescale_and_not_under_cap() {
+        // Alone, far from the walls, flying (0, 1): the sum is the self-propulsion
+        // v_flock (0, 1) = (0, 4), plus a neighbour 6 m behind: repulsion 0.5 · 4 = 2
+        // forward, no alignment (same velocity). Sum (0, 6): cap keeps it (the Agent caps
+        // at v_max later), rescale gives (0, 4).
+        let mut cfg = Config::default();
+        cfg.vasarhelyi = params();
+        cfg.flocking.arena_size = 1e6;
+        let own = Measured {
+            t: 0.0,
+            pos: Vec3::zeros(),
+            vel: v(0.0, 1.0),
+            target: Vec3::zeros(),
+        };
+        let mut table = NeighbourTable::new();
+        table.merge(0, &[msg(1, [0.0, -6.0, 0.0], [0.0, 1.0, 0.0])]);
+        let got = Vasarhelyi2018::from_config(&cfg).desired_velocity(&own, &table);
+        assert!(close(&got, &v(0.0, 6.0), 1e-12), "{got:?}");
+        cfg.vasarhelyi.magnitude = Magnitude::Rescale;
+        let got = Vasarhelyi2018::from_config(&cfg).desired_velocity(&own, &table);
+        assert!(close(&got, &v(0.0, 4.0), 1e-12), "{got:?}");
     }
 
     #[test]

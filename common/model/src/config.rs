@@ -237,6 +237,33 @@ pub struct Vasarhelyi {
     pub p_shill: f64,
     /// a^shill (m/s²): acceleration of the walls' braking curve, Eq. (8).
     pub a_shill: f64,
+    /// What bounds the magnitude of the summed desired velocity: the paper's cap at
+    /// `robot.v_max` (Eq. 11) or robotsim's rescale to exactly v_flock.
+    pub magnitude: Magnitude,
+    /// V_Rep (m/s): robotsim's cap on each pair's repulsion, `min(p^rep (r_0^rep − r_ij),
+    /// V_Rep)`; 0 means no cap, the paper's Eq. (2).
+    pub v_rep: f64,
+}
+
+/// How the 2018 controller bounds the magnitude of its summed desired velocity ṽ_i^d
+/// (`vasarhelyi.magnitude`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Magnitude {
+    /// Eq. (11) of the paper: `ṽ/|ṽ| min(|ṽ|, v^max)`, the Agent's cap at `robot.v_max`;
+    /// anything from 0 to v_max.
+    Cap,
+    /// robotsim's `CutOffMode = false`: `v^flock ṽ/|ṽ|` whatever |ṽ| is (zero for ṽ = 0).
+    Rescale,
+}
+
+impl Magnitude {
+    pub fn name(self) -> &'static str {
+        match self {
+            Magnitude::Cap => "cap",
+            Magnitude::Rescale => "rescale",
+        }
+    }
 }
 
 impl Default for Vasarhelyi {
@@ -255,6 +282,8 @@ impl Default for Vasarhelyi {
             v_shill: 13.6,
             p_shill: 3.55,
             a_shill: 3.02,
+            magnitude: Magnitude::Cap,
+            v_rep: 0.0,
         }
     }
 }

@@ -243,6 +243,16 @@ pub const KEYS: &[KeySpec] = &[
         meaning: "a^shill, Vásárhelyi 2018 Eq. 8",
     },
     KeySpec {
+        key: "vasarhelyi.magnitude",
+        kind: Kind::Choice(&["cap", "rescale"]),
+        meaning: "bound of |v_d|, Vásárhelyi 2018 Eq. 11 (cap) or robotsim (rescale)",
+    },
+    KeySpec {
+        key: "vasarhelyi.v_rep",
+        kind: closed(0.0, 1e3),
+        meaning: "per-pair repulsion cap V_Rep (robotsim), 0 = none (Eq. 2)",
+    },
+    KeySpec {
         key: "target.v0",
         kind: closed(0.0, 1e3),
         meaning: "v_0, Eq. 8-9",

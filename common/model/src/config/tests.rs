@@ -354,6 +354,11 @@ const VALID: &[(&str, Valid)] = &[
         "vasarhelyi.a_shill",
         shut(0.0, 1e3, "a number in [0, 1000]"),
     ),
+    (
+        "vasarhelyi.magnitude",
+        Valid::Choice(&["cap", "rescale"], "one of cap, rescale"),
+    ),
+    ("vasarhelyi.v_rep", shut(0.0, 1e3, "a number in [0, 1000]")),
     ("target.v0", shut(0.0, 1e3, "a number in [0, 1000]")),
     ("target.r_com", shut(0.0, 1e6, "a number in [0, 1000000]")),
     ("target.r_trg", shut(0.0, 1e6, "a number in [0, 1000000]")),
