@@ -104,6 +104,94 @@ impl BroadcastAt {
     }
 }
 
+/// The agents' velocity at t = 0 (`init.velocity`, docs/DESIGN.md §4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum InitVelocity {
+    /// The scenario's: `flocking` at v_flock in random directions, `target` and `hover`
+    /// at rest.
+    #[default]
+    Scenario,
+    /// Every scenario at `flocking.v_flock` in random directions.
+    Flock,
+    /// Every scenario at rest.
+    Rest,
+}
+
+/// Which GPS error a radio message carries (`radio.message_error`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MessageError {
+    /// The sender's own fix: true state plus the error of the receiver it flies with
+    /// (the paper's Eq. 7 and 10, `x_j + x_j^s`).
+    #[default]
+    Own,
+    /// The sender's true state at its fix plus a second error process of the same law
+    /// (robotsim's model): every receiver sees the same error for one sender, and it
+    /// differs from the sender's own.
+    Independent,
+}
+
+/// Which distance decides whether a copy is received (`radio.range_test`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RangeTest {
+    /// The true distance between sender and receiver when the message is sent.
+    #[default]
+    Send,
+    /// The true distance between the receiver and the sender when the copy arrives
+    /// (robotsim's).
+    Current,
+}
+
+/// When the GPS error process moves on (`robot.gps_update`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GpsUpdate {
+    /// Every world step (`clock.dt`).
+    #[default]
+    Step,
+    /// Once per sensor tick of the robot, when its fix is taken, over the time since the
+    /// previous update; held in between (robotsim's, at t_GPS).
+    Tick,
+}
+
+/// The GPS error at t = 0 (`robot.gps_start`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GpsStart {
+    /// Drawn from the process's stationary law.
+    #[default]
+    Stationary,
+    /// Exactly zero (robotsim's).
+    Zero,
+}
+
+macro_rules! default_check {
+    ($($t:ty),*) => {$(
+        impl $t {
+            /// Whether this is the default, which `config.toml` leaves out (see
+            /// [`DEFAULTS_NOT_WRITTEN`]).
+            pub fn is_default(&self) -> bool {
+                *self == <$t>::default()
+            }
+        }
+    )*};
+}
+default_check!(InitVelocity, MessageError, RangeTest, GpsUpdate, GpsStart);
+
+/// Keys that `config.toml` leaves out while they hold their default, with that default
+/// as TOML text: added after run directories existed, they keep a default run's files
+/// byte for byte what they were, and a reader of an older `config.toml` takes the value
+/// from here (the behaviour before the key existed).
+pub const DEFAULTS_NOT_WRITTEN: &[(&str, &str)] = &[
+    ("init.velocity", "\"scenario\""),
+    ("radio.message_error", "\"own\""),
+    ("radio.range_test", "\"send\""),
+    ("robot.gps_update", "\"step\""),
+    ("robot.gps_start", "\"stationary\""),
+];
+
 /// The robot model of Section 2 and Eq. (1).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -120,6 +208,12 @@ pub struct Robot {
     pub gps_sigma: f64,
     /// σ (m²/s³): outer noise, a diffusion coefficient on the velocity.
     pub outer_noise: f64,
+    /// When the GPS error moves on: every step or at each sensor tick.
+    #[serde(skip_serializing_if = "GpsUpdate::is_default")]
+    pub gps_update: GpsUpdate,
+    /// The GPS error at t = 0: stationary or zero.
+    #[serde(skip_serializing_if = "GpsStart::is_default")]
+    pub gps_start: GpsStart,
 }
 
 impl Default for Robot {
@@ -131,6 +225,8 @@ impl Default for Robot {
             sensor_period: 0.2,
             gps_sigma: 0.005,
             outer_noise: 0.2,
+            gps_update: GpsUpdate::Step,
+            gps_start: GpsStart::Stationary,
         }
     }
 }
@@ -151,6 +247,12 @@ pub struct Radio {
     pub neighbour_timeout: f64,
     /// When a broadcast leaves: at the sensing instant or when the command is committed.
     pub broadcast_at: BroadcastAt,
+    /// Which GPS error a message carries: the sender's own or an independent one.
+    #[serde(skip_serializing_if = "MessageError::is_default")]
+    pub message_error: MessageError,
+    /// Range test on the distance at send time or at arrival.
+    #[serde(skip_serializing_if = "RangeTest::is_default")]
+    pub range_test: RangeTest,
 }
 
 impl Default for Radio {
@@ -162,6 +264,8 @@ impl Default for Radio {
             loss: 0.0,
             neighbour_timeout: 1.0,
             broadcast_at: BroadcastAt::Sense,
+            message_error: MessageError::Own,
+            range_test: RangeTest::Send,
         }
     }
 }
@@ -382,11 +486,17 @@ impl Default for Space {
 pub struct Init {
     /// Side of the square (cube in 3D) the agents start in (m).
     pub size: f64,
+    /// The velocity at t = 0: the scenario's, v_flock in random directions, or rest.
+    #[serde(skip_serializing_if = "InitVelocity::is_default")]
+    pub velocity: InitVelocity,
 }
 
 impl Default for Init {
     fn default() -> Self {
-        Init { size: 35.0 }
+        Init {
+            size: 35.0,
+            velocity: InitVelocity::Scenario,
+        }
     }
 }
 

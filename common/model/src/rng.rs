@@ -27,6 +27,11 @@ pub enum Stream {
     Clock = 5,
     /// `swarm soak`'s choice of which agent a fault hits.
     Faults = 6,
+    /// Per-agent second GPS error process, the one its radio messages carry under
+    /// `radio.message_error = "independent"`.
+    GpsMessage = 7,
+    /// The radio's per-copy draws under `radio.range_test = "current"` (see [`keyed_uniform`]).
+    RadioCopy = 8,
 }
 
 /// SplitMix64 finaliser: a bijective mix of 64 bits.
@@ -41,6 +46,18 @@ fn mix(mut z: u64) -> u64 {
 pub fn stream(seed: u64, which: Stream, id: u64) -> SimRng {
     let s = mix(mix(mix(seed) ^ (which as u64)) ^ id);
     SimRng::seed_from_u64(s)
+}
+
+/// A uniform draw in `[0, 1)` that is a pure function of (seed, stream, `key`, `k`): a
+/// counter-based generator, for draws that must not depend on the order in which they are
+/// taken or on which others are taken (the `k`-th draw of the thing named by `key`).
+pub fn keyed_uniform(seed: u64, which: Stream, key: [u64; 3], k: u64) -> f64 {
+    let mut z = mix(mix(seed) ^ (which as u64));
+    for part in key {
+        z = mix(z ^ part);
+    }
+    let bits = mix(z ^ k);
+    (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
 #[cfg(test)]
@@ -59,5 +76,26 @@ mod tests {
         assert_ne!(a, c);
         assert_ne!(a, d);
         assert_ne!(a, e);
+    }
+
+    #[test]
+    fn keyed_draws_are_pure_distinct_and_uniform() {
+        let u = |key: [u64; 3], k| keyed_uniform(5, Stream::RadioCopy, key, k);
+        assert_eq!(u([1, 2, 3], 0), u([1, 2, 3], 0));
+        assert_ne!(u([1, 2, 3], 0), u([1, 2, 3], 1));
+        assert_ne!(u([1, 2, 3], 0), u([1, 3, 2], 0));
+        assert_ne!(u([1, 2, 3], 0), keyed_uniform(6, Stream::RadioCopy, [1, 2, 3], 0));
+        // 100 000 draws in [0, 1): mean 1/2 (standard error 0.0009) and each tenth about
+        // 10 000 (standard deviation 95): ±0.005 and ±500 are over five of them.
+        let mut bins = [0u32; 10];
+        let mut sum = 0.0;
+        for i in 0..100_000u64 {
+            let x = u([i, 7, 9], 0);
+            assert!((0.0..1.0).contains(&x));
+            sum += x;
+            bins[(x * 10.0) as usize] += 1;
+        }
+        assert!((sum / 1e5 - 0.5).abs() < 0.005, "{}", sum / 1e5);
+        assert!(bins.iter().all(|&b| (9_500..=10_500).contains(&b)), "{bins:?}");
     }
 }

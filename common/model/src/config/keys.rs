@@ -113,6 +113,16 @@ pub const KEYS: &[KeySpec] = &[
         meaning: "σ, Eq. 1",
     },
     KeySpec {
+        key: "robot.gps_update",
+        kind: Kind::Choice(&["step", "tick"]),
+        meaning: "when the GPS error moves on",
+    },
+    KeySpec {
+        key: "robot.gps_start",
+        kind: Kind::Choice(&["stationary", "zero"]),
+        meaning: "GPS error at t=0",
+    },
+    KeySpec {
         key: "radio.range",
         kind: closed(0.0, 1e6),
         meaning: "r_c",
@@ -141,6 +151,16 @@ pub const KEYS: &[KeySpec] = &[
         key: "radio.broadcast_at",
         kind: Kind::Choice(&["sense", "command"]),
         meaning: "when a broadcast leaves",
+    },
+    KeySpec {
+        key: "radio.message_error",
+        kind: Kind::Choice(&["own", "independent"]),
+        meaning: "GPS error a message carries",
+    },
+    KeySpec {
+        key: "radio.range_test",
+        kind: Kind::Choice(&["send", "current"]),
+        meaning: "range at send or at arrival",
     },
     KeySpec {
         key: "flocking.v_flock",
@@ -336,6 +356,11 @@ pub const KEYS: &[KeySpec] = &[
         key: "init.size",
         kind: positive(1e7),
         meaning: "initial square side",
+    },
+    KeySpec {
+        key: "init.velocity",
+        kind: Kind::Choice(&["scenario", "flock", "rest"]),
+        meaning: "velocity at t=0",
     },
     KeySpec {
         key: "metrics.collision_distance",

@@ -26,10 +26,57 @@ fn every_key_in_the_table_is_a_field_and_vice_versa() {
             _ => fields.push(k.clone()),
         }
     }
+    // The keys config.toml leaves out at their default are not in it, and are fields.
+    for (k, _) in DEFAULTS_NOT_WRITTEN {
+        assert!(!fields.iter().any(|f| f == k), "{k} written at its default");
+        fields.push(k.to_string());
+    }
     let mut keys: Vec<String> = KEYS.iter().map(|s| s.key.to_string()).collect();
     fields.sort();
     keys.sort();
     assert_eq!(fields, keys);
+}
+
+/// The value of dotted `key` in a TOML table.
+fn at<'a>(t: &'a toml::Table, key: &str) -> Option<&'a Value> {
+    let (section, name) = key.split_once('.')?;
+    t.get(section)?.as_table()?.get(name)
+}
+
+#[test]
+fn keys_left_out_at_their_default_are_written_otherwise_and_round_trip() {
+    // Byte-identity of a default run's config.toml: none of these keys is in it.
+    let text = Config::default().to_toml();
+    let written: toml::Table = text.parse().unwrap();
+    for (k, default) in DEFAULTS_NOT_WRITTEN {
+        assert!(at(&written, k).is_none(), "{k} in {text}");
+        // The listed default is the field's default: setting it changes nothing.
+        let c = Config::from_toml_with_overrides("", &[format!("{k}={default}")]).unwrap();
+        assert_eq!(c, Config::default(), "{k}");
+    }
+    // Every other value is written, and parses back to the same Config.
+    let c = Config::from_toml_with_overrides(
+        "",
+        &[
+            "init.velocity=rest".into(),
+            "radio.message_error=independent".into(),
+            "radio.range_test=current".into(),
+            "robot.gps_update=tick".into(),
+            "robot.gps_start=zero".into(),
+        ],
+    )
+    .unwrap();
+    assert_eq!(c.init.velocity, InitVelocity::Rest);
+    assert_eq!(c.radio.message_error, MessageError::Independent);
+    assert_eq!(c.radio.range_test, RangeTest::Current);
+    assert_eq!(c.robot.gps_update, GpsUpdate::Tick);
+    assert_eq!(c.robot.gps_start, GpsStart::Zero);
+    let table: toml::Table = c.to_toml().parse().unwrap();
+    assert_eq!(at(&table, "init.velocity").unwrap().as_str(), Some("rest"));
+    assert_eq!(at(&table, "robot.gps_start").unwrap().as_str(), Some("zero"));
+    assert_eq!(Config::from_toml(&c.to_toml()).unwrap(), c);
+    let flock = Config::from_toml("[init]\nvelocity = \"flock\"\n").unwrap();
+    assert_eq!(flock.init.velocity, InitVelocity::Flock);
 }
 
 #[test]
@@ -274,6 +321,14 @@ const VALID: &[(&str, Valid)] = &[
     ),
     ("robot.gps_sigma", shut(0.0, 1e3, "a number in [0, 1000]")),
     ("robot.outer_noise", shut(0.0, 1e3, "a number in [0, 1000]")),
+    (
+        "robot.gps_update",
+        Valid::Choice(&["step", "tick"], "one of step, tick"),
+    ),
+    (
+        "robot.gps_start",
+        Valid::Choice(&["stationary", "zero"], "one of stationary, zero"),
+    ),
     ("radio.range", shut(0.0, 1e6, "a number in [0, 1000000]")),
     ("radio.delay", shut(0.0, 1e3, "a number in [0, 1000]")),
     ("radio.jitter", shut(0.0, 1e3, "a number in [0, 1000]")),
@@ -285,6 +340,14 @@ const VALID: &[(&str, Valid)] = &[
     (
         "radio.broadcast_at",
         Valid::Choice(&["sense", "command"], "one of sense, command"),
+    ),
+    (
+        "radio.message_error",
+        Valid::Choice(&["own", "independent"], "one of own, independent"),
+    ),
+    (
+        "radio.range_test",
+        Valid::Choice(&["send", "current"], "one of send, current"),
     ),
     ("flocking.v_flock", shut(0.0, 1e3, "a number in [0, 1000]")),
     (
@@ -417,6 +480,13 @@ const VALID: &[(&str, Valid)] = &[
     ),
     ("init.size", open(0.0, 1e7, "a number in (0, 10000000]")),
     (
+        "init.velocity",
+        Valid::Choice(
+            &["scenario", "flock", "rest"],
+            "one of scenario, flock, rest",
+        ),
+    ),
+    (
         "metrics.collision_distance",
         shut(0.0, 1e6, "a number in [0, 1000000]"),
     ),
@@ -474,7 +544,14 @@ fn accepted(key: &str, value: Value) {
     let cfg = probe(key, value.clone())
         .unwrap_or_else(|e| panic!("{key} = {value} must be accepted: {e}"));
     let back = toml::Table::try_from(&cfg).unwrap();
-    let got = lookup(&back, key).unwrap();
+    // A key config.toml leaves out at its default reads as that default.
+    let unwritten = DEFAULTS_NOT_WRITTEN
+        .iter()
+        .find(|(k, _)| *k == key)
+        .map(|(_, d)| d.parse::<Value>().unwrap());
+    let got = lookup(&back, key)
+        .or(unwritten.as_ref())
+        .unwrap_or_else(|| panic!("{key} is not in the resolved configuration"));
     // Integers written for float keys come back as floats.
     let same = match (got, &value) {
         (Value::Float(a), Value::Integer(b)) => *a == *b as f64,
