@@ -7,12 +7,16 @@
 //! * `target`: the same square at rest, centred 100 m from the target along −x.
 //! * `hover`: uniform in a disc (ball) of radius r_trg around the target, at rest.
 //!
+//! `init.velocity` overrides the velocities only: `flock` gives every scenario random
+//! directions at `flocking.v_flock`, `rest` zero velocity everywhere. Positions are drawn
+//! first, so they are the same for every setting at one seed.
+//!
 //! Not for: anything after t = 0.
 
 use rand::RngExt;
 use rand_distr::StandardNormal;
 use std::collections::HashMap;
-use swarm_model::config::{Config, Scenario};
+use swarm_model::config::{Config, InitVelocity, Scenario};
 use swarm_model::rng::{stream, SimRng, Stream};
 use swarm_model::vecmath::{unit_or_zero, v3};
 use swarm_model::Vec3;
@@ -41,30 +45,37 @@ pub fn initial_state(cfg: &Config) -> Result<(Vec<Vec3>, Vec<Vec3>), InitError> 
     let n = cfg.agents as usize;
     let dims = cfg.dims();
     let target = v3(cfg.target.position);
-    match cfg.scenario {
-        Scenario::Flocking => {
-            let pos = square(cfg, &mut rng, Vec3::zeros())?;
-            let vel = (0..n)
-                .map(|_| random_direction(&mut rng, dims) * cfg.flocking.v_flock)
-                .collect();
-            Ok((pos, vel))
-        }
+    let pos = match cfg.scenario {
+        Scenario::Flocking => square(cfg, &mut rng, Vec3::zeros())?,
         Scenario::Target => {
             let centre = target - Vec3::new(TARGET_START_DISTANCE, 0.0, 0.0);
-            Ok((square(cfg, &mut rng, centre)?, vec![Vec3::zeros(); n]))
+            square(cfg, &mut rng, centre)?
         }
         Scenario::Hover => {
             let r = cfg.target.r_trg;
-            let pos = (0..n)
+            (0..n)
                 .map(|_| {
                     // Uniform in the ball: direction × r · u^(1/dims).
                     let u: f64 = rng.random();
                     target + random_direction(&mut rng, dims) * (r * u.powf(1.0 / dims as f64))
                 })
-                .collect();
-            Ok((pos, vec![Vec3::zeros(); n]))
+                .collect()
         }
-    }
+    };
+    // The velocities come after every position draw: they never move a position.
+    let flock = match cfg.init.velocity {
+        InitVelocity::Scenario => cfg.scenario == Scenario::Flocking,
+        InitVelocity::Flock => true,
+        InitVelocity::Rest => false,
+    };
+    let vel = if flock {
+        (0..n)
+            .map(|_| random_direction(&mut rng, dims) * cfg.flocking.v_flock)
+            .collect()
+    } else {
+        vec![Vec3::zeros(); n]
+    };
+    Ok((pos, vel))
 }
 
 /// A uniformly random unit vector in `dims` dimensions.
@@ -203,6 +214,36 @@ mod tests {
         cfg.agents = 1000;
         let e = initial_state(&cfg).unwrap_err().to_string();
         assert!(e.contains("1000 agents") && e.contains("init.size"), "{e}");
+    }
+
+    #[test]
+    fn init_velocity_sets_the_velocities_and_never_the_positions() {
+        for scenario in [Scenario::Flocking, Scenario::Target, Scenario::Hover] {
+            let at = |v: InitVelocity| {
+                let mut cfg = Config::default();
+                cfg.scenario = scenario;
+                cfg.seed = 9;
+                cfg.init.velocity = v;
+                initial_state(&cfg).unwrap()
+            };
+            let (p_scn, v_scn) = at(InitVelocity::Scenario);
+            let (p_flock, v_flock) = at(InitVelocity::Flock);
+            let (p_rest, v_rest) = at(InitVelocity::Rest);
+            assert_eq!(p_flock, p_scn, "{scenario:?}");
+            assert_eq!(p_rest, p_scn, "{scenario:?}");
+            assert!(v_rest.iter().all(|v| *v == Vec3::zeros()), "{scenario:?}");
+            // Random directions at v_flock = 2 m/s, not all alike.
+            assert!(v_flock
+                .iter()
+                .all(|v| (v.norm() - 2.0).abs() < 1e-12 && v.z == 0.0));
+            assert_ne!(v_flock[0], v_flock[1]);
+            let want = if scenario == Scenario::Flocking {
+                &v_flock
+            } else {
+                &v_rest
+            };
+            assert_eq!(&v_scn, want, "{scenario:?}: the scenario's own");
+        }
     }
 
     #[test]
