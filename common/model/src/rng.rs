@@ -84,7 +84,10 @@ mod tests {
         assert_eq!(u([1, 2, 3], 0), u([1, 2, 3], 0));
         assert_ne!(u([1, 2, 3], 0), u([1, 2, 3], 1));
         assert_ne!(u([1, 2, 3], 0), u([1, 3, 2], 0));
-        assert_ne!(u([1, 2, 3], 0), keyed_uniform(6, Stream::RadioCopy, [1, 2, 3], 0));
+        assert_ne!(
+            u([1, 2, 3], 0),
+            keyed_uniform(6, Stream::RadioCopy, [1, 2, 3], 0)
+        );
         // 100 000 draws in [0, 1): mean 1/2 (standard error 0.0009) and each tenth about
         // 10 000 (standard deviation 95): ±0.005 and ±500 are over five of them.
         let mut bins = [0u32; 10];
@@ -96,6 +99,9 @@ mod tests {
             bins[(x * 10.0) as usize] += 1;
         }
         assert!((sum / 1e5 - 0.5).abs() < 0.005, "{}", sum / 1e5);
-        assert!(bins.iter().all(|&b| (9_500..=10_500).contains(&b)), "{bins:?}");
+        assert!(
+            bins.iter().all(|&b| (9_500..=10_500).contains(&b)),
+            "{bins:?}"
+        );
     }
 }

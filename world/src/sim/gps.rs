@@ -3,8 +3,10 @@
 //! λ_s = 0.1 s⁻¹ and D_s = sqrt(2 λ_s σ_s) / 3 m (the paper's blue/dotted fit).
 //!
 //! The fix an agent receives, and the state it broadcasts, is true state + (x_s, v_s);
-//! the low-level controller of Eq. (1) sees the same v_s. Not for: outer noise (see
-//! `robot`).
+//! the low-level controller of Eq. (1) sees the same v_s. The process moves on every world
+//! step ([`gps_step`] with dt), or under `robot.gps_update = "tick"` once per sensor tick
+//! over the time since the last ([`gps_catch_up`], in [`tick_substeps`] steps), holding
+//! in between. Not for: outer noise (see `robot`).
 
 use rand::RngExt;
 use rand_distr::StandardNormal;
@@ -70,6 +72,41 @@ pub fn gps_step(e: &mut GpsError, p: &GpsParams, dt: f64, xi: &[f64; 3], dims: u
     }
 }
 
+/// How many equal Euler steps cross a gap of `gap` s since a receiver's last update under
+/// `robot.gps_update = "tick"`: one up to two sensor periods (a tick moved by jitter or
+/// drift), else steps no longer than one period `period` (a robot that was down or had not
+/// joined), so that no step is much longer than robotsim's t_GPS. None for no gap.
+pub fn tick_substeps(gap: f64, period: f64) -> u64 {
+    if gap <= 0.0 {
+        0
+    } else if gap <= 2.0 * period {
+        1
+    } else {
+        (gap / period - 1e-9).ceil() as u64
+    }
+}
+
+/// Moves `e` on by `gap` s in [`tick_substeps`] equal [`gps_step`]s, each drawing one
+/// standard normal per axis from `rng` (axes in order, as every step does).
+pub fn gps_catch_up(
+    e: &mut GpsError,
+    p: &GpsParams,
+    gap: f64,
+    period: f64,
+    dims: usize,
+    rng: &mut SimRng,
+) {
+    let n = tick_substeps(gap, period);
+    let h = gap / n.max(1) as f64;
+    for _ in 0..n {
+        let mut z = [0.0; 3];
+        for x in z.iter_mut().take(dims) {
+            *x = rng.sample(StandardNormal);
+        }
+        gps_step(e, p, h, &z, dims);
+    }
+}
+
 /// A GPS error drawn from the stationary law of the inner noise (Appendix B): zero
 /// when the noise is off, else per axis position then velocity from `rng`.
 pub fn stationary_gps_error(p: &GpsParams, dims: usize, rng: &mut SimRng) -> GpsError {
@@ -113,6 +150,45 @@ mod tests {
         assert!((e.pos.x - 1.001).abs() < 1e-15);
         let expect_v = 0.1 + (-p.stiffness * 1.0 - 0.1 * 0.1) * 0.01;
         assert!((e.vel.x - expect_v).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_tick_gap_is_one_step_up_to_two_periods_and_period_steps_beyond() {
+        assert_eq!(tick_substeps(0.0, 0.2), 0);
+        assert_eq!(tick_substeps(0.01, 0.2), 1);
+        assert_eq!(tick_substeps(0.2, 0.2), 1);
+        assert_eq!(tick_substeps(0.4, 0.2), 1);
+        // 0.41 s: three steps of 0.1367 s; 1 s: five of 0.2 s (not six by rounding).
+        assert_eq!(tick_substeps(0.41, 0.2), 3);
+        assert_eq!(tick_substeps(1.0, 0.2), 5);
+    }
+
+    #[test]
+    fn catching_up_one_tick_is_one_step_of_the_whole_gap() {
+        // t_s = 0.2 s: one Euler step of 0.2 s with the stream's first two normals, by
+        // hand: x = 1 + 0.1 · 0.2 = 1.02, v = 0.1 + (−D · 1 − 0.1 · 0.1) · 0.2 +
+        // sqrt(2 · 0.1 · 0.005 · 0.2) z.
+        let p = GpsParams::from_sigma(0.005);
+        let start = GpsError {
+            pos: Vec3::new(1.0, 0.0, 0.0),
+            vel: Vec3::new(0.1, 0.0, 0.0),
+        };
+        let mut e = start;
+        gps_catch_up(&mut e, &p, 0.2, 0.2, 2, &mut stream(3, Stream::Gps, 0));
+        let mut rng = stream(3, Stream::Gps, 0);
+        let z: [f64; 2] = [rng.sample(StandardNormal), rng.sample(StandardNormal)];
+        assert!((e.pos.x - 1.02).abs() < 1e-15);
+        assert!((e.pos.y - 0.0).abs() < 1e-15);
+        let s = 0.0002f64.sqrt();
+        let vx = 0.1 + (-p.stiffness - 0.01) * 0.2 + s * z[0];
+        assert!((e.vel.x - vx).abs() < 1e-15, "{} vs {vx}", e.vel.x);
+        assert!((e.vel.y - s * z[1]).abs() < 1e-15);
+        // A zero gap changes nothing and draws nothing.
+        let mut rng = stream(3, Stream::Gps, 0);
+        let mut same = start;
+        gps_catch_up(&mut same, &p, 0.0, 0.2, 2, &mut rng);
+        assert_eq!(same, start);
+        assert_eq!(rng, stream(3, Stream::Gps, 0));
     }
 
     #[test]

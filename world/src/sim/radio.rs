@@ -8,14 +8,24 @@
 //! is stored once, stamped with its arrival time; an inbox holds indices into that
 //! store (docs/PERFORMANCE.md: one 72-byte copy per recipient was most of the radio's
 //! memory traffic), and the store is compacted when it outgrows what inboxes still name.
+//!
+//! With `radio.range_test = "current"` (robotsim's) the range is tested instead when a
+//! copy arrives, on the receiver's and the sender's true positions then: a broadcast
+//! waits in a second wheel as a flight, and at each step of its arrival window the grid
+//! of that step's positions gives the receivers within r_c of the sender (exact for any
+//! N and any speed, no bound on how far a robot moves meanwhile). A copy's jitter and
+//! loss are then keyed draws of (sender, send step, receiver)
+//! ([`swarm_model::rng::keyed_uniform`]): the same whatever the order or the set of
+//! copies tested, so both engines agree bit for bit.
 //! Not for: what an agent does with a message (see `swarm_agent::neighbours`).
 
 use rand::RngExt;
+use swarm_model::config::RangeTest;
 use swarm_model::config::{ceil_u64, Config};
 use swarm_model::delivered::Indexed;
 use swarm_model::grid::{max_displacement, SpatialGrid};
 use swarm_model::protocol::RadioMsg;
-use swarm_model::rng::{stream, SimRng, Stream};
+use swarm_model::rng::{keyed_uniform, stream, SimRng, Stream};
 use swarm_model::Vec3;
 
 /// The smallest store size at which delivered messages are compacted.
@@ -34,6 +44,8 @@ pub struct RadioParams {
     pub loss: f64,
     pub dt: f64,
     pub dims: usize,
+    /// Whether the range is tested at arrival (`radio.range_test = "current"`).
+    pub range_at_arrival: bool,
 }
 
 impl RadioParams {
@@ -45,6 +57,7 @@ impl RadioParams {
             loss: cfg.radio.loss,
             dt: cfg.clock.dt,
             dims: cfg.dims(),
+            range_at_arrival: cfg.radio.range_test == RangeTest::Current,
         }
     }
 }
@@ -66,12 +79,28 @@ struct Delivery {
     recipients: Vec<u32>,
 }
 
+/// A broadcast whose range is tested on arrival (`range_test = "current"`), waiting for
+/// the steps of its arrival window.
+#[derive(Debug, Clone, Copy)]
+struct Flight {
+    msg: RadioMsg,
+    sender: u32,
+    sent_step: u64,
+    sent_t: f64,
+    /// The last step a copy of it can arrive in (`t_del` + the whole jitter).
+    last_step: u64,
+}
+
 /// The medium: a timing wheel of pending deliveries and one inbox per agent.
 #[derive(Debug, Clone)]
 pub struct RadioMedium {
     p: RadioParams,
     rng: SimRng,
+    seed: u64,
     wheel: Vec<Vec<Delivery>>,
+    /// Broadcasts whose range is tested on arrival, by the next step they are tested in
+    /// (same length as `wheel`; empty unless `range_at_arrival`).
+    flights: Vec<Vec<Flight>>,
     /// Delivered messages, each once, stamped with its arrival; inboxes index it.
     store: Vec<RadioMsg>,
     /// The store's length at which it is next compacted.
@@ -105,7 +134,9 @@ impl RadioMedium {
         RadioMedium {
             p,
             rng: stream(seed, Stream::Radio, 0),
+            seed,
             wheel: vec![Vec::new(); horizon],
+            flights: vec![Vec::new(); horizon],
             store: Vec::new(),
             compact_at: MIN_STORE,
             inbox: vec![Vec::new(); agents],
@@ -144,6 +175,18 @@ impl RadioMedium {
         if self.p.range <= 0.0 || positions.len() < 2 {
             return;
         }
+        if self.p.range_at_arrival {
+            self.take_off(step, now, sender, msg, positions);
+            return;
+        }
+        self.find_in_range(step, sender, positions);
+        self.address(step, now, msg);
+    }
+
+    /// Fills `found` with every agent but `sender` within r_c of `sender`'s position in
+    /// `positions`, the true positions of world step `step` (the grid over them is built
+    /// at most once per step).
+    fn find_in_range(&mut self, step: u64, sender: u32, positions: &[Vec3]) {
         let slack = match self.slack {
             Some((s, d)) if s == step => d,
             _ => {
@@ -170,6 +213,11 @@ impl RadioMedium {
                     found.push(j as u32);
                 }
             });
+    }
+
+    /// Addresses `msg`, sent at `step` (time `now`), to the agents in `found`: loss and
+    /// jitter draws from the radio's stream, then into the wheel by delivery step.
+    fn address(&mut self, step: u64, now: f64, msg: RadioMsg) {
         // Canonical order: loss and jitter draws are taken in recipient-id order. Without
         // draws the order changes nothing: each recipient gets one copy of this message,
         // and an inbox's order is the order of the broadcasts.
@@ -219,6 +267,63 @@ impl RadioMedium {
             } else {
                 self.spare.push(group);
             }
+        }
+    }
+
+    /// Range tested on arrival: puts `msg` in flight until its arrival window, or tests
+    /// it at once if that window opens in a step whose deliveries are already out (zero
+    /// delay).
+    fn take_off(&mut self, step: u64, now: f64, sender: u32, msg: RadioMsg, positions: &[Vec3]) {
+        let first = self.delivery_step(step, now, 0.0);
+        let f = Flight {
+            msg,
+            sender,
+            sent_step: step,
+            sent_t: now,
+            last_step: self.delivery_step(step, now, self.p.jitter),
+        };
+        if self.delivered_through.is_some_and(|done| first <= done) {
+            self.fly(f, step, now, positions);
+        } else {
+            let len = self.flights.len() as u64;
+            self.flights[(first % len) as usize].push(f);
+        }
+    }
+
+    /// Step `step` (time `now`, true positions `positions`) of flight `f`'s arrival
+    /// window: the copies due now go to the receivers within r_c of the sender now, less
+    /// the lost ones; the flight waits for its next step until its window closes.
+    fn fly(&mut self, f: Flight, step: u64, now: f64, positions: &[Vec3]) {
+        self.find_in_range(step, f.sender, positions);
+        let mut group = self.spare_group(self.found.len());
+        for &j in &self.found {
+            let key = [f.sender as u64, f.sent_step, j as u64];
+            if self.p.jitter > 0.0 {
+                let extra = keyed_uniform(self.seed, Stream::RadioCopy, key, 0) * self.p.jitter;
+                if self.delivery_step(f.sent_step, f.sent_t, extra) != step {
+                    continue;
+                }
+            }
+            self.stats.sent += 1;
+            if self.p.loss > 0.0
+                && keyed_uniform(self.seed, Stream::RadioCopy, key, 1) < self.p.loss
+            {
+                self.stats.lost += 1;
+            } else {
+                group.push(j);
+            }
+        }
+        let d = Delivery {
+            msg: f.msg,
+            recipients: group,
+        };
+        if !d.recipients.is_empty() {
+            self.hand_out(&d, now);
+        }
+        self.spare.push(d.recipients);
+        if step < f.last_step {
+            let len = self.flights.len() as u64;
+            self.flights[((step + 1) % len) as usize].push(f);
         }
     }
 
@@ -293,8 +398,9 @@ impl RadioMedium {
     }
 
     /// Moves every copy due at `step` into its recipient's inbox, stamped with its
-    /// arrival time `now`. Called once per step, before the step's sensor ticks.
-    pub fn deliver(&mut self, step: u64, now: f64) {
+    /// arrival time `now`; `positions` are the true positions of `step` (the range test
+    /// on arrival uses them). Called once per step, before the step's sensor ticks.
+    pub fn deliver(&mut self, step: u64, now: f64, positions: &[Vec3]) {
         self.compact_if_due();
         let len = self.wheel.len() as u64;
         let mut slot = std::mem::take(&mut self.wheel[(step % len) as usize]);
@@ -303,6 +409,17 @@ impl RadioMedium {
         }
         self.spare.extend(slot.drain(..).map(|d| d.recipients));
         self.wheel[(step % len) as usize] = slot;
+        if self.p.range_at_arrival {
+            let mut flights = std::mem::take(&mut self.flights[(step % len) as usize]);
+            for f in flights.drain(..) {
+                self.fly(f, step, now, positions);
+            }
+            // Keep the slot's capacity (nothing was pushed to it: a flight moves on to
+            // the next step's slot).
+            let at = &mut self.flights[(step % len) as usize];
+            flights.append(at);
+            *at = flights;
+        }
         self.delivered_through = Some(step);
     }
 
@@ -352,6 +469,7 @@ mod tests {
             loss,
             dt: 0.01,
             dims: 2,
+            range_at_arrival: false,
         }
     }
 
@@ -374,12 +492,12 @@ mod tests {
         r.broadcast(0, 0.0, 0, msg(0), &pos);
         assert_eq!(r.stats.sent, 1, "only agent 1 is within 50 m (inclusive)");
         for k in 0..100 {
-            r.deliver(k, k as f64 * 0.01);
+            r.deliver(k, k as f64 * 0.01, &pos);
         }
         let mut buf = Vec::new();
         r.take_inbox(1, &mut buf);
         assert!(buf.is_empty(), "not before t_del");
-        r.deliver(100, 1.0);
+        r.deliver(100, 1.0, &pos);
         r.take_inbox(1, &mut buf);
         assert_eq!(buf.len(), 1);
         assert_eq!(buf[0].arrived_at, 1.0);
@@ -395,7 +513,7 @@ mod tests {
         // for the wheel slot of step 5 to come round again.
         let mut r = RadioMedium::new(params(0.0, 0.0, 0.0), 1, 2);
         let pos = vec![Vec3::zeros(), Vec3::new(1.0, 0.0, 0.0)];
-        r.deliver(5, 0.05);
+        r.deliver(5, 0.05, &pos);
         r.broadcast(5, 0.05, 1, msg(1), &pos);
         let mut buf = Vec::new();
         r.take_inbox(0, &mut buf);
@@ -403,7 +521,7 @@ mod tests {
         assert_eq!(buf[0].arrived_at, 0.05);
         // Nothing is left to arrive a second time.
         for k in 6..10 {
-            r.deliver(k, k as f64 * 0.01);
+            r.deliver(k, k as f64 * 0.01, &pos);
         }
         r.take_inbox(0, &mut buf);
         assert!(buf.is_empty());
@@ -414,12 +532,12 @@ mod tests {
     fn a_one_step_delay_sent_after_delivery_arrives_next_step() {
         let mut r = RadioMedium::new(params(0.01, 0.0, 0.0), 1, 2);
         let pos = vec![Vec3::zeros(), Vec3::new(1.0, 0.0, 0.0)];
-        r.deliver(5, 0.05);
+        r.deliver(5, 0.05, &pos);
         r.broadcast(5, 0.05, 1, msg(1), &pos);
         let mut buf = Vec::new();
         r.take_inbox(0, &mut buf);
         assert!(buf.is_empty(), "not before t_del");
-        r.deliver(6, 0.06);
+        r.deliver(6, 0.06, &pos);
         r.take_inbox(0, &mut buf);
         assert_eq!(buf.len(), 1);
         assert_eq!(buf[0].arrived_at, 0.06);
@@ -434,7 +552,7 @@ mod tests {
         let mut r = RadioMedium::new(params(0.0, 0.0, 0.3), 7, n);
         for k in 0..100 {
             r.broadcast(k, k as f64 * 0.01, 0, msg(0), &pos);
-            r.deliver(k, k as f64 * 0.01);
+            r.deliver(k, k as f64 * 0.01, &pos);
         }
         let s = r.stats;
         assert_eq!(s.sent, 100 * 100);
@@ -454,7 +572,7 @@ mod tests {
         let mut arrivals = Vec::new();
         let mut buf = Vec::new();
         for k in 0..100 {
-            r.deliver(k, k as f64 * 0.01);
+            r.deliver(k, k as f64 * 0.01, &pos);
             for j in 1..n as u32 {
                 r.take_inbox(j, &mut buf);
                 arrivals.extend(buf.iter().map(|m| m.arrived_at));
@@ -492,7 +610,7 @@ mod tests {
         for k in 0..steps {
             let now = k as f64 * 0.01;
             let before = r.store.len();
-            r.deliver(k, now);
+            r.deliver(k, now, &pos);
             if r.store.len() < before {
                 compactions += 1;
             }
@@ -537,7 +655,7 @@ mod tests {
         let pos = vec![Vec3::zeros(), Vec3::new(1.0, 0.0, 0.0)];
         r.set_listening(1, false);
         r.broadcast(0, 0.0, 0, msg(0), &pos);
-        r.deliver(0, 0.0);
+        r.deliver(0, 0.0, &pos);
         assert_eq!(r.unread(), 0);
         assert_eq!(r.stats.dropped_down, 1);
     }
@@ -556,7 +674,7 @@ mod tests {
         let mut per_step = vec![0u64; 80];
         let mut buf = Vec::new();
         for k in 0..80u64 {
-            r.deliver(k, k as f64 * 0.01);
+            r.deliver(k, k as f64 * 0.01, &pos);
             for j in 1..n as u32 {
                 r.take_inbox(j, &mut buf);
                 per_step[k as usize] += buf.len() as u64;
@@ -586,7 +704,7 @@ mod tests {
         for p in [0.05, 0.5, 0.9] {
             let mut r = RadioMedium::new(params(0.0, 0.0, p), 5, n);
             for k in 0..100 {
-                r.deliver(k, k as f64 * 0.01);
+                r.deliver(k, k as f64 * 0.01, &pos);
                 r.broadcast(k, k as f64 * 0.01, 0, msg(0), &pos);
             }
             let s = r.stats;
@@ -595,5 +713,125 @@ mod tests {
             let rate = s.lost as f64 / s.sent as f64;
             assert!((rate - p).abs() < 0.01, "loss {p}: measured {rate}");
         }
+    }
+
+    /// Agent 0 sends at step 0 with t_del = 1 s; agent 1 starts 40 m away and agent 2
+    /// 60 m away, and they swap places before the copy arrives. The inboxes of 1 and 2
+    /// after step 100.
+    fn swap_before_arrival(at_arrival: bool) -> (usize, usize) {
+        let mut p = params(1.0, 0.0, 0.0);
+        p.range_at_arrival = at_arrival;
+        let mut r = RadioMedium::new(p, 1, 3);
+        let start = vec![
+            Vec3::zeros(),
+            Vec3::new(40.0, 0.0, 0.0),
+            Vec3::new(0.0, 60.0, 0.0),
+        ];
+        let moved = vec![
+            Vec3::zeros(),
+            Vec3::new(60.0, 0.0, 0.0),
+            Vec3::new(0.0, 40.0, 0.0),
+        ];
+        r.deliver(0, 0.0, &start);
+        r.broadcast(0, 0.0, 0, msg(0), &start);
+        for k in 1..=100 {
+            r.deliver(k, k as f64 * 0.01, &moved);
+        }
+        let mut buf = Vec::new();
+        r.take_inbox(1, &mut buf);
+        let one = buf.len();
+        r.take_inbox(2, &mut buf);
+        assert_eq!(r.stats.sent, 1);
+        (one, buf.len())
+    }
+
+    #[test]
+    fn the_range_is_tested_at_send_or_on_arrival() {
+        // Send: the one in range when it was sent gets it, though it has left.
+        assert_eq!(swap_before_arrival(false), (1, 0));
+        // On arrival: the one in range now gets it, though it was out of range before.
+        assert_eq!(swap_before_arrival(true), (0, 1));
+    }
+
+    #[test]
+    fn on_arrival_zero_delay_is_tested_at_once_on_the_positions_now() {
+        let mut p = params(0.0, 0.0, 0.0);
+        p.range_at_arrival = true;
+        let mut r = RadioMedium::new(p, 1, 3);
+        let pos = vec![
+            Vec3::zeros(),
+            Vec3::new(50.0, 0.0, 0.0),
+            Vec3::new(50.1, 0.0, 0.0),
+        ];
+        r.deliver(5, 0.05, &pos);
+        r.broadcast(5, 0.05, 0, msg(0), &pos);
+        let mut buf = Vec::new();
+        r.take_inbox(1, &mut buf);
+        assert_eq!(buf.len(), 1);
+        assert_eq!(buf[0].arrived_at, 0.05);
+        r.take_inbox(2, &mut buf);
+        assert!(buf.is_empty(), "50.1 m is out of range");
+        for k in 6..20 {
+            r.deliver(k, k as f64 * 0.01, &pos);
+        }
+        assert_eq!(r.unread(), 0, "nothing arrives twice");
+        assert_eq!(r.stats.delivered, 1);
+    }
+
+    #[test]
+    fn on_arrival_each_copy_keeps_its_jitter_and_loss_whoever_else_is_tested() {
+        // 400 receivers within range: t_del = 0.5 s, jitter 0.2 s, loss 0.3. Each copy
+        // arrives once, in steps 51..=70, about 30 % are lost; and the copies of the
+        // receivers 1..=200 are the same (same step, same fate) when receivers 201..=400
+        // are out of range, since each copy's draws are its own.
+        let run = |n: usize, far_from: usize| {
+            let mut p = params(0.5, 0.2, 0.3);
+            p.range_at_arrival = true;
+            let pos: Vec<Vec3> = (0..n)
+                .map(|i| {
+                    let x = if i >= far_from {
+                        1000.0
+                    } else {
+                        i as f64 * 0.1
+                    };
+                    Vec3::new(x, 0.0, 0.0)
+                })
+                .collect();
+            let mut r = RadioMedium::new(p, 3, n);
+            r.deliver(0, 0.0, &pos);
+            r.broadcast(0, 0.0, 0, msg(0), &pos);
+            let mut got = vec![None; n];
+            let mut buf = Vec::new();
+            for k in 1..100u64 {
+                r.deliver(k, k as f64 * 0.01, &pos);
+                for (j, g) in got.iter_mut().enumerate().skip(1) {
+                    r.take_inbox(j as u32, &mut buf);
+                    assert!(buf.len() <= 1);
+                    if !buf.is_empty() {
+                        assert!(g.is_none(), "receiver {j} got it twice");
+                        *g = Some(k);
+                    }
+                }
+            }
+            (got, r.stats)
+        };
+        let (all, s) = run(401, 401);
+        assert_eq!(s.sent, 400);
+        assert_eq!(s.sent, s.lost + s.delivered);
+        // Lost: binomial(400, 0.3), standard deviation 9.2: ±40 is over four.
+        assert!((80..=160).contains(&s.lost), "{s:?}");
+        let steps: Vec<u64> = all.iter().flatten().copied().collect();
+        assert!(steps.iter().all(|k| (51..=70).contains(k)), "{steps:?}");
+        assert!(
+            steps
+                .iter()
+                .collect::<std::collections::BTreeSet<_>>()
+                .len()
+                > 10
+        );
+        let (half, s_half) = run(401, 201);
+        assert_eq!(s_half.sent, 200);
+        assert_eq!(&half[..201], &all[..201]);
+        assert!(half[201..].iter().all(Option::is_none));
     }
 }

@@ -40,7 +40,7 @@ use crate::sim::radio::{RadioMedium, RadioParams, RadioStats};
 use crate::sim::robot::IntegrationParameters;
 use crate::sim::stats::{Snapshot, WorldStats};
 use swarm_model::aoi::AgeHistogram;
-use swarm_model::config::Config;
+use swarm_model::config::{Config, GpsStart, MessageError};
 use swarm_model::order::CollisionTracker;
 use swarm_model::protocol::Command;
 use swarm_model::rng::{stream, SimRng, Stream};
@@ -96,6 +96,15 @@ pub struct World {
     desired: Vec<Vec3>,
     gps: Vec<GpsError>,
     gps_rng: Vec<SimRng>,
+    /// The second GPS error process of each robot, the one its radio messages carry under
+    /// `radio.message_error = "independent"` (empty otherwise), and its stream.
+    gps_msg: Vec<GpsError>,
+    gps_msg_rng: Vec<SimRng>,
+    /// Under `robot.gps_update = "tick"`: when each robot's receivers last moved on (s).
+    gps_at: Vec<f64>,
+    /// Under `"independent"`: what each robot's message carries for its last fix (the
+    /// command-carried broadcast is overwritten with it).
+    msg_at_fix: Vec<([f64; 3], [f64; 3])>,
     outer_rng: Vec<SimRng>,
     radio: RadioMedium,
     slots: Vec<Slot>,
@@ -114,23 +123,33 @@ pub struct World {
 
 impl World {
     /// The world at t = 0: initial conditions drawn, GPS errors drawn from their
-    /// stationary distribution, every robot holding its initial velocity.
+    /// stationary distribution (or zero, `robot.gps_start = "zero"`), every robot holding
+    /// its initial velocity.
     pub fn new(cfg: &Config) -> Result<World, InitError> {
         let n = cfg.agents as usize;
         let dims = cfg.dims();
         let (pos, vel) = initial_state(cfg)?;
         let gps_p = GpsParams::from_sigma(cfg.robot.gps_sigma);
-        let mut gps_rng: Vec<SimRng> = (0..n)
-            .map(|i| stream(cfg.seed, Stream::Gps, i as u64))
-            .collect();
-        let gps = gps_rng
-            .iter_mut()
-            .map(|r| stationary_gps_error(&gps_p, dims, r))
-            .collect();
+        let start = |r: &mut SimRng| match cfg.robot.gps_start {
+            GpsStart::Stationary => stationary_gps_error(&gps_p, dims, r),
+            GpsStart::Zero => GpsError::default(),
+        };
+        let streams = |which: Stream| -> Vec<SimRng> {
+            (0..n).map(|i| stream(cfg.seed, which, i as u64)).collect()
+        };
+        let mut gps_rng = streams(Stream::Gps);
+        let gps = gps_rng.iter_mut().map(start).collect();
+        let independent = cfg.radio.message_error == MessageError::Independent;
+        let mut gps_msg_rng = if independent {
+            streams(Stream::GpsMessage)
+        } else {
+            Vec::new()
+        };
+        let gps_msg = gps_msg_rng.iter_mut().map(start).collect();
         let collisions = CollisionTracker::new(cfg.metrics.collision_distance, dims, &pos);
         let mut radio = RadioMedium::new(RadioParams::from_config(cfg), cfg.seed, n);
-        radio.deliver(0, 0.0);
-        Ok(World {
+        radio.deliver(0, 0.0, &pos);
+        let mut world = World {
             ip: IntegrationParameters {
                 dt: cfg.clock.dt,
                 tau_ctrl: cfg.robot.tau_ctrl,
@@ -145,6 +164,10 @@ impl World {
             vel,
             gps,
             gps_rng,
+            gps_msg,
+            gps_msg_rng,
+            gps_at: vec![0.0; n],
+            msg_at_fix: vec![([0.0; 3], [0.0; 3]); if independent { n } else { 0 }],
             outer_rng: (0..n)
                 .map(|i| stream(cfg.seed, Stream::Outer, i as u64))
                 .collect(),
@@ -169,7 +192,9 @@ impl World {
             aoi: AgeHistogram::default(),
             free: FreeSlots::new(cfg),
             cfg: cfg.clone(),
-        })
+        };
+        world.record_messages();
+        Ok(world)
     }
 
     pub fn config(&self) -> &Config {

@@ -73,7 +73,10 @@ fn keys_left_out_at_their_default_are_written_otherwise_and_round_trip() {
     assert_eq!(c.robot.gps_start, GpsStart::Zero);
     let table: toml::Table = c.to_toml().parse().unwrap();
     assert_eq!(at(&table, "init.velocity").unwrap().as_str(), Some("rest"));
-    assert_eq!(at(&table, "robot.gps_start").unwrap().as_str(), Some("zero"));
+    assert_eq!(
+        at(&table, "robot.gps_start").unwrap().as_str(),
+        Some("zero")
+    );
     assert_eq!(Config::from_toml(&c.to_toml()).unwrap(), c);
     let flock = Config::from_toml("[init]\nvelocity = \"flock\"\n").unwrap();
     assert_eq!(flock.init.velocity, InitVelocity::Flock);

@@ -11,7 +11,7 @@ use crate::sim::gps::gps_step;
 use crate::sim::robot::integrate;
 use rand::RngExt;
 use rand_distr::StandardNormal;
-use swarm_model::config::BroadcastAt;
+use swarm_model::config::{BroadcastAt, GpsUpdate};
 use swarm_model::protocol::RadioMsg;
 use swarm_model::vecmath::v3;
 
@@ -45,26 +45,33 @@ impl World {
             }
             self.aoi_sent[i].clear();
             if c.broadcast.enabled != 0 && self.cfg.radio.broadcast_at == BroadcastAt::Command {
+                // Under "independent" the world's message of the agent's fix replaces
+                // what the agent put in it.
+                let (pos, vel) = match self.msg_at_fix.get(i) {
+                    Some(&m) => m,
+                    None => (c.broadcast.pos, c.broadcast.vel),
+                };
                 let msg = RadioMsg {
                     sender: i as u32,
                     _reserved: 0,
                     sent_at: self.cfg.time_of(slot.sensed_step),
                     arrived_at: t,
-                    pos: c.broadcast.pos,
-                    vel: c.broadcast.vel,
+                    pos,
+                    vel,
                 };
                 self.radio.broadcast(self.step, t, i as u32, msg, &self.pos);
             }
         }
     }
 
-    /// Ends the step: commits, integrates Eq. (1) and the GPS noise for every robot,
+    /// Ends the step: commits, integrates Eq. (1) and the GPS noise for every robot
+    /// (under `robot.gps_update = "tick"` the GPS errors hold: they move on at fixes),
     /// counts collisions, moves to the next step and delivers its radio messages.
     pub fn advance(&mut self) {
         self.commit();
         let dims = self.ip.dims;
         let outer = self.ip.outer_noise > 0.0;
-        let gps_on = !self.gps_p.is_off();
+        let gps_on = !self.gps_p.is_off() && self.cfg.robot.gps_update == GpsUpdate::Step;
         for i in 0..self.pos.len() {
             let mut xi = [0.0; 3];
             if outer {
@@ -86,10 +93,18 @@ impl World {
                     *x = self.gps_rng[i].sample(StandardNormal);
                 }
                 gps_step(&mut self.gps[i], &self.gps_p, self.ip.dt, &z, dims);
+                if let Some(e) = self.gps_msg.get_mut(i) {
+                    for x in z.iter_mut().take(dims) {
+                        *x = self.gps_msg_rng[i].sample(StandardNormal);
+                    }
+                    gps_step(e, &self.gps_p, self.ip.dt, &z, dims);
+                }
             }
         }
         self.collisions.update(&self.pos);
         self.step += 1;
-        self.radio.deliver(self.step, self.time());
+        let t = self.time();
+        self.radio.deliver(self.step, t, &self.pos);
+        self.record_messages();
     }
 }

@@ -11,9 +11,17 @@
 //! superseded before it was taken, or taken after that tick; and ticks the agent
 //! skipped because its timer woke it too late), and the age of information of the radio
 //! messages the agent had read at its tick.
+//!
+//! The model choices in free mode: under `robot.gps_update = "tick"` a robot's GPS errors
+//! move on when one of its commands takes effect (the world learns of a tick only then;
+//! once per tick, so the next fix the agent reads holds the new error and the error holds
+//! in between), and under `radio.message_error = "independent"` a command's broadcast
+//! carries the message of the fix it names by its stamp ([`MessageHistory`]).
 //! Not for: timers and pacing (the world process and the agents keep them).
 
 use super::{SlotState, World};
+#[cfg(doc)]
+use crate::sim::free::MessageHistory;
 use crate::sim::free::{Taken, MAX_HELD};
 use crate::sim::rejection::Rejection;
 use swarm_model::protocol::{Command, Fix, RadioMsg, PROTOCOL_VERSION};
@@ -153,16 +161,24 @@ impl World {
             self.free_age_of_information(i, c.tick_at);
             let stamp = c.broadcast.stamp.clamp(0.0, c.tick_at.min(t));
             if c.broadcast.enabled != 0 {
+                let (pos, vel) = if self.free.history.is_on() {
+                    self.free.history.at(self.cfg.step_at_or_after(stamp), i)
+                } else {
+                    (c.broadcast.pos, c.broadcast.vel)
+                };
                 let msg = RadioMsg {
                     sender: i as u32,
                     _reserved: 0,
                     sent_at: stamp,
                     arrived_at: t,
-                    pos: c.broadcast.pos,
-                    vel: c.broadcast.vel,
+                    pos,
+                    vel,
                 };
                 self.radio.broadcast(k, t, i as u32, msg, &self.pos);
             }
+            // The tick this command answers is over: the robot's GPS errors move on for
+            // the fix of its next one (`robot.gps_update = "tick"`).
+            self.gps_tick(i);
             self.free.taken.push(Taken {
                 agent: i as u32,
                 age_s: (t - c.tick_at).max(0.0),
@@ -190,6 +206,18 @@ impl World {
         for (_, sent) in read {
             self.aoi.add(k.saturating_sub(sent));
         }
+    }
+
+    /// Free mode under `radio.message_error = "independent"`: records what every
+    /// robot's message would carry if its agent read this step's fix.
+    pub(super) fn record_messages(&mut self) {
+        if !self.free.history.is_on() {
+            return;
+        }
+        let step = self.step;
+        let msgs = (0..self.pos.len()).map(|i| self.message_fix(i));
+        let msgs: Vec<_> = msgs.collect();
+        self.free.history.record(step, msgs.into_iter());
     }
 
     /// Free mode: the commands that took effect since the last call, oldest first.
@@ -442,5 +470,72 @@ mod tests {
         assert_eq!(f.pos, arr(&w.positions()[1]));
         assert_eq!(f.vel, arr(&w.velocities()[1]));
         assert_eq!((f.epoch_ns, f.rejoin, f.flags), (0, 0, 0));
+    }
+
+    /// A free world of `n` robots 1 m apart with GPS noise on, changed by `f`.
+    fn noisy_free_world(n: u32, f: impl FnOnce(&mut Config)) -> World {
+        let mut c = Config::default();
+        c.agents = n;
+        c.robot.outer_noise = 0.0;
+        c.clock.phase = Phase::Sync;
+        c.clock.mode = ClockMode::Free;
+        c.radio.delay = 0.0;
+        f(&mut c);
+        let mut w = World::new(&c).unwrap();
+        for i in 0..n {
+            w.set_state(
+                i,
+                swarm_model::Vec3::new(i as f64, 0.0, 0.0),
+                Default::default(),
+            );
+            w.join(i, 0.0);
+        }
+        w
+    }
+
+    #[test]
+    fn an_independent_free_broadcast_carries_the_message_of_the_fix_its_stamp_names() {
+        use swarm_model::config::MessageError;
+        let mut w = noisy_free_world(2, |c| c.radio.message_error = MessageError::Independent);
+        run_to(&mut w, 9);
+        // The agent reads the fix of step 9 and answers at step 12.
+        let fix = w.fix_of(0);
+        let e = w.gps_msg[0];
+        let want = (
+            arr(&(w.positions()[0] + e.pos)),
+            arr(&(w.velocities()[0] + e.vel)),
+        );
+        run_to(&mut w, 12);
+        let mut c = cmd(0, 1, 0.1, 0.0);
+        c.broadcast.stamp = fix.t;
+        c.broadcast.pos = fix.pos;
+        c.broadcast.vel = fix.vel;
+        w.offer(0, &c).unwrap();
+        w.advance();
+        let mut msgs = Vec::new();
+        w.free_inbox(1, &mut msgs);
+        assert_eq!(msgs.len(), 1);
+        assert_eq!((msgs[0].pos, msgs[0].vel), want);
+        assert_ne!(
+            (msgs[0].pos, msgs[0].vel),
+            (fix.pos, fix.vel),
+            "not its own fix"
+        );
+        assert_eq!(msgs[0].sent_at, fix.t);
+    }
+
+    #[test]
+    fn under_tick_a_free_robots_gps_error_moves_when_its_command_takes_effect() {
+        use swarm_model::config::GpsUpdate;
+        let mut w = noisy_free_world(1, |c| c.robot.gps_update = GpsUpdate::Tick);
+        let start = w.gps[0];
+        run_to(&mut w, 15);
+        assert_eq!(w.gps[0], start, "no command, no tick: the error holds");
+        w.offer(0, &cmd(0, 1, 0.15, 0.0)).unwrap();
+        w.advance();
+        let after = w.gps[0];
+        assert_ne!(after, start);
+        run_to(&mut w, 30);
+        assert_eq!(w.gps[0], after, "held until the next tick");
     }
 }

@@ -22,7 +22,8 @@ impl World {
     /// resume point, `ResumePoint::apply`): the true state, the step and every counter
     /// are restored; every agent must join again. What a snapshot does not hold starts
     /// afresh: radio messages in flight are lost (as in a radio outage), GPS errors are
-    /// drawn again from their stationary law, and the noise streams are reseeded from the
+    /// drawn again from their stationary law (both processes, whatever
+    /// `robot.gps_start` says: a world in mid-run), and the noise streams are reseeded from the
     /// seed and the step (so a restarted run is reproducible from its resume point, but
     /// not equal to an uninterrupted one).
     pub fn restore(&mut self, p: &Snapshot) -> Result<(), RestoreError> {
@@ -48,6 +49,15 @@ impl World {
         for (e, r) in self.gps.iter_mut().zip(&mut self.gps_rng) {
             *e = stationary_gps_error(&self.gps_p, self.ip.dims, r);
         }
+        for (i, (e, r)) in self
+            .gps_msg
+            .iter_mut()
+            .zip(&mut self.gps_msg_rng)
+            .enumerate()
+        {
+            *r = stream(seed, Stream::GpsMessage, i as u64);
+            *e = stationary_gps_error(&self.gps_p, self.ip.dims, r);
+        }
         self.step = p.step;
         self.pos.clone_from(&p.pos);
         self.vel.clone_from(&p.vel);
@@ -55,12 +65,17 @@ impl World {
         self.stats = p.world;
         let mut radio = RadioMedium::new(RadioParams::from_config(&self.cfg), seed, n);
         radio.stats = p.radio;
-        radio.deliver(p.step, self.time());
+        radio.deliver(p.step, self.time(), &self.pos);
         self.radio = radio;
         self.collisions =
             CollisionTracker::new(self.cfg.metrics.collision_distance, self.ip.dims, &self.pos)
                 .with_total(p.collisions);
         self.aoi.clone_from(&p.aoi);
+        self.gps_at
+            .iter_mut()
+            .for_each(|t| *t = self.cfg.time_of(p.step));
+        self.free.history.clear();
+        self.record_messages();
         Ok(())
     }
 }

@@ -2,12 +2,15 @@
 //! fix each senses, the broadcast at sense (with `radio.broadcast_at = "sense"` the fixes
 //! of the step's due agents go on the air before its first sample is built) and the
 //! sense sample itself, its header and the radio messages delivered since the agent's
-//! last tick ([`World::sense`], [`World::sense_with`]).
+//! last tick ([`World::sense`], [`World::sense_with`]). Under `robot.gps_update = "tick"`
+//! a robot's GPS errors move on here, at its fix; under `radio.message_error =
+//! "independent"` its messages carry its true state plus its second error.
 //! Not for: carrying samples to the agents (the transports do) or free mode, which senses
 //! nobody (see `free`).
 
 use super::World;
-use swarm_model::config::BroadcastAt;
+use crate::sim::gps::gps_catch_up;
+use swarm_model::config::{BroadcastAt, GpsUpdate};
 use swarm_model::delivered::{Delivered, Indexed};
 use swarm_model::protocol::{RadioMsg, SenseHeader, PROTOCOL_VERSION};
 use swarm_model::vecmath::arr;
@@ -32,10 +35,40 @@ impl World {
         )
     }
 
+    /// Under `robot.gps_update = "tick"`: robot `i` takes a fix now, so its GPS errors
+    /// (its own and, under `"independent"`, its messages') move on over the time since
+    /// they last did. Idempotent within a step (the second call finds no time passed).
+    pub(super) fn gps_tick(&mut self, i: usize) {
+        if self.cfg.robot.gps_update != GpsUpdate::Tick || self.gps_p.is_off() {
+            return;
+        }
+        let now = self.time();
+        let gap = now - self.gps_at[i];
+        if gap <= 0.0 {
+            return;
+        }
+        self.gps_at[i] = now;
+        let (p, t_s, dims) = (self.gps_p, self.cfg.robot.sensor_period, self.ip.dims);
+        gps_catch_up(&mut self.gps[i], &p, gap, t_s, dims, &mut self.gps_rng[i]);
+        if let (Some(e), Some(r)) = (self.gps_msg.get_mut(i), self.gps_msg_rng.get_mut(i)) {
+            gps_catch_up(e, &p, gap, t_s, dims, r);
+        }
+    }
+
+    /// What robot `i`'s radio message carries now: its own fix (`radio.message_error =
+    /// "own"`), or its true state plus its second GPS error (`"independent"`).
+    pub(super) fn message_fix(&self, i: usize) -> ([f64; 3], [f64; 3]) {
+        match self.gps_msg.get(i) {
+            Some(e) => (arr(&(self.pos[i] + e.pos)), arr(&(self.vel[i] + e.vel))),
+            None => self.fix(i),
+        }
+    }
+
     /// Broadcast at sense: robot `i`'s radio sends the fix it senses in this step, to
     /// the robots in range of its true position now.
     fn emit_fix(&mut self, i: usize) {
-        let (pos, vel) = self.fix(i);
+        self.gps_tick(i);
+        let (pos, vel) = self.message_fix(i);
         let t = self.time();
         let msg = RadioMsg {
             sender: i as u32,
@@ -102,7 +135,13 @@ impl World {
     /// The bookkeeping of a sense and its header; the inbox is read, not emptied.
     fn sense_header(&mut self, id: u32) -> SenseHeader {
         let i = id as usize;
+        self.gps_tick(i);
         self.emit_fixes_before_sensing(i);
+        if !self.msg_at_fix.is_empty() {
+            // The command this sample asks for may carry a broadcast: the world gives it
+            // this fix's message.
+            self.msg_at_fix[i] = self.message_fix(i);
+        }
         let msgs = self.radio.inbox(id);
         let sent = &mut self.aoi_sent[i];
         sent.clear();

@@ -479,3 +479,188 @@ fn a_sensed_fix_is_the_true_state_plus_the_gps_error_process() {
     }
     assert_eq!(checked, 3 * 300);
 }
+
+// The world-side model choices (`init.velocity`, `radio.message_error`,
+// `robot.gps_update`, `robot.gps_start`), each against its default.
+
+/// Three robots 10 m apart on a line, noise as given, every one joined at t = 0.
+fn three(f: impl FnOnce(&mut Config)) -> World {
+    let mut c = quiet(3);
+    f(&mut c);
+    let mut w = World::new(&c).unwrap();
+    for i in 0..3 {
+        w.set_state(i, Vec3::new(10.0 * i as f64, 0.0, 0.0), Vec3::zeros());
+        w.join(i, 0.0);
+    }
+    w
+}
+
+#[test]
+fn at_rest_nobody_moves_until_commanded() {
+    use swarm_model::config::InitVelocity;
+    let at = |v: InitVelocity| {
+        let mut c = quiet(4);
+        c.init.velocity = v;
+        World::new(&c).unwrap()
+    };
+    let (flock, mut rest) = (at(InitVelocity::Flock), at(InitVelocity::Rest));
+    // Same seed: the same positions, only the velocities differ.
+    assert_eq!(flock.positions(), rest.positions());
+    assert!(flock
+        .velocities()
+        .iter()
+        .all(|v| (v.norm() - 2.0).abs() < 1e-12));
+    let start = rest.positions().to_vec();
+    for _ in 0..5 {
+        rest.advance();
+    }
+    assert!(rest.velocities().iter().all(|v| *v == Vec3::zeros()));
+    assert!(rest.desired().iter().all(|v| *v == Vec3::zeros()));
+    assert_eq!(rest.positions(), &start[..]);
+}
+
+#[test]
+fn independent_errors_are_one_per_sender_seen_alike_by_all_and_not_its_own() {
+    use swarm_model::config::MessageError;
+    for independent in [false, true] {
+        let mut w = three(|c| {
+            c.robot.gps_sigma = 0.005;
+            c.radio.delay = 0.0;
+            if independent {
+                c.radio.message_error = MessageError::Independent;
+            }
+        });
+        let (mut m1, mut m2) = (Vec::new(), Vec::new());
+        // Sensing 1 first puts every due robot's message on the air (zero delay).
+        let h1 = w.sense(1, &mut m1);
+        let h2 = w.sense(2, &mut m2);
+        let h0 = w.sense(0, &mut Vec::new());
+        let of0 = |m: &Vec<RadioMsg>| *m.iter().find(|m| m.sender == 0).unwrap();
+        let (a, b) = (of0(&m1), of0(&m2));
+        assert_eq!(
+            (a.pos, a.vel),
+            (b.pos, b.vel),
+            "both observers see one message"
+        );
+        let own = (h0.pos, h0.vel);
+        if independent {
+            let e = w.gps_msg[0];
+            assert_eq!(a.pos, arr(&(w.positions()[0] + e.pos)));
+            assert_eq!(a.vel, arr(&(w.velocities()[0] + e.vel)));
+            assert_ne!((a.pos, a.vel), own, "not the sender's own fix");
+            assert_ne!(e, w.gps[0]);
+            // Nor is robot 1's error robot 2's.
+            assert_ne!(w.gps_msg[1], w.gps_msg[2]);
+        } else {
+            assert_eq!((a.pos, a.vel), own);
+            assert!(w.gps_msg.is_empty());
+        }
+        let _ = (h1, h2);
+    }
+}
+
+#[test]
+fn an_independent_command_broadcast_carries_the_worlds_message_of_its_fix() {
+    use swarm_model::config::MessageError;
+    let mut w = three(|c| {
+        c.robot.gps_sigma = 0.005;
+        c.radio.delay = 0.5;
+        c.radio.broadcast_at = BroadcastAt::Command;
+        c.radio.message_error = MessageError::Independent;
+    });
+    let mut buf = Vec::new();
+    let h = w.sense(0, &mut buf);
+    let e = w.gps_msg[0];
+    let want = (
+        arr(&(w.positions()[0] + e.pos)),
+        arr(&(w.velocities()[0] + e.vel)),
+    );
+    for id in 1..3 {
+        let hi = w.sense(id, &mut buf);
+        w.submit(id, &answer(&hi, [0.0; 3], 10.0)).unwrap();
+    }
+    // The agent broadcasts its own fix; the world replaces it.
+    w.submit(0, &answer(&h, [0.0; 3], 10.0)).unwrap();
+    for _ in 0..50 {
+        w.advance();
+    }
+    let mut got = Vec::new();
+    w.radio.take_inbox(1, &mut got);
+    let m = got.iter().find(|m| m.sender == 0).unwrap();
+    assert_eq!((m.pos, m.vel), want);
+    assert_ne!((m.pos, m.vel), (h.pos, h.vel));
+    assert_eq!(m.sent_at, 0.0);
+}
+
+#[test]
+fn under_tick_the_gps_error_holds_between_fixes_and_moves_at_each() {
+    use swarm_model::config::{GpsUpdate, MessageError};
+    for tick in [false, true] {
+        let mut w = three(|c| {
+            c.robot.gps_sigma = 0.005;
+            c.radio.message_error = MessageError::Independent;
+            if tick {
+                c.robot.gps_update = GpsUpdate::Tick;
+            }
+        });
+        let mut buf = Vec::new();
+        let mut seen = vec![(w.gps[0], w.gps_msg[0])];
+        for _ in 0..45 {
+            let mut due = Vec::new();
+            w.due_agents(&mut due);
+            for &id in &due {
+                let h = w.sense(id, &mut buf);
+                w.submit(id, &answer(&h, [0.0; 3], h.t + 0.2)).unwrap();
+            }
+            w.advance();
+            seen.push((w.gps[0], w.gps_msg[0]));
+        }
+        // seen[k] is the error after step k − 1; fixes are at steps 0, 20, 40.
+        for k in 1..seen.len() {
+            let moved = seen[k] != seen[k - 1];
+            let both = seen[k].0 != seen[k - 1].0 && seen[k].1 != seen[k - 1].1;
+            let fix_in_step = (k - 1) % 20 == 0 && k > 1;
+            if tick {
+                assert_eq!(moved, fix_in_step, "after step {}", k - 1);
+                assert!(!fix_in_step || both, "both processes move at a fix");
+            } else {
+                assert!(both, "every step moves both, after step {}", k - 1);
+            }
+        }
+        if tick {
+            // The fix at t = 0 found no time passed: the start held until t = 0.2 s.
+            assert_eq!(seen[0], seen[20]);
+            // At step 20 the error moved by one Euler step of 0.2 s from the start.
+            let p = w.gps_p;
+            let mut e = seen[0].0;
+            let mut rng = stream(w.cfg.seed, Stream::Gps, 0);
+            let _ = crate::sim::gps::stationary_gps_error(&p, 2, &mut rng);
+            let z = [rng.sample(StandardNormal), rng.sample(StandardNormal), 0.0];
+            gps_step(&mut e, &p, 0.2, &z, 2);
+            assert_eq!(seen[21].0, e);
+        }
+    }
+}
+
+#[test]
+fn a_zero_start_is_exactly_zero_and_the_stationary_one_is_not() {
+    use swarm_model::config::{GpsStart, MessageError};
+    for zero in [false, true] {
+        let w = three(|c| {
+            c.robot.gps_sigma = 0.005;
+            c.radio.message_error = MessageError::Independent;
+            if zero {
+                c.robot.gps_start = GpsStart::Zero;
+            }
+        });
+        let all_zero = w
+            .gps
+            .iter()
+            .chain(&w.gps_msg)
+            .all(|e| *e == crate::sim::gps::GpsError::default());
+        assert_eq!(all_zero, zero);
+        if !zero {
+            assert!(w.gps.iter().chain(&w.gps_msg).all(|e| e.pos.x != 0.0));
+        }
+    }
+}
