@@ -15,7 +15,7 @@
 
 use crate::error::{Result, SwarmError};
 use std::path::{Path, PathBuf};
-use swarm_model::config::{Kind as KeyKind, KEYS};
+use swarm_model::config::{Kind as KeyKind, DEFAULTS_NOT_WRITTEN, KEYS};
 use swarm_model::Config;
 use swarm_rundir::columnar::{
     self, Cell, Kind, SweepMetricsWriter, SweepRun, CONFIG_KEY, PROVENANCE_KEY, SUMMARY_KEY,
@@ -118,14 +118,36 @@ fn config_table(path: &Path, text: &str) -> Result<toml::Table> {
     })
 }
 
-/// The value of a dotted key in a TOML table.
+/// The value of a dotted key in a TOML table; a key that `config.toml` leaves out at
+/// its default (`DEFAULTS_NOT_WRITTEN`) reads as that default, so that a sweep varying it
+/// has a value in every run.
 fn lookup<'a>(table: &'a toml::Table, key: &str) -> Option<&'a toml::Value> {
-    let mut parts = key.split('.');
-    let mut v = table.get(parts.next()?)?;
-    for p in parts {
-        v = v.get(p)?;
-    }
-    Some(v)
+    let written = || {
+        let mut parts = key.split('.');
+        let mut v = table.get(parts.next()?)?;
+        for p in parts {
+            v = v.get(p)?;
+        }
+        Some(v)
+    };
+    written().or_else(|| {
+        let at = DEFAULTS_NOT_WRITTEN.iter().position(|(k, _)| *k == key)?;
+        Some(&unwritten_defaults()[at])
+    })
+}
+
+/// [`DEFAULTS_NOT_WRITTEN`]'s values, parsed once.
+fn unwritten_defaults() -> &'static [toml::Value] {
+    static PARSED: std::sync::OnceLock<Vec<toml::Value>> = std::sync::OnceLock::new();
+    PARSED.get_or_init(|| {
+        DEFAULTS_NOT_WRITTEN
+            .iter()
+            .map(|(_, v)| {
+                toml::from_str::<toml::Table>(&format!("v = {v}")).expect("a TOML value")["v"]
+                    .clone()
+            })
+            .collect()
+    })
 }
 
 /// The file metadata of a run's Parquet files: its `config.toml`, and, when it has a
@@ -427,4 +449,30 @@ fn export_sweep(dir: &Path, out: &Path, force: bool) -> Result<Vec<(PathBuf, u64
         (paths[0].clone(), n_runs),
         (paths[1].clone(), n_metrics),
     ])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_key_left_out_of_config_toml_reads_as_its_default() {
+        let table: toml::Table = "[radio]\nrange_test = \"current\"\n".parse().unwrap();
+        let empty = toml::Table::new();
+        let s = |v: Option<&toml::Value>| v.and_then(|v| v.as_str()).map(str::to_string);
+        assert_eq!(
+            s(lookup(&table, "radio.range_test")).as_deref(),
+            Some("current")
+        );
+        assert_eq!(
+            s(lookup(&empty, "radio.range_test")).as_deref(),
+            Some("send")
+        );
+        assert_eq!(
+            s(lookup(&empty, "init.velocity")).as_deref(),
+            Some("scenario")
+        );
+        assert!(lookup(&empty, "radio.delay").is_none());
+        assert!(lookup(&empty, "no.such").is_none());
+    }
 }

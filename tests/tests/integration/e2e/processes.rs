@@ -140,6 +140,42 @@ fn lockstep_processes_reproduce_in_process_bit_for_bit() {
             ],
         );
     }
+    // Every world-side model choice at its non-default setting together (at rest, the
+    // messages' own GPS error process, the error moved at ticks from zero, the range
+    // tested on arrival), with noise on, a delay, jitter and loss, for both broadcast
+    // semantics.
+    for at in ["sense", "command"] {
+        assert_processes_match_in_process(
+            t,
+            &format!("flock20-choices-{at}"),
+            &[
+                "--agents",
+                "20",
+                "--duration",
+                "30",
+                "--set",
+                "init.velocity=rest",
+                "--set",
+                "radio.message_error=independent",
+                "--set",
+                "robot.gps_update=tick",
+                "--set",
+                "robot.gps_start=zero",
+                "--set",
+                "radio.range_test=current",
+                "--set",
+                "robot.gps_sigma=0.2",
+                "--set",
+                "radio.delay=0.5",
+                "--set",
+                "radio.jitter=0.05",
+                "--set",
+                "radio.loss=0.1",
+                "--set",
+                &format!("radio.broadcast_at={at}"),
+            ],
+        );
+    }
     assert_processes_match_in_process(
         t,
         "target50",
