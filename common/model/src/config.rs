@@ -235,7 +235,8 @@ impl Default for Robot {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Radio {
-    /// r_c (m): communication range, checked on true positions at send time.
+    /// r_c (m): communication range, checked on true positions at send time (or on
+    /// arrival, `range_test`).
     pub range: f64,
     /// t_del (s): delivery delay.
     pub delay: f64,
