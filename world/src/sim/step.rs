@@ -11,7 +11,8 @@
 //! 3. [`World::advance`]: held commands are committed in agent-id order (desired
 //!    velocity, next tick, and with `radio.broadcast_at = "command"` the broadcast the
 //!    command carries goes into the radio), Eq. (1) is integrated for every
-//!    robot, the GPS noise moves on, collisions are counted, and the radio delivers
+//!    robot, the GPS noise moves on (under `robot.gps_update = "tick"` it moves at each
+//!    robot's fix instead, in stage 1), collisions are counted, and the radio delivers
 //!    what falls due in step `k + 1`.
 //!
 //! The lockstep and realtime transports and the in-process engine all drive this same
