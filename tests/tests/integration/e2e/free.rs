@@ -229,6 +229,51 @@ fn a_free_run_completes_with_consistent_timing_figures() {
 }
 
 #[test]
+fn a_free_run_takes_every_world_side_model_choice() {
+    // At rest, the messages' own GPS error process, the error moved at ticks from zero,
+    // the range tested on arrival, with noise, a delay and loss: the run completes, the
+    // robots hear each other and fly off from rest.
+    let _g = serial();
+    let tmp = scratch();
+    let r = Free {
+        agents: 4,
+        duration: 10.0,
+        speed: 2.0,
+    };
+    let sets = [
+        "init.velocity=rest",
+        "radio.message_error=independent",
+        "robot.gps_update=tick",
+        "robot.gps_start=zero",
+        "radio.range_test=current",
+        "robot.gps_sigma=0.2",
+        "radio.delay=0.4",
+        "radio.loss=0.1",
+        "clock.agent_timeout=30",
+    ];
+    let args: Vec<&str> = sets.iter().flat_map(|s| ["--set", *s]).collect();
+    let mut child = r.start(tmp.path(), &args);
+    let dir = tmp.path().join("r");
+    let s = completes(&mut child, &dir);
+    check_free_figures(&s, r, 0.8 * r.ticks());
+    assert_eq!(s["rejected_commands"], 0);
+    assert!(u(&s["messages"]["delivered"]) > 0, "{s}");
+    assert!(u(&s["messages"]["lost"]) > 0, "{s}");
+    let config = String::from_utf8(read(&dir, "config.toml")).unwrap();
+    for key in [
+        "range_test = \"current\"",
+        "gps_update = \"tick\"",
+        "velocity = \"rest\"",
+    ] {
+        assert!(config.contains(key), "{key} not in {config}");
+    }
+    for id in 0..r.agents {
+        let v = final_speed(&dir, id);
+        assert!(v > 0.5, "agent {id} does not fly: {v} m/s");
+    }
+}
+
+#[test]
 fn a_killed_free_agent_is_restarted_and_rejoins() {
     let _g = serial();
     let tmp = scratch();
