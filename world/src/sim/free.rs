@@ -1,7 +1,7 @@
 //! Free mode's state in the world (`clock.mode = "free"`): the per-agent commands held
 //! until they take effect, the sequences, the radio copies handed out, what the commits
 //! took, the counters, and under `radio.message_error = "independent"` the recent history
-//! of what each robot's message would carry ([`MessageHistory`]). The rules that use them are `sim::step::free`.
+//! of what each robot's message would carry (`MessageHistory`). The rules that use them are `sim::step::free`.
 //! Not for: the rules themselves, or the world process's pacing (`run::free`).
 
 use serde::{Deserialize, Serialize};

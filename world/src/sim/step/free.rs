@@ -16,12 +16,10 @@
 //! move on when one of its commands takes effect (the world learns of a tick only then;
 //! once per tick, so the next fix the agent reads holds the new error and the error holds
 //! in between), and under `radio.message_error = "independent"` a command's broadcast
-//! carries the message of the fix it names by its stamp ([`MessageHistory`]).
+//! carries the message of the fix it names by its stamp (`sim::free::MessageHistory`).
 //! Not for: timers and pacing (the world process and the agents keep them).
 
 use super::{SlotState, World};
-#[cfg(doc)]
-use crate::sim::free::MessageHistory;
 use crate::sim::free::{Taken, MAX_HELD};
 use crate::sim::rejection::Rejection;
 use swarm_model::protocol::{Command, Fix, RadioMsg, PROTOCOL_VERSION};
