@@ -178,7 +178,20 @@ macro_rules! default_check {
         }
     )*};
 }
-default_check!(InitVelocity, MessageError, RangeTest, GpsUpdate, GpsStart);
+default_check!(
+    InitVelocity,
+    MessageError,
+    RangeTest,
+    GpsUpdate,
+    GpsStart,
+    Magnitude
+);
+
+/// Whether `vasarhelyi.v_rep` holds its default, 0 (no cap), which `config.toml` leaves
+/// out.
+fn is_no_cap(v_rep: &f64) -> bool {
+    *v_rep == 0.0
+}
 
 /// Keys that `config.toml` leaves out while they hold their default, with that default
 /// as TOML text: added after run directories existed, they keep a default run's files
@@ -190,6 +203,8 @@ pub const DEFAULTS_NOT_WRITTEN: &[(&str, &str)] = &[
     ("radio.range_test", "\"send\""),
     ("robot.gps_update", "\"step\""),
     ("robot.gps_start", "\"stationary\""),
+    ("vasarhelyi.magnitude", "\"cap\""),
+    ("vasarhelyi.v_rep", "0.0"),
 ];
 
 /// The robot model of Section 2 and Eq. (1).
@@ -344,19 +359,22 @@ pub struct Vasarhelyi {
     pub a_shill: f64,
     /// What bounds the magnitude of the summed desired velocity: the paper's cap at
     /// `robot.v_max` (Eq. 11) or robotsim's rescale to exactly v_flock.
+    #[serde(skip_serializing_if = "Magnitude::is_default")]
     pub magnitude: Magnitude,
     /// V_Rep (m/s): robotsim's cap on each pair's repulsion, `min(p^rep (r_0^rep − r_ij),
     /// V_Rep)`; 0 means no cap, the paper's Eq. (2).
+    #[serde(skip_serializing_if = "is_no_cap")]
     pub v_rep: f64,
 }
 
 /// How the 2018 controller bounds the magnitude of its summed desired velocity ṽ_i^d
 /// (`vasarhelyi.magnitude`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Magnitude {
     /// Eq. (11) of the paper: `ṽ/|ṽ| min(|ṽ|, v^max)`, the Agent's cap at `robot.v_max`;
     /// anything from 0 to v_max.
+    #[default]
     Cap,
     /// robotsim's `CutOffMode = false`: `v^flock ṽ/|ṽ|` whatever |ṽ| is (zero for ṽ = 0).
     Rescale,

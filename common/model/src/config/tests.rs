@@ -63,9 +63,13 @@ fn keys_left_out_at_their_default_are_written_otherwise_and_round_trip() {
             "radio.range_test=current".into(),
             "robot.gps_update=tick".into(),
             "robot.gps_start=zero".into(),
+            "vasarhelyi.magnitude=rescale".into(),
+            "vasarhelyi.v_rep=6.2".into(),
         ],
     )
     .unwrap();
+    assert_eq!(c.vasarhelyi.magnitude, Magnitude::Rescale);
+    assert_eq!(c.vasarhelyi.v_rep, 6.2);
     assert_eq!(c.init.velocity, InitVelocity::Rest);
     assert_eq!(c.radio.message_error, MessageError::Independent);
     assert_eq!(c.radio.range_test, RangeTest::Current);
@@ -76,6 +80,14 @@ fn keys_left_out_at_their_default_are_written_otherwise_and_round_trip() {
     assert_eq!(
         at(&table, "robot.gps_start").unwrap().as_str(),
         Some("zero")
+    );
+    assert_eq!(
+        at(&table, "vasarhelyi.magnitude").unwrap().as_str(),
+        Some("rescale")
+    );
+    assert_eq!(
+        at(&table, "vasarhelyi.v_rep").unwrap().as_float(),
+        Some(6.2)
     );
     assert_eq!(Config::from_toml(&c.to_toml()).unwrap(), c);
     let flock = Config::from_toml("[init]\nvelocity = \"flock\"\n").unwrap();
