@@ -140,6 +140,38 @@ fn lockstep_processes_reproduce_in_process_bit_for_bit() {
             ],
         );
     }
+    // robotsim's whole set-up (the preset: sync ticks, start at rest, the 2018 sum
+    // rescaled to v_flock, the V_Rep cap, its GPS and range models) in a 200 m arena
+    // where the agents meet, with loss on.
+    let robotsim = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../scenarios/vasarhelyi2018-robotsim.toml"
+    );
+    assert_processes_match_in_process(
+        t,
+        "robotsim10",
+        &[
+            robotsim,
+            "--agents",
+            "10",
+            "--duration",
+            "30",
+            "--set",
+            "flocking.arena_size=200",
+            "--set",
+            "init.size=200",
+            "--set",
+            "vasarhelyi.c_frict=1",
+            "--set",
+            "clock.phase=sync",
+            "--set",
+            "clock.jitter=0",
+            "--set",
+            "clock.drift_ppm=0",
+            "--set",
+            "radio.delay=1",
+        ],
+    );
     // Every world-side model choice at its non-default setting together (at rest, the
     // messages' own GPS error process, the error moved at ticks from zero, the range
     // tested on arrival), with noise on, a delay, jitter and loss, for both broadcast
