@@ -8,7 +8,6 @@ use std::path::{Path, PathBuf};
 use swarm_model::config::{Config, Scenario};
 use swarm_plot::{self as plot, PlotError, SWEEP_SIZE, TIMESERIES_SIZE, TRAJECTORIES_SIZE};
 use swarm_tools::cmd::plot::{run as plot_command, PlotArgs};
-use swarm_tools::SwarmError;
 
 /// The message of a bad-input error (exit 2); any other error fails the test.
 fn bad_input(e: PlotError) -> String {
