@@ -54,7 +54,10 @@ const BAD_CONFIGS: &[(&str, &str)] = &[
     ("[vasarhelyi]\nv_shill = -13.6", "vasarhelyi.v_shill"),
     ("[vasarhelyi]\np_shill = \"steep\"", "vasarhelyi.p_shill"),
     ("[vasarhelyi]\na_shill = -1", "vasarhelyi.a_shill"),
-    ("[vasarhelyi]\nmagnitude = \"clamp\"", "vasarhelyi.magnitude"),
+    (
+        "[vasarhelyi]\nmagnitude = \"clamp\"",
+        "vasarhelyi.magnitude",
+    ),
     ("[vasarhelyi]\nv_rep = -1", "vasarhelyi.v_rep"),
     ("[target]\nposition = [1, 2, 3, 4]", "target.position"),
     ("[target]\nposition = \"here\"", "target.position"),

@@ -224,6 +224,59 @@ fn lockstep_processes_reproduce_in_process_bit_for_bit() {
     );
 }
 
+#[test]
+fn a_realtime_run_takes_robotsims_whole_set_up() {
+    // The robotsim preset (every model choice at robotsim's setting: sync ticks, start at
+    // rest, the 2018 sum rescaled to v_flock, the V_Rep cap, the messages' own GPS error
+    // process moved at ticks from zero, the range tested on arrival) in realtime at 4x:
+    // the run completes, nothing is rejected, the agents hear each other and cruise at
+    // v_flock (the rescale), having started at rest.
+    let _g = serial();
+    let tmp = scratch();
+    let preset = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../scenarios/vasarhelyi2018-robotsim.toml"
+    );
+    run_ok(
+        tmp.path(),
+        &[
+            "run",
+            preset,
+            "-q",
+            "--out",
+            "rt",
+            "--agents",
+            "6",
+            "--duration",
+            "12",
+            "--set",
+            "clock.mode=realtime",
+            "--set",
+            "clock.speed=4",
+            "--set",
+            "clock.agent_timeout=30",
+            "--set",
+            "flocking.arena_size=120",
+            "--set",
+            "init.size=60",
+            "--set",
+            "record.steady_after=6",
+        ],
+    );
+    let dir = tmp.path().join("rt");
+    let s = summary(&dir);
+    assert_eq!(s["engine"], "realtime", "{s}");
+    assert_eq!(s["rejected_commands"], 0, "{s}");
+    assert!(s["messages"]["delivered"].as_u64().unwrap() > 0, "{s}");
+    let speed = s["psi_vel_mean"].as_f64().unwrap();
+    assert!((speed - 4.0).abs() < 0.5, "mean speed {speed}, v_flock 4");
+    let traj = String::from_utf8(read(&dir, "trajectory.csv")).unwrap();
+    for row in traj.lines().skip(1).take(6) {
+        let f: Vec<&str> = row.split(',').collect();
+        assert_eq!((f[0], f[5], f[6]), ("0.00", "0", "0"), "not at rest: {row}");
+    }
+}
+
 /// Sends the run's supervisor `child` (writing into `dir`) a Ctrl-C and checks that it
 /// exits 130 and leaves no process of the run and none of its shared memory.
 fn interrupt_and_find_nothing_left(child: &mut std::process::Child, dir: &Path) {
