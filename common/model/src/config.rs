@@ -677,6 +677,23 @@ impl Config {
                 self.duration
             ));
         }
+        // The GPS error's explicit Euler–Maruyama step: clock.dt, or t_s under "tick".
+        let sigma = self.robot.gps_sigma;
+        let (h, by, update) = match self.robot.gps_update {
+            GpsUpdate::Step => (dt, "clock.dt", "step"),
+            GpsUpdate::Tick => (self.robot.sensor_period, "robot.sensor_period", "tick"),
+        };
+        let h_max = crate::gps_law::gps_max_step(sigma);
+        if h >= h_max {
+            return inconsistent(format!(
+                "robot.gps_sigma = {sigma} with robot.gps_update = \"{}\" steps the GPS error \
+                 (Appendix B) by {by} = {h} s, where its explicit Euler step grows without bound: \
+                 the step must be shorter than lambda_s/D_s = {h_max:.4} s; lower robot.gps_sigma \
+                 below {:.4} or {by} below {h_max:.4} s",
+                update,
+                9.0 * crate::gps_law::GPS_LAMBDA / (2.0 * h * h)
+            ));
+        }
         let steps = self.duration / dt;
         if steps > 1e10 {
             return inconsistent(format!(

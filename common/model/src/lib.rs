@@ -4,7 +4,7 @@
 //! `#[repr(C)]` wire messages exchanged between the world and the agents
 //! ([`protocol`]) and the views of an agent's delivered messages ([`delivered`]), the order parameters of the paper (Eq. 11, 12, [`order`]) and those
 //! of Vásárhelyi et al. 2018 ([`clusters`], [`arena`], [`order`]), a spatial
-//! hash grid ([`grid`]), vector helpers ([`vecmath`]) and deterministic random streams
+//! hash grid ([`grid`]), Appendix B's GPS law as numbers ([`gps_law`]), vector helpers ([`vecmath`]) and deterministic random streams
 //! ([`rng`]). It has no IPC and no libc: it builds and tests alone (`cargo test -p
 //! swarm-model`); the feature `zero-copy`, which `swarm-ipc` turns on, derives
 //! iceoryx2's `ZeroCopySend` on the wire messages.
@@ -17,6 +17,7 @@ pub mod arena;
 pub mod clusters;
 pub mod config;
 pub mod delivered;
+pub mod gps_law;
 pub mod grid;
 pub mod order;
 pub mod protocol;

@@ -13,8 +13,8 @@ use rand_distr::StandardNormal;
 use swarm_model::rng::SimRng;
 use swarm_model::Vec3;
 
-/// λ_s (1/s) of Appendix B.
-pub const GPS_LAMBDA: f64 = 0.1;
+use swarm_model::gps_law::gps_stiffness;
+pub use swarm_model::gps_law::GPS_LAMBDA;
 
 /// Parameters of the GPS noise process.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -33,7 +33,7 @@ impl GpsParams {
         GpsParams {
             sigma,
             lambda: GPS_LAMBDA,
-            stiffness: (2.0 * GPS_LAMBDA * sigma).sqrt() / 3.0,
+            stiffness: gps_stiffness(sigma),
         }
     }
 

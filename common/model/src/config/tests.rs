@@ -172,6 +172,34 @@ fn a_step_longer_than_tau_ctrl_is_refused_naming_both_keys() {
 }
 
 #[test]
+fn a_gps_step_beyond_the_stable_bound_is_refused_naming_the_keys() {
+    // λ_s/D_s = 0.1 / (sqrt(2 · 0.1 σ_s)/3): at σ_s = 10 it is 0.2121 s, so a 0.2 s tick
+    // is accepted and a 0.25 s one refused; σ_s = 20 gives 0.15 s, refused at a 0.2 s
+    // tick but fine at clock.dt = 0.01 (the bound of "step" is 0.01 s at σ_s = 4500).
+    let at = |sigma: f64, update: &str, t_s: f64| {
+        Config::from_toml(&format!(
+            "[robot]\ngps_sigma = {sigma}\ngps_update = \"{update}\"\nsensor_period = {t_s}\n"
+        ))
+    };
+    assert!(at(10.0, "tick", 0.2).is_ok());
+    assert!(at(20.0, "step", 0.2).is_ok());
+    assert!(at(1000.0, "step", 0.2).is_ok());
+    let e = at(10.0, "tick", 0.25).unwrap_err().to_string();
+    assert!(
+        e.contains("robot.gps_sigma = 10")
+            && e.contains("robot.gps_update = \"tick\"")
+            && e.contains("robot.sensor_period = 0.25")
+            && e.contains("0.2121"),
+        "{e}"
+    );
+    let e = at(20.0, "tick", 0.2).unwrap_err().to_string();
+    // σ_s below 9 λ_s / (2 h²) = 0.9 / 0.08 = 11.25 would do.
+    assert!(e.contains("below 11.2500"), "{e}");
+    let e = err("[robot]\ngps_sigma = 1000\n[clock]\ndt = 0.05\n");
+    assert!(e.contains("clock.dt = 0.05") && e.contains("0.0212"), "{e}");
+}
+
+#[test]
 fn broadcast_at_defaults_to_the_sensing_instant_and_takes_command() {
     assert_eq!(Config::default().radio.broadcast_at, BroadcastAt::Sense);
     let c = Config::from_toml("[radio]\nbroadcast_at = \"command\"\n").unwrap();

@@ -92,6 +92,10 @@ const BAD_CONFIGS: &[(&str, &str)] = &[
     ("[radio]\ndelay = \"\"", "radio.delay"),
     ("[robot\ntau_ctrl = 1", "cannot parse"),
     ("agents = ", "cannot parse"),
+    (
+        "[robot]\ngps_sigma = 50\ngps_update = \"tick\"",
+        "grows without bound",
+    ),
 ];
 
 /// Runs `swarm args` in `cwd` and asserts exit 2, a message naming `needle`, no panic
