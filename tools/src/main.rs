@@ -63,9 +63,17 @@ enum Command {
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
         args: Vec<String>,
     },
-    /// (internal) Take an agent role of a run.
+    /// (internal) Take an agent role of a run; with --connect, our agent on another
+    /// machine (`swarm agent --connect tcp/HOST:PORT --run RUN --id K --token-file F`,
+    /// the line `swarm run --remote` prints).
     #[command(hide = true)]
     Agent {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
+    /// (internal) Take the bridge role of a run with remote agents.
+    #[command(hide = true)]
+    Bridge {
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
         args: Vec<String>,
     },
@@ -76,16 +84,20 @@ fn main() -> ExitCode {
     // command-line parser of every subcommand, which cost each agent process about a
     // tenth of its start-up (docs/PERFORMANCE.md, "Start-up").
     if let Some((role, args)) = swarm_tools::role_args(std::env::args_os()) {
-        return if role == "world" {
-            world(&args)
-        } else {
-            agent(&args)
+        return match role.as_str() {
+            "world" => world(&args),
+            "bridge" => bridge(&args),
+            _ => agent(&args),
         };
     }
     let cli = Cli::parse();
     if !matches!(
         cli.command,
-        Command::World { .. } | Command::Agent { .. } | Command::Hog | Command::SourceId
+        Command::World { .. }
+            | Command::Agent { .. }
+            | Command::Bridge { .. }
+            | Command::Hog
+            | Command::SourceId
     ) {
         // A user's command piped into `head` ends quietly, as Unix tools do, instead of
         // panicking on a closed stdout. (The world keeps Rust's default: a write to a
@@ -113,6 +125,7 @@ fn main() -> ExitCode {
         }
         Command::World { args } => return world(args),
         Command::Agent { args } => return agent(args),
+        Command::Bridge { args } => return bridge(args),
     };
     exit(result)
 }
@@ -125,13 +138,48 @@ fn world(args: &[String]) -> ExitCode {
     }
 }
 
-/// (internal) An agent role of a run, started by its supervisor.
+/// (internal) An agent role of a run, started by its supervisor, or with `--connect`
+/// our agent on another machine.
 fn agent(args: &[String]) -> ExitCode {
+    if args.iter().any(|a| a == "--connect") {
+        return remote_agent(args);
+    }
     match swarm_ipc::AgentArgs::parse(args) {
         Ok(a) => ExitCode::from(swarm_agent::process::main(a) as u8),
         Err(e) => exit(Err(SwarmError::from(e))),
     }
 }
+
+/// `swarm agent --connect …`: our agent over zenoh.
+#[cfg(feature = "remote")]
+fn remote_agent(args: &[String]) -> ExitCode {
+    match swarm_remote::ConnectArgs::parse(args) {
+        Ok(a) => ExitCode::from(swarm_remote::run_agent(a) as u8),
+        Err(e) => exit(Err(SwarmError::bad_input(e))),
+    }
+}
+
+/// (internal) The bridge role of a run with remote agents, started by its supervisor.
+#[cfg(feature = "remote")]
+fn bridge(args: &[String]) -> ExitCode {
+    match swarm_ipc::BridgeArgs::parse(args) {
+        Ok(a) => ExitCode::from(swarm_remote::run_bridge(a) as u8),
+        Err(e) => exit(Err(SwarmError::from(e))),
+    }
+}
+
+#[cfg(not(feature = "remote"))]
+fn remote_agent(_args: &[String]) -> ExitCode {
+    exit(Err(SwarmError::bad(WITHOUT_REMOTE)))
+}
+
+#[cfg(not(feature = "remote"))]
+fn bridge(_args: &[String]) -> ExitCode {
+    exit(Err(SwarmError::bad(WITHOUT_REMOTE)))
+}
+
+#[cfg(not(feature = "remote"))]
+const WITHOUT_REMOTE: &str = "this swarm was built without remote agents (the `remote` feature of swarm-tools, on by default); rebuild without --no-default-features";
 
 /// The exit of a command: 0, or its error on stderr as one line (`swarm: <what>: …:
 /// caused by <root>`) and its exit code.

@@ -12,7 +12,8 @@
 //!   [`wait_and_take`], a listener's wait in one poll(2);
 //! * [`log`], one log level for every process of a run and iceoryx2 (`SWARM_LOG`, `swarm -v`);
 //! * the command lines of the world and agent roles ([`RoleArgs`], [`WorldArgs`],
-//!   [`AgentArgs`]), built by the supervisor and parsed by the roles, one type each;
+//!   [`AgentArgs`]), built by the supervisor and parsed by the roles, one type each, and
+//!   those of agents on other machines ([`BridgeArgs`], the zenoh [`Endpoint`]);
 //! * [`signals`] (SIGINT/SIGTERM as a polled flag) and process helpers
 //!   ([`raise_fd_limit`], [`die_with_parent`], [`process_alive`]);
 //! * [`sys`], every libc call of the workspace behind a safe function that says why the
@@ -35,6 +36,7 @@ pub mod log;
 mod process;
 #[cfg(test)]
 mod protocol_doc;
+mod remote_args;
 mod role_args;
 mod run;
 mod services;
@@ -48,6 +50,7 @@ mod wire_names;
 pub use cleanup::{active_runs, files_of, find_runs, remove_run_files, StaleRun};
 pub use error::{chain, Cause, IpcError};
 pub use process::{die_with_parent, process_alive, raise_fd_limit};
+pub use remote_args::{BridgeArgs, BridgeReport, Endpoint, EndpointError, DEFAULT_LISTEN};
 pub use role_args::{AgentArgs, RoleArgs, RoleArgsError, WorldArgs};
 pub use run::{iceoryx_config, iceoryx_config_at, namespace, RunId, DEFAULT_NAMESPACE, SHM_DIR};
 pub use services::{

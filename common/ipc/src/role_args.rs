@@ -37,6 +37,9 @@ pub enum RoleArgsError {
     /// Neither `world` nor `agent`.
     #[error("unknown role {0:?}; expected world or agent")]
     UnknownRole(String),
+    /// A zenoh endpoint that is not `tcp/HOST:PORT` (the bridge's `--listen`).
+    #[error("--listen")]
+    Endpoint(#[source] crate::remote_args::EndpointError),
 }
 
 /// The arguments of the world role.

@@ -103,7 +103,7 @@ fn split_spec(spec: &str) -> (Option<&str>, &str) {
 }
 
 /// `0,4,7-9` → [0, 4, 7, 8, 9], each below `agents`.
-fn parse_ids(list: &str, agents: u32) -> Result<Vec<u32>, Problem> {
+pub(crate) fn parse_ids(list: &str, agents: u32) -> Result<Vec<u32>, Problem> {
     let id = |s: &str| {
         s.trim().parse::<u32>().map_err(|_| Problem::NotAnId {
             text: s.to_string(),

@@ -111,6 +111,39 @@ pub enum LaunchError {
     /// `summary.json` cannot be written.
     #[error(transparent)]
     RunDir(#[from] swarm_rundir::RunDirError),
+    /// A `--remote` id list is wrong (bad input).
+    #[error("--remote {spec:?}: {problem}")]
+    RemoteIds { spec: String, problem: Problem },
+    /// The `--listen` endpoint is not one (bad input).
+    #[error("--listen")]
+    Listen(#[source] swarm_ipc::EndpointError),
+    /// The `--token-file` cannot be read, or resolved (bad input: the path the user gave).
+    #[error("--token-file {}", .path.display())]
+    TokenFile {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The `--token-file` holds no token (bad input).
+    #[error("--token-file {}: the file is empty; put the run's token on its first line", .0.display())]
+    EmptyToken(PathBuf),
+    /// Remote agents with what they cannot go with (bad input): `what` says what, and
+    /// what to do.
+    #[error("--remote {0}")]
+    RemoteWith(String),
+    /// The run's token cannot be written into the run directory.
+    #[error("cannot write the run's token to {}", .path.display())]
+    WriteToken {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The bridge of the remote agents cannot be started.
+    #[error("cannot start the bridge of the remote agents")]
+    SpawnBridge(#[source] std::io::Error),
+    /// The bridge of the remote agents died during the run: a world failure.
+    #[error("the bridge of the remote agents died ({how}); what the world recorded so far is in {}", .dir.display())]
+    BridgeDied { how: String, dir: PathBuf },
     /// Stopped by SIGINT/SIGTERM or by an [`Interrupt`](crate::Interrupt) before the run
     /// had a summary.
     #[error("interrupted")]
@@ -127,6 +160,11 @@ impl LaunchError {
             | LaunchError::NeedsProcesses(_)
             | LaunchError::ProcessesOnly(_)
             | LaunchError::AgentCmd(_)
+            | LaunchError::RemoteIds { .. }
+            | LaunchError::Listen(_)
+            | LaunchError::TokenFile { .. }
+            | LaunchError::EmptyToken(_)
+            | LaunchError::RemoteWith(_)
             | LaunchError::Init(_) => true,
             LaunchError::Ipc(e) => e.is_bad_input(),
             _ => false,

@@ -10,6 +10,7 @@ use crate::agent_cmd::AgentCmds;
 use crate::error::{LaunchError, Result};
 use crate::interrupt::Interrupt;
 use crate::observe::{Observer, Progress};
+use crate::remote::RemoteAgents;
 use crate::run_files;
 use crate::supervisor::{self, Options, Run, Watch};
 use std::path::{Path, PathBuf};
@@ -126,6 +127,12 @@ impl Launch {
         self
     }
 
+    /// The agents that run on other machines, over zenoh (lockstep only, for now).
+    pub fn remote(mut self, remote: RemoteAgents) -> Launch {
+        self.opts.remote = Some(remote);
+        self
+    }
+
     /// The iceoryx2 namespace of the run (1–8 lowercase letters); by default
     /// `SWARM_NAMESPACE`, else `sw`.
     pub fn namespace(mut self, ns: &str) -> Launch {
@@ -162,6 +169,34 @@ impl Launch {
         }
         if let Some(ns) = &self.opts.namespace {
             swarm_ipc::RunId::parse(&format!("{ns}1x0"))?;
+        }
+        if let Some(r) = &self.opts.remote {
+            self.check_remote(r)?;
+        }
+        Ok(())
+    }
+
+    /// Remote agents need processes, in lockstep (realtime and free over zenoh are not
+    /// built yet), and no id may be both remote and an external program or hostile.
+    fn check_remote(&self, r: &RemoteAgents) -> Result<()> {
+        let with = |what: String| Err(LaunchError::RemoteWith(what));
+        if self.mode == Mode::InProcess {
+            return with("starts agents on other machines: drop --in-process (the in-process engine runs every controller in this one process)".into());
+        }
+        if self.mode != Mode::Lockstep {
+            return with(format!(
+                "runs in lockstep only (clock.mode = \"{}\" over zenoh is not built yet): use --mode lockstep",
+                self.cfg.clock.mode.name()
+            ));
+        }
+        if self.opts.world_restart {
+            return with("cannot go with --world-restart yet (a restarted world would need its remote agents back): drop one".into());
+        }
+        if let Some(&id) = r.ids().iter().find(|&&id| self.opts.agent_cmds.for_agent(id).is_some()) {
+            return with(format!("{id}: that agent runs an --agent-cmd program here; name each agent in one of --remote and --agent-cmd"));
+        }
+        if let Some(&id) = r.ids().iter().find(|id| self.opts.hostile.contains(id)) {
+            return with(format!("{id}: that agent is --hostile here; only local agents can be made hostile"));
         }
         Ok(())
     }

@@ -23,7 +23,8 @@
 //! in-process reference engine, also [`Engine`] stepped by hand) and `supervisor` (the
 //! processes of a run: set up, watch, restart, tear down, with the [`Watch`] hook `swarm
 //! soak` acts through), `role` (this executable, or [`Launch::program`], re-executed in
-//! a role, every child isolated), `agent_cmd` (external agent programs), `progress`
+//! a role, every child isolated), `agent_cmd` (external agent programs), `remote` (the
+//! agents on other machines, [`RemoteAgents`], whose bridge is `swarm-remote`'s), `progress`
 //! (the terminal line, [`ProgressLine`]), `observe` and `interrupt`, and `run_files`
 //! (the run-directory files the tools write: `config.toml`, `events.log`, the printed
 //! summary, `soak.csv`).
@@ -38,6 +39,7 @@ mod interrupt;
 mod launch;
 mod observe;
 mod progress;
+mod remote;
 mod role;
 mod run_files;
 mod supervisor;
@@ -49,6 +51,7 @@ pub use interrupt::Interrupt;
 pub use launch::{Finished, Launch, Mode, Running};
 pub use observe::{Observer, Progress};
 pub use progress::ProgressLine;
+pub use remote::{RemoteAgents, TOKEN_FILE};
 pub use role::{role, role_args};
 pub use run_files::provenance::{host_name, now as provenance_now};
 pub use run_files::summary::{print as print_summary, steady_after_warning, why_no_means};

@@ -1,4 +1,5 @@
-//! Re-executing this executable in a role (`swarm world`, `swarm agent`, `swarm hog`):
+//! Re-executing this executable in a role (`swarm world`, `swarm agent`, `swarm bridge`,
+//! `swarm hog`):
 //! the one way the tools start the processes of a run, the isolation every child of a
 //! run gets (external agent programs too), and recognising a role's command line.
 //! Not for: what a role does (see `swarm-world`, `swarm-agent` and `cmd::soak`), or
@@ -27,14 +28,14 @@ pub fn role(program: Option<&Path>, args: &[String]) -> Result<Command> {
     Ok(c)
 }
 
-/// `Some((role, its arguments))` when the command line is `swarm world …` or `swarm
-/// agent …` exactly as a supervisor starts them (the role first, every argument UTF-8);
+/// `Some((role, its arguments))` when the command line is `swarm world …`, `swarm
+/// agent …` or `swarm bridge …` exactly as a supervisor starts them (the role first, every argument UTF-8);
 /// anything else, `swarm -v agent …` included, goes through clap, which gives the same
 /// result for a role and the usual errors for the rest.
 pub fn role_args(argv: impl Iterator<Item = std::ffi::OsString>) -> Option<(String, Vec<String>)> {
     let mut argv = argv.skip(1).map(|a| a.into_string().ok());
     let role = argv.next()??;
-    if role != "world" && role != "agent" {
+    if role != "world" && role != "agent" && role != "bridge" {
         return None;
     }
     let args = argv.collect::<Option<Vec<String>>>()?;

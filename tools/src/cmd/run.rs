@@ -8,7 +8,7 @@ use crate::error::{Result, SwarmError};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 use swarm_ipc::signals;
-use swarm_launch::{AgentCmds, Launch, ProgressLine};
+use swarm_launch::{AgentCmds, Launch, ProgressLine, RemoteAgents};
 use swarm_model::Config;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -52,6 +52,19 @@ pub struct RunArgs {
     /// --agent-cmd '0-2=.venv/bin/python examples/python/flocking_agent.py'.
     #[arg(long = "agent-cmd", value_name = "[IDS=]CMD")]
     pub agent_cmd: Vec<String>,
+    /// Agents that run on other machines, over zenoh: `all`, or ids and ranges as for
+    /// --agent-cmd (3, 0-2, 0,4,7-9). They are not started here: the run prints the
+    /// `swarm agent --connect …` line of each and waits for their hellos (lockstep only).
+    #[arg(long, value_name = "IDS")]
+    pub remote: Option<String>,
+    /// The zenoh endpoint the remote agents connect to (tcp/HOST:PORT; the default
+    /// reaches nothing beyond this machine).
+    #[arg(long, value_name = "ENDPOINT", default_value = swarm_ipc::DEFAULT_LISTEN)]
+    pub listen: String,
+    /// The run's token for --remote, from this file (its first line), instead of a
+    /// fresh one written to the run directory's remote.token (mode 0600).
+    #[arg(long, value_name = "FILE")]
+    pub token_file: Option<PathBuf>,
     /// (testing) Start this agent as a hostile process that also sends malformed commands.
     #[arg(long, hide = true)]
     pub hostile: Vec<u32>,
@@ -64,12 +77,17 @@ pub struct RunArgs {
 /// summary. Bad input (exit 2) is found before any file is written.
 pub fn run(args: &RunArgs) -> Result<()> {
     let (cfg, cmds) = config(args)?;
+    let remote = remote(args, &cfg)?;
     if let Some(w) = swarm_launch::steady_after_warning(&cfg).filter(|_| !args.quiet) {
         eprintln!("swarm: {w}");
     }
     signals::install();
     let mut progress = ProgressLine::new(cfg.duration, !args.quiet);
-    let finished = launch(args, cfg, cmds).run(&mut progress)?;
+    let mut l = launch(args, cfg, cmds);
+    if let Some(r) = remote {
+        l = l.remote(r);
+    }
+    let finished = l.run(&mut progress)?;
     if finished.interrupted {
         return Err(SwarmError::Interrupted);
     }
@@ -125,6 +143,35 @@ fn config(args: &RunArgs) -> Result<(Config, AgentCmds)> {
     // Pre-flight: an impossible start is bad input, found before any file is written.
     swarm_world::initial_state(&cfg)?;
     Ok((cfg, cmds))
+}
+
+/// The remote agents of `--remote`, `--listen` and `--token-file`, checked (the rest of
+/// their checks, against the mode and the other agents, are the launch's).
+fn remote(args: &RunArgs, cfg: &Config) -> Result<Option<RemoteAgents>> {
+    let Some(ids) = &args.remote else {
+        if args.listen != swarm_ipc::DEFAULT_LISTEN || args.token_file.is_some() {
+            return Err(SwarmError::bad(
+                "--listen and --token-file are for remote agents: add --remote IDS (e.g. --remote 0-2 or --remote all)",
+            ));
+        }
+        return Ok(None);
+    };
+    if !cfg!(feature = "remote") {
+        return Err(SwarmError::bad(
+            "--remote: this swarm was built without remote agents (the `remote` feature of swarm-tools, on by default); rebuild without --no-default-features",
+        ));
+    }
+    if args.in_process {
+        return Err(SwarmError::bad(
+            "--remote starts agents on other machines: drop --in-process (the in-process engine runs every controller in this one process)",
+        ));
+    }
+    Ok(Some(RemoteAgents::parse(
+        ids,
+        cfg.agents,
+        &args.listen,
+        args.token_file.as_deref(),
+    )?))
 }
 
 /// The run of the experiment: by the in-process engine or as processes (in the

@@ -83,9 +83,15 @@ fn stop_ordered() -> bool {
 /// The world reports the services it has created every this many agents.
 const CREATED_BATCH: usize = 16;
 
-/// How long the world waits for every agent's hello.
-fn join_timeout(agents: u32) -> Duration {
-    Duration::from_secs_f64((30.0f64).max(agents as f64 * 0.05))
+/// How long the world waits for every agent's hello: max(30 s, 0.05 s × N), or (for
+/// tests of a join that fails) `SWARM_JOIN_TIMEOUT_S` seconds when that is set to a
+/// positive number.
+pub fn join_timeout(agents: u32) -> Duration {
+    let set = std::env::var("SWARM_JOIN_TIMEOUT_S")
+        .ok()
+        .and_then(|s| s.parse::<f64>().ok())
+        .filter(|s| s.is_finite() && *s > 0.0);
+    Duration::from_secs_f64(set.unwrap_or((30.0f64).max(agents as f64 * 0.05)))
 }
 
 fn run(args: &WorldArgs) -> Result<Status, WorldError> {

@@ -9,9 +9,11 @@
 //! (the whole life of a run, as named stages), `setup` (the world process, the agent
 //! processes), `watch` (the supervision loop and the [`Watch`] hook of `swarm soak`),
 //! `restart` (of a dead agent, or of a dead world from its resume point) and
-//! `teardown` (stopping every process, the summary); `run` holds the [`Run`] they share.
+//! `teardown` (stopping every process, the summary); `run` holds the [`Run`] they share;
+//! `bridge` is the process that carries the remote agents' services over zenoh.
 //! Not for: the robots' traffic, which never passes through here.
 
+mod bridge;
 mod restart;
 mod run;
 mod setup;

@@ -5,6 +5,7 @@
 //! `teardown`).
 
 use crate::agent_cmd::AgentCmds;
+use crate::remote::RemoteAgents;
 use crate::interrupt::Interrupt;
 use crate::run_files::EventLog;
 use std::io::Write;
@@ -35,6 +36,8 @@ pub struct Options {
     pub namespace: Option<String>,
     /// Stops the run as SIGINT/SIGTERM does.
     pub interrupt: Interrupt,
+    /// The agents that run on other machines, over zenoh (`--remote`).
+    pub remote: Option<RemoteAgents>,
 }
 
 pub(super) struct AgentProc {
@@ -51,6 +54,11 @@ pub(super) struct AgentProc {
     pub(super) first_rejection: Option<String>,
     /// Times the world put it on failsafe for silence.
     pub(super) timeouts: u64,
+    /// A remote agent: hellos the bridge refused, and the first reason.
+    pub(super) refused: u64,
+    pub(super) first_refusal: Option<String>,
+    /// A remote agent: the bridge admitted a hello of it.
+    pub(super) admitted: bool,
 }
 
 impl AgentProc {
@@ -63,6 +71,9 @@ impl AgentProc {
             rejected: 0,
             first_rejection: None,
             timeouts: 0,
+            refused: 0,
+            first_refusal: None,
+            admitted: false,
         }
     }
 }
@@ -110,6 +121,8 @@ pub struct Run<'a> {
     /// Agents that exited because the world is gone (since its last start).
     pub(super) saw_world_gone: u32,
     pub world_restarts: u32,
+    /// The bridge of the remote agents, once started.
+    pub(super) bridge: Option<super::bridge::BridgeProc>,
 }
 
 impl Run<'_> {
@@ -169,18 +182,25 @@ impl Run<'_> {
         }
     }
 
-    /// "agent 3" for our agents, "agent 3 (`python3 my_agent.py`)" for an external one.
+    /// Whether agent `id` runs on another machine (`--remote`).
+    pub(super) fn is_remote(&self, id: u32) -> bool {
+        self.opts.remote.as_ref().is_some_and(|r| r.has(id))
+    }
+
+    /// "agent 3" for our agents, "agent 3 (`python3 my_agent.py`)" for an external one,
+    /// "agent 3 (remote)" for one on another machine.
     pub(super) fn agent_name(&self, id: u32) -> String {
         match self.opts.agent_cmds.for_agent(id) {
             Some(cmd) => format!("agent {id} (`{cmd}`)"),
+            None if self.is_remote(id) => format!("agent {id} (remote)"),
             None => format!("agent {id}"),
         }
     }
 
-    /// What the user must hear of an external agent (its rejections, deaths, silences):
-    /// on stderr as well as in `events.log`. Our agents' show in `events.log` only.
+    /// What the user must hear of an external or a remote agent (its rejections, deaths,
+    /// silences): on stderr as well as in `events.log`. Our agents' show in `events.log` only.
     pub(super) fn tell_user(&mut self, id: u32, what: &str) {
-        if self.opts.agent_cmds.for_agent(id).is_some() {
+        if self.opts.agent_cmds.for_agent(id).is_some() || self.is_remote(id) {
             eprintln!("swarm: {}: {what}", self.agent_name(id));
         }
     }

@@ -96,6 +96,7 @@ pub(super) fn set_up<'a>(
         world_died: false,
         saw_world_gone: 0,
         world_restarts: 0,
+        bridge: None,
     };
     run.event(&format!(
         "process start world pid={} run_id={}",

@@ -149,6 +149,7 @@ impl Run<'_> {
             }
         }
         self.stop_agents(Duration::from_millis(300));
+        self.stop_bridge(Duration::from_millis(500));
         match ipc::remove_run_files(&ipc::files_of(&self.run_id)) {
             Ok(_) => {}
             Err(e) => {

@@ -38,8 +38,9 @@ pub(super) fn supervise(
         return Err(e);
     }
     // 2. The other agents: external programs are started once every service exists,
-    //    as docs/AGENT_PROTOCOL.md promises them.
+    //    as docs/AGENT_PROTOCOL.md promises them; so is the bridge of the remote ones.
     spawn_up_to(run, &mut spawned, run.cfg.agents, true)?;
+    run.start_bridge()?;
     // 3. Watch.
     watch_until_done(run, world, watch)
 }
@@ -48,6 +49,10 @@ pub(super) fn supervise(
 fn spawn_up_to(run: &mut Run<'_>, spawned: &mut [bool], upto: u32, all: bool) -> Result<()> {
     for id in 0..upto.min(spawned.len() as u32) {
         let ours = run.opts.agent_cmds.for_agent(id).is_none();
+        if run.is_remote(id) {
+            // Started on its own machine by its user; the bridge stands in for it here.
+            spawned[id as usize] = true;
+        }
         if !spawned[id as usize] && (all || ours) {
             spawned[id as usize] = true;
             run.spawn_agent(id)?;
@@ -108,6 +113,7 @@ fn watch_until_done(
             }
         }
         run.reap_agents();
+        run.watch_bridge()?;
         if run.joined && stop_sent_at.is_none() {
             if let Some(w) = watch.as_deref_mut() {
                 w.tick(run);
@@ -268,6 +274,9 @@ impl Run<'_> {
     /// Why agent `id` is not flying at the join timeout, from what the supervisor saw.
     fn why_not_joined(&self, id: u32) -> String {
         let a = &self.agents[id as usize];
+        if self.is_remote(id) {
+            return self.why_remote_not_joined(id);
+        }
         let process = match (&a.child, &a.last_exit) {
             (Some(_), _) => "its process is running".to_string(),
             (None, Some(e)) => format!("its process ended ({e})"),

@@ -1,0 +1,43 @@
+//! `swarm-remote`: agents on other machines. The world's per-agent services of the
+//! run's remote agents are carried over zenoh (tcp, loopback by default) with the same
+//! payload bytes as the iceoryx2 protocol, under one key-expression prefix per run
+//! (`swarm/<run id>/agent/<id>/{sense,command,hello}`, module `keys`):
+//!
+//! * the **bridge** ([`run_bridge`], the hidden role `swarm bridge`, started and
+//!   supervised by `swarm run --remote`) takes the remote agents' place on the run's
+//!   iceoryx2 services: to the world they are agents like the others, so a lockstep run
+//!   over zenoh is the same run, bit for bit;
+//! * the **far end** ([`run_agent`], `swarm agent --connect ENDPOINT --run RUN
+//!   --id K --token-file F`, [`ConnectArgs`]) is our `swarm_agent::Agent` on another
+//!   machine;
+//! * the **hello** ([`Hello`], [`Welcome`], [`Refusal`]) admits an agent only with the
+//!   run's token ([`read_token`]), run id and one of its remote ids, checked by the
+//!   bridge's [`Gate`]; every command must carry the session key of its welcome.
+//!
+//! Every payload is written and read by module `wire`, field by field, as the bytes of the
+//! `#[repr(C)]` messages. Errors are [`RemoteError`] (zenoh's and iceoryx2's kept as
+//! sources). This crate is the only one that compiles zenoh, and only the `swarm`
+//! binary's `remote` feature pulls it in.
+//!
+//! Not for: the world or the supervisor (they know the bridge only as a process and its
+//! command line, `swarm_ipc::BridgeArgs`), realtime and free mode over zenoh, round-trip
+//! times and clock offsets (not built yet).
+
+mod bridge;
+mod connect_args;
+mod error;
+mod gate;
+mod hello;
+mod keys;
+mod remote_agent;
+mod session;
+mod token;
+mod wire;
+
+pub use bridge::main as run_bridge;
+pub use remote_agent::{main as run_agent, JOIN_WAIT};
+pub use connect_args::ConnectArgs;
+pub use error::{RemoteError, WireError};
+pub use gate::Gate;
+pub use hello::{Hello, Refusal, Welcome};
+pub use token::read as read_token;
