@@ -19,6 +19,7 @@
 
 use crate::error::RemoteError;
 use crate::gate::Gate;
+use crate::hello::Refusal;
 use crate::{keys, session, token, wire};
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::prelude::*;
@@ -284,9 +285,11 @@ fn hellos(s: &Shared) -> Result<(), RemoteError> {
         let key = query.key_expr().clone();
         let payload = query.payload().map(|p| p.to_bytes().to_vec()).unwrap_or_default();
         let (agent, answer) = match keys::parse(key.as_str()) {
-            None => (None, Err(crate::hello::Refusal::Malformed)),
+            None => (None, Err(Refusal::Malformed)),
             Some((run, id)) => (Some(id), s.gate.admit(run, id, &payload)),
         };
+        // A hello of another run names none of this run's agents.
+        let agent = agent.filter(|_| !matches!(answer, Err(Refusal::WrongRun(_))));
         let report = match answer {
             Ok(welcome) => {
                 let body = serde_json::to_vec(&welcome).expect("a welcome serialises");

@@ -47,6 +47,7 @@ mod e2e {
     mod intruder;
     mod processes;
     mod python;
+    mod remote;
     mod soak;
     mod supervision;
     mod view;

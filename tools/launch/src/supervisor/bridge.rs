@@ -110,7 +110,7 @@ impl Run<'_> {
                     }
                     None => true,
                 };
-                let who = agent.map_or("a hello without an agent id".to_string(), |id| {
+                let who = agent.map_or("a hello of no agent of this run".to_string(), |id| {
                     format!("a hello for agent {id}")
                 });
                 self.event(&format!("bridge refused {who}: {reason}"));

@@ -1,0 +1,198 @@
+//! End-to-end tests of agents on other machines over zenoh (`swarm run --remote`, `swarm
+//! agent --connect`), on loopback with a port picked free: a lockstep run with some agents
+//! local and some remote is byte-identical to the in-process engine; hellos with a wrong
+//! token, run id or agent id are refused, counted, and the run names the missing agent;
+//! bad input at both ends is exit 2 naming what was wrong and what is valid. No run
+//! leaves a process or a shared-memory file behind.
+
+use std::os::unix::fs::PermissionsExt;
+use std::time::{Duration, Instant};
+use swarm_e2e::process::{assert_no_process_of, leftovers_of, wait_or_kill};
+use swarm_e2e::remote::{free_endpoint, RemoteRun};
+use swarm_e2e::run::{read, run_ok, scratch, swarm_bin, swarm_cmd, EVERYTHING_ON};
+use swarm_e2e::serial::serial;
+
+fn stderr_of(child: std::process::Child) -> (Option<i32>, String) {
+    let out = child.wait_with_output().unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn lockstep_with_remote_agents_over_zenoh_is_byte_identical_to_in_process() {
+    let _g = serial();
+    let tmp = scratch();
+    let t = tmp.path();
+    let mut common: Vec<&str> = vec!["--agents", "6", "--duration", "15", "--seed", "7"];
+    common.extend_from_slice(EVERYTHING_ON);
+    let mut ip = vec!["run", "-q", "--in-process", "--out", "ip"];
+    ip.extend_from_slice(&common);
+    run_ok(t, &ip);
+
+    // The user's own token file, as a board would be given.
+    let token = t.join("my.token");
+    std::fs::write(&token, "0123456789abcdef0123456789abcdef\n").unwrap();
+    let endpoint = free_endpoint();
+    let token_s = token.display().to_string();
+    let mut args = vec![
+        "run", "-q", "--out", "zr", "--remote", "1,4-5", "--listen", &endpoint, "--token-file",
+        &token_s,
+    ];
+    args.extend_from_slice(&common);
+    let mut run = RemoteRun::start(t, &args, &[]);
+    let line = run.agent_line(4).join(" ");
+    assert!(
+        line.starts_with(&format!("agent --connect {endpoint} --run etoe"))
+            && line.ends_with(&format!("--id 4 --token-file {token_s}")),
+        "{line}"
+    );
+    assert!(!t.join("zr/remote.token").exists(), "the user's token is used");
+    let agents: Vec<_> = [1, 4, 5].iter().map(|&id| run.start_agent(id, None)).collect();
+    let status = wait_or_kill(&mut run.child, Duration::from_secs(120));
+    assert!(status.success(), "{status:?}: {}", run.stderr());
+    for (id, a) in [1, 4, 5].iter().zip(agents) {
+        let (code, err) = stderr_of(a);
+        assert_eq!(code, Some(0), "remote agent {id}: {err}");
+    }
+    for f in ["trajectory.csv", "metrics.csv"] {
+        assert!(
+            read(&t.join("ip"), f) == read(&t.join("zr"), f),
+            "{f}: the run with remote agents differs from in-process"
+        );
+    }
+    let events = std::fs::read_to_string(t.join("zr/events.log")).unwrap();
+    for needle in [
+        "process start bridge",
+        "bridge admitted the hello of agent 1",
+        "bridge admitted the hello of agent 5",
+        "all 6 agents joined",
+        "run completed",
+    ] {
+        assert!(events.contains(needle), "{needle:?} not in events.log:\n{events}");
+    }
+    assert!(!events.contains("process start agent 4"), "{events}");
+    assert_no_process_of(
+        &t.join("zr").display().to_string(),
+        Instant::now() + Duration::from_secs(10),
+    );
+    assert_eq!(leftovers_of(run.child.id()), Vec::<String>::new());
+}
+
+#[test]
+fn hellos_with_a_wrong_token_run_or_id_are_refused_and_the_run_names_the_missing_agent() {
+    let _g = serial();
+    let tmp = scratch();
+    let t = tmp.path();
+    let endpoint = free_endpoint();
+    let args = [
+        "run", "-q", "--agents", "3", "--duration", "5", "--out", "wt", "--remote", "2",
+        "--listen", &endpoint,
+    ];
+    let mut run = RemoteRun::start(t, &args, &[("SWARM_JOIN_TIMEOUT_S", "4")]);
+    let line = run.agent_line(2);
+    // The run's own token: only its owner may read it.
+    let token = t.join("wt/remote.token");
+    let mode = std::fs::metadata(&token).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode, 0o600);
+    let wrong = t.join("wrong.token");
+    std::fs::write(&wrong, "not-the-token\n").unwrap();
+    let (code, err) = stderr_of(run.start_agent(2, Some(&wrong)));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("refused my hello: wrong token"), "{err}");
+    // The right token, but another run, and an agent that is not remote.
+    let at = line.iter().position(|a| a == "--run").unwrap();
+    let mut other_run = line.clone();
+    other_run[at + 1] = "etoe1x1".into();
+    let mut local_id = line.clone();
+    let at_id = line.iter().position(|a| a == "--id").unwrap();
+    local_id[at_id + 1] = "1".into();
+    for (args, says) in [
+        (other_run, "wrong run id \"etoe1x1\""),
+        (local_id, "agent 1 is not a remote agent of this run (remote: 2)"),
+    ] {
+        let out = std::process::Command::new(swarm_bin()).args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+    let status = wait_or_kill(&mut run.child, Duration::from_secs(60));
+    let err = run.stderr();
+    assert_eq!(status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("1 of 3 agents did not join within 4 s: agents 2")
+            && err.contains(&format!(
+                "agent 2 (remote): the bridge on {endpoint} refused its hellos (1 refused), the first: wrong token"
+            )),
+        "{err}"
+    );
+    // Logged once on stderr, every one in events.log.
+    assert_eq!(err.matches("the bridge refused a hello for agent 2").count(), 1, "{err}");
+    let events = std::fs::read_to_string(t.join("wt/events.log")).unwrap();
+    for needle in [
+        "bridge refused a hello for agent 2: wrong token",
+        "bridge refused a hello of no agent of this run: wrong run id",
+        "bridge refused a hello for agent 1: agent 1 is not a remote agent",
+        "join timeout after",
+    ] {
+        assert!(events.contains(needle), "{needle:?} not in events.log:\n{events}");
+    }
+    assert!(!events.contains("admitted"), "{events}");
+    assert_no_process_of(
+        &t.join("wt").display().to_string(),
+        Instant::now() + Duration::from_secs(10),
+    );
+    assert_eq!(leftovers_of(run.child.id()), Vec::<String>::new());
+}
+
+#[test]
+fn bad_remote_input_is_exit_2_naming_what_was_wrong_and_what_is_valid() {
+    let _g = serial();
+    let tmp = scratch();
+    let t = tmp.path();
+    let cases: &[(&[&str], &str)] = &[
+        (&["--remote", "3"], "--remote \"3\": no agent 3 (agents are 0..3"),
+        (&["--remote", "0-x"], "is not an agent id"),
+        (&["--remote", "1", "--in-process"], "drop --in-process"),
+        (&["--remote", "1", "--listen", "udp/127.0.0.1:7447"], "only tcp endpoints are built in; give tcp/HOST:PORT"),
+        (&["--remote", "1", "--listen", "tcp/127.0.0.1:0"], "the port must be a number from 1 to 65535"),
+        (&["--remote", "1", "--listen", "tcp/127.0.0.1"], "no HOST:PORT after tcp/"),
+        (&["--listen", "tcp/127.0.0.1:7000"], "--listen and --token-file are for remote agents: add --remote IDS"),
+        (&["--remote", "1", "--mode", "realtime"], "runs in lockstep only"),
+        (&["--remote", "1", "--mode", "free"], "runs in lockstep only"),
+        (&["--remote", "1", "--agent-cmd", "1=true"], "1: that agent runs an --agent-cmd program"),
+        (&["--remote", "1", "--hostile", "1"], "only local agents can be made hostile"),
+        (&["--remote", "1", "--token-file", "/no/such/token"], "--token-file /no/such/token"),
+        (&["--remote", "1", "--world-restart"], "--world-restart"),
+    ];
+    for (i, (extra, says)) in cases.iter().enumerate() {
+        let out_dir = format!("b{i}");
+        let mut args = vec!["run", "-q", "--agents", "3", "--duration", "1", "--out", &out_dir];
+        args.extend_from_slice(extra);
+        let out = swarm_cmd(t, &args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{extra:?}: {err}");
+        assert!(err.contains(says), "{extra:?}: {err}");
+        assert!(!t.join(&out_dir).exists(), "{extra:?} wrote its run directory");
+    }
+    let agent_cases: &[(&str, &str)] = &[
+        ("--connect tcp/127.0.0.1 --run etoe1x1 --id 0 --token-file t", "--connect \"tcp/127.0.0.1\": no HOST:PORT"),
+        ("--connect tcp/127.0.0.1:7447 --run x --id 0 --token-file t", "--run: run id \"x\""),
+        ("--connect tcp/127.0.0.1:7447 --run etoe1x1 --id -1 --token-file t", "--id \"-1\": not an agent id"),
+        ("--connect tcp/127.0.0.1:7447 --run etoe1x1 --id 0", "missing --token-file FILE"),
+        ("--connect tcp/127.0.0.1:7447 --run etoe1x1 --id 0 --token-file /no/such/token", "cannot read the token file /no/such/token"),
+    ];
+    for (line, says) in agent_cases {
+        let mut args = vec!["agent"];
+        args.extend(line.split_whitespace());
+        let out = swarm_cmd(t, &args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{line}: {err}");
+        assert!(err.contains(says), "{line}: {err}");
+        assert!(
+            err.contains("usage: swarm agent --connect tcp/HOST:PORT") || says.contains("token file"),
+            "{line}: {err}"
+        );
+    }
+}
