@@ -66,7 +66,9 @@ impl RemoteRun {
             || format!("no line for agent {id} in:\n{}", self.stderr()),
             || {
                 let err = self.stderr();
-                let line = err.lines().find(|l| l.contains("swarm agent --connect") && l.contains(&needle))?;
+                let line = err
+                    .lines()
+                    .find(|l| l.contains("swarm agent --connect") && l.contains(&needle))?;
                 let words: Vec<String> = line.split_whitespace().map(String::from).collect();
                 (words[0] == "swarm").then(|| words[1..].to_vec())
             },

@@ -30,6 +30,7 @@
 //! `swarm_agent::process`), or the model (see `swarm-model`).
 
 mod cleanup;
+mod endpoint;
 mod error;
 pub mod limits;
 pub mod log;
@@ -48,9 +49,10 @@ mod wait;
 mod wire_names;
 
 pub use cleanup::{active_runs, files_of, find_runs, remove_run_files, StaleRun};
+pub use endpoint::{Endpoint, EndpointError, DEFAULT_LISTEN};
 pub use error::{chain, Cause, IpcError};
 pub use process::{die_with_parent, process_alive, raise_fd_limit};
-pub use remote_args::{BridgeArgs, BridgeReport, Endpoint, EndpointError, DEFAULT_LISTEN};
+pub use remote_args::{BridgeArgs, BridgeReport};
 pub use role_args::{AgentArgs, RoleArgs, RoleArgsError, WorldArgs};
 pub use run::{iceoryx_config, iceoryx_config_at, namespace, RunId, DEFAULT_NAMESPACE, SHM_DIR};
 pub use services::{

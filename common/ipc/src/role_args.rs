@@ -39,7 +39,7 @@ pub enum RoleArgsError {
     UnknownRole(String),
     /// A zenoh endpoint that is not `tcp/HOST:PORT` (the bridge's `--listen`).
     #[error("--listen")]
-    Endpoint(#[source] crate::remote_args::EndpointError),
+    Endpoint(#[source] crate::endpoint::EndpointError),
 }
 
 /// The arguments of the world role.

@@ -20,7 +20,10 @@
 use crate::error::RemoteError;
 use crate::gate::Gate;
 use crate::hello::Refusal;
-use crate::{keys, session, token, wire};
+use crate::keys;
+use crate::session;
+use crate::token;
+use crate::wire;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -135,11 +138,15 @@ fn sense(s: &Arc<Shared>) -> Result<(), RemoteError> {
             .subscriber_builder()
             .buffer_size(buffer)
             .create()
-            .map_err(IpcError::port("cannot subscribe to a remote agent's sense service"))?;
+            .map_err(IpcError::port(
+                "cannot subscribe to a remote agent's sense service",
+            ))?;
         let wake = run_ipc::wake_service(&node, id, Side::Agent)?
             .listener_builder()
             .create()
-            .map_err(IpcError::port("cannot listen on a remote agent's wake event"))?;
+            .map_err(IpcError::port(
+                "cannot listen on a remote agent's wake event",
+            ))?;
         let publisher = s
             .session
             .declare_publisher(keys::sense(run, id))
@@ -165,7 +172,9 @@ fn sense(s: &Arc<Shared>) -> Result<(), RemoteError> {
         .liveliness()
         .declare_token(keys::world(run))
         .wait()
-        .map_err(RemoteError::zenoh("cannot declare the world's liveliness token"))?;
+        .map_err(RemoteError::zenoh(
+            "cannot declare the world's liveliness token",
+        ))?;
     let h = s.clone();
     let hellos = std::thread::Builder::new()
         .name("hellos".into())
@@ -174,8 +183,8 @@ fn sense(s: &Arc<Shared>) -> Result<(), RemoteError> {
     swarm_ipc::debug!("bridging agents {:?} on {}", s.args.ids, s.args.listen);
     let result = (|| {
         while !s.stopping() {
-            let _ = waitset
-                .wait_and_process_once_with_timeout(|_| CallbackProgression::Continue, POLL);
+            let _ =
+                waitset.wait_and_process_once_with_timeout(|_| CallbackProgression::Continue, POLL);
             let mut got = false;
             for (sense, wake, publisher) in &ports {
                 let _ = wake.try_wait(|_| {});
@@ -227,7 +236,9 @@ fn commands(s: &Shared, ready: std::sync::mpsc::Sender<()>) -> Result<(), Remote
         .session
         .declare_subscriber(keys::every_command(run))
         .wait()
-        .map_err(RemoteError::zenoh("cannot subscribe to the remote agents' commands"))?;
+        .map_err(RemoteError::zenoh(
+            "cannot subscribe to the remote agents' commands",
+        ))?;
     let _ = ready.send(());
     let mut dropped = 0u64;
     while !s.stopping() {
@@ -283,7 +294,10 @@ fn hellos(s: &Shared) -> Result<(), RemoteError> {
             continue;
         };
         let key = query.key_expr().clone();
-        let payload = query.payload().map(|p| p.to_bytes().to_vec()).unwrap_or_default();
+        let payload = query
+            .payload()
+            .map(|p| p.to_bytes().to_vec())
+            .unwrap_or_default();
         let (agent, answer) = match keys::parse(key.as_str()) {
             None => (None, Err(Refusal::Malformed)),
             Some((run, id)) => (Some(id), s.gate.admit(run, id, &payload)),

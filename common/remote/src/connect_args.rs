@@ -43,9 +43,8 @@ impl ConnectArgs {
                 .ok_or_else(|| usage(format!("{opt} needs a value")))?;
             match opt {
                 "--connect" => {
-                    connect = Some(
-                        Endpoint::parse(value).map_err(|e| usage(format!("--connect {e}")))?,
-                    )
+                    connect =
+                        Some(Endpoint::parse(value).map_err(|e| usage(format!("--connect {e}")))?)
                 }
                 "--run" => {
                     let r = RunId::parse(value).map_err(|e| usage(format!("--run: {e}")))?;
@@ -90,17 +89,35 @@ mod tests {
         assert!(ConnectArgs::wanted(&argv("--id 2 --connect x")));
         assert!(!ConnectArgs::wanted(&argv("--run-dir /r --id 2")));
         for (line, says) in [
-            ("--connect udp/1.2.3.4:1 --run sw1x2 --id 0 --token-file t", "only tcp"),
+            (
+                "--connect udp/1.2.3.4:1 --run sw1x2 --id 0 --token-file t",
+                "only tcp",
+            ),
             ("--connect tcp/h:1 --run SW --id 0 --token-file t", "--run"),
-            ("--connect tcp/h:1 --run sw1x2 --id x --token-file t", "--id \"x\""),
-            ("--connect tcp/h:1 --run sw1x2 --token-file t", "missing --id K"),
-            ("--connect tcp/h:1 --run sw1x2 --id 0", "missing --token-file"),
-            ("--connect tcp/h:1 --run sw1x2 --id 0 --world-pid 3", "unknown argument"),
+            (
+                "--connect tcp/h:1 --run sw1x2 --id x --token-file t",
+                "--id \"x\"",
+            ),
+            (
+                "--connect tcp/h:1 --run sw1x2 --token-file t",
+                "missing --id K",
+            ),
+            (
+                "--connect tcp/h:1 --run sw1x2 --id 0",
+                "missing --token-file",
+            ),
+            (
+                "--connect tcp/h:1 --run sw1x2 --id 0 --world-pid 3",
+                "unknown argument",
+            ),
         ] {
             let e = ConnectArgs::parse(&argv(line)).unwrap_err();
             assert!(e.is_bad_input());
             let msg = e.to_string();
-            assert!(msg.contains(says) && msg.contains("usage: swarm agent --connect"), "{line}: {msg}");
+            assert!(
+                msg.contains(says) && msg.contains("usage: swarm agent --connect"),
+                "{line}: {msg}"
+            );
         }
     }
 }

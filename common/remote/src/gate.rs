@@ -140,9 +140,15 @@ mod tests {
         assert_eq!(w.config, "agents = 4\n");
         assert!(g.passes(1, Some(w.session.as_bytes())));
         assert!(!g.passes(1, None));
-        assert!(!g.passes(3, Some(w.session.as_bytes())), "another agent's session");
+        assert!(
+            !g.passes(3, Some(w.session.as_bytes())),
+            "another agent's session"
+        );
         let again = g.admit("sw1x2", 1, &hello("sw1x2", 1, "secret")).unwrap();
         assert!(g.passes(1, Some(again.session.as_bytes())));
-        assert!(!g.passes(1, Some(w.session.as_bytes())), "a replaced session");
+        assert!(
+            !g.passes(1, Some(w.session.as_bytes())),
+            "a replaced session"
+        );
     }
 }

@@ -35,9 +35,9 @@ mod token;
 mod wire;
 
 pub use bridge::main as run_bridge;
-pub use remote_agent::{main as run_agent, JOIN_WAIT};
 pub use connect_args::ConnectArgs;
 pub use error::{RemoteError, WireError};
 pub use gate::Gate;
 pub use hello::{Hello, Refusal, Welcome};
+pub use remote_agent::{main as run_agent, JOIN_WAIT};
 pub use token::read as read_token;

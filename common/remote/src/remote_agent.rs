@@ -12,7 +12,10 @@
 use crate::connect_args::ConnectArgs;
 use crate::error::RemoteError;
 use crate::hello::{Hello, Welcome};
-use crate::{keys, session, token, wire};
+use crate::keys;
+use crate::session;
+use crate::token;
+use crate::wire;
 use std::time::{Duration, Instant};
 use swarm_agent::Agent;
 use swarm_ipc::{self as run_ipc, signals};
@@ -83,8 +86,7 @@ fn join(args: &ConnectArgs, token: &str) -> Result<(zenoh::Session, Welcome), Re
                     }
                     Err(refusal) => Err(RemoteError::Refused {
                         endpoint: args.connect.to_string(),
-                        reason: String::from_utf8_lossy(&refusal.payload().to_bytes())
-                            .into_owned(),
+                        reason: String::from_utf8_lossy(&refusal.payload().to_bytes()).into_owned(),
                     }),
                 };
             }
@@ -108,7 +110,8 @@ fn join(args: &ConnectArgs, token: &str) -> Result<(zenoh::Session, Welcome), Re
 fn run(args: &ConnectArgs) -> Result<(), RemoteError> {
     let token = token::read(&args.token_file)?;
     let (session, welcome) = join(args, &token)?;
-    let cfg = Config::from_toml(&welcome.config).map_err(|e| RemoteError::BadConfig(Box::new(e)))?;
+    let cfg =
+        Config::from_toml(&welcome.config).map_err(|e| RemoteError::BadConfig(Box::new(e)))?;
     let run = &args.run;
     let sense = session
         .declare_subscriber(keys::sense(run, args.id))
@@ -134,7 +137,11 @@ fn run(args: &ConnectArgs) -> Result<(), RemoteError> {
         if signals::interrupted() {
             break Ok(());
         }
-        let Some(sample) = sense.recv_timeout(Duration::from_millis(500)).ok().flatten() else {
+        let Some(sample) = sense
+            .recv_timeout(Duration::from_millis(500))
+            .ok()
+            .flatten()
+        else {
             if !world_alive(&session, run) {
                 break Err(RemoteError::WorldGone(run.clone()));
             }

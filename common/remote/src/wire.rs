@@ -82,7 +82,9 @@ pub fn encode_sense(h: &SenseHeader, msgs: &[RadioMsg]) -> Vec<u8> {
 
 /// A sense sample back from its bytes; its length must be a header and whole messages.
 pub fn decode_sense(b: &[u8]) -> Result<(SenseHeader, Vec<RadioMsg>), WireError> {
-    if b.len() < SENSE_HEADER_BYTES || (b.len() - SENSE_HEADER_BYTES) % RADIO_MSG_BYTES != 0 {
+    if b.len() < SENSE_HEADER_BYTES
+        || !(b.len() - SENSE_HEADER_BYTES).is_multiple_of(RADIO_MSG_BYTES)
+    {
         return Err(WireError::SenseLength(b.len()));
     }
     let mut i = In(b);

@@ -192,11 +192,17 @@ impl Launch {
         if self.opts.world_restart {
             return with("cannot go with --world-restart yet (a restarted world would need its remote agents back): drop one".into());
         }
-        if let Some(&id) = r.ids().iter().find(|&&id| self.opts.agent_cmds.for_agent(id).is_some()) {
+        if let Some(&id) = r
+            .ids()
+            .iter()
+            .find(|&&id| self.opts.agent_cmds.for_agent(id).is_some())
+        {
             return with(format!("{id}: that agent runs an --agent-cmd program here; name each agent in one of --remote and --agent-cmd"));
         }
         if let Some(&id) = r.ids().iter().find(|id| self.opts.hostile.contains(id)) {
-            return with(format!("{id}: that agent is --hostile here; only local agents can be made hostile"));
+            return with(format!(
+                "{id}: that agent is --hostile here; only local agents can be made hostile"
+            ));
         }
         Ok(())
     }

@@ -166,7 +166,10 @@ mod tests {
             assert!(msg.contains(says), "{ids} {listen}: {msg}");
         }
         let e = RemoteAgents::parse("0", 3, DEFAULT, Some(Path::new("/no/such/file"))).unwrap_err();
-        assert!(e.is_bad_input() && e.to_string().contains("/no/such/file"), "{e}");
+        assert!(
+            e.is_bad_input() && e.to_string().contains("/no/such/file"),
+            "{e}"
+        );
     }
 
     const DEFAULT: &str = swarm_ipc::DEFAULT_LISTEN;

@@ -37,7 +37,15 @@ fn lockstep_with_remote_agents_over_zenoh_is_byte_identical_to_in_process() {
     let endpoint = free_endpoint();
     let token_s = token.display().to_string();
     let mut args = vec![
-        "run", "-q", "--out", "zr", "--remote", "1,4-5", "--listen", &endpoint, "--token-file",
+        "run",
+        "-q",
+        "--out",
+        "zr",
+        "--remote",
+        "1,4-5",
+        "--listen",
+        &endpoint,
+        "--token-file",
         &token_s,
     ];
     args.extend_from_slice(&common);
@@ -48,8 +56,14 @@ fn lockstep_with_remote_agents_over_zenoh_is_byte_identical_to_in_process() {
             && line.ends_with(&format!("--id 4 --token-file {token_s}")),
         "{line}"
     );
-    assert!(!t.join("zr/remote.token").exists(), "the user's token is used");
-    let agents: Vec<_> = [1, 4, 5].iter().map(|&id| run.start_agent(id, None)).collect();
+    assert!(
+        !t.join("zr/remote.token").exists(),
+        "the user's token is used"
+    );
+    let agents: Vec<_> = [1, 4, 5]
+        .iter()
+        .map(|&id| run.start_agent(id, None))
+        .collect();
     let status = wait_or_kill(&mut run.child, Duration::from_secs(120));
     assert!(status.success(), "{status:?}: {}", run.stderr());
     for (id, a) in [1, 4, 5].iter().zip(agents) {
@@ -70,7 +84,10 @@ fn lockstep_with_remote_agents_over_zenoh_is_byte_identical_to_in_process() {
         "all 6 agents joined",
         "run completed",
     ] {
-        assert!(events.contains(needle), "{needle:?} not in events.log:\n{events}");
+        assert!(
+            events.contains(needle),
+            "{needle:?} not in events.log:\n{events}"
+        );
     }
     assert!(!events.contains("process start agent 4"), "{events}");
     assert_no_process_of(
@@ -87,8 +104,18 @@ fn hellos_with_a_wrong_token_run_or_id_are_refused_and_the_run_names_the_missing
     let t = tmp.path();
     let endpoint = free_endpoint();
     let args = [
-        "run", "-q", "--agents", "3", "--duration", "5", "--out", "wt", "--remote", "2",
-        "--listen", &endpoint,
+        "run",
+        "-q",
+        "--agents",
+        "3",
+        "--duration",
+        "5",
+        "--out",
+        "wt",
+        "--remote",
+        "2",
+        "--listen",
+        &endpoint,
     ];
     let mut run = RemoteRun::start(t, &args, &[("SWARM_JOIN_TIMEOUT_S", "4")]);
     let line = run.agent_line(2);
@@ -110,9 +137,15 @@ fn hellos_with_a_wrong_token_run_or_id_are_refused_and_the_run_names_the_missing
     local_id[at_id + 1] = "1".into();
     for (args, says) in [
         (other_run, "wrong run id \"etoe1x1\""),
-        (local_id, "agent 1 is not a remote agent of this run (remote: 2)"),
+        (
+            local_id,
+            "agent 1 is not a remote agent of this run (remote: 2)",
+        ),
     ] {
-        let out = std::process::Command::new(swarm_bin()).args(&args).output().unwrap();
+        let out = std::process::Command::new(swarm_bin())
+            .args(&args)
+            .output()
+            .unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{err}");
         assert!(err.contains(says), "{args:?}: {err}");
@@ -128,7 +161,12 @@ fn hellos_with_a_wrong_token_run_or_id_are_refused_and_the_run_names_the_missing
         "{err}"
     );
     // Logged once on stderr, every one in events.log.
-    assert_eq!(err.matches("the bridge refused a hello for agent 2").count(), 1, "{err}");
+    assert_eq!(
+        err.matches("the bridge refused a hello for agent 2")
+            .count(),
+        1,
+        "{err}"
+    );
     let events = std::fs::read_to_string(t.join("wt/events.log")).unwrap();
     for needle in [
         "bridge refused a hello for agent 2: wrong token",
@@ -136,7 +174,10 @@ fn hellos_with_a_wrong_token_run_or_id_are_refused_and_the_run_names_the_missing
         "bridge refused a hello for agent 1: agent 1 is not a remote agent",
         "join timeout after",
     ] {
-        assert!(events.contains(needle), "{needle:?} not in events.log:\n{events}");
+        assert!(
+            events.contains(needle),
+            "{needle:?} not in events.log:\n{events}"
+        );
     }
     assert!(!events.contains("admitted"), "{events}");
     assert_no_process_of(
@@ -152,36 +193,93 @@ fn bad_remote_input_is_exit_2_naming_what_was_wrong_and_what_is_valid() {
     let tmp = scratch();
     let t = tmp.path();
     let cases: &[(&[&str], &str)] = &[
-        (&["--remote", "3"], "--remote \"3\": no agent 3 (agents are 0..3"),
+        (
+            &["--remote", "3"],
+            "--remote \"3\": no agent 3 (agents are 0..3",
+        ),
         (&["--remote", "0-x"], "is not an agent id"),
         (&["--remote", "1", "--in-process"], "drop --in-process"),
-        (&["--remote", "1", "--listen", "udp/127.0.0.1:7447"], "only tcp endpoints are built in; give tcp/HOST:PORT"),
-        (&["--remote", "1", "--listen", "tcp/127.0.0.1:0"], "the port must be a number from 1 to 65535"),
-        (&["--remote", "1", "--listen", "tcp/127.0.0.1"], "no HOST:PORT after tcp/"),
-        (&["--listen", "tcp/127.0.0.1:7000"], "--listen and --token-file are for remote agents: add --remote IDS"),
-        (&["--remote", "1", "--mode", "realtime"], "runs in lockstep only"),
-        (&["--remote", "1", "--mode", "free"], "runs in lockstep only"),
-        (&["--remote", "1", "--agent-cmd", "1=true"], "1: that agent runs an --agent-cmd program"),
-        (&["--remote", "1", "--hostile", "1"], "only local agents can be made hostile"),
-        (&["--remote", "1", "--token-file", "/no/such/token"], "--token-file /no/such/token"),
+        (
+            &["--remote", "1", "--listen", "udp/127.0.0.1:7447"],
+            "only tcp endpoints are built in; give tcp/HOST:PORT",
+        ),
+        (
+            &["--remote", "1", "--listen", "tcp/127.0.0.1:0"],
+            "the port must be a number from 1 to 65535",
+        ),
+        (
+            &["--remote", "1", "--listen", "tcp/127.0.0.1"],
+            "no HOST:PORT after tcp/",
+        ),
+        (
+            &["--listen", "tcp/127.0.0.1:7000"],
+            "--listen and --token-file are for remote agents: add --remote IDS",
+        ),
+        (
+            &["--remote", "1", "--mode", "realtime"],
+            "runs in lockstep only",
+        ),
+        (
+            &["--remote", "1", "--mode", "free"],
+            "runs in lockstep only",
+        ),
+        (
+            &["--remote", "1", "--agent-cmd", "1=true"],
+            "1: that agent runs an --agent-cmd program",
+        ),
+        (
+            &["--remote", "1", "--hostile", "1"],
+            "only local agents can be made hostile",
+        ),
+        (
+            &["--remote", "1", "--token-file", "/no/such/token"],
+            "--token-file /no/such/token",
+        ),
         (&["--remote", "1", "--world-restart"], "--world-restart"),
     ];
     for (i, (extra, says)) in cases.iter().enumerate() {
         let out_dir = format!("b{i}");
-        let mut args = vec!["run", "-q", "--agents", "3", "--duration", "1", "--out", &out_dir];
+        let mut args = vec![
+            "run",
+            "-q",
+            "--agents",
+            "3",
+            "--duration",
+            "1",
+            "--out",
+            &out_dir,
+        ];
         args.extend_from_slice(extra);
         let out = swarm_cmd(t, &args).output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{extra:?}: {err}");
         assert!(err.contains(says), "{extra:?}: {err}");
-        assert!(!t.join(&out_dir).exists(), "{extra:?} wrote its run directory");
+        assert!(
+            !t.join(&out_dir).exists(),
+            "{extra:?} wrote its run directory"
+        );
     }
     let agent_cases: &[(&str, &str)] = &[
-        ("--connect tcp/127.0.0.1 --run etoe1x1 --id 0 --token-file t", "--connect \"tcp/127.0.0.1\": no HOST:PORT"),
-        ("--connect tcp/127.0.0.1:7447 --run x --id 0 --token-file t", "--run: run id \"x\""),
-        ("--connect tcp/127.0.0.1:7447 --run etoe1x1 --id -1 --token-file t", "--id \"-1\": not an agent id"),
-        ("--connect tcp/127.0.0.1:7447 --run etoe1x1 --id 0", "missing --token-file FILE"),
-        ("--connect tcp/127.0.0.1:7447 --run etoe1x1 --id 0 --token-file /no/such/token", "cannot read the token file /no/such/token"),
+        (
+            "--connect tcp/127.0.0.1 --run etoe1x1 --id 0 --token-file t",
+            "--connect \"tcp/127.0.0.1\": no HOST:PORT",
+        ),
+        (
+            "--connect tcp/127.0.0.1:7447 --run x --id 0 --token-file t",
+            "--run: run id \"x\"",
+        ),
+        (
+            "--connect tcp/127.0.0.1:7447 --run etoe1x1 --id -1 --token-file t",
+            "--id \"-1\": not an agent id",
+        ),
+        (
+            "--connect tcp/127.0.0.1:7447 --run etoe1x1 --id 0",
+            "missing --token-file FILE",
+        ),
+        (
+            "--connect tcp/127.0.0.1:7447 --run etoe1x1 --id 0 --token-file /no/such/token",
+            "cannot read the token file /no/such/token",
+        ),
     ];
     for (line, says) in agent_cases {
         let mut args = vec!["agent"];
@@ -191,7 +289,8 @@ fn bad_remote_input_is_exit_2_naming_what_was_wrong_and_what_is_valid() {
         assert_eq!(out.status.code(), Some(2), "{line}: {err}");
         assert!(err.contains(says), "{line}: {err}");
         assert!(
-            err.contains("usage: swarm agent --connect tcp/HOST:PORT") || says.contains("token file"),
+            err.contains("usage: swarm agent --connect tcp/HOST:PORT")
+                || says.contains("token file"),
             "{line}: {err}"
         );
     }

@@ -6,20 +6,14 @@
 //! after the world.
 //! Not for: what the bridge does (see `swarm-remote`).
 
-use super::run::{describe, Run};
+use super::run::{describe, BridgeProc, Run};
 use crate::error::{LaunchError, Result};
 use crate::role::role;
 use crossbeam_channel::{unbounded, Receiver};
 use std::io::{BufRead, BufReader};
-use std::process::{Child, Stdio};
+use std::process::Stdio;
 use std::time::{Duration, Instant};
 use swarm_ipc::BridgeReport;
-
-/// The bridge process and its reports (`None`: its stdout closed).
-pub(crate) struct BridgeProc {
-    child: Child,
-    reports: Receiver<Option<BridgeReport>>,
-}
 
 impl Run<'_> {
     /// Starts the bridge, if the run has remote agents, and tells the user how to start
@@ -134,9 +128,9 @@ impl Run<'_> {
             .map(|r| r.listen().to_string())
             .unwrap_or_default();
         match (&a.first_refusal, a.admitted) {
-            (_, true) => format!(
-                "admitted over zenoh on {listen}, but its hello never reached the world"
-            ),
+            (_, true) => {
+                format!("admitted over zenoh on {listen}, but its hello never reached the world")
+            }
             (Some(r), false) => format!(
                 "the bridge on {listen} refused its hellos ({} refused), the first: {r}",
                 a.refused

@@ -5,8 +5,8 @@
 //! `teardown`).
 
 use crate::agent_cmd::AgentCmds;
-use crate::remote::RemoteAgents;
 use crate::interrupt::Interrupt;
+use crate::remote::RemoteAgents;
 use crate::run_files::EventLog;
 use std::io::Write;
 use std::os::unix::process::ExitStatusExt;
@@ -78,6 +78,12 @@ impl AgentProc {
     }
 }
 
+/// The bridge of the remote agents and its reports (`None`: its stdout closed).
+pub(super) struct BridgeProc {
+    pub(super) child: Child,
+    pub(super) reports: crossbeam_channel::Receiver<Option<swarm_ipc::BridgeReport>>,
+}
+
 pub(super) fn describe(status: ExitStatus) -> String {
     match (status.code(), status.signal()) {
         (Some(c), _) if c == swarm_agent::process::EXIT_WORLD_GONE => {
@@ -122,7 +128,7 @@ pub struct Run<'a> {
     pub(super) saw_world_gone: u32,
     pub world_restarts: u32,
     /// The bridge of the remote agents, once started.
-    pub(super) bridge: Option<super::bridge::BridgeProc>,
+    pub(super) bridge: Option<BridgeProc>,
 }
 
 impl Run<'_> {
