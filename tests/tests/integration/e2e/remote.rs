@@ -295,3 +295,47 @@ fn bad_remote_input_is_exit_2_naming_what_was_wrong_and_what_is_valid() {
         );
     }
 }
+
+#[test]
+fn a_bridge_that_dies_fails_the_run_as_a_dead_world_does_and_its_agents_exit() {
+    let _g = serial();
+    let tmp = scratch();
+    let t = tmp.path();
+    let endpoint = free_endpoint();
+    let args = [
+        "run",
+        "-q",
+        "--agents",
+        "3",
+        "--duration",
+        "600",
+        "--out",
+        "bd",
+        "--remote",
+        "0",
+        "--listen",
+        &endpoint,
+    ];
+    let mut run = RemoteRun::start(t, &args, &[]);
+    let agent = run.start_agent(0, None);
+    let dir = t.join("bd");
+    swarm_e2e::run::wait_until_joined(&dir);
+    let dir_s = dir.display().to_string();
+    let bridge = swarm_e2e::process::pids_with(&["bridge", "--run-dir", &dir_s]);
+    assert_eq!(bridge.len(), 1, "{bridge:?}");
+    swarm_e2e::process::signal(bridge[0], swarm_e2e::process::SIGKILL);
+    let status = wait_or_kill(&mut run.child, Duration::from_secs(60));
+    let err = run.stderr();
+    assert_eq!(status.code(), Some(1), "{err}");
+    assert!(
+        err.contains(
+            "the bridge of the remote agents died (signal 9); what the world recorded so far is in"
+        ),
+        "{err}"
+    );
+    // The remote agent sees the world's token go and exits as a local agent would.
+    let (code, err) = stderr_of(agent);
+    assert_eq!(code, Some(3), "{err}");
+    assert_no_process_of(&dir_s, Instant::now() + Duration::from_secs(10));
+    assert_eq!(leftovers_of(run.child.id()), Vec::<String>::new());
+}
