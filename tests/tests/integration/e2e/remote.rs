@@ -339,3 +339,42 @@ fn a_bridge_that_dies_fails_the_run_as_a_dead_world_does_and_its_agents_exit() {
     assert_no_process_of(&dir_s, Instant::now() + Duration::from_secs(10));
     assert_eq!(leftovers_of(run.child.id()), Vec::<String>::new());
 }
+
+#[test]
+fn ctrl_c_stops_the_run_and_its_remote_agents_and_leaves_nothing() {
+    let _g = serial();
+    let tmp = scratch();
+    let t = tmp.path();
+    let endpoint = free_endpoint();
+    let args = [
+        "run",
+        "-q",
+        "--agents",
+        "3",
+        "--duration",
+        "600",
+        "--out",
+        "cc",
+        "--remote",
+        "2",
+        "--listen",
+        &endpoint,
+    ];
+    let mut run = RemoteRun::start(t, &args, &[]);
+    let agent = run.start_agent(2, None);
+    let dir = t.join("cc");
+    swarm_e2e::run::wait_until_joined(&dir);
+    swarm_e2e::process::signal(run.child.id(), swarm_e2e::process::SIGINT);
+    let status = wait_or_kill(&mut run.child, Duration::from_secs(60));
+    assert_eq!(status.code(), Some(130), "{}", run.stderr());
+    // The world's shutdown reached the remote agent over zenoh.
+    let (code, err) = stderr_of(agent);
+    assert_eq!(code, Some(0), "{err}");
+    let events = std::fs::read_to_string(dir.join("events.log")).unwrap();
+    assert!(events.contains("run interrupted"), "{events}");
+    assert_no_process_of(
+        &dir.display().to_string(),
+        Instant::now() + Duration::from_secs(10),
+    );
+    assert_eq!(leftovers_of(run.child.id()), Vec::<String>::new());
+}
