@@ -6,6 +6,7 @@
 //! leaves a process or a shared-memory file behind.
 
 use std::os::unix::fs::PermissionsExt;
+use std::path::Path;
 use std::time::{Duration, Instant};
 use swarm_e2e::process::{assert_no_process_of, leftovers_of, wait_or_kill};
 use swarm_e2e::remote::{free_endpoint, RemoteRun};
@@ -76,25 +77,18 @@ fn lockstep_with_remote_agents_over_zenoh_is_byte_identical_to_in_process() {
             "{f}: the run with remote agents differs from in-process"
         );
     }
-    let events = std::fs::read_to_string(t.join("zr/events.log")).unwrap();
-    for needle in [
-        "process start bridge",
-        "bridge admitted the hello of agent 1",
-        "bridge admitted the hello of agent 5",
-        "all 6 agents joined",
-        "run completed",
-    ] {
-        assert!(
-            events.contains(needle),
-            "{needle:?} not in events.log:\n{events}"
-        );
-    }
-    assert!(!events.contains("process start agent 4"), "{events}");
-    assert_no_process_of(
-        &t.join("zr").display().to_string(),
-        Instant::now() + Duration::from_secs(10),
+    let events = events_with(
+        &t.join("zr"),
+        &[
+            "process start bridge",
+            "bridge admitted the hello of agent 1",
+            "bridge admitted the hello of agent 5",
+            "all 6 agents joined",
+            "run completed",
+        ],
     );
-    assert_eq!(leftovers_of(run.child.id()), Vec::<String>::new());
+    assert!(!events.contains("process start agent 4"), "{events}");
+    assert_nothing_left(&t.join("zr"), run.child.id());
 }
 
 #[test]
@@ -167,24 +161,17 @@ fn hellos_with_a_wrong_token_run_or_id_are_refused_and_the_run_names_the_missing
         1,
         "{err}"
     );
-    let events = std::fs::read_to_string(t.join("wt/events.log")).unwrap();
-    for needle in [
-        "bridge refused a hello for agent 2: wrong token",
-        "bridge refused a hello of no agent of this run: wrong run id",
-        "bridge refused a hello for agent 1: agent 1 is not a remote agent",
-        "join timeout after",
-    ] {
-        assert!(
-            events.contains(needle),
-            "{needle:?} not in events.log:\n{events}"
-        );
-    }
-    assert!(!events.contains("admitted"), "{events}");
-    assert_no_process_of(
-        &t.join("wt").display().to_string(),
-        Instant::now() + Duration::from_secs(10),
+    let events = events_with(
+        &t.join("wt"),
+        &[
+            "bridge refused a hello for agent 2: wrong token",
+            "bridge refused a hello of no agent of this run: wrong run id",
+            "bridge refused a hello for agent 1: agent 1 is not a remote agent",
+            "join timeout after",
+        ],
     );
-    assert_eq!(leftovers_of(run.child.id()), Vec::<String>::new());
+    assert!(!events.contains("admitted"), "{events}");
+    assert_nothing_left(&t.join("wt"), run.child.id());
 }
 
 #[test]
@@ -377,4 +364,26 @@ fn ctrl_c_stops_the_run_and_its_remote_agents_and_leaves_nothing() {
         Instant::now() + Duration::from_secs(10),
     );
     assert_eq!(leftovers_of(run.child.id()), Vec::<String>::new());
+}
+
+/// `dir`'s events.log, which must hold every one of `needles`.
+fn events_with(dir: &Path, needles: &[&str]) -> String {
+    let events = std::fs::read_to_string(dir.join("events.log")).unwrap();
+    for needle in needles {
+        assert!(
+            events.contains(needle),
+            "{needle:?} not in events.log:\n{events}"
+        );
+    }
+    events
+}
+
+/// No process of the run in `dir` is left within 10 s, and no shared memory of the
+/// supervisor `pid`.
+fn assert_nothing_left(dir: &Path, pid: u32) {
+    assert_no_process_of(
+        &dir.display().to_string(),
+        Instant::now() + Duration::from_secs(10),
+    );
+    assert_eq!(leftovers_of(pid), Vec::<String>::new());
 }
