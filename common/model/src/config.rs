@@ -691,7 +691,7 @@ impl Config {
                  the step must be shorter than lambda_s/D_s = {h_max:.4} s; lower robot.gps_sigma \
                  below {:.4} or {by} below {h_max:.4} s",
                 update,
-                9.0 * crate::gps_law::GPS_LAMBDA / (2.0 * h * h)
+                crate::gps_law::gps_max_sigma(h)
             ));
         }
         let steps = self.duration / dt;

@@ -1,6 +1,7 @@
 //! Appendix B's GPS error law as numbers: λ_s, D_s(σ_s) (the paper's blue/dotted fit,
 //! `D_s = sqrt(2 λ_s σ_s) / 3 m`), and the longest step its explicit Euler–Maruyama
-//! scheme tolerates, which configuration validation checks.
+//! scheme tolerates (and its inverse, the largest σ_s for a step), which configuration
+//! validation checks.
 //! Not for: stepping the process (see `swarm-world`'s `sim::gps`).
 
 /// λ_s (1/s) of Appendix B.
@@ -25,6 +26,12 @@ pub fn gps_max_step(sigma: f64) -> f64 {
     }
 }
 
+/// The largest σ_s whose step `h` stays below [`gps_max_step`]: from `h < λ_s/D_s` with
+/// `D_s = sqrt(2 λ_s σ_s)/3`, `σ_s < 9 λ_s / (2 h²)`.
+pub fn gps_max_sigma(h: f64) -> f64 {
+    9.0 * GPS_LAMBDA / (2.0 * h * h)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -37,6 +44,9 @@ mod tests {
         // σ_s = 10: D_s = sqrt(2)/3 = 0.4714, λ/D = 0.2121 s: a 0.2 s tick is just stable.
         assert!((gps_max_step(10.0) - 0.3 / 2f64.sqrt()).abs() < 1e-12);
         assert_eq!(gps_max_step(0.0), f64::INFINITY);
+        // The inverse: 9 · 0.1 / (2 · 0.2²) = 11.25; at that σ_s the bound is 0.2 s.
+        assert!((gps_max_sigma(0.2) - 11.25).abs() < 1e-12);
+        assert!((gps_max_step(gps_max_sigma(0.2)) - 0.2).abs() < 1e-12);
     }
 
     #[test]

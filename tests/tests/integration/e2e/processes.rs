@@ -13,6 +13,12 @@ use swarm_e2e::run::{
 };
 use swarm_e2e::serial::serial;
 
+/// robotsim's whole set-up as a preset (scenarios/vasarhelyi2018-robotsim.toml).
+const ROBOTSIM_PRESET: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../scenarios/vasarhelyi2018-robotsim.toml"
+);
+
 fn assert_processes_match_in_process(tmp: &Path, name: &str, extra: &[&str]) {
     let mp = format!("{name}-processes");
     let ip = format!("{name}-in-process");
@@ -143,15 +149,11 @@ fn lockstep_processes_reproduce_in_process_bit_for_bit() {
     // robotsim's whole set-up (the preset: sync ticks, start at rest, the 2018 sum
     // rescaled to v_flock, the V_Rep cap, its GPS and range models) in a 200 m arena
     // where the agents meet, with loss on.
-    let robotsim = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../scenarios/vasarhelyi2018-robotsim.toml"
-    );
     assert_processes_match_in_process(
         t,
         "robotsim10",
         &[
-            robotsim,
+            ROBOTSIM_PRESET,
             "--agents",
             "10",
             "--duration",
@@ -233,15 +235,11 @@ fn a_realtime_run_takes_robotsims_whole_set_up() {
     // v_flock (the rescale), having started at rest.
     let _g = serial();
     let tmp = scratch();
-    let preset = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../scenarios/vasarhelyi2018-robotsim.toml"
-    );
     run_ok(
         tmp.path(),
         &[
             "run",
-            preset,
+            ROBOTSIM_PRESET,
             "-q",
             "--out",
             "rt",

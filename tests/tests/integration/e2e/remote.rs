@@ -357,13 +357,8 @@ fn ctrl_c_stops_the_run_and_its_remote_agents_and_leaves_nothing() {
     // The world's shutdown reached the remote agent over zenoh.
     let (code, err) = stderr_of(agent);
     assert_eq!(code, Some(0), "{err}");
-    let events = std::fs::read_to_string(dir.join("events.log")).unwrap();
-    assert!(events.contains("run interrupted"), "{events}");
-    assert_no_process_of(
-        &dir.display().to_string(),
-        Instant::now() + Duration::from_secs(10),
-    );
-    assert_eq!(leftovers_of(run.child.id()), Vec::<String>::new());
+    events_with(&dir, &["run interrupted"]);
+    assert_nothing_left(&dir, run.child.id());
 }
 
 /// `dir`'s events.log, which must hold every one of `needles`.
