@@ -380,15 +380,6 @@ pub enum Magnitude {
     Rescale,
 }
 
-impl Magnitude {
-    pub fn name(self) -> &'static str {
-        match self {
-            Magnitude::Cap => "cap",
-            Magnitude::Rescale => "rescale",
-        }
-    }
-}
-
 impl Default for Vasarhelyi {
     /// The optimised values for v_flock = 4 m/s (docs/EXPERIMENTS.md, *The 2018 model*).
     fn default() -> Self {
