@@ -171,9 +171,11 @@ impl FreeAgent<'_> {
                 return Ok(false);
             }
             if h.version != PROTOCOL_VERSION || h.agent != self.args.id {
-                eprintln!(
+                swarm_ipc::eline!(
                     "swarm agent {}: ignoring an inbox sample for agent {} (version {})",
-                    self.args.id, h.agent, h.version
+                    self.args.id,
+                    h.agent,
+                    h.version
                 );
                 continue;
             }
@@ -252,7 +254,7 @@ impl FreeAgent<'_> {
                 Err(e) => {
                     // A fix the controller refuses (not yet published, say): keep the
                     // schedule, skip this tick's command.
-                    eprintln!("swarm agent {}: ignoring a fix: {e}", self.args.id);
+                    swarm_ipc::eline!("swarm agent {}: ignoring a fix: {e}", self.args.id);
                     self.seq -= 1;
                     next = self.agent.skip_to(now);
                 }

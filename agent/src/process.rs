@@ -36,7 +36,7 @@ pub fn main(args: AgentArgs) -> i32 {
             EXIT_WORLD_GONE
         }
         Err(e) => {
-            eprintln!("swarm agent {}: {}", args.id, run_ipc::chain(&e));
+            swarm_ipc::eline!("swarm agent {}: {}", args.id, run_ipc::chain(&e));
             1
         }
     }
@@ -123,7 +123,9 @@ fn run(args: &AgentArgs) -> Result<(), AgentError> {
                     }
                     ports.send(&c)?;
                 }
-                Err(e) => eprintln!("swarm agent {}: ignoring a sense sample: {e}", args.id),
+                Err(e) => {
+                    swarm_ipc::eline!("swarm agent {}: ignoring a sense sample: {e}", args.id)
+                }
             }
         }
         if !got && !run_ipc::process_alive(args.world_pid) {

@@ -7,7 +7,7 @@ fn main() {
     match swarm_ipc::AgentArgs::parse(&args) {
         Ok(a) => std::process::exit(swarm_agent::process::main(a)),
         Err(e) => {
-            eprintln!("swarm-agent: {}", swarm_ipc::chain(&e));
+            swarm_ipc::eline!("swarm-agent: {}", swarm_ipc::chain(&e));
             std::process::exit(2);
         }
     }

@@ -85,7 +85,7 @@ pub fn init(role: &str) {
         None => (Level::Warn, false),
         Some(Ok(l)) => (l, true),
         Some(Err(e)) => {
-            eprintln!("swarm[{role} {}] warn: {e}", std::process::id());
+            write_line(role, "warn", format_args!("{e}"));
             (Level::Warn, false)
         }
     };
@@ -128,11 +128,33 @@ pub fn write(level: Level, message: std::fmt::Arguments<'_>) {
         return;
     }
     let role = SETUP.get().map_or("swarm", |s| s.role.as_str());
-    eprintln!(
-        "swarm[{role} {}] {}: {message}",
-        std::process::id(),
-        level.name()
-    );
+    write_line(role, level.name(), message);
+}
+
+/// Writes `swarm[ROLE PID] LEVEL: MESSAGE` to stderr in one `write`:
+/// `eprintln!` writes each formatted piece on its own, and the processes of
+/// a run share one stderr pipe, so their lines came out interleaved mid-line.
+/// A pipe write of at most PIPE_BUF (4096) bytes is atomic.
+fn write_line(role: &str, level: &str, message: std::fmt::Arguments<'_>) {
+    stderr_line(format_args!(
+        "swarm[{role} {}] {level}: {message}",
+        std::process::id()
+    ));
+}
+
+/// Writes one line to stderr in one `write`, so that the lines of the
+/// processes sharing a stderr pipe never interleave (use [`eline!`]).
+pub fn stderr_line(message: std::fmt::Arguments<'_>) {
+    use std::io::Write;
+    let line = format!("{message}\n");
+    let _ = std::io::stderr().lock().write_all(line.as_bytes());
+}
+
+/// `eline!("…", args)`: `eprintln!` in one `write` (see [`stderr_line`]); for
+/// every process that shares its stderr with the others of a run.
+#[macro_export]
+macro_rules! eline {
+    ($($t:tt)*) => { $crate::log::stderr_line(format_args!($($t)*)) };
 }
 
 /// `info!("…", args)`: a line of level info (see [`write`]).

@@ -50,7 +50,7 @@ pub fn main(args: BridgeArgs) -> i32 {
             swarm_agent::process::EXIT_WORLD_GONE
         }
         Err(e) => {
-            eprintln!("swarm bridge: {}", run_ipc::chain(&e));
+            swarm_ipc::eline!("swarm bridge: {}", run_ipc::chain(&e));
             if e.is_bad_input() {
                 2
             } else {
@@ -268,7 +268,7 @@ fn commands(s: &Shared, ready: std::sync::mpsc::Sender<()>) -> Result<(), Remote
                         Some((_, Err(e))) => e.to_string(),
                         _ => "no admitted session".to_string(),
                     };
-                    eprintln!(
+                    swarm_ipc::eline!(
                         "swarm bridge: dropped a command on {} ({why}); further drops are counted",
                         sample.key_expr()
                     );
@@ -277,7 +277,7 @@ fn commands(s: &Shared, ready: std::sync::mpsc::Sender<()>) -> Result<(), Remote
         }
     }
     if dropped > 0 {
-        eprintln!("swarm bridge: dropped {dropped} command(s) in all");
+        swarm_ipc::eline!("swarm bridge: dropped {dropped} command(s) in all");
     }
     Ok(())
 }

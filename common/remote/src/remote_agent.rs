@@ -42,7 +42,7 @@ pub fn main(args: ConnectArgs) -> i32 {
             if code == swarm_agent::process::EXIT_WORLD_GONE {
                 swarm_ipc::info!("{e}");
             } else {
-                eprintln!("swarm agent {}: {}", args.id, run_ipc::chain(&e));
+                swarm_ipc::eline!("swarm agent {}: {}", args.id, run_ipc::chain(&e));
             }
             code
         }
@@ -160,7 +160,7 @@ fn run(args: &ConnectArgs) -> Result<(), RemoteError> {
         }
         match agent.on_sense(&h, msgs.as_slice()) {
             Ok(c) => send(&c)?,
-            Err(e) => eprintln!("swarm agent {}: ignoring a sense sample: {e}", args.id),
+            Err(e) => swarm_ipc::eline!("swarm agent {}: ignoring a sense sample: {e}", args.id),
         }
     };
     let _ = session.close().wait();

@@ -6,7 +6,7 @@ fn main() {
     match swarm_ipc::WorldArgs::parse(&args) {
         Ok(a) => std::process::exit(swarm_world::process::main(a)),
         Err(e) => {
-            eprintln!("swarm-world: {}", swarm_ipc::chain(&e));
+            swarm_ipc::eline!("swarm-world: {}", swarm_ipc::chain(&e));
             std::process::exit(2);
         }
     }

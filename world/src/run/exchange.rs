@@ -313,7 +313,7 @@ impl Exchange for IpcExchange {
             let ports = &mut self.ports;
             if !world.sense_with(id, |h, msgs| ports.send(id, h, &msgs))? {
                 // Unreachable: put it on failsafe now rather than wait for a timeout.
-                eprintln!(
+                swarm_ipc::eline!(
                     "swarm world: agent {id} is unreachable (its sense sample reached no subscriber: \
                      process gone, or a file-descriptor limit hit); robot on failsafe"
                 );

@@ -36,7 +36,7 @@ pub fn main(args: WorldArgs) -> i32 {
         Ok(Status::Interrupted) => 130,
         Err(e) => {
             let message = run_ipc::chain(&e);
-            eprintln!("swarm world: {message}");
+            swarm_ipc::eline!("swarm world: {message}");
             emit(&ToSupervisor::Failed { message });
             1
         }
@@ -65,7 +65,9 @@ fn control_reader() -> Receiver<ToWorld> {
                             return;
                         }
                     }
-                    Err(e) => eprintln!("swarm world: ignoring a bad control line {line:?}: {e}"),
+                    Err(e) => {
+                        swarm_ipc::eline!("swarm world: ignoring a bad control line {line:?}: {e}")
+                    }
                 }
             }
             STOP_ORDERED.store(true, Ordering::Relaxed);

@@ -45,18 +45,18 @@ impl Run<'_> {
         ));
         self.bridge = Some(BridgeProc { child, reports });
         if !remote.listen().is_loopback() {
-            eprintln!(
+            swarm_ipc::eline!(
                 "swarm: warning: listening on {} beyond this machine, without TLS: anyone who can reach it and has the token file can fly these robots",
                 remote.listen()
             );
         }
-        eprintln!(
+        swarm_ipc::eline!(
             "swarm: agent(s) {} run on other machines; start each there (with a copy of the token file), within {} s:",
             ids.join(","),
             swarm_world::process::join_timeout(self.cfg.agents).as_secs_f64()
         );
         for &id in remote.ids() {
-            eprintln!("  {}", remote.agent_line(&self.run_id, id, &token_file));
+            swarm_ipc::eline!("  {}", remote.agent_line(&self.run_id, id, &token_file));
         }
         Ok(())
     }
@@ -109,7 +109,7 @@ impl Run<'_> {
                 });
                 self.event(&format!("bridge refused {who}: {reason}"));
                 if first {
-                    eprintln!(
+                    swarm_ipc::eline!(
                         "swarm: the bridge refused {who}: {reason} (the first; the others are counted in {})",
                         swarm_rundir::files::EVENTS
                     );
@@ -176,7 +176,7 @@ fn reader(stdout: std::process::ChildStdout) -> Receiver<Option<BridgeReport>> {
                         return;
                     }
                 }
-                None => eprintln!("swarm: ignoring a bad line from the bridge {line:?}"),
+                None => swarm_ipc::eline!("swarm: ignoring a bad line from the bridge {line:?}"),
             }
         }
         let _ = tx.send(None);

@@ -207,7 +207,7 @@ impl Run<'_> {
     /// silences): on stderr as well as in `events.log`. Our agents' show in `events.log` only.
     pub(super) fn tell_user(&mut self, id: u32, what: &str) {
         if self.opts.agent_cmds.for_agent(id).is_some() || self.is_remote(id) {
-            eprintln!("swarm: {}: {what}", self.agent_name(id));
+            swarm_ipc::eline!("swarm: {}: {what}", self.agent_name(id));
         }
     }
 

@@ -72,7 +72,7 @@ pub(super) fn set_up<'a>(
             0.0,
             &format!("removed {files} stale iceoryx2 file(s) of {runs} dead run(s)"),
         ),
-        Err(e) => eprintln!("swarm: could not remove stale iceoryx2 files: {e}"),
+        Err(e) => swarm_ipc::eline!("swarm: could not remove stale iceoryx2 files: {e}"),
     }
     let _ = ipc::raise_fd_limit();
     let run_id = RunId::new(ns);
@@ -142,7 +142,9 @@ fn reader(stdout: std::process::ChildStdout) -> Receiver<Option<ToSupervisor>> {
                         return;
                     }
                 }
-                Err(e) => eprintln!("swarm: ignoring a bad line from the world {line:?}: {e}"),
+                Err(e) => {
+                    swarm_ipc::eline!("swarm: ignoring a bad line from the world {line:?}: {e}")
+                }
             }
         }
         let _ = tx.send(None);

@@ -90,7 +90,7 @@ impl Run<'_> {
     fn say_world_gone(&mut self) {
         let n = std::mem::take(&mut self.saw_world_gone);
         if n > 0 {
-            eprintln!(
+            swarm_ipc::eline!(
                 "swarm: the world (pid {}) is gone: {n} of {} agents noticed and exited (each in {})",
                 self.world_pid,
                 self.cfg.agents,
@@ -153,7 +153,7 @@ impl Run<'_> {
         match ipc::remove_run_files(&ipc::files_of(&self.run_id)) {
             Ok(_) => {}
             Err(e) => {
-                eprintln!(
+                swarm_ipc::eline!(
                     "swarm: could not remove the run's iceoryx2 files: {e} (run `swarm clean`)"
                 )
             }
