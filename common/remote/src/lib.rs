@@ -24,6 +24,7 @@
 //! times and clock offsets (not built yet).
 
 mod bridge;
+mod clock_sync;
 mod connect_args;
 mod error;
 mod gate;
@@ -35,6 +36,7 @@ mod token;
 mod wire;
 
 pub use bridge::main as run_bridge;
+pub use clock_sync::{ClockEstimator, ClockSample, ClockStats};
 pub use connect_args::ConnectArgs;
 pub use error::{RemoteError, WireError};
 pub use gate::Gate;
