@@ -10,111 +10,72 @@
 //!
 //! It starts over (a fresh controller and a hello) when its fix says the world put its
 //! robot on failsafe, and exits on the shutdown flag, SIGINT/SIGTERM, or when the world
-//! process is gone.
-//! Not for: the lockstep and realtime loop (see `process`).
+//! is gone. The loop is the same over any transport ([`FreeLink`]): iceoryx2 on the
+//! world's machine, zenoh on another (whose world instants it puts on its own clock).
+//! Not for: the lockstep and realtime loop (see `process`), a transport's details (see
+//! `free_ipc`).
 
 use crate::agent::Agent;
-use crate::error::AgentError;
+use crate::free_link::FreeLink;
 use crate::hostile::garbage;
-use crate::ports::Ports;
-use iceoryx2::prelude::*;
 use std::time::{Duration, Instant};
+use swarm_ipc::signals;
 use swarm_ipc::timer::{monotonic_ns, sleep_until, Epoch, Wake};
-use swarm_ipc::{self as run_ipc, signals, IpcError, Side};
 use swarm_model::config::Config;
-use swarm_model::protocol::{Fix, RadioMsg, SenseHeader, PROTOCOL_VERSION, SENSE_FLAG_SHUTDOWN};
-
-type FixEntry = iceoryx2::port::reader::EntryHandle<ipc::Service, u32, Fix>;
+use swarm_model::protocol::{RadioMsg, SenseHeader, PROTOCOL_VERSION, SENSE_FLAG_SHUTDOWN};
 
 /// How long a waiting agent (before the epoch) blocks on its wake event before it looks
 /// at its fix again. The world notifies every agent once when it publishes the epoch,
 /// 50 ms before its first step; a thousand agents polling every 10 ms instead slowed the
 /// join of a 1000-agent run from 4 s to 15 s.
 const EPOCH_WAIT: Duration = Duration::from_millis(500);
-/// How often the agent checks that the world process is still there.
+/// How often the agent checks that the world is still there.
 const WORLD_CHECK: Duration = Duration::from_millis(500);
 
-/// Who this agent is: its id, the world it belongs to, and whether it is hostile.
-pub(crate) struct Me {
-    pub(crate) id: u32,
-    pub(crate) world_pid: u32,
-    pub(crate) hostile: bool,
+/// Who this agent is: its id and whether it is hostile.
+pub struct Me {
+    pub id: u32,
+    pub hostile: bool,
 }
 
-/// The agent's reader of the fixes blackboard, on its own entry.
-struct FixReader {
-    entry: FixEntry,
-    _reader: iceoryx2::port::reader::Reader<ipc::Service, u32>,
-    _service: swarm_ipc::FixesService,
-}
-
-impl FixReader {
-    fn open(node: &Node<ipc::Service>, id: u32, agents: usize) -> Result<FixReader, IpcError> {
-        let service = run_ipc::fixes_service(node, agents, Side::Agent)?;
-        let reader = service
-            .reader_builder()
-            .create()
-            .map_err(IpcError::port("cannot read the fixes blackboard"))?;
-        let entry = reader.entry::<Fix>(&id).map_err(IpcError::port(
-            "my entry of the fixes blackboard is missing",
-        ))?;
-        Ok(FixReader {
-            entry,
-            _reader: reader,
-            _service: service,
-        })
-    }
-
-    fn get(&self) -> Fix {
-        *self.entry.get()
-    }
-}
-
-struct FreeAgent<'a> {
+struct FreeAgent<'a, L: FreeLink> {
     args: &'a Me,
     cfg: &'a Config,
-    ports: &'a Ports,
-    fixes: FixReader,
+    link: &'a mut L,
     agent: Agent,
     /// Commands since the hello (the seq of the next is one more).
     seq: u64,
     /// The rejoin count this agent's hello answered.
     rejoin: u32,
+    /// The run's epoch on the world's clock, as its fix gives it.
+    epoch_world_ns: u64,
     msgs: Vec<RadioMsg>,
     last_world_check: Instant,
 }
 
-/// Runs the free-mode loop until the run ends.
-pub(crate) fn run(
-    args: &Me,
-    cfg: &Config,
-    node: &Node<ipc::Service>,
-    ports: &Ports,
-) -> Result<(), AgentError> {
+/// Runs the free-mode loop over `link` until the run ends.
+pub fn run<L: FreeLink>(args: &Me, cfg: &Config, link: &mut L) -> Result<(), L::Error> {
     swarm_ipc::timer::set_timer_slack_ns(1);
-    let fixes = FixReader::open(node, args.id, cfg.agents as usize)?;
-    let rejoin = fixes.get().rejoin;
+    let rejoin = link.fix().rejoin;
     let mut a = FreeAgent {
         args,
         cfg,
-        ports,
-        fixes,
+        link,
         agent: Agent::new(args.id, cfg),
         seq: 0,
         rejoin,
+        epoch_world_ns: 0,
         msgs: Vec::new(),
         last_world_check: Instant::now(),
     };
     a.fly()
 }
 
-impl FreeAgent<'_> {
-    fn world_gone(&mut self) -> Result<(), AgentError> {
+impl<L: FreeLink> FreeAgent<'_, L> {
+    fn world_gone(&mut self) -> Result<(), L::Error> {
         if self.last_world_check.elapsed() >= WORLD_CHECK {
             self.last_world_check = Instant::now();
-            if !run_ipc::process_alive(self.args.world_pid) {
-                return Err(AgentError::WorldGone(self.args.world_pid));
-            }
+            self.link.check_world()?;
         }
         Ok(())
     }
@@ -122,18 +83,19 @@ impl FreeAgent<'_> {
     /// Says hello with a fresh controller and waits for the run's epoch; returns it
     /// with the first tick to serve, its inbox emptied (a new controller starts with an
     /// empty table). `None`: the run is over.
-    fn hello(&mut self) -> Result<Option<(Epoch, f64)>, AgentError> {
+    fn hello(&mut self) -> Result<Option<(Epoch, f64)>, L::Error> {
         self.agent = Agent::new(self.args.id, self.cfg);
         self.seq = 0;
-        self.ports.send(&self.agent.hello())?;
+        self.link.hello(&self.agent.hello())?;
         loop {
-            let fix = self.fixes.get();
+            let fix = self.link.fix();
             if fix.flags & SENSE_FLAG_SHUTDOWN != 0 || signals::interrupted() {
                 return Ok(None);
             }
             if fix.epoch_ns != 0 {
+                self.epoch_world_ns = fix.epoch_ns;
                 let epoch = Epoch {
-                    ns: fix.epoch_ns,
+                    ns: self.link.local_ns(fix.epoch_ns),
                     t: fix.epoch_t,
                     speed: self.cfg.clock.speed,
                 };
@@ -150,48 +112,48 @@ impl FreeAgent<'_> {
                 return Ok(Some((epoch, first)));
             }
             self.world_gone()?;
-            self.ports.wait_woken(EPOCH_WAIT);
+            self.link.wait_world(EPOCH_WAIT);
         }
     }
 
     /// Takes every inbox sample that arrived: their messages into `msgs` if `keep`,
     /// else dropped (and `msgs` emptied). `false`: a sample said the run is over.
-    fn drain_inbox(&mut self, keep: bool) -> Result<bool, AgentError> {
+    fn drain_inbox(&mut self, keep: bool) -> Result<bool, L::Error> {
         if !keep {
             self.msgs.clear();
         }
-        while let Some(sample) = self
-            .ports
-            .sense
-            .receive()
-            .map_err(IpcError::port("cannot receive an inbox sample"))?
-        {
-            let h = sample.user_header();
+        let (id, msgs) = (self.args.id, &mut self.msgs);
+        let mut more = true;
+        self.link.drain_inbox(&mut |h, payload| {
             if h.flags & SENSE_FLAG_SHUTDOWN != 0 {
-                return Ok(false);
+                more = false;
+                return false;
             }
-            if h.version != PROTOCOL_VERSION || h.agent != self.args.id {
+            if h.version != PROTOCOL_VERSION || h.agent != id {
                 swarm_ipc::eline!(
                     "swarm agent {}: ignoring an inbox sample for agent {} (version {})",
-                    self.args.id,
+                    id,
                     h.agent,
                     h.version
                 );
-                continue;
+                return true;
             }
             if keep {
-                self.msgs.extend_from_slice(sample.payload());
+                msgs.extend_from_slice(payload);
             }
-        }
-        Ok(true)
+            true
+        })?;
+        Ok(more)
     }
 
     /// Flies until the shutdown flag or a signal (`Ok`) or a failure (`Err`).
-    fn fly(&mut self) -> Result<(), AgentError> {
+    fn fly(&mut self) -> Result<(), L::Error> {
         let Some((mut epoch, mut next)) = self.hello()? else {
             return Ok(());
         };
         loop {
+            // The world's clock on this machine's, as the link now estimates it.
+            epoch.ns = self.link.local_ns(self.epoch_world_ns);
             let deadline = epoch.wall_of(next);
             if sleep_until(deadline) == Wake::Signal {
                 if signals::interrupted() {
@@ -203,7 +165,7 @@ impl FreeAgent<'_> {
             if signals::interrupted() {
                 return Ok(());
             }
-            let fix = self.fixes.get();
+            let fix = self.link.fix();
             if fix.flags & SENSE_FLAG_SHUTDOWN != 0 {
                 return Ok(());
             }
@@ -245,11 +207,11 @@ impl FreeAgent<'_> {
                     next = c.next_tick;
                     if self.args.hostile {
                         for g in garbage(&c, self.cfg.robot.v_max, true) {
-                            self.ports.publish(&g)?;
+                            self.link.publish(&g)?;
                         }
                     }
                     c.compute_ns = monotonic_ns().saturating_sub(woke);
-                    self.ports.publish(&c)?;
+                    self.link.publish(&c)?;
                 }
                 Err(e) => {
                     // A fix the controller refuses (not yet published, say): keep the

@@ -30,7 +30,12 @@
 //! | `vasarhelyi2018` | [`controllers::vasarhelyi2018::Vasarhelyi2018`], the successor model of Vásárhelyi et al. 2018 (keys of `[vasarhelyi]`) |
 //!
 //! Adding one is a file in `controllers/` and its row in the registry
-//! (docs/ARCHITECTURE.md, *Adding a controller*). Not for: physics, true positions or
+//! (docs/ARCHITECTURE.md, *Adding a controller*).
+//!
+//! In free mode the agent runs on its own timer over a [`FreeLink`] ([`run_free`]): the
+//! local process's is iceoryx2, a remote agent's (crate `swarm-remote`) zenoh.
+//!
+//! Not for: physics, true positions or
 //! transport. The agent only ever sees what its sensors and its radio give it.
 
 pub mod agent;
@@ -40,6 +45,8 @@ pub mod controllers;
 mod error;
 pub mod flocking;
 mod free;
+mod free_ipc;
+mod free_link;
 mod hostile;
 pub mod neighbours;
 pub mod pair;
@@ -50,3 +57,5 @@ pub mod tracking;
 
 pub use agent::Agent;
 pub use error::AgentError;
+pub use free::{run as run_free, Me as FreeMe};
+pub use free_link::FreeLink;

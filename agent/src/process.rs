@@ -10,6 +10,7 @@
 
 use crate::agent::Agent;
 use crate::error::AgentError;
+use crate::free_ipc::IpcLink;
 use crate::hostile::garbage;
 use crate::ports::Ports;
 use iceoryx2::prelude::*;
@@ -73,10 +74,10 @@ fn run(args: &AgentArgs) -> Result<(), AgentError> {
     if cfg.clock.mode == ClockMode::Free {
         let me = crate::free::Me {
             id: args.id,
-            world_pid: args.world_pid,
             hostile: args.hostile,
         };
-        return crate::free::run(&me, &cfg, &node, &ports);
+        let mut link = IpcLink::open(&node, &ports, args.id, cfg.agents as usize, args.world_pid)?;
+        return crate::free::run(&me, &cfg, &mut link);
     }
     let mut agent = Agent::new(args.id, &cfg);
     ports.send(&agent.hello())?;
