@@ -15,6 +15,15 @@ pub enum WireError {
     /// A command must be 144 bytes.
     #[error("a command of {0} bytes (a command is 144)")]
     CommandLength(usize),
+    /// A fix (a free-mode blackboard entry) must be 120 bytes.
+    #[error("a fix of {0} bytes (a fix is 120)")]
+    FixLength(usize),
+    /// A clock query must be 8 bytes (`t1`) or 24 (`t1` and the previous sample).
+    #[error("a clock query of {0} bytes (8, or 24 with the previous sample)")]
+    ClockQueryLength(usize),
+    /// A clock reply must be 24 bytes (`t1`, `t2`, `t3`).
+    #[error("a clock reply of {0} bytes (a reply is 24)")]
+    ClockReplyLength(usize),
 }
 
 /// Why the bridge or a remote agent failed.

@@ -1,7 +1,8 @@
 //! The key expressions of a run over zenoh, all under one prefix per run,
 //! `swarm/<run id>/`: per remote agent `i` its `sense` (world → agent), `command`
-//! (agent → world) and `hello` (the agent's query that admits it), and the world's
-//! liveliness token `world`.
+//! (agent → world), `hello` (the agent's query that admits it), `fix` (world → agent,
+//! free mode: its blackboard entry) and `clock` (the agent's query of the four-timestamp
+//! clock exchange), and the world's liveliness token `world`.
 //! Not for: what travels on them (see `wire` and `hello`).
 
 /// The prefix of every key of run `run`.
@@ -27,6 +28,22 @@ pub fn every_command(run: &str) -> String {
 /// Agent `id`'s hello, a query the bridge answers.
 pub fn hello(run: &str, id: u32) -> String {
     format!("{}/agent/{id}/hello", prefix(run))
+}
+
+/// World → agent `id`, free mode only: its blackboard entry (a `Fix`), put whenever it
+/// changed.
+pub fn fix(run: &str, id: u32) -> String {
+    format!("{}/agent/{id}/fix", prefix(run))
+}
+
+/// Agent `id`'s clock exchange, a query the bridge answers with its timestamps.
+pub fn clock(run: &str, id: u32) -> String {
+    format!("{}/agent/{id}/clock", prefix(run))
+}
+
+/// The clock queries of every agent of run `run` (the bridge's one queryable).
+pub fn every_clock(run: &str) -> String {
+    format!("{}/agent/*/clock", prefix(run))
 }
 
 /// The hellos of every run: the bridge answers those of other runs too, with a refusal.
@@ -55,10 +72,19 @@ mod tests {
     #[test]
     fn keys_are_under_the_run_prefix_and_parse_back() {
         let run = "sw12x3f";
-        for k in [sense(run, 7), command(run, 7), hello(run, 7)] {
+        for k in [
+            sense(run, 7),
+            command(run, 7),
+            hello(run, 7),
+            fix(run, 7),
+            clock(run, 7),
+        ] {
             assert!(k.starts_with(&format!("{}/agent/7/", prefix(run))), "{k}");
             assert_eq!(parse(&k), Some((run, 7)));
         }
+        assert_eq!(fix(run, 7), "swarm/sw12x3f/agent/7/fix");
+        assert_eq!(clock(run, 7), "swarm/sw12x3f/agent/7/clock");
+        assert_eq!(every_clock(run), "swarm/sw12x3f/agent/*/clock");
         assert_eq!(world(run), "swarm/sw12x3f/world");
         assert_eq!(parse(&world(run)), None);
         assert_eq!(parse("swarm/x/agent/-1/hello"), None);

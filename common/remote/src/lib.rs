@@ -24,6 +24,7 @@
 //! times and clock offsets (not built yet).
 
 mod bridge;
+mod clock_sync;
 mod connect_args;
 mod error;
 mod gate;
