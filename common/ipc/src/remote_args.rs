@@ -1,8 +1,8 @@
 //! The bridge role of a run with agents on other machines, in one place and without
 //! zenoh: its arguments ([`BridgeArgs`]), built by the supervisor with `to_argv` and read
 //! back by the bridge with `parse` (`bridge --run-dir DIR --run-id ID --world-pid PID
-//! --ids 1,3 --listen tcp/HOST:PORT --token-file FILE`), and what it reports to the
-//! supervisor on its stdout ([`BridgeReport`]).
+//! --ids 1,3 --listen tcp/HOST:PORT --token-file FILE [--zenoh-config FILE]`), and what
+//! it reports to the supervisor on its stdout ([`BridgeReport`]).
 //! Not for: what the bridge does (see `swarm-remote`), the endpoint (see `endpoint`) or
 //! the local roles (see `role_args`).
 
@@ -25,16 +25,19 @@ pub struct BridgeArgs {
     pub listen: Endpoint,
     /// The file that holds the run's token (one line).
     pub token_file: PathBuf,
+    /// The user's zenoh configuration file (`swarm run --zenoh-config`), if any.
+    pub zenoh_config: Option<PathBuf>,
 }
 
 pub(crate) const BRIDGE_USAGE: &str =
-    "--run-dir DIR --run-id ID --world-pid PID --ids I,J,.. --listen tcp/HOST:PORT --token-file FILE";
+    "--run-dir DIR --run-id ID --world-pid PID --ids I,J,.. --listen tcp/HOST:PORT --token-file FILE [--zenoh-config FILE]";
 
 impl BridgeArgs {
     /// Parses the bridge's command line (the supervisor's; the order is free).
     pub fn parse(args: &[String]) -> Result<BridgeArgs, RoleArgsError> {
         let (mut run_dir, mut run_id, mut world_pid, mut ids, mut listen, mut token_file) =
             (None, None, None, None, None, None);
+        let mut zenoh_config = None;
         let mut it = args.iter();
         while let Some(a) = it.next() {
             let opt: &'static str = match a.as_str() {
@@ -44,6 +47,7 @@ impl BridgeArgs {
                 "--ids" => "--ids",
                 "--listen" => "--listen",
                 "--token-file" => "--token-file",
+                "--zenoh-config" => "--zenoh-config",
                 _ => {
                     return Err(RoleArgsError::Unknown {
                         arg: a.clone(),
@@ -75,6 +79,7 @@ impl BridgeArgs {
                 "--listen" => {
                     listen = Some(Endpoint::parse(value).map_err(RoleArgsError::Endpoint)?)
                 }
+                "--zenoh-config" => zenoh_config = Some(PathBuf::from(value)),
                 _ => token_file = Some(PathBuf::from(value)),
             }
         }
@@ -85,13 +90,14 @@ impl BridgeArgs {
             ids: ids.ok_or(RoleArgsError::Missing("--ids I,J,.."))?,
             listen: listen.ok_or(RoleArgsError::Missing("--listen tcp/HOST:PORT"))?,
             token_file: token_file.ok_or(RoleArgsError::Missing("--token-file FILE"))?,
+            zenoh_config,
         })
     }
 
     /// The arguments, without the role.
     pub fn to_argv(&self) -> Vec<String> {
         let ids: Vec<String> = self.ids.iter().map(u32::to_string).collect();
-        vec![
+        let mut v = vec![
             "--run-dir".to_string(),
             self.run_dir.display().to_string(),
             "--run-id".into(),
@@ -104,18 +110,27 @@ impl BridgeArgs {
             self.listen.to_string(),
             "--token-file".into(),
             self.token_file.display().to_string(),
-        ]
+        ];
+        if let Some(f) = &self.zenoh_config {
+            v.push("--zenoh-config".into());
+            v.push(f.display().to_string());
+        }
+        v
     }
 }
 
 /// What the bridge tells its supervisor, one line each on its standard output:
-/// `admitted ID` or `refused ID|- REASON` (`-`: a hello whose key names no agent).
+/// `admitted ID` or `refused ID|- REASON` (`-`: a hello whose key names no agent), and
+/// once, at its end, `figures JSON` (the `"remote"` object of `summary.json` as the
+/// bridge measured it: `swarm_rundir::remote::Remote`, kept as text here).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum BridgeReport {
     /// Agent `id`'s hello was admitted.
     Admitted(u32),
     /// A hello was refused (counted by the supervisor; the first per agent is logged).
     Refused { agent: Option<u32>, reason: String },
+    /// The bridge's figures at its end (one line of JSON, not parsed here).
+    Figures(String),
 }
 
 impl BridgeReport {
@@ -127,14 +142,16 @@ impl BridgeReport {
                 Some(id) => format!("refused {id} {reason}"),
                 None => format!("refused - {reason}"),
             },
+            BridgeReport::Figures(json) => format!("figures {json}"),
         }
     }
 
-    /// A line back; `None` if it is none of the two.
+    /// A line back; `None` if it is none of the three.
     pub fn parse(line: &str) -> Option<BridgeReport> {
         let (kind, rest) = line.split_once(' ')?;
         match kind {
             "admitted" => rest.trim().parse().ok().map(BridgeReport::Admitted),
+            "figures" if !rest.contains('\n') => Some(BridgeReport::Figures(rest.to_string())),
             "refused" => {
                 let (who, reason) = rest.split_once(' ')?;
                 let agent = match who {
@@ -165,6 +182,7 @@ mod tests {
                 agent: None,
                 reason: "not a hello".into(),
             },
+            BridgeReport::Figures(r#"{"agents":[],"total":{}}"#.into()),
         ] {
             assert_eq!(BridgeReport::parse(&r.to_line()), Some(r));
         }
@@ -183,6 +201,7 @@ mod tests {
             ids: vec![1, 3],
             listen: Endpoint::parse("tcp/127.0.0.1:7000").unwrap(),
             token_file: "/r/a b/remote.token".into(),
+            zenoh_config: None,
         };
         let v = b.to_argv();
         assert_eq!(
@@ -198,5 +217,12 @@ mod tests {
             .unwrap_err()
             .to_string()
             .starts_with("--ids: \"x\""));
+        let with = BridgeArgs {
+            zenoh_config: Some("/etc/z.json5".into()),
+            ..b
+        };
+        let v = with.to_argv();
+        assert_eq!(v[12..], ["--zenoh-config", "/etc/z.json5"]);
+        assert_eq!(BridgeArgs::parse(&v).unwrap(), with);
     }
 }

@@ -42,4 +42,5 @@ pub use error::{RemoteError, WireError};
 pub use gate::Gate;
 pub use hello::{Hello, Refusal, Welcome};
 pub use remote_agent::{main as run_agent, JOIN_WAIT};
+pub use session::user_config as read_zenoh_config;
 pub use token::read as read_token;

@@ -9,6 +9,7 @@
 //! | `aoi.csv` (`age_s,count`) | [`aoi`] |
 //! | `summary.json` and the list of summary metrics a sweep tabulates | [`summary`] |
 //! | the `provenance` of `summary.json` and `sweep.toml` | [`provenance`] |
+//! | the `remote` object of `summary.json` (runs with agents on other machines) | [`remote`] |
 //! | `sweep.csv`, `sweep-summary.csv` | [`sweep`] |
 //! | the Parquet files of `swarm export`: a run's `trajectory.parquet` and `metrics.parquet`, a sweep's `runs.parquet` and `metrics.parquet` | [`columnar`] |
 //!
@@ -25,6 +26,7 @@ mod error;
 pub mod files;
 pub mod metrics;
 pub mod provenance;
+pub mod remote;
 mod rows;
 pub mod summary;
 pub mod sweep;

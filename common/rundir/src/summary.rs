@@ -201,6 +201,10 @@ pub struct Summary {
     /// files written before it existed).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub provenance: Option<crate::provenance::Provenance>,
+    /// Runs with agents on other machines only (absent otherwise): their links'
+    /// figures (see [`crate::remote`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub remote: Option<crate::remote::Remote>,
 }
 
 /// A summary metric that sweeps tabulate (`sweep.csv`, `sweep-summary.csv`) and plot,
@@ -428,6 +432,7 @@ mod tests {
                 cpu_model: "c".into(),
                 cores: 2,
             }),
+            remote: None,
         }
     }
 

@@ -127,6 +127,13 @@ pub enum LaunchError {
     /// The `--token-file` holds no token (bad input).
     #[error("--token-file {}: the file is empty; put the run's token on its first line", .0.display())]
     EmptyToken(PathBuf),
+    /// The zenoh configuration file (`--zenoh-config`) cannot be found (bad input).
+    #[error("--zenoh-config {}", .path.display())]
+    ZenohConfigFile {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
     /// Remote agents with what they cannot go with (bad input): `what` says what, and
     /// what to do.
     #[error("--remote {0}")]
@@ -164,6 +171,7 @@ impl LaunchError {
             | LaunchError::Listen(_)
             | LaunchError::TokenFile { .. }
             | LaunchError::EmptyToken(_)
+            | LaunchError::ZenohConfigFile { .. }
             | LaunchError::RemoteWith(_)
             | LaunchError::Init(_) => true,
             LaunchError::Ipc(e) => e.is_bad_input(),

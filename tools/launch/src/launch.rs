@@ -127,7 +127,7 @@ impl Launch {
         self
     }
 
-    /// The agents that run on other machines, over zenoh (lockstep only, for now).
+    /// The agents that run on other machines, over zenoh.
     pub fn remote(mut self, remote: RemoteAgents) -> Launch {
         self.opts.remote = Some(remote);
         self
@@ -176,18 +176,12 @@ impl Launch {
         Ok(())
     }
 
-    /// Remote agents need processes, in lockstep (realtime and free over zenoh are not
-    /// built yet), and no id may be both remote and an external program or hostile.
+    /// Remote agents need processes (in any clock mode), and no id may be both remote
+    /// and an external program or hostile.
     fn check_remote(&self, r: &RemoteAgents) -> Result<()> {
         let with = |what: String| Err(LaunchError::RemoteWith(what));
         if self.mode == Mode::InProcess {
             return with("starts agents on other machines: drop --in-process (the in-process engine runs every controller in this one process)".into());
-        }
-        if self.mode != Mode::Lockstep {
-            return with(format!(
-                "runs in lockstep only (clock.mode = \"{}\" over zenoh is not built yet): use --mode lockstep",
-                self.cfg.clock.mode.name()
-            ));
         }
         if self.opts.world_restart {
             return with("cannot go with --world-restart yet (a restarted world would need its remote agents back): drop one".into());

@@ -24,7 +24,8 @@
 //! processes of a run: set up, watch, restart, tear down, with the [`Watch`] hook `swarm
 //! soak` acts through), `role` (this executable, or [`Launch::program`], re-executed in
 //! a role, every child isolated), `agent_cmd` (external agent programs), `remote` (the
-//! agents on other machines, [`RemoteAgents`], whose bridge is `swarm-remote`'s), `progress`
+//! agents on other machines, [`RemoteAgents`], whose bridge is `swarm-remote`'s, and
+//! `remote_figures`, the `"remote"` object of their runs' `summary.json`), `progress`
 //! (the terminal line, [`ProgressLine`]), `observe` and `interrupt`, and `run_files`
 //! (the run-directory files the tools write: `config.toml`, `events.log`, the printed
 //! summary, `soak.csv`).
@@ -40,6 +41,7 @@ mod launch;
 mod observe;
 mod progress;
 mod remote;
+mod remote_figures;
 mod role;
 mod run_files;
 mod supervisor;

@@ -1,7 +1,7 @@
 //! Agents on other machines (`swarm run --remote IDS --listen ENDPOINT [--token-file
-//! F]`), as the launch layer sees them: which ids, the endpoint, the run's token and its
-//! file, the line each remote agent is started with, and the bridge process's command
-//! line. The bridge itself (zenoh) is `swarm-remote`'s, re-executed as the hidden role
+//! F] [--zenoh-config FILE]`), as the launch layer sees them: which ids, the endpoint,
+//! the run's token and its file, the user's zenoh configuration file, the line each
+//! remote agent is started with, and the bridge process's command line. The bridge itself (zenoh) is `swarm-remote`'s, re-executed as the hidden role
 //! `swarm bridge`: this crate never compiles zenoh.
 //! Not for: carrying the services (see `swarm-remote`) or supervising the bridge (see
 //! `supervisor`).
@@ -23,6 +23,8 @@ pub struct RemoteAgents {
     listen: Endpoint,
     /// The token file the user gave; `None`: a fresh token in the run directory.
     token_file: Option<PathBuf>,
+    /// The user's zenoh configuration file for the bridge (absolute), if any.
+    zenoh_config: Option<PathBuf>,
 }
 
 impl RemoteAgents {
@@ -57,7 +59,26 @@ impl RemoteAgents {
             ids: list,
             listen,
             token_file: token_file.map(Path::to_path_buf),
+            zenoh_config: None,
         })
+    }
+
+    /// The bridge's session starts from the zenoh configuration file `path` (JSON5, as
+    /// zenoh reads it; see `swarm_remote`'s session for what the run sets on top). It
+    /// must exist (bad input); its content is checked by the front end that has zenoh,
+    /// and again by the bridge.
+    pub fn with_zenoh_config(mut self, path: &Path) -> Result<RemoteAgents> {
+        let abs = std::fs::canonicalize(path).map_err(|source| LaunchError::ZenohConfigFile {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        self.zenoh_config = Some(abs);
+        Ok(self)
+    }
+
+    /// The user's zenoh configuration file, if any.
+    pub fn zenoh_config(&self) -> Option<&Path> {
+        self.zenoh_config.as_deref()
     }
 
     /// Whether agent `id` runs on another machine.
@@ -127,6 +148,7 @@ impl RemoteAgents {
             ids: self.ids.clone(),
             listen: self.listen.clone(),
             token_file: token_file.to_path_buf(),
+            zenoh_config: self.zenoh_config.clone(),
         }
     }
 }

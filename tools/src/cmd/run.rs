@@ -54,7 +54,7 @@ pub struct RunArgs {
     pub agent_cmd: Vec<String>,
     /// Agents that run on other machines, over zenoh: `all`, or ids and ranges as for
     /// --agent-cmd (3, 0-2, 0,4,7-9). They are not started here: the run prints the
-    /// `swarm agent --connect …` line of each and waits for their hellos (lockstep only).
+    /// `swarm agent --connect …` line of each and waits for their hellos (any mode).
     #[arg(long, value_name = "IDS")]
     pub remote: Option<String>,
     /// The zenoh endpoint the remote agents connect to (tcp/HOST:PORT; the default
@@ -65,6 +65,11 @@ pub struct RunArgs {
     /// fresh one written to the run directory's remote.token (mode 0600).
     #[arg(long, value_name = "FILE")]
     pub token_file: Option<PathBuf>,
+    /// For --remote: a zenoh configuration file (JSON5) the bridge's session starts
+    /// from, for what zenoh can do beyond a tcp endpoint (routers, scouting...); the run
+    /// sets the mode (peer) and the listen endpoint (--listen) on top of it.
+    #[arg(long, value_name = "FILE")]
+    pub zenoh_config: Option<PathBuf>,
     /// (testing) Start this agent as a hostile process that also sends malformed commands.
     #[arg(long, hide = true)]
     pub hostile: Vec<u32>,
@@ -154,6 +159,11 @@ fn remote(args: &RunArgs, cfg: &Config) -> Result<Option<RemoteAgents>> {
                 "--listen and --token-file are for remote agents: add --remote IDS (e.g. --remote 0-2 or --remote all)",
             ));
         }
+        if args.zenoh_config.is_some() {
+            return Err(SwarmError::bad(
+                "--zenoh-config is for remote agents: add --remote IDS (e.g. --remote 0-2 or --remote all)",
+            ));
+        }
         return Ok(None);
     };
     if !cfg!(feature = "remote") {
@@ -166,12 +176,26 @@ fn remote(args: &RunArgs, cfg: &Config) -> Result<Option<RemoteAgents>> {
             "--remote starts agents on other machines: drop --in-process (the in-process engine runs every controller in this one process)",
         ));
     }
-    Ok(Some(RemoteAgents::parse(
-        ids,
-        cfg.agents,
-        &args.listen,
-        args.token_file.as_deref(),
-    )?))
+    let mut r = RemoteAgents::parse(ids, cfg.agents, &args.listen, args.token_file.as_deref())?;
+    if let Some(f) = &args.zenoh_config {
+        r = r.with_zenoh_config(f)?;
+        check_zenoh_config(f)?;
+    }
+    Ok(Some(r))
+}
+
+/// A zenoh configuration file zenoh refuses is bad input, found before the run starts
+/// (the bridge would refuse it only once the world is up).
+#[cfg(feature = "remote")]
+fn check_zenoh_config(path: &std::path::Path) -> Result<()> {
+    swarm_remote::read_zenoh_config(path)
+        .map(|_| ())
+        .map_err(|e| SwarmError::BadInput(format!("--zenoh-config: {}", swarm_ipc::chain(&e))))
+}
+
+#[cfg(not(feature = "remote"))]
+fn check_zenoh_config(_: &std::path::Path) -> Result<()> {
+    Ok(())
 }
 
 /// The run of the experiment: by the in-process engine or as processes (in the

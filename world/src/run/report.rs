@@ -190,6 +190,7 @@ impl WorldReport {
             },
             free: r.free,
             provenance: None,
+            remote: None,
         }
     }
 }

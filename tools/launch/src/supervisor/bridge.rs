@@ -1,14 +1,16 @@
 //! The bridge of the remote agents (`--remote`): started once the world's services
 //! exist (the hidden role `swarm bridge`, its own process group like every child), with
 //! the line each remote agent is to be started with printed for the user; its reports
-//! (`admitted`, `refused`, `swarm_ipc::BridgeReport`) read from its stdout by a thread;
-//! its death during the run a failure of the run, as the world's; stopped at teardown
-//! after the world.
+//! (`admitted`, `refused`, and at its end its `figures`, `swarm_ipc::BridgeReport`) read
+//! from its stdout by a thread; its death during the run a failure of the run, as the
+//! world's; stopped at teardown after the world, its figures waited for (a bounded
+//! time) and made the `"remote"` object of `summary.json`, with its warnings said.
 //! Not for: what the bridge does (see `swarm-remote`).
 
 use super::run::{describe, BridgeProc, Run};
 use crate::error::{LaunchError, Result};
 use crate::role::role;
+use crate::remote_figures;
 use crossbeam_channel::{unbounded, Receiver};
 use std::io::{BufRead, BufReader};
 use std::process::Stdio;
@@ -67,8 +69,12 @@ impl Run<'_> {
         let Some(b) = self.bridge.as_mut() else {
             return Ok(());
         };
-        let reports: Vec<BridgeReport> = b.reports.try_iter().flatten().collect();
+        let mut reports: Vec<BridgeReport> = b.reports.try_iter().flatten().collect();
         let exited = b.child.try_wait().ok().flatten();
+        if exited.is_some() {
+            // Its last lines (its figures) may still be in the pipe.
+            reports.extend(drain(&b.reports, LAST_LINES));
+        }
         for r in reports {
             self.on_bridge(r);
         }
@@ -95,6 +101,10 @@ impl Run<'_> {
                     a.admitted = true;
                 }
             }
+            BridgeReport::Figures(json) => match serde_json::from_str(&json) {
+                Ok(f) => self.bridge_figures = Some(f),
+                Err(e) => swarm_ipc::eline!("swarm: ignoring the bridge's figures: {e}"),
+            },
             BridgeReport::Refused { agent, reason } => {
                 let first = match agent.and_then(|id| self.agents.get_mut(id as usize)) {
                     Some(a) => {
@@ -102,7 +112,10 @@ impl Run<'_> {
                         a.first_refusal.get_or_insert(reason.clone());
                         a.refused == 1
                     }
-                    None => true,
+                    None => {
+                        self.refused_unnamed += 1;
+                        true
+                    }
                 };
                 let who = agent.map_or("a hello of no agent of this run".to_string(), |id| {
                     format!("a hello for agent {id}")
@@ -139,7 +152,8 @@ impl Run<'_> {
         }
     }
 
-    /// Stops the bridge: SIGTERM, then SIGKILL after `grace`.
+    /// Stops the bridge: SIGTERM, then SIGKILL after `grace`; its last reports (its
+    /// figures) are waited for up to [`LAST_LINES`] after its exit.
     pub(super) fn stop_bridge(&mut self, grace: Duration) {
         let Some(mut b) = self.bridge.take() else {
             return;
@@ -157,11 +171,44 @@ impl Run<'_> {
                 }
             }
         };
-        for r in b.reports.try_iter().flatten().collect::<Vec<_>>() {
+        for r in drain(&b.reports, LAST_LINES) {
             self.on_bridge(r);
         }
         self.event(&format!("process exit bridge {how}"));
     }
+
+    /// The `"remote"` object of `summary.json` (`None` without remote agents), its
+    /// warnings said on stderr and in `events.log`.
+    pub(super) fn remote_summary(&mut self) -> Option<swarm_rundir::remote::Remote> {
+        let remote = self.opts.remote.as_ref()?;
+        let agents = &self.agents;
+        let r = remote_figures::summary(
+            self.cfg,
+            remote.ids(),
+            self.bridge_figures.take(),
+            |id| agents.get(id as usize).map_or(0, |a| a.refused),
+            self.refused_unnamed,
+        );
+        for w in &r.warnings {
+            swarm_ipc::eline!("swarm: warning: {w}");
+            self.event(&format!("warning: {w}"));
+        }
+        Some(r)
+    }
+}
+
+/// How long the supervisor waits for the lines a bridge wrote before it exited.
+const LAST_LINES: Duration = Duration::from_secs(1);
+
+/// The reports still to come from a bridge that exited, until its stdout closes or
+/// `limit` passes.
+fn drain(reports: &Receiver<Option<BridgeReport>>, limit: Duration) -> Vec<BridgeReport> {
+    let until = Instant::now() + limit;
+    let mut out = Vec::new();
+    while let Ok(Some(r)) = reports.recv_deadline(until) {
+        out.push(r);
+    }
+    out
 }
 
 /// The bridge's reports, line by line, from a thread; `None` when its stdout closes.

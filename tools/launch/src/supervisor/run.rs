@@ -129,6 +129,10 @@ pub struct Run<'a> {
     pub world_restarts: u32,
     /// The bridge of the remote agents, once started.
     pub(super) bridge: Option<BridgeProc>,
+    /// The figures the bridge said at its end (`None`: not yet, or it never did).
+    pub(super) bridge_figures: Option<swarm_rundir::remote::Remote>,
+    /// Hellos the bridge refused that named no agent of this run.
+    pub(super) refused_unnamed: u64,
 }
 
 impl Run<'_> {

@@ -97,6 +97,8 @@ pub(super) fn set_up<'a>(
         saw_world_gone: 0,
         world_restarts: 0,
         bridge: None,
+        bridge_figures: None,
+        refused_unnamed: 0,
     };
     run.event(&format!(
         "process start world pid={} run_id={}",

@@ -1,6 +1,7 @@
 //! Tearing a run down: whatever happened, the world and every agent stop (the world
 //! first, given time to write its last records; agents by SIGTERM, then SIGKILL, each to its process group), the
-//! run's shared memory goes, and `summary.json` is written from the world's report.
+//! bridge of the remote agents last (its figures waited for), the run's shared memory
+//! goes, and `summary.json` is written from the world's report (and the bridge's figures).
 //! Not for: deciding that the run is over (see `watch`).
 
 use super::run::{describe, describe_code, Run};
@@ -149,7 +150,9 @@ impl Run<'_> {
             }
         }
         self.stop_agents(Duration::from_millis(300));
-        self.stop_bridge(Duration::from_millis(500));
+        // The bridge ends within a poll (200 ms) of SIGTERM and says its figures first;
+        // a loaded machine gets time for that.
+        self.stop_bridge(Duration::from_secs(2));
         match ipc::remove_run_files(&ipc::files_of(&self.run_id)) {
             Ok(_) => {}
             Err(e) => {
@@ -172,6 +175,7 @@ impl Run<'_> {
         let mut summary = report.summary(self.cfg, engine, self.restarts);
         summary.world_restarts = self.world_restarts;
         summary.provenance = Some(self.provenance.clone());
+        summary.remote = self.remote_summary();
         summary.write(self.dir)?;
         self.event(&format!("run {}", report.status));
         Ok((summary, interrupted))
