@@ -1,6 +1,6 @@
 //! The world's half of the clock exchange: the queryable of
 //! `swarm/<run>/agent/*/clock`. A query that carries its agent's session key, holds a
-//! well-formed [`ClockQuery`] and keeps within [`flood::CLOCK_QUERIES_PER_S`] a second
+//! well-formed [`ClockQuery`] and keeps within [`CLOCK_QUERIES_PER_S`](super::flood::CLOCK_QUERIES_PER_S) a second
 //! is answered `t1` (the agent's, given back), `t2` (this machine's `CLOCK_MONOTONIC`
 //! when the query reached the bridge) and `t3` (when the reply leaves); the result of
 //! the agent's previous exchange that the query carries goes into the record. Any other
@@ -9,7 +9,7 @@
 //! as the query arrives and not after a queue.
 //! Not for: the arithmetic of the exchange (see `clock_sync`).
 
-use super::flood::{self, Limit};
+use super::flood::Limit;
 use super::Shared;
 use crate::error::RemoteError;
 use crate::keys;
