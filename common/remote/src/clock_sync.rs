@@ -45,8 +45,14 @@ impl ClockSample {
     /// A world timestamp on the agent's clock: `local = world − offset` (saturating at
     /// 0 and `u64::MAX`).
     pub fn to_local(&self, world_ns: u64) -> u64 {
-        (world_ns as i128 - self.offset_ns as i128).clamp(0, u64::MAX as i128) as u64
+        local_of(world_ns, self.offset_ns)
     }
+}
+
+/// A world timestamp on the agent's clock given the offset (world − agent):
+/// `world − offset`, saturating at 0 and `u64::MAX`.
+pub fn local_of(world_ns: u64, offset_ns: i64) -> u64 {
+    (world_ns as i128 - offset_ns as i128).clamp(0, u64::MAX as i128) as u64
 }
 
 /// The estimate of the world's clock: the smallest-rtt sample of the last [`WINDOW`]

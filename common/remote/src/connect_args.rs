@@ -1,6 +1,7 @@
 //! The command line of our agent on another machine: `swarm agent --connect ENDPOINT
 //! --run RUN --id K --token-file F`, exactly what `swarm run --remote` prints for each
-//! remote agent. Every mistake names what is valid (bad input, exit 2).
+//! remote agent, and optionally `--zenoh-config FILE` (anything else zenoh can do). Every
+//! mistake names what is valid (bad input, exit 2).
 //! Not for: the local agent role (`swarm_ipc::AgentArgs`).
 
 use crate::error::RemoteError;
@@ -8,7 +9,8 @@ use std::path::PathBuf;
 use swarm_ipc::{Endpoint, RunId};
 
 /// What `swarm agent --connect …` takes.
-const USAGE: &str = "swarm agent --connect tcp/HOST:PORT --run RUN --id K --token-file FILE";
+const USAGE: &str =
+    "swarm agent --connect tcp/HOST:PORT --run RUN --id K --token-file FILE [--zenoh-config FILE]";
 
 /// The arguments of a remote agent.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -20,6 +22,8 @@ pub struct ConnectArgs {
     pub id: u32,
     /// The file that holds the run's token.
     pub token_file: PathBuf,
+    /// A zenoh configuration file (JSON5) for the session: TLS, routers, scouting…
+    pub zenoh_config: Option<PathBuf>,
 }
 
 impl ConnectArgs {
@@ -32,10 +36,14 @@ impl ConnectArgs {
     pub fn parse(args: &[String]) -> Result<ConnectArgs, RemoteError> {
         let usage = |what: String| RemoteError::Usage(format!("{what}; usage: {USAGE}"));
         let (mut connect, mut run, mut id, mut token_file) = (None, None, None, None);
+        let mut zenoh_config = None;
         let mut it = args.iter();
         while let Some(a) = it.next() {
             let opt = a.as_str();
-            if !matches!(opt, "--connect" | "--run" | "--id" | "--token-file") {
+            if !matches!(
+                opt,
+                "--connect" | "--run" | "--id" | "--token-file" | "--zenoh-config"
+            ) {
                 return Err(usage(format!("unknown argument {a:?}")));
             }
             let value = it
@@ -55,6 +63,7 @@ impl ConnectArgs {
                         usage(format!("--id {value:?}: not an agent id (0, 1, 2, …)"))
                     })?)
                 }
+                "--zenoh-config" => zenoh_config = Some(PathBuf::from(value)),
                 _ => token_file = Some(PathBuf::from(value)),
             }
         }
@@ -64,6 +73,7 @@ impl ConnectArgs {
             run: run.ok_or_else(|| missing("--run RUN"))?,
             id: id.ok_or_else(|| missing("--id K"))?,
             token_file: token_file.ok_or_else(|| missing("--token-file FILE"))?,
+            zenoh_config,
         })
     }
 }
@@ -86,6 +96,12 @@ mod tests {
             (a.connect.to_string().as_str(), a.run.as_str(), a.id),
             ("tcp/127.0.0.1:7447", "sw12x3f", 2)
         );
+        assert_eq!(a.zenoh_config, None);
+        let z = ConnectArgs::parse(&argv(
+            "--zenoh-config /r/z.json5 --connect tcp/127.0.0.1:7447 --run sw12x3f --id 2 --token-file t",
+        ))
+        .unwrap();
+        assert_eq!(z.zenoh_config, Some(PathBuf::from("/r/z.json5")));
         assert!(ConnectArgs::wanted(&argv("--id 2 --connect x")));
         assert!(!ConnectArgs::wanted(&argv("--run-dir /r --id 2")));
         for (line, says) in [
@@ -109,6 +125,10 @@ mod tests {
             (
                 "--connect tcp/h:1 --run sw1x2 --id 0 --world-pid 3",
                 "unknown argument",
+            ),
+            (
+                "--connect tcp/h:1 --run sw1x2 --id 0 --token-file t --zenoh-config",
+                "--zenoh-config needs a value",
             ),
         ] {
             let e = ConnectArgs::parse(&argv(line)).unwrap_err();

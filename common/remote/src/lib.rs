@@ -9,7 +9,11 @@
 //!   over zenoh is the same run, bit for bit;
 //! * the **far end** ([`run_agent`], `swarm agent --connect ENDPOINT --run RUN
 //!   --id K --token-file F`, [`ConnectArgs`]) is our `swarm_agent::Agent` on another
-//!   machine;
+//!   machine, in every mode (free mode: the local free agent's loop over zenoh), which
+//!   rides out a cut link of up to [`JOIN_WAIT`] and joins again;
+//! * the **clock exchange** (NTP style, [`ClockSample`], [`ClockEstimator`],
+//!   [`ClockStats`]) measures each remote agent's round-trip time and clock offset; the
+//!   far end puts the world's instants on its own clock with it;
 //! * the **hello** ([`Hello`], [`Welcome`], [`Refusal`]) admits an agent only with the
 //!   run's token ([`read_token`]), run id and one of its remote ids, checked by the
 //!   bridge's [`Gate`]; every command must carry the session key of its welcome.

@@ -1,31 +1,36 @@
 //! Our agent on another machine (`swarm agent --connect ENDPOINT --run RUN --id K
-//! --token-file F`): the same `swarm_agent::Agent` as a local agent process, talking to
-//! the run's bridge over zenoh instead of iceoryx2. It connects (retrying while no world
-//! answers, up to [`JOIN_WAIT`]), asks to be admitted (`hello`), takes the run's
-//! configuration from the welcome, says its iceoryx2-style hello, then answers every
-//! sense sample with a command carrying its session key. Lockstep only in this version.
+//! --token-file F [--zenoh-config FILE]`): the same `swarm_agent::Agent` as a local agent
+//! process, talking to the run's bridge over zenoh instead of iceoryx2, in every mode. It
+//! connects and is admitted (`join`), takes the run's configuration from the welcome,
+//! measures the world's clock (`clock_client`: [`crate::clock_sync`]'s exchanges at
+//! admission, then one a second), says its iceoryx2-style hello, then in lockstep and
+//! realtime answers every sense sample with a command carrying its session key
+//! (`lockstep`), and in free mode flies the local free agent's loop on its own timer
+//! over zenoh (`free_link`), the world's epoch on this machine's clock.
 //!
 //! It exits on the world's shutdown flag, on SIGINT/SIGTERM, or (exit 3, as a local
-//! agent) when the world's liveliness token is gone after a wait without samples.
+//! agent) when the world's liveliness token has been gone for [`JOIN_WAIT`]; a link cut
+//! for less is waited out (zenoh reconnects, `world_watch`) and the agent joins again.
 //! Not for: the world's side (see `bridge`).
+
+mod clock_client;
+mod free_link;
+mod join;
+mod lockstep;
+mod world_watch;
 
 use crate::connect_args::ConnectArgs;
 use crate::error::RemoteError;
-use crate::hello::{Hello, Welcome};
-use crate::keys;
 use crate::session;
 use crate::token;
-use crate::wire;
-use std::time::{Duration, Instant};
-use swarm_agent::Agent;
-use swarm_ipc::{self as run_ipc, signals};
-use swarm_model::config::Config;
-use swarm_model::protocol::{Command, PROTOCOL_VERSION, SENSE_FLAG_REJOIN, SENSE_FLAG_SHUTDOWN};
-use zenoh::qos::CongestionControl;
+use clock_client::ClockClient;
+use free_link::ZenohLink;
+use swarm_ipc::{self as run_ipc, limits, signals};
+use swarm_model::config::{ClockMode, Config};
+use world_watch::WorldWatch;
 use zenoh::Wait;
 
-/// How long a remote agent tries to reach its world before it gives up.
-pub const JOIN_WAIT: Duration = Duration::from_secs(30);
+pub use join::JOIN_WAIT;
 
 /// Entry point of `swarm agent --connect …`; returns the process exit code.
 pub fn main(args: ConnectArgs) -> i32 {
@@ -49,133 +54,26 @@ pub fn main(args: ConnectArgs) -> i32 {
     }
 }
 
-/// Connects and is admitted, retrying while nothing answers; a refusal is final.
-fn join(args: &ConnectArgs, token: &str) -> Result<(zenoh::Session, Welcome), RemoteError> {
-    let started = Instant::now();
-    let hello = serde_json::to_vec(&Hello {
-        protocol: PROTOCOL_VERSION,
-        run: args.run.clone(),
-        agent: args.id,
-        token: token.to_string(),
-    })
-    .expect("a hello serialises");
-    let mut last: Option<RemoteError> = None;
-    while started.elapsed() < JOIN_WAIT && !signals::interrupted() {
-        let session = match session::connect(&args.connect) {
-            Ok(s) => s,
-            Err(e) => {
-                swarm_ipc::debug!("{}", run_ipc::chain(&e));
-                last = Some(e);
-                std::thread::sleep(Duration::from_millis(250));
-                continue;
-            }
-        };
-        loop {
-            let replies = session
-                .get(keys::hello(&args.run, args.id))
-                .payload(hello.clone())
-                .timeout(Duration::from_secs(2))
-                .wait()
-                .map_err(RemoteError::zenoh("cannot send my hello"))?;
-            if let Ok(reply) = replies.recv() {
-                return match reply.into_result() {
-                    Ok(sample) => {
-                        let w = serde_json::from_slice(&sample.payload().to_bytes())
-                            .map_err(RemoteError::BadWelcome)?;
-                        Ok((session, w))
-                    }
-                    Err(refusal) => Err(RemoteError::Refused {
-                        endpoint: args.connect.to_string(),
-                        reason: String::from_utf8_lossy(&refusal.payload().to_bytes()).into_owned(),
-                    }),
-                };
-            }
-            // Connected, but no bridge answered yet (the world is still starting).
-            if started.elapsed() >= JOIN_WAIT || signals::interrupted() {
-                break;
-            }
-            std::thread::sleep(Duration::from_millis(100));
-        }
-    }
-    if let Some(e) = last.filter(|_| !signals::interrupted()) {
-        swarm_ipc::info!("the last try: {}", run_ipc::chain(&e));
-    }
-    Err(RemoteError::NoWorld {
-        run: args.run.clone(),
-        endpoint: args.connect.to_string(),
-        waited_s: started.elapsed().as_secs_f64(),
-    })
-}
-
 fn run(args: &ConnectArgs) -> Result<(), RemoteError> {
     let token = token::read(&args.token_file)?;
-    let (session, welcome) = join(args, &token)?;
+    let config = session::client_config(&args.connect, args.zenoh_config.as_deref())?;
+    let (session, welcome) = join::join(args, &config, &token)?;
     let cfg =
         Config::from_toml(&welcome.config).map_err(|e| RemoteError::BadConfig(Box::new(e)))?;
-    let run = &args.run;
-    let sense = session
-        .declare_subscriber(keys::sense(run, args.id))
-        .wait()
-        .map_err(RemoteError::zenoh("cannot subscribe to my sense samples"))?;
-    let publisher = session
-        .declare_publisher(keys::command(run, args.id))
-        .congestion_control(CongestionControl::Block)
-        .express(true)
-        .wait()
-        .map_err(RemoteError::zenoh("cannot declare my command publisher"))?;
-    let send = |c: &Command| {
-        publisher
-            .put(wire::encode_command(c))
-            .attachment(welcome.session.clone())
-            .wait()
-            .map_err(RemoteError::zenoh("cannot send a command"))
-    };
-    let mut agent = Agent::new(args.id, &cfg);
-    send(&agent.hello())?;
-    swarm_ipc::debug!("admitted by the world at {}, said hello", args.connect);
-    let result = loop {
-        if signals::interrupted() {
-            break Ok(());
+    let (run, id) = (args.run.as_str(), args.id);
+    let result = (|| {
+        let watch = WorldWatch::declare(&session, run)?;
+        let clock = ClockClient::start(&session, run, id, &welcome.session);
+        if cfg.clock.mode == ClockMode::Free {
+            let inbox = limits::sense_buffer(&cfg);
+            let mut link =
+                ZenohLink::open(&session, run, id, inbox, &welcome.session, &watch, &clock)?;
+            let me = swarm_agent::FreeMe { id, hostile: false };
+            swarm_agent::run_free(&me, &cfg, &mut link)
+        } else {
+            lockstep::run(&session, run, id, &cfg, &welcome.session, &watch)
         }
-        let Some(sample) = sense
-            .recv_timeout(Duration::from_millis(500))
-            .ok()
-            .flatten()
-        else {
-            if !world_alive(&session, run) {
-                break Err(RemoteError::WorldGone(run.clone()));
-            }
-            continue;
-        };
-        let (h, msgs) = wire::decode_sense(&sample.payload().to_bytes())?;
-        if h.flags & SENSE_FLAG_SHUTDOWN != 0 {
-            swarm_ipc::debug!("the world says the run is over");
-            break Ok(());
-        }
-        if h.flags & SENSE_FLAG_REJOIN != 0 {
-            swarm_ipc::info!("the world put my robot on failsafe: joining again");
-            agent = Agent::new(args.id, &cfg);
-            send(&agent.hello())?;
-            continue;
-        }
-        match agent.on_sense(&h, msgs.as_slice()) {
-            Ok(c) => send(&c)?,
-            Err(e) => swarm_ipc::eline!("swarm agent {}: ignoring a sense sample: {e}", args.id),
-        }
-    };
+    })();
     let _ = session.close().wait();
     result
-}
-
-/// Whether the run's bridge (and so its world) is still there.
-fn world_alive(session: &zenoh::Session, run: &str) -> bool {
-    match session
-        .liveliness()
-        .get(keys::world(run))
-        .timeout(Duration::from_secs(1))
-        .wait()
-    {
-        Ok(replies) => replies.recv().is_ok_and(|r| r.result().is_ok()),
-        Err(_) => false,
-    }
 }
