@@ -96,8 +96,12 @@ mod tests {
         let ep = Endpoint::parse("tcp/127.0.0.1:7447").unwrap();
         let ours = client_config(&ep, None).unwrap();
         assert_eq!(
-            ours.get_json("connect/retry/period_max_ms").unwrap(),
-            "1000"
+            ours.get_json("connect/retry").unwrap(),
+            r#"{"period_init_ms":250,"period_max_ms":1000,"period_increase_factor":2.0}"#
+        );
+        assert_eq!(
+            ours.get_json("connect/endpoints").unwrap(),
+            r#"["tcp/127.0.0.1:7447"]"#
         );
         assert_eq!(
             ours.get_json("scouting/multicast/enabled").unwrap(),
@@ -116,10 +120,10 @@ mod tests {
             theirs.get_json("scouting/multicast/enabled").unwrap(),
             "true"
         );
-        assert_eq!(
-            theirs.get_json("connect/retry/period_max_ms").unwrap(),
-            "3000"
-        );
+        assert!(theirs
+            .get_json("connect/retry")
+            .unwrap()
+            .contains(r#""period_max_ms":3000"#));
         assert_eq!(theirs.get_json("mode").unwrap(), "\"client\"");
         // What the file leaves at zenoh's default is ours.
         assert_eq!(theirs.get_json("scouting/gossip/enabled").unwrap(), "false");
