@@ -1,12 +1,13 @@
 //! `swarm-remote`: agents on other machines. The world's per-agent services of the
 //! run's remote agents are carried over zenoh (tcp, loopback by default) with the same
 //! payload bytes as the iceoryx2 protocol, under one key-expression prefix per run
-//! (`swarm/<run id>/agent/<id>/{sense,command,hello}`, module `keys`):
+//! (`swarm/<run id>/agent/<id>/{sense,command,hello,fix,clock}`, module `keys`):
 //!
 //! * the **bridge** ([`run_bridge`], the hidden role `swarm bridge`, started and
 //!   supervised by `swarm run --remote`) takes the remote agents' place on the run's
 //!   iceoryx2 services: to the world they are agents like the others, so a lockstep run
-//!   over zenoh is the same run, bit for bit;
+//!   over zenoh is the same run, bit for bit; it answers the clock exchange, limits
+//!   floods, and says its figures (the `"remote"` object of `summary.json`) at its end;
 //! * the **far end** ([`run_agent`], `swarm agent --connect ENDPOINT --run RUN
 //!   --id K --token-file F`, [`ConnectArgs`]) is our `swarm_agent::Agent` on another
 //!   machine, in every mode (free mode: the local free agent's loop over zenoh), which
@@ -23,9 +24,8 @@
 //! sources). This crate is the only one that compiles zenoh, and only the `swarm`
 //! binary's `remote` feature pulls it in.
 //!
-//! Not for: the world or the supervisor (they know the bridge only as a process and its
-//! command line, `swarm_ipc::BridgeArgs`), realtime and free mode over zenoh, round-trip
-//! times and clock offsets (not built yet).
+//! Not for: the world or the supervisor (they know the bridge only as a process, its
+//! command line, `swarm_ipc::BridgeArgs`, and its reports, `swarm_ipc::BridgeReport`).
 
 mod bridge;
 mod clock_sync;

@@ -10,7 +10,8 @@
 //! file's own listen endpoints replaced. Scouting stays off as without a file, unless
 //! the file names `multicast` or `gossip`: then that part of scouting is the file's
 //! (zenoh's defaults for what it leaves out). A file that is missing or that zenoh
-//! refuses is bad input, named.
+//! refuses is bad input, named. (The far end's file has its own rule, see
+//! [`client_config`].)
 //! Not for: what the sessions carry (see `bridge` and `agent`).
 
 use crate::error::RemoteError;
@@ -39,7 +40,7 @@ pub fn user_config(path: &Path) -> Result<zenoh::Config, RemoteError> {
         source,
     };
     let text = std::fs::read_to_string(path).map_err(|e| bad(e.into()))?;
-    let mut c = zenoh::Config::from_file(path).map_err(bad)?;
+    let mut c = config_file(path)?;
     let mut set = |key: &str, value: &str| c.insert_json5(key, value).map_err(bad);
     set("mode", "\"peer\"")?;
     for part in ["multicast", "gossip"] {

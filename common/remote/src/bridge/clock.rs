@@ -46,7 +46,10 @@ fn answer(s: &Shared, q: &Query, t2: u64) {
     if !s.gate.passes(id, key.as_deref()) {
         return;
     }
-    let payload = q.payload().map(|p| p.to_bytes().to_vec()).unwrap_or_default();
+    let payload = q
+        .payload()
+        .map(|p| p.to_bytes().to_vec())
+        .unwrap_or_default();
     let Ok(query) = ClockQuery::decode(&payload) else {
         return;
     };

@@ -203,14 +203,6 @@ fn bad_remote_input_is_exit_2_naming_what_was_wrong_and_what_is_valid() {
             "--listen and --token-file are for remote agents: add --remote IDS",
         ),
         (
-            &["--remote", "1", "--mode", "realtime"],
-            "runs in lockstep only",
-        ),
-        (
-            &["--remote", "1", "--mode", "free"],
-            "runs in lockstep only",
-        ),
-        (
             &["--remote", "1", "--agent-cmd", "1=true"],
             "1: that agent runs an --agent-cmd program",
         ),
