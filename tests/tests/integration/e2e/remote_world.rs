@@ -220,12 +220,9 @@ fn realtime_over_zenoh_reports_every_link_answers_only_session_keys_and_cuts_a_f
         c.clock(Some("0123"), None).is_empty(),
         "answered a wrong key"
     );
-    let ms = 1_000_000;
-    for last in [
-        (2 * ms, -ms as i64),
-        (6 * ms, 3 * ms as i64),
-        (4 * ms, 2 * ms as i64),
-    ] {
+    let ms: u64 = 1_000_000;
+    let ms_i = ms as i64;
+    for last in [(2 * ms, -ms_i), (6 * ms, 3 * ms_i), (4 * ms, 2 * ms_i)] {
         let replies = c.clock(Some(&c.key), Some(last));
         assert_eq!(replies.len(), 1, "{replies:?}");
         let ([t1, t2, t3], t4) = replies[0];
