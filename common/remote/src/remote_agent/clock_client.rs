@@ -136,3 +136,90 @@ impl Drop for ClockClient {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::session;
+    use std::sync::Mutex;
+    use swarm_ipc::Endpoint;
+
+    /// A world whose clock is `ahead_ns` ahead of ours answers the clock queries that
+    /// carry `key`, and records what they reported.
+    #[test]
+    fn the_exchange_measures_a_world_clock_ahead_and_reports_each_sample_once() {
+        let port = std::net::TcpListener::bind("127.0.0.1:0")
+            .unwrap()
+            .local_addr()
+            .unwrap()
+            .port();
+        let ep = Endpoint::parse(&format!("tcp/127.0.0.1:{port}")).unwrap();
+        let (run, id) = ("sw1x1", 3);
+        let ahead_ns: u64 = 5_000_000_000_000;
+        let world = session::listen(&ep).unwrap();
+        let reported = Arc::new(Mutex::new(Vec::new()));
+        let queries = Arc::new(AtomicI64::new(0));
+        let (to, n) = (reported.clone(), queries.clone());
+        let _queryable = world
+            .declare_queryable(keys::clock(run, id))
+            .callback(move |q| {
+                let t2 = monotonic_ns() + ahead_ns;
+                let key = q.attachment().map(|a| a.to_bytes().to_vec());
+                if key.as_deref() != Some(b"k3y".as_slice()) {
+                    return;
+                }
+                let query = ClockQuery::decode(&q.payload().unwrap().to_bytes()).unwrap();
+                n.fetch_add(1, Ordering::Relaxed);
+                if let Some(l) = query.last {
+                    to.lock().unwrap().push(l);
+                }
+                let reply = ClockReply {
+                    t1_ns: query.t1_ns,
+                    t2_ns: t2,
+                    t3_ns: monotonic_ns() + ahead_ns,
+                };
+                q.reply(q.key_expr().clone(), reply.encode())
+                    .wait()
+                    .unwrap();
+            })
+            .wait()
+            .unwrap();
+        let client = session::connect(&session::client_config(&ep, None).unwrap(), &ep).unwrap();
+        // (A client's open returns once the world's declarations reached it.)
+        // A query without the session key gets no answer, and counts for nothing.
+        assert!(Exchange {
+            session: client.clone(),
+            key: keys::clock(run, id),
+            session_key: "not-it".into(),
+        }
+        .once(None)
+        .is_none());
+        let c = ClockClient::start(&client, run, id, "k3y");
+        // Admission: 8 exchanges at once; the offset is the world's lead, to within
+        // the loopback's asymmetry (well under a few milliseconds, even loaded).
+        assert_eq!(queries.load(Ordering::Relaxed), WINDOW as i64);
+        let err = (c.offset_ns() - ahead_ns as i64).abs();
+        assert!(err < 5_000_000, "offset off by {err} ns");
+        // A world instant 1 s after the lead is 1 s on our clock, less the error.
+        let one_s = 1_000_000_000;
+        assert_eq!(
+            c.local_ns(ahead_ns + one_s) as i64,
+            one_s as i64 + ahead_ns as i64 - c.offset_ns()
+        );
+        // Then one a second; each query reports the previous exchange.
+        std::thread::sleep(Duration::from_millis(1500));
+        drop(c);
+        let n = queries.load(Ordering::Relaxed) as usize;
+        assert!(n == WINDOW + 1 || n == WINDOW + 2, "{n} queries");
+        let r = reported.lock().unwrap();
+        assert_eq!(r.len(), n - 1, "every query but the first reports one");
+        // NTP's bound: the offset is off by at most half the round trip (the legs'
+        // asymmetry), plus a nanosecond of rounding.
+        for s in r.iter() {
+            let err = (s.offset_ns - ahead_ns as i64).unsigned_abs();
+            assert!(err <= s.rtt_ns / 2 + 1, "{s:?}: off by {err} ns");
+        }
+        let _ = client.close().wait();
+        let _ = world.close().wait();
+    }
+}

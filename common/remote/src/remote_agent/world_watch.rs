@@ -79,3 +79,57 @@ impl WorldWatch {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::session;
+    use std::time::Duration;
+    use swarm_ipc::Endpoint;
+
+    fn until(what: &str, limit: Duration, done: impl Fn() -> bool) -> Duration {
+        let t = Instant::now();
+        while !done() {
+            assert!(t.elapsed() < limit, "{what} not within {limit:?}");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        t.elapsed()
+    }
+
+    #[test]
+    fn the_watch_sees_the_world_go_and_come_back_when_the_client_reconnects() {
+        let port = std::net::TcpListener::bind("127.0.0.1:0")
+            .unwrap()
+            .local_addr()
+            .unwrap()
+            .port();
+        let ep = Endpoint::parse(&format!("tcp/127.0.0.1:{port}")).unwrap();
+        let run = "sw1x1";
+        let world = session::listen(&ep).unwrap();
+        let token = world
+            .liveliness()
+            .declare_token(keys::world(run))
+            .wait()
+            .unwrap();
+        let client = session::connect(&session::client_config(&ep, None).unwrap(), &ep).unwrap();
+        let watch = WorldWatch::declare(&client, run).unwrap();
+        until("the token", Duration::from_secs(5), || watch.alive());
+        // The world goes (its session closes: the tcp link drops).
+        drop(token);
+        world.close().wait().unwrap();
+        until("the token's end", Duration::from_secs(5), || !watch.alive());
+        assert!(watch.check().is_ok(), "gone for less than JOIN_WAIT");
+        // A world on the same endpoint again: the client reconnects by itself and
+        // declares its liveliness subscriber again, within a retry period or two.
+        let world = session::listen(&ep).unwrap();
+        let _token = world
+            .liveliness()
+            .declare_token(keys::world(run))
+            .wait()
+            .unwrap();
+        let back = until("the token back", Duration::from_secs(10), || watch.alive());
+        assert!(back < Duration::from_secs(3), "back after {back:?}");
+        let _ = client.close().wait();
+        let _ = world.close().wait();
+    }
+}
