@@ -52,14 +52,6 @@ pub enum RemoteError {
     /// The configuration (the run directory's, or the one a welcome carried) is invalid.
     #[error("the run's configuration")]
     BadConfig(#[source] Box<swarm_model::config::ConfigError>),
-    /// A zenoh configuration file (`--zenoh-config`) cannot be read or is not one (bad
-    /// input).
-    #[error("the zenoh configuration file {}", path.display())]
-    ZenohConfig {
-        path: PathBuf,
-        #[source]
-        source: zenoh::Error,
-    },
     /// A zenoh session or one of its declarations failed; `what` says which.
     #[error("{what}")]
     Zenoh {
@@ -109,7 +101,6 @@ impl RemoteError {
                 | RemoteError::EmptyToken(_)
                 | RemoteError::ZenohConfig { .. }
                 | RemoteError::Refused { .. }
-                | RemoteError::ZenohConfig { .. }
         )
     }
 

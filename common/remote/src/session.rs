@@ -113,7 +113,7 @@ pub fn client_config(
 }
 
 /// A zenoh configuration file (JSON5, zenoh's format); a bad one is bad input naming it.
-pub fn config_file(path: &Path) -> Result<zenoh::Config, RemoteError> {
+fn config_file(path: &Path) -> Result<zenoh::Config, RemoteError> {
     zenoh::Config::from_file(path).map_err(|source| RemoteError::ZenohConfig {
         path: path.to_path_buf(),
         source,
