@@ -59,6 +59,14 @@ pub enum RemoteError {
         #[source]
         source: zenoh::Error,
     },
+    /// The zenoh configuration file (`--zenoh-config`) cannot be read or zenoh refuses it
+    /// (bad input: the path the user gave).
+    #[error("the zenoh configuration file {}", path.display())]
+    ZenohConfig {
+        path: PathBuf,
+        #[source]
+        source: zenoh::Error,
+    },
     /// The world refused this agent's hello (bad input: the token, the run or the id).
     #[error("the world at {endpoint} refused my hello: {reason}")]
     Refused { endpoint: String, reason: String },
@@ -91,6 +99,7 @@ impl RemoteError {
             RemoteError::Usage(_)
                 | RemoteError::ReadToken { .. }
                 | RemoteError::EmptyToken(_)
+                | RemoteError::ZenohConfig { .. }
                 | RemoteError::Refused { .. }
         )
     }

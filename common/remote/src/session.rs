@@ -51,9 +51,17 @@ pub fn user_config(path: &Path) -> Result<zenoh::Config, RemoteError> {
     Ok(c)
 }
 
+/// The bridge's session without a configuration file: a peer listening on `endpoint`.
+pub fn listen(endpoint: &Endpoint) -> Result<zenoh::Session, RemoteError> {
+    listen_with(endpoint, None)
+}
+
 /// The bridge's session: a peer listening on `endpoint`, from the user's zenoh
 /// configuration file if given.
-pub fn listen(endpoint: &Endpoint, file: Option<&Path>) -> Result<zenoh::Session, RemoteError> {
+pub fn listen_with(
+    endpoint: &Endpoint,
+    file: Option<&Path>,
+) -> Result<zenoh::Session, RemoteError> {
     let mut c = match file {
         Some(f) => user_config(f)?,
         None => base("peer")?,

@@ -6,8 +6,16 @@
 //! Not for: measuring them (the bridge, `swarm-remote`) or judging them (the
 //! supervisor, `swarm-launch`).
 
-use crate::summary::Latency;
 use serde::{Deserialize, Serialize};
+
+/// The round-trip times of the exchanges (wall ms): nearest-rank p50 and p99, and the
+/// greatest.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RttMs {
+    pub p50: f64,
+    pub p99: f64,
+    pub max: f64,
+}
 
 /// The clock offset (world clock minus agent clock, ms) of the exchanges: the last one
 /// reported, the least and the greatest.
@@ -24,7 +32,7 @@ pub struct LinkFigures {
     /// Clock exchanges reported to the bridge.
     pub exchanges: u64,
     /// Their round-trip times (wall ms); null without an exchange.
-    pub rtt_ms: Option<Latency>,
+    pub rtt_ms: Option<RttMs>,
     /// Their offsets; null without an exchange.
     pub offset_ms: Option<OffsetMs>,
     /// Commands the bridge did not pass to the world: without the agent's session key,

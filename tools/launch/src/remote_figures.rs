@@ -104,14 +104,14 @@ pub(crate) fn warnings(cfg: &Config, r: &Remote) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use swarm_rundir::Latency;
+    use swarm_rundir::remote::RttMs;
 
     fn with_rtt(agent: u32, p99: f64) -> AgentLink {
         AgentLink {
             agent,
             figures: LinkFigures {
                 exchanges: 3,
-                rtt_ms: Some(Latency {
+                rtt_ms: Some(RttMs {
                     p50: p99 / 2.0,
                     p99,
                     max: p99,

@@ -10,7 +10,7 @@
 //! Not for: the arithmetic of the exchange (see `clock_sync`).
 
 use super::flood::Limit;
-use super::Shared;
+use super::shared::Shared;
 use crate::error::RemoteError;
 use crate::keys;
 use crate::wire::{ClockQuery, ClockReply};
@@ -78,6 +78,6 @@ fn answer(s: &Shared, q: &Query, t2: u64) {
 mod tests {
     #[test]
     fn the_clock_budget_is_the_admission_exchanges_twice_over() {
-        assert!(super::flood::CLOCK_QUERIES_PER_S >= 2 * crate::clock_sync::WINDOW as u64);
+        assert!(crate::bridge::flood::CLOCK_QUERIES_PER_S >= 2 * crate::clock_sync::WINDOW as u64);
     }
 }

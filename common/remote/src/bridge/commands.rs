@@ -9,7 +9,7 @@
 //! still apply to everything that passes.
 
 use super::flood::Limit;
-use super::{node, Shared, POLL};
+use super::shared::{node, Shared, POLL};
 use crate::error::RemoteError;
 use crate::keys;
 use crate::wire;

@@ -8,14 +8,13 @@
 use super::record::Record;
 use crate::clock_sync::{ClockSample, ClockStats};
 use std::sync::atomic::Ordering;
-use swarm_rundir::remote::{AgentLink, LinkFigures, OffsetMs, Remote};
-use swarm_rundir::Latency;
+use swarm_rundir::remote::{AgentLink, LinkFigures, OffsetMs, Remote, RttMs};
 
 fn link(samples: &[ClockSample], dropped_commands: u64, dropped_clock_queries: u64) -> LinkFigures {
     let stats = ClockStats::of(samples);
     LinkFigures {
         exchanges: samples.len() as u64,
-        rtt_ms: stats.map(|s| Latency {
+        rtt_ms: stats.map(|s| RttMs {
             p50: s.rtt_p50_ms,
             p99: s.rtt_p99_ms,
             max: s.rtt_max_ms,
@@ -82,7 +81,7 @@ mod tests {
         assert_eq!((f.agents[0].agent, a.exchanges), (2, 2));
         assert_eq!(
             a.rtt_ms,
-            Some(Latency {
+            Some(RttMs {
                 p50: 1.0,
                 p99: 3.0,
                 max: 3.0

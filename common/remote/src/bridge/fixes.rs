@@ -4,7 +4,7 @@
 //! (the world writes each entry once a step).
 //! Not for: when to look (see `sense`, which polls them with the inboxes).
 
-use super::Shared;
+use super::shared::Shared;
 use crate::error::RemoteError;
 use crate::keys;
 use crate::wire;

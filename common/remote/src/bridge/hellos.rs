@@ -4,7 +4,7 @@
 //! reported to the supervisor on standard output (`swarm_ipc::BridgeReport`).
 //! Not for: the admission rules (see `gate`).
 
-use super::{Shared, POLL};
+use super::shared::{Shared, POLL};
 use crate::error::RemoteError;
 use crate::hello::Refusal;
 use crate::keys;

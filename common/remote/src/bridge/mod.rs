@@ -35,22 +35,19 @@ mod flood;
 mod hellos;
 mod record;
 mod sense;
+mod shared;
 
 use crate::error::RemoteError;
 use crate::gate::Gate;
 use crate::session;
 use crate::token;
-use iceoryx2::prelude::*;
 use record::Record;
+use shared::{ended, Shared};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use std::time::Duration;
-use swarm_ipc::{self as run_ipc, signals, BridgeArgs, BridgeReport, IpcError};
+use swarm_ipc::{self as run_ipc, signals, BridgeArgs, BridgeReport};
 use swarm_model::config::Config;
 use zenoh::Wait;
-
-/// How long a thread waits before it looks at the stop flag again.
-const POLL: Duration = Duration::from_millis(200);
 
 /// Entry point of the bridge role; returns the process exit code.
 pub fn main(args: BridgeArgs) -> i32 {
@@ -74,24 +71,6 @@ pub fn main(args: BridgeArgs) -> i32 {
     }
 }
 
-/// What every part of the bridge shares.
-struct Shared {
-    args: BridgeArgs,
-    cfg: Config,
-    session: zenoh::Session,
-    gate: Gate,
-    /// What the links measured and counted, per remote agent.
-    record: Record,
-    /// Set by whichever thread ends first: the others end too.
-    stop: AtomicBool,
-}
-
-impl Shared {
-    fn stopping(&self) -> bool {
-        self.stop.load(Ordering::Relaxed) || signals::interrupted()
-    }
-}
-
 fn run(args: &BridgeArgs) -> Result<(), RemoteError> {
     let path = args.run_dir.join(swarm_rundir::files::CONFIG);
     let text = std::fs::read_to_string(&path).map_err(|source| RemoteError::ReadConfig {
@@ -100,7 +79,7 @@ fn run(args: &BridgeArgs) -> Result<(), RemoteError> {
     })?;
     let cfg = Config::from_toml(&text).map_err(|e| RemoteError::BadConfig(Box::new(e)))?;
     let token = token::read(&args.token_file)?;
-    let session = session::listen(&args.listen, args.zenoh_config.as_deref())?;
+    let session = session::listen_with(&args.listen, args.zenoh_config.as_deref())?;
     let shared = Arc::new(Shared {
         gate: Gate::new(&args.run_id.0, &token, &args.ids, &text),
         record: Record::new(&args.ids),
@@ -135,17 +114,3 @@ fn run(args: &BridgeArgs) -> Result<(), RemoteError> {
     result.and(from_commands)
 }
 
-/// A thread's result, the others told to stop.
-fn ended(s: &Shared, r: Result<(), RemoteError>) -> Result<(), RemoteError> {
-    s.stop.store(true, Ordering::Relaxed);
-    r
-}
-
-fn node(iox: &iceoryx2::config::Config) -> Result<Node<ipc::Service>, RemoteError> {
-    Ok(NodeBuilder::new()
-        .name(&NodeName::new("bridge").map_err(IpcError::port("bad node name"))?)
-        .signal_handling_mode(SignalHandlingMode::Disabled)
-        .config(iox)
-        .create::<ipc::Service>()
-        .map_err(IpcError::port("cannot create the bridge's iceoryx2 node"))?)
-}

@@ -8,7 +8,9 @@
 //! Not for: the other direction (see `commands`).
 
 use super::fixes::Fixes;
-use super::{clock, ended, hellos, node, Shared, POLL};
+use super::shared::{ended, node, Shared, POLL};
+use super::clock;
+use super::hellos;
 use crate::error::RemoteError;
 use crate::keys;
 use crate::wire;
