@@ -113,4 +113,3 @@ fn run(args: &BridgeArgs) -> Result<(), RemoteError> {
     let _ = shared.session.close().wait();
     result.and(from_commands)
 }
-

@@ -7,10 +7,10 @@
 //! the inboxes (each sample put on the same key) and the fixes (`fixes`).
 //! Not for: the other direction (see `commands`).
 
-use super::fixes::Fixes;
-use super::shared::{ended, node, Shared, POLL};
 use super::clock;
+use super::fixes::Fixes;
 use super::hellos;
+use super::shared::{ended, node, Shared, POLL};
 use crate::error::RemoteError;
 use crate::keys;
 use crate::wire;
