@@ -51,7 +51,9 @@ pub fn user_config(path: &Path) -> Result<zenoh::Config, RemoteError> {
     Ok(c)
 }
 
-/// The bridge's session without a configuration file: a peer listening on `endpoint`.
+/// The bridge's session without a configuration file: a peer listening on `endpoint`
+/// (the far end's tests' world).
+#[cfg(test)]
 pub fn listen(endpoint: &Endpoint) -> Result<zenoh::Session, RemoteError> {
     listen_with(endpoint, None)
 }
