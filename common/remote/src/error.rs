@@ -15,6 +15,15 @@ pub enum WireError {
     /// A command must be 144 bytes.
     #[error("a command of {0} bytes (a command is 144)")]
     CommandLength(usize),
+    /// A fix (a free-mode blackboard entry) must be 120 bytes.
+    #[error("a fix of {0} bytes (a fix is 120)")]
+    FixLength(usize),
+    /// A clock query must be 8 bytes (`t1`) or 24 (`t1` and the previous sample).
+    #[error("a clock query of {0} bytes (8, or 24 with the previous sample)")]
+    ClockQueryLength(usize),
+    /// A clock reply must be 24 bytes (`t1`, `t2`, `t3`).
+    #[error("a clock reply of {0} bytes (a reply is 24)")]
+    ClockReplyLength(usize),
 }
 
 /// Why the bridge or a remote agent failed.
@@ -50,6 +59,14 @@ pub enum RemoteError {
         #[source]
         source: zenoh::Error,
     },
+    /// The zenoh configuration file (`--zenoh-config`) cannot be read or zenoh refuses it
+    /// (bad input: the path the user gave).
+    #[error("the zenoh configuration file {}", path.display())]
+    ZenohConfig {
+        path: PathBuf,
+        #[source]
+        source: zenoh::Error,
+    },
     /// The world refused this agent's hello (bad input: the token, the run or the id).
     #[error("the world at {endpoint} refused my hello: {reason}")]
     Refused { endpoint: String, reason: String },
@@ -82,6 +99,7 @@ impl RemoteError {
             RemoteError::Usage(_)
                 | RemoteError::ReadToken { .. }
                 | RemoteError::EmptyToken(_)
+                | RemoteError::ZenohConfig { .. }
                 | RemoteError::Refused { .. }
         )
     }
