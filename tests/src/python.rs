@@ -1,9 +1,10 @@
 //! The Python of the tests of the Python agent (`examples/python/flocking_agent.py`): a
-//! virtual environment with the pinned iceoryx2 bindings of
+//! virtual environment with the pinned iceoryx2 and zenoh bindings of
 //! `examples/python/requirements.txt`, made once from PyPI in
-//! `<workspace>/target/py-venv-0.10.0` (`python3 -m venv` + `pip install -r`) under a file
-//! lock, and reused while the requirements are unchanged. A test that needs it fails with
-//! what went wrong when it cannot be made; it is never skipped.
+//! `<workspace>/target/py-venv-0.10.0` (`python3 -m venv` + `python -m pip install -r`)
+//! under a file lock, and made again whenever the requirements change (the file it was
+//! made from is kept beside it). A test that needs it fails with what went wrong when it
+//! cannot be made; it is never skipped.
 //! Not for: running the agent (the tests give `PY examples/python/flocking_agent.py` to
 //! `swarm run --agent-cmd`).
 
@@ -64,15 +65,17 @@ fn make_venv() -> PathBuf {
         "create the Python virtual environment",
         Command::new("python3").arg("-m").arg("venv").arg(&dir),
     );
+    // Its own python's pip: a venv copied from elsewhere keeps scripts (bin/pip) whose
+    // first line names the original's python.
     step(
         "install examples/python/requirements.txt from PyPI into it",
-        Command::new(dir.join("bin/pip"))
-            .args(["install", "--disable-pip-version-check", "-q", "-r"])
+        Command::new(&python)
+            .args(["-m", "pip", "install", "--disable-pip-version-check", "-q", "-r"])
             .arg(&requirements),
     );
     step(
-        "import the iceoryx2 bindings",
-        Command::new(&python).args(["-c", "import iceoryx2, tomllib"]),
+        "import the iceoryx2 and zenoh bindings",
+        Command::new(&python).args(["-c", "import iceoryx2, zenoh, tomllib"]),
     );
     fs::write(&stamp, &wanted).expect("write the venv's stamp");
     python
