@@ -3,39 +3,51 @@
 2014, Section 3, Eq. 2-7) as an external agent program of `swarm run --agent-cmd`.
 
 It speaks the agent protocol of docs/AGENT_PROTOCOL.md (version 2) with the iceoryx2
-Python bindings (iceoryx2 == 0.10.0) and the standard library only, and computes what our
-Rust agent computes bit for bit: the same neighbour table (agent/src/neighbours.rs), the
-same equations in the same floating-point order (agent/src/flocking.rs, pair.rs,
-sigmoid.rs, nalgebra's `norm()`), the same sensor clock drawn from the same random stream
-(agent/src/clock.rs: Xoshiro256++ seeded like common/model/src/rng.rs, rand 0.10's
-uniform f64, rand_distr 0.6's Ziggurat normal for clock jitter), so that a lockstep run
-with Python agents writes the same trajectory.csv and metrics.csv as one with ours.
+Python bindings (iceoryx2 == 0.10.0) and the standard library only, or, on another machine
+than the world's, the same protocol over zenoh (eclipse-zenoh == 1.10.2, §10: `--connect`),
+and computes what our Rust agent computes bit for bit: the same neighbour table
+(agent/src/neighbours.rs), the same equations in the same floating-point order
+(agent/src/flocking.rs, pair.rs, sigmoid.rs, nalgebra's `norm()`), the same sensor clock
+drawn from the same random stream (agent/src/clock.rs: Xoshiro256++ seeded like
+common/model/src/rng.rs, rand 0.10's uniform f64, rand_distr 0.6's Ziggurat normal for
+clock jitter), so that a lockstep run with Python agents writes the same trajectory.csv
+and metrics.csv as one with ours.
 
 Modes: lockstep and realtime (agent/src/process.rs) and free (agent/src/free.rs: own
-timer on CLOCK_MONOTONIC, absolute deadlines, the fixes blackboard).
+timer on CLOCK_MONOTONIC, absolute deadlines, the fixes blackboard). The controller and
+this life cycle are one; only the transport (`Ports` over iceoryx2, `ZenohPorts` over
+zenoh) differs.
 
 usage: flocking_agent.py --run-dir DIR --run-id ID --id N --world-pid PID
        (the four arguments `swarm run --agent-cmd` appends; the environment's SWARM_RUN_DIR,
        SWARM_RUN_ID, SWARM_AGENT_ID and SWARM_WORLD_PID fill in what is not given)
+       flocking_agent.py --connect tcp/HOST:PORT --run RUN --id K --token-file FILE
+       (a remote agent of `swarm run --remote`: the arguments of the `swarm agent
+       --connect ...` line the supervisor prints; the welcome brings the configuration)
        flocking_agent.py --self-test ...   (checks without a world, see `self_test`)
 
 Exit codes: 0 on the shutdown flag or SIGINT/SIGTERM, 1 on a failure (a service that
-cannot be opened, the world gone), 2 on bad arguments or a configuration it cannot run
-(another controller than the paper's flocking one).
+cannot be opened, the world gone; over zenoh: no world answered within 30 s), 2 on bad
+arguments or a configuration it cannot run (another controller than the paper's flocking
+one; over zenoh: a hello the world refused, an unreadable token file), and over zenoh 3
+when the world is gone (as `swarm agent --connect`).
 
 Not for: the target-tracking or boids controllers, the hostile agent of the tests
 (`--hostile`), or anything the world decides (range, delay, physics).
 """
 
 import ctypes
+import json
 import math
 import os
 import re
 import signal
 import struct
 import sys
+import threading
 import time
 import tomllib
+from collections import deque
 
 PROTOCOL_VERSION = 2
 HELLO_SEQ = 0
@@ -68,6 +80,22 @@ class Usage(Exception):
 
 class Failure(Exception):
     """A failure while running (a service, the world): exit code 1."""
+
+    code = 1
+
+
+class Refused(Failure):
+    """Over zenoh: the world refused this agent's hello, or its token file is unusable
+    (bad input, exit code 2, as `swarm agent --connect`)."""
+
+    code = 2
+
+
+class WorldGone(Failure):
+    """Over zenoh: the world went away without saying the run is over (exit code 3, as
+    `swarm agent --connect` and a local agent of ours)."""
+
+    code = 3
 
 
 # ---------------------------------------------------------------------------------------
@@ -860,12 +888,22 @@ def load_config(run_dir):
     path = os.path.join(run_dir, "config.toml")
     try:
         with open(path, "rb") as f:
-            table = tomllib.load(f)
+            text = f.read().decode("utf-8")
     except OSError as e:
         raise Usage(f"cannot read {path}: {e.strerror}") from None
-    except tomllib.TOMLDecodeError as e:
+    except UnicodeDecodeError as e:
         raise Usage(f"{path}: {e}") from None
-    return RunConfig(table, path)
+    return parse_config(text, path)
+
+
+def parse_config(text, source):
+    """The run's configuration from the text of a config.toml (`source` names it in
+    errors: its path, or the welcome that carried it)."""
+    try:
+        table = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise Usage(f"{source}: {e}") from None
+    return RunConfig(table, source)
 
 
 # ---------------------------------------------------------------------------------------
@@ -922,6 +960,71 @@ class Args:
         if not v.isdigit() or int(v) > 2**32 - 1:
             raise Usage(f"{flag}: {v!r} is not an unsigned 32-bit integer")
         return int(v)
+
+
+REMOTE_USAGE = "flocking_agent.py --connect tcp/HOST:PORT --run RUN --id K --token-file FILE"
+
+
+class RemoteArgs:
+    """The arguments of a remote agent, those of `swarm agent --connect`
+    (common/remote/src/connect_args.rs, common/ipc/src/endpoint.rs): every one given,
+    in any order, nothing else, no environment."""
+
+    def __init__(self, argv):
+        def usage(what):
+            return Usage(f"{what}; usage: {REMOTE_USAGE}")
+
+        given = {}
+        it = iter(argv)
+        for a in it:
+            if a not in ("--connect", "--run", "--id", "--token-file"):
+                raise usage(f"unknown argument {a!r}")
+            v = next(it, None)
+            if v is None:
+                raise usage(f"{a} needs a value")
+            given[a] = v
+        for flag, what in [
+            ("--connect", "tcp/HOST:PORT"),
+            ("--run", "RUN"),
+            ("--id", "K"),
+            ("--token-file", "FILE"),
+        ]:
+            if flag not in given:
+                raise usage(f"missing {flag} {what}")
+        self.connect = self.endpoint(given["--connect"], usage)
+        self.run_id = given["--run"]
+        m = RUN_ID.fullmatch(self.run_id)
+        if len(self.run_id) > 40 or not m or int(m.group(1)) > 2**32 - 1:
+            raise usage(f"--run: bad run id {self.run_id!r}: expected <namespace><pid>x<hex>, e.g. sw4242x1a2b")
+        v = given["--id"]
+        if not (v.isascii() and v.isdigit()) or int(v) > 2**32 - 1:
+            raise usage(f"--id {v!r}: not an agent id (0, 1, 2, ...)")
+        self.id = int(v)
+        self.token_file = given["--token-file"]
+
+    @staticmethod
+    def endpoint(s, usage):
+        """tcp/HOST:PORT, HOST an address, [an IPv6 address] or a name."""
+        e = "e.g. tcp/127.0.0.1:7447"
+        if not s.startswith("tcp/"):
+            raise usage(f"--connect {s!r}: only tcp endpoints are built in; give tcp/HOST:PORT, {e}")
+        host, sep, port = s[len("tcp/") :].rpartition(":")
+        if not sep or not host or host == "[]" or "/" in host:
+            raise usage(f"--connect {s!r}: no HOST:PORT after tcp/; give tcp/HOST:PORT, {e}")
+        if not (port.isascii() and port.isdigit()) or not 1 <= int(port) <= 65535:
+            raise usage(f"--connect {s!r}: the port must be a number from 1 to 65535, {e}")
+        return f"tcp/{host}:{int(port)}"
+
+    def token(self):
+        """The run's token: the token file's first line, trimmed (common/remote/src/token.rs)."""
+        try:
+            with open(self.token_file, encoding="utf-8") as f:
+                token = f.readline().strip()
+        except (OSError, UnicodeDecodeError) as e:
+            raise Refused(f"cannot read the token file {self.token_file}: {getattr(e, 'strerror', e)}") from None
+        if not token:
+            raise Refused(f"the token file {self.token_file} is empty")
+        return token
 
 
 # ---------------------------------------------------------------------------------------
@@ -1028,8 +1131,9 @@ class Ports:
     """Sense subscriber, command publisher, wake listener, answered notifier and, in free
     mode, the reader of this agent's entry of the fixes blackboard."""
 
-    def __init__(self, iox2, node, agent_id, cfg):
+    def __init__(self, iox2, node, agent_id, cfg, world_pid):
         self.iox2 = iox2
+        self.world_pid = world_pid
         name = iox2.ServiceName.new
         buffer = cfg.sense_buffer()
         sense = opened(
@@ -1147,12 +1251,335 @@ class Ports:
         """A consistent copy of this agent's fix."""
         return self.fix_entry.get().decode_as(Fix)
 
+    def local_ns(self, world_ns):
+        """A time on the world's CLOCK_MONOTONIC on this one's: the same machine's."""
+        return world_ns
+
+    def check_world(self):
+        """Raises Failure when the world's process is gone."""
+        if not process_alive(self.world_pid):
+            raise Failure(f"the world (pid {self.world_pid}) is gone")
+
     def close(self):
         for port in (self.fix_reader, self.answered, self.wake, self.command, self.sense):
             if port is not None:
                 port.delete()
         self.fix_entry = None
         self.services = []
+
+
+# ---------------------------------------------------------------------------------------
+# The zenoh transport (`--connect`; docs/AGENT_PROTOCOL.md §10, common/remote/src/): the
+# same payload bytes as over iceoryx2, on the run's key expressions, through the bridge
+# that `swarm run --remote` starts beside the world.
+# ---------------------------------------------------------------------------------------
+
+# common/remote/src/remote_agent.rs: how long a remote agent tries to reach its world, and
+# how long one hello waits for its answer.
+JOIN_WAIT_S = 30.0
+HELLO_WAIT_S = 2.0
+# The clock exchange (clock_sync.rs): exchanges at admission (and the window the estimate
+# follows), the period after it, and how long one exchange waits for its reply.
+CLOCK_WINDOW = 8
+CLOCK_PERIOD_S = 1.0
+CLOCK_WAIT_S = 1.0
+CLOCK_QUERY_FMT = struct.Struct("<Q")  # t1
+CLOCK_QUERY_LAST_FMT = struct.Struct("<QQq")  # t1, the previous exchange's rtt, offset
+CLOCK_REPLY_FMT = struct.Struct("<QQQ")  # t1, t2, t3
+I64_MIN, I64_MAX = -(1 << 63), (1 << 63) - 1
+
+
+def zenoh_key(run_id, agent_id, what):
+    """common/remote/src/keys.rs: `swarm/<run id>/agent/<id>/<what>`."""
+    return f"swarm/{run_id}/agent/{agent_id}/{what}"
+
+
+def import_zenoh():
+    try:
+        import zenoh
+    except ImportError as e:
+        raise Failure(
+            f"cannot import the zenoh Python bindings ({e}): "
+            "pip install -r examples/python/requirements.txt"
+        ) from None
+    return zenoh
+
+
+def zenoh_client(zenoh, endpoint):
+    """A client session of the bridge at `endpoint` that does not scout (no multicast, no
+    gossip: common/remote/src/session.rs), so it reaches exactly that endpoint."""
+    c = zenoh.Config()
+    for key, value in [
+        ("mode", '"client"'),
+        ("scouting/multicast/enabled", "false"),
+        ("scouting/gossip/enabled", "false"),
+        ("connect/endpoints", json.dumps([endpoint])),
+    ]:
+        c.insert_json5(key, value)
+    return zenoh.open(c)
+
+
+def join(zenoh, args, token):
+    """Connects and is admitted (common/remote/src/remote_agent.rs `join`): the hello query
+    with its JSON, retried while nothing answers, up to JOIN_WAIT_S; a refusal is final.
+    Returns (session, session key, config.toml text), or None when interrupted."""
+    hello = json.dumps(
+        {"protocol": PROTOCOL_VERSION, "run": args.run_id, "agent": args.id, "token": token}
+    ).encode()
+    key = zenoh_key(args.run_id, args.id, "hello")
+    started = time.monotonic()
+
+    def waiting():
+        return time.monotonic() - started < JOIN_WAIT_S and not INTERRUPTED
+
+    while waiting():
+        try:
+            session = zenoh_client(zenoh, args.connect)
+        except zenoh.ZError:
+            time.sleep(0.25)  # nothing listens there yet
+            continue
+        try:
+            while True:
+                for reply in session.get(key, payload=hello, timeout=HELLO_WAIT_S):
+                    if reply.ok is None:
+                        reason = reply.err.payload.to_bytes().decode("utf-8", "replace")
+                        raise Refused(f"the world at {args.connect} refused my hello: {reason}")
+                    try:
+                        w = json.loads(reply.ok.payload.to_bytes())
+                        welcome = (w["session"], w["config"])
+                    except (ValueError, TypeError, KeyError):
+                        welcome = None
+                    if welcome is None or not all(isinstance(x, str) for x in welcome):
+                        raise Failure("a malformed welcome from the world")
+                    return (session, *welcome)
+                # Connected, but no bridge answered yet (the world is still starting).
+                if not waiting():
+                    break
+                time.sleep(0.1)
+        except zenoh.ZError as e:
+            session.close()
+            raise Failure(f"cannot send my hello: {e}") from None
+        except Failure:
+            session.close()
+            raise
+        session.close()
+    if INTERRUPTED:
+        return None
+    raise Failure(
+        f"no world of run {args.run_id} answered at {args.connect} within "
+        f"{time.monotonic() - started:.0f} s (is `swarm run --remote` running, with this --listen?)"
+    )
+
+
+def clock_sample(t1, t2, t3, t4):
+    """clock_sync.rs `ClockSample::from_timestamps`: (rtt, offset) in ns, the offset the
+    world's clock minus this one's; a negative rtt counts as 0, the offset is floored."""
+    rtt = (t4 - t1) - (t3 - t2)
+    offset = ((t2 - t1) + (t3 - t4)) // 2
+    return min(max(rtt, 0), U64), min(max(offset, I64_MIN), I64_MAX)
+
+
+class ClockSync:
+    """The four-timestamp exchange on `agent/<i>/clock` (NTP style): CLOCK_WINDOW exchanges
+    at admission, then one every CLOCK_PERIOD_S on a thread of its own; the estimate is
+    the offset of the smallest-rtt sample of the last CLOCK_WINDOW (0 before any, e.g.
+    when no world answers them). Each query carries the previous exchange's result, for
+    the world's record, and the session key as its attachment (without it, no answer)."""
+
+    def __init__(self, session, key, attachment):
+        self.session, self.key, self.attachment = session, key, attachment
+        self.window = deque(maxlen=CLOCK_WINDOW)
+        self.last = None
+        self.lock = threading.Lock()
+        self.stop = threading.Event()
+        self.thread = None
+
+    def exchange(self):
+        t1 = monotonic_ns()
+        if self.last is None:
+            query = CLOCK_QUERY_FMT.pack(t1)
+        else:
+            query = CLOCK_QUERY_LAST_FMT.pack(t1, *self.last)
+        for reply in self.session.get(
+            self.key, payload=query, attachment=self.attachment, timeout=CLOCK_WAIT_S
+        ):
+            t4 = monotonic_ns()
+            if reply.ok is None:
+                continue
+            b = reply.ok.payload.to_bytes()
+            if len(b) != CLOCK_REPLY_FMT.size:
+                continue
+            r1, t2, t3 = CLOCK_REPLY_FMT.unpack(b)
+            if r1 != t1:
+                continue
+            self.last = clock_sample(t1, t2, t3, t4)
+            with self.lock:
+                self.window.append(self.last)
+
+    def admit(self):
+        for _ in range(CLOCK_WINDOW):
+            self.exchange()
+        self.thread = threading.Thread(target=self.every_period, name="clock", daemon=True)
+        self.thread.start()
+
+    def every_period(self):
+        while not self.stop.wait(CLOCK_PERIOD_S):
+            try:
+                self.exchange()
+            except Exception:  # the session is closing or the link is down: try again
+                pass
+
+    def offset_ns(self):
+        with self.lock:
+            if not self.window:
+                return 0
+            # min keeps the first of equals, as min_by_key.
+            return min(self.window, key=lambda s: s[0])[1]
+
+    def close(self):
+        self.stop.set()
+        if self.thread is not None:
+            self.thread.join()
+
+
+def decode_sense(b):
+    """common/remote/src/wire.rs `decode_sense`: the header tuple and the messages the
+    payload holds (a 112-byte header, then whole 72-byte messages)."""
+    if len(b) < SENSE_HEADER_FMT.size or (len(b) - SENSE_HEADER_FMT.size) % RADIO_MSG_FMT.size:
+        raise Failure(
+            f"a malformed message from the world: a sense sample of {len(b)} bytes "
+            "(a 112-byte header and 72 bytes per radio message)"
+        )
+    h = SENSE_HEADER_FMT.unpack_from(b)
+    return h, list(RADIO_MSG_FMT.iter_unpack(memoryview(b)[SENSE_HEADER_FMT.size :]))
+
+
+class ZenohPorts:
+    """The transport of a remote agent, with the interface of `Ports`: its sense samples
+    (in free mode its inbox) from `agent/<i>/sense`, its fix (free mode) from
+    `agent/<i>/fix`, its commands put on `agent/<i>/command` with the session key as the
+    attachment (the bridge notifies the world as the agent would), the world's liveliness
+    token `world`, and the clock exchange that puts the world's epoch on this clock. The
+    subscribers' callbacks (zenoh's threads) only queue the payloads; they are decoded on
+    the caller's thread."""
+
+    def __init__(self, zenoh, session, args, session_key, cfg):
+        self.zenoh = zenoh
+        self.session = session
+        self.run_id, self.id = args.run_id, args.id
+        self.attachment = session_key.encode()
+        self.cond = threading.Condition()
+        # The subscriber's buffer of the iceoryx2 service: the oldest sample goes first.
+        self.inbox = deque(maxlen=cfg.sense_buffer())
+        self.fix_bytes = None
+        self.fix_new = False
+        self.world_seen = False
+        self.ports = []
+        self.clock = ClockSync(session, zenoh_key(self.run_id, self.id, "clock"), self.attachment)
+        try:
+            cb = zenoh.handlers.Callback
+            self.ports.append(
+                session.declare_subscriber(zenoh_key(self.run_id, self.id, "sense"), cb(self.on_sense))
+            )
+            if cfg.mode == "free":
+                self.ports.append(
+                    session.declare_subscriber(zenoh_key(self.run_id, self.id, "fix"), cb(self.on_fix))
+                )
+            self.ports.append(
+                session.liveliness().declare_subscriber(
+                    f"swarm/{self.run_id}/world", cb(self.on_world), history=True
+                )
+            )
+            self.command = session.declare_publisher(
+                zenoh_key(self.run_id, self.id, "command"),
+                congestion_control=zenoh.CongestionControl.BLOCK,
+                express=True,
+            )
+            self.ports.append(self.command)
+            self.clock.admit()
+        except zenoh.ZError as e:
+            raise Failure(f"cannot declare my zenoh ports: {e}") from None
+
+    def on_sense(self, sample):
+        b = sample.payload.to_bytes()
+        with self.cond:
+            self.inbox.append(b)
+            self.cond.notify()
+
+    def on_fix(self, sample):
+        b = sample.payload.to_bytes()
+        with self.cond:
+            self.fix_bytes, self.fix_new = b, True
+            self.cond.notify()
+
+    def on_world(self, sample):
+        with self.cond:
+            self.world_seen = sample.kind == self.zenoh.SampleKind.PUT
+
+    def send(self, c):
+        """Puts a command; the bridge notifies the world (lockstep, realtime, hellos)."""
+        self.publish(c)
+
+    def publish(self, c):
+        """Puts a command (free mode: the bridge notifies nobody)."""
+        try:
+            self.command.put(bytes(c), attachment=self.attachment)
+        except self.zenoh.ZError as e:
+            raise Failure(f"cannot send a command: {e}") from None
+
+    def wait(self, seconds):
+        """Blocks until a sense sample or a new fix is there, for at most `seconds`."""
+        with self.cond:
+            if not self.inbox and not self.fix_new:
+                self.cond.wait(seconds)
+
+    def receive(self):
+        """The next sense sample as (header tuple, [message tuples]), or None."""
+        with self.cond:
+            if not self.inbox:
+                return None
+            b = self.inbox.popleft()
+        return decode_sense(b)
+
+    def fix(self):
+        """The last fix the world put (free mode), or a zero one (no epoch yet) before."""
+        with self.cond:
+            b, self.fix_new = self.fix_bytes, False
+        if b is None:
+            return Fix()
+        if len(b) != ctypes.sizeof(Fix):
+            raise Failure(f"a malformed message from the world: a fix of {len(b)} bytes (a fix is 120)")
+        return Fix.from_buffer_copy(b)
+
+    def local_ns(self, world_ns):
+        """A time on the world's CLOCK_MONOTONIC on this one's: world − offset."""
+        return min(max(world_ns - self.clock.offset_ns(), 0), U64)
+
+    def check_world(self):
+        """Raises WorldGone when the world's liveliness token is gone (asked again, as
+        remote_agent.rs `world_alive`, when the subscriber last saw it go)."""
+        with self.cond:
+            if self.world_seen:
+                return
+        try:
+            replies = list(self.session.liveliness().get(f"swarm/{self.run_id}/world", timeout=1.0))
+        except self.zenoh.ZError:
+            replies = []
+        if not any(r.ok is not None for r in replies):
+            raise WorldGone(f"the world of run {self.run_id} is gone")
+
+    def close(self):
+        self.clock.close()
+        for port in reversed(self.ports):
+            try:
+                port.undeclare()
+            except Exception:
+                pass
+        self.ports = []
+        try:
+            self.session.close()
+        except Exception:
+            pass
 
 
 # ---------------------------------------------------------------------------------------
@@ -1187,8 +1614,8 @@ def run_lockstep(args, cfg, ports):
                 print(f"flocking_agent.py {args.id}: ignoring a sense sample: {c}", file=sys.stderr)
             else:
                 ports.send(c)
-        if not got and not process_alive(args.world_pid):
-            raise Failure(f"the world (pid {args.world_pid}) is gone")
+        if not got:
+            ports.check_world()
 
 
 # ---------------------------------------------------------------------------------------
@@ -1202,6 +1629,7 @@ class FreeAgent:
         self.agent = Agent(args.id, cfg)
         self.seq = 0
         self.rejoin = ports.fix().rejoin
+        self.epoch_ns = 0
         self.msgs = []
         self.last_world_check = monotonic_ns()
 
@@ -1209,8 +1637,7 @@ class FreeAgent:
         now = monotonic_ns()
         if now - self.last_world_check >= WORLD_CHECK_NS:
             self.last_world_check = now
-            if not process_alive(self.args.world_pid):
-                raise Failure(f"the world (pid {self.args.world_pid}) is gone")
+            self.ports.check_world()
 
     def drain_inbox(self, keep):
         """Takes every inbox sample; their messages into msgs if keep, else dropped.
@@ -1245,7 +1672,9 @@ class FreeAgent:
             if fix.flags & SENSE_FLAG_SHUTDOWN or INTERRUPTED:
                 return None
             if fix.epoch_ns != 0:
-                epoch = Epoch(fix.epoch_ns, fix.epoch_t, self.cfg.speed)
+                # The world's epoch on this agent's clock (over zenoh: by the offset).
+                self.epoch_ns = fix.epoch_ns
+                epoch = Epoch(self.ports.local_ns(fix.epoch_ns), fix.epoch_t, self.cfg.speed)
                 self.rejoin = fix.rejoin
                 now = epoch.sim_of(monotonic_ns())
                 first = self.agent.clock.first_tick()
@@ -1264,6 +1693,8 @@ class FreeAgent:
             return 0
         epoch, nxt = started
         while True:
+            # The clock offset's estimate follows the exchanges (the same clock: no change).
+            epoch.ns = self.ports.local_ns(self.epoch_ns)
             deadline = epoch.wall_of(nxt)
             if not sleep_until(deadline):
                 if INTERRUPTED:
@@ -1326,8 +1757,6 @@ def self_test(argv):
     prints, per line, the hello's next_tick and then each tick's Command (or refusal);
     a tick is {"rejoin": true} (a fresh agent and its hello) or {"seq", "step", "t",
     "pos", "vel", "target", "msgs": [[sender, sent_at, arrived_at, x, y, z, vx, vy, vz]]}."""
-    import json
-
     if argv[:1] == ["sizes"]:
         for t in (RadioMsg, SenseHeader, Broadcast, Command, Fix):
             print(t.type_name(), ctypes.sizeof(t), ctypes.alignment(t))
@@ -1407,6 +1836,15 @@ def self_test(argv):
 # ---------------------------------------------------------------------------------------
 
 
+def fly(args, cfg, ports):
+    """The agent's life on either transport, to its exit code."""
+    if cfg.mode == "free":
+        # The timer's lateness is what free mode measures: no slack (timer.rs).
+        LIBC.prctl(PR_SET_TIMERSLACK, 1, 0, 0, 0)
+        return FreeAgent(args, cfg, ports).fly()
+    return run_lockstep(args, cfg, ports)
+
+
 def run(args, cfg):
     try:
         import iceoryx2 as iox2
@@ -1425,13 +1863,9 @@ def run(args, cfg):
         .config(iceoryx_config(iox2, args.run_id))
         .create(iox2.ServiceType.Ipc),
     )
-    ports = Ports(iox2, node, args.id, cfg)
+    ports = Ports(iox2, node, args.id, cfg, args.world_pid)
     try:
-        if cfg.mode == "free":
-            # The timer's lateness is what free mode measures: no slack (timer.rs).
-            LIBC.prctl(PR_SET_TIMERSLACK, 1, 0, 0, 0)
-            return FreeAgent(args, cfg, ports).fly()
-        return run_lockstep(args, cfg, ports)
+        return fly(args, cfg, ports)
     except (iox2.ReceiveError, iox2.SendError, iox2.LoanError, iox2.NotifierNotifyError) as e:
         # What our agent reports as "cannot receive a sense sample", "cannot send a
         # command", "cannot notify the world": the world's side of a port is gone.
@@ -1441,26 +1875,60 @@ def run(args, cfg):
         del node
 
 
+def run_remote(args):
+    """A remote agent: admitted by the world's bridge over zenoh, configured by its
+    welcome, then the same life as over iceoryx2 (common/remote/src/remote_agent.rs)."""
+    token = args.token()
+    zenoh = import_zenoh()
+    check_wire_sizes()
+    if sys.byteorder != "little":
+        raise Failure("the protocol's bytes are little-endian and so must this machine be")
+    joined = join(zenoh, args, token)
+    if joined is None:
+        return 0
+    session, session_key, config = joined
+    try:
+        try:
+            cfg = parse_config(config, "the run's config.toml (from the welcome)")
+        except Usage as e:
+            raise Refused(str(e)) from None
+        ports = ZenohPorts(zenoh, session, args, session_key, cfg)
+    except BaseException:
+        session.close()
+        raise
+    try:
+        return fly(args, cfg, ports)
+    finally:
+        ports.close()
+
+
 def main(argv):
     try:
         if argv[:1] == ["--self-test"]:
             return self_test(argv[1:])
-        args = Args(argv)
-        cfg = load_config(args.run_dir)
-        if args.id >= cfg.agents:
-            raise Usage(
-                f"agent id {args.id} is out of range: the run has {cfg.agents} agents (0..{cfg.agents})"
-            )
+        if "--connect" in argv:
+            args = RemoteArgs(argv)
+        else:
+            args = Args(argv)
+            cfg = load_config(args.run_dir)
+            if args.id >= cfg.agents:
+                raise Usage(
+                    f"agent id {args.id} is out of range: the run has {cfg.agents} agents (0..{cfg.agents})"
+                )
     except Usage as e:
         print(f"flocking_agent.py: {e}", file=sys.stderr)
         return 2
-    die_with_parent()
-    install_signals()
     try:
+        if isinstance(args, RemoteArgs):
+            # Started by hand (or a service) on its own machine: no parent to die with.
+            install_signals()
+            return run_remote(args)
+        die_with_parent()
+        install_signals()
         return run(args, cfg)
     except Failure as e:
         print(f"flocking_agent.py {args.id}: {e}", file=sys.stderr)
-        return 1
+        return e.code
 
 
 if __name__ == "__main__":
