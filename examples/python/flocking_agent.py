@@ -978,7 +978,7 @@ class RemoteArgs:
         it = iter(argv)
         for a in it:
             if a not in ("--connect", "--run", "--id", "--token-file"):
-                raise usage(f"unknown argument {a!r}")
+                raise usage(f"unknown argument {json.dumps(a)}")
             v = next(it, None)
             if v is None:
                 raise usage(f"{a} needs a value")
@@ -995,24 +995,24 @@ class RemoteArgs:
         self.run_id = given["--run"]
         m = RUN_ID.fullmatch(self.run_id)
         if len(self.run_id) > 40 or not m or int(m.group(1)) > 2**32 - 1:
-            raise usage(f"--run: bad run id {self.run_id!r}: expected <namespace><pid>x<hex>, e.g. sw4242x1a2b")
+            raise usage(f"--run: run id {json.dumps(self.run_id)} is not of the form <namespace><pid>x<hex>")
         v = given["--id"]
         if not (v.isascii() and v.isdigit()) or int(v) > 2**32 - 1:
-            raise usage(f"--id {v!r}: not an agent id (0, 1, 2, ...)")
+            raise usage(f"--id {json.dumps(v)}: not an agent id (0, 1, 2, …)")
         self.id = int(v)
         self.token_file = given["--token-file"]
 
     @staticmethod
     def endpoint(s, usage):
         """tcp/HOST:PORT, HOST an address, [an IPv6 address] or a name."""
-        e = "e.g. tcp/127.0.0.1:7447"
+        e, q = "e.g. tcp/127.0.0.1:7447", json.dumps(s)
         if not s.startswith("tcp/"):
-            raise usage(f"--connect {s!r}: only tcp endpoints are built in; give tcp/HOST:PORT, {e}")
+            raise usage(f"--connect {q}: only tcp endpoints are built in; give tcp/HOST:PORT, {e}")
         host, sep, port = s[len("tcp/") :].rpartition(":")
         if not sep or not host or host == "[]" or "/" in host:
-            raise usage(f"--connect {s!r}: no HOST:PORT after tcp/; give tcp/HOST:PORT, {e}")
+            raise usage(f"--connect {q}: no HOST:PORT after tcp/; give tcp/HOST:PORT, {e} (IPv6: tcp/[::1]:7447)")
         if not (port.isascii() and port.isdigit()) or not 1 <= int(port) <= 65535:
-            raise usage(f"--connect {s!r}: the port must be a number from 1 to 65535, {e}")
+            raise usage(f"--connect {q}: the port must be a number from 1 to 65535, {e}")
         return f"tcp/{host}:{int(port)}"
 
     def token(self):
