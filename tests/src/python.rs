@@ -70,7 +70,14 @@ fn make_venv() -> PathBuf {
     step(
         "install examples/python/requirements.txt from PyPI into it",
         Command::new(&python)
-            .args(["-m", "pip", "install", "--disable-pip-version-check", "-q", "-r"])
+            .args([
+                "-m",
+                "pip",
+                "install",
+                "--disable-pip-version-check",
+                "-q",
+                "-r",
+            ])
             .arg(&requirements),
     );
     step(

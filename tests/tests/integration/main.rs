@@ -47,6 +47,7 @@ mod e2e {
     mod intruder;
     mod processes;
     mod python;
+    mod python_remote;
     mod remote;
     mod soak;
     mod supervision;
