@@ -795,6 +795,7 @@ DEFAULTS = {
         "phase": "random",
         "drift_ppm": 0.0,
         "jitter": 0.0,
+        "agent_timeout": 1.0,
     },
     "space": {"dims": 2},
 }
@@ -854,6 +855,7 @@ class RunConfig:
         self.phase = choice("clock", "phase", ("sync", "random"))
         self.drift_ppm = number("clock", "drift_ppm", nonneg=True)
         self.jitter = number("clock", "jitter", nonneg=True)
+        self.agent_timeout = number("clock", "agent_timeout", positive=True)
         self.dims = integer("space", "dims", 2, 3)
         # The controller: the paper's flocking one only (agent/src/controllers.rs: `paper`
         # is flocking for scenario = "flocking", target tracking for "target"/"hover").
@@ -962,13 +964,17 @@ class Args:
         return int(v)
 
 
-REMOTE_USAGE = "flocking_agent.py --connect tcp/HOST:PORT --run RUN --id K --token-file FILE"
+REMOTE_USAGE = (
+    "flocking_agent.py --connect tcp/HOST:PORT --run RUN --id K --token-file FILE "
+    "[--zenoh-config FILE]"
+)
 
 
 class RemoteArgs:
     """The arguments of a remote agent, those of `swarm agent --connect`
-    (common/remote/src/connect_args.rs, common/ipc/src/endpoint.rs): every one given,
-    in any order, nothing else, no environment."""
+    (common/remote/src/connect_args.rs, common/ipc/src/endpoint.rs): the four of the line
+    `swarm run --remote` prints, in any order, and optionally `--zenoh-config FILE` (a
+    zenoh configuration file: TLS, routers, ...); nothing else, no environment."""
 
     def __init__(self, argv):
         def usage(what):
@@ -977,7 +983,7 @@ class RemoteArgs:
         given = {}
         it = iter(argv)
         for a in it:
-            if a not in ("--connect", "--run", "--id", "--token-file"):
+            if a not in ("--connect", "--run", "--id", "--token-file", "--zenoh-config"):
                 raise usage(f"unknown argument {json.dumps(a)}")
             v = next(it, None)
             if v is None:
@@ -1001,6 +1007,7 @@ class RemoteArgs:
             raise usage(f"--id {json.dumps(v)}: not an agent id (0, 1, 2, …)")
         self.id = int(v)
         self.token_file = given["--token-file"]
+        self.zenoh_config = given.get("--zenoh-config")
 
     @staticmethod
     def endpoint(s, usage):
@@ -1130,6 +1137,9 @@ def opened(what, make):
 class Ports:
     """Sense subscriber, command publisher, wake listener, answered notifier and, in free
     mode, the reader of this agent's entry of the fixes blackboard."""
+
+    # A local agent never says hello again by itself: the world's REJOIN flag tells it.
+    rejoin_after = None
 
     def __init__(self, iox2, node, agent_id, cfg, world_pid):
         self.iox2 = iox2
@@ -1274,10 +1284,13 @@ class Ports:
 # that `swarm run --remote` starts beside the world.
 # ---------------------------------------------------------------------------------------
 
-# common/remote/src/remote_agent.rs: how long a remote agent tries to reach its world, and
-# how long one hello waits for its answer.
+# common/remote/src/remote_agent/: how long a remote agent tries to reach its world (to
+# be admitted, and again while the world's token is gone), how long one hello waits for
+# its answer, and the silence after which a flying lockstep/realtime agent says hello
+# again (at least; 2 x clock.agent_timeout when longer).
 JOIN_WAIT_S = 30.0
 HELLO_WAIT_S = 2.0
+REJOIN_AFTER_MIN_S = 2.0
 # The clock exchange (clock_sync.rs): exchanges at admission (and the window the estimate
 # follows), the period after it, and how long one exchange waits for its reply.
 CLOCK_WINDOW = 8
@@ -1305,21 +1318,33 @@ def import_zenoh():
     return zenoh
 
 
-def zenoh_client(zenoh, endpoint):
-    """A client session of the bridge at `endpoint` that does not scout (no multicast, no
-    gossip: common/remote/src/session.rs), so it reaches exactly that endpoint."""
-    c = zenoh.Config()
-    for key, value in [
-        ("mode", '"client"'),
+def zenoh_client_config(zenoh, endpoint, path):
+    """common/remote/src/session.rs `client_config`: a client of `endpoint` only that does
+    not scout (no multicast, no gossip) and retries a lost link every 250 ms to 1 s; with a
+    zenoh configuration file `path`, what the file sets to other than zenoh's default is
+    the file's. A file zenoh cannot read is bad input naming it."""
+    ours = [
         ("scouting/multicast/enabled", "false"),
         ("scouting/gossip/enabled", "false"),
-        ("connect/endpoints", json.dumps([endpoint])),
-    ]:
-        c.insert_json5(key, value)
-    return zenoh.open(c)
+        ("connect/retry", "{period_init_ms: 250, period_max_ms: 1000, period_increase_factor: 2}"),
+    ]
+    default = zenoh.Config()
+    if path is None:
+        c = zenoh.Config()
+    else:
+        try:
+            c = zenoh.Config.from_file(path)
+        except Exception as e:  # zenoh.ZError, or the OS's
+            raise Refused(f"the zenoh configuration file {path}: {e}") from None
+    for key, value in ours:
+        if path is None or c.get_json(key) == default.get_json(key):
+            c.insert_json5(key, value)
+    c.insert_json5("mode", '"client"')
+    c.insert_json5("connect/endpoints", json.dumps([endpoint]))
+    return c
 
 
-def join(zenoh, args, token):
+def join(zenoh, config, args, token):
     """Connects and is admitted (common/remote/src/remote_agent.rs `join`): the hello query
     with its JSON, retried while nothing answers, up to JOIN_WAIT_S; a refusal is final.
     Returns (session, session key, config.toml text), or None when interrupted."""
@@ -1334,7 +1359,7 @@ def join(zenoh, args, token):
 
     while waiting():
         try:
-            session = zenoh_client(zenoh, args.connect)
+            session = zenoh.open(config)
         except zenoh.ZError:
             time.sleep(0.25)  # nothing listens there yet
             continue
@@ -1380,11 +1405,12 @@ def clock_sample(t1, t2, t3, t4):
 
 
 class ClockSync:
-    """The four-timestamp exchange on `agent/<i>/clock` (NTP style): CLOCK_WINDOW exchanges
-    at admission, then one every CLOCK_PERIOD_S on a thread of its own; the estimate is
-    the offset of the smallest-rtt sample of the last CLOCK_WINDOW (0 before any, e.g.
-    when no world answers them). Each query carries the previous exchange's result, for
-    the world's record, and the session key as its attachment (without it, no answer)."""
+    """The four-timestamp exchange on `agent/<i>/clock` (NTP style, remote_agent/
+    clock_client.rs): CLOCK_WINDOW exchanges at admission, then one every CLOCK_PERIOD_S
+    on a thread of its own (a tick never waits for one); the estimate is the offset of the
+    smallest-rtt sample of the last CLOCK_WINDOW (0 before any). Each query carries the
+    previous exchange's result, for the world's record, and the session key as its
+    attachment (without it, no answer)."""
 
     def __init__(self, session, key, attachment):
         self.session, self.key, self.attachment = session, key, attachment
@@ -1395,11 +1421,14 @@ class ClockSync:
         self.thread = None
 
     def exchange(self):
+        """One exchange; its sample goes into the window and, once, with the next query.
+        False when no valid reply came within CLOCK_WAIT_S."""
+        last, self.last = self.last, None
         t1 = monotonic_ns()
-        if self.last is None:
+        if last is None:
             query = CLOCK_QUERY_FMT.pack(t1)
         else:
-            query = CLOCK_QUERY_LAST_FMT.pack(t1, *self.last)
+            query = CLOCK_QUERY_LAST_FMT.pack(t1, *last)
         for reply in self.session.get(
             self.key, payload=query, attachment=self.attachment, timeout=CLOCK_WAIT_S
         ):
@@ -1411,14 +1440,19 @@ class ClockSync:
                 continue
             r1, t2, t3 = CLOCK_REPLY_FMT.unpack(b)
             if r1 != t1:
-                continue
+                continue  # a reply to another query (an earlier one, late)
             self.last = clock_sample(t1, t2, t3, t4)
             with self.lock:
                 self.window.append(self.last)
+            return True
+        return False
 
     def admit(self):
+        """The admission's exchanges, up to the first lost one (the estimate is then 0,
+        the two clocks taken as one, until an exchange succeeds), then one a period."""
         for _ in range(CLOCK_WINDOW):
-            self.exchange()
+            if not self.exchange():
+                break
         self.thread = threading.Thread(target=self.every_period, name="clock", daemon=True)
         self.thread.start()
 
@@ -1455,49 +1489,58 @@ def decode_sense(b):
 
 
 class ZenohPorts:
-    """The transport of a remote agent, with the interface of `Ports`: its sense samples
-    (in free mode its inbox) from `agent/<i>/sense`, its fix (free mode) from
-    `agent/<i>/fix`, its commands put on `agent/<i>/command` with the session key as the
-    attachment (the bridge notifies the world as the agent would), the world's liveliness
-    token `world`, and the clock exchange that puts the world's epoch on this clock. The
-    subscribers' callbacks (zenoh's threads) only queue the payloads; they are decoded on
-    the caller's thread."""
+    """The transport of a remote agent, with the interface of `Ports`
+    (common/remote/src/remote_agent/: lockstep.rs, free_link.rs, world_watch.rs): its
+    sense samples (in free mode its inbox) from `agent/<i>/sense`, its fix (free mode)
+    from `agent/<i>/fix`, its commands put on `agent/<i>/command` with the session key
+    as the attachment (the bridge notifies the world as the agent would; in free mode
+    dropped rather than waited for when the link is congested, but for a hello), the
+    world's liveliness token `world` watched by a subscriber (gone for JOIN_WAIT_S: the
+    world is gone; less: a cut link, waited out), and the clock exchange that puts the
+    world's epoch on this machine's clock. The subscribers' callbacks (zenoh's threads)
+    only queue the payloads; they are decoded on the caller's thread."""
 
     def __init__(self, zenoh, session, args, session_key, cfg):
         self.zenoh = zenoh
         self.session = session
         self.run_id, self.id = args.run_id, args.id
+        self.free = cfg.mode == "free"
+        # Lockstep and realtime: say hello again after this long without a sample.
+        self.rejoin_after = None if self.free else max(REJOIN_AFTER_MIN_S, 2.0 * cfg.agent_timeout)
         self.attachment = session_key.encode()
+        self.command_key = zenoh_key(self.run_id, self.id, "command")
         self.cond = threading.Condition()
-        # The subscriber's buffer of the iceoryx2 service: the oldest sample goes first.
+        # The subscriber's buffer of the iceoryx2 service: the newest, up to its size.
         self.inbox = deque(maxlen=cfg.sense_buffer())
         self.fix_bytes = None
         self.fix_new = False
-        self.world_seen = False
+        self.world_alive, self.world_since = False, time.monotonic()
         self.ports = []
         self.clock = ClockSync(session, zenoh_key(self.run_id, self.id, "clock"), self.attachment)
         try:
             cb = zenoh.handlers.Callback
             self.ports.append(
-                session.declare_subscriber(zenoh_key(self.run_id, self.id, "sense"), cb(self.on_sense))
-            )
-            if cfg.mode == "free":
-                self.ports.append(
-                    session.declare_subscriber(zenoh_key(self.run_id, self.id, "fix"), cb(self.on_fix))
-                )
-            self.ports.append(
                 session.liveliness().declare_subscriber(
                     f"swarm/{self.run_id}/world", cb(self.on_world), history=True
                 )
             )
+            self.ports.append(
+                session.declare_subscriber(zenoh_key(self.run_id, self.id, "sense"), cb(self.on_sense))
+            )
+            if self.free:
+                self.ports.append(
+                    session.declare_subscriber(zenoh_key(self.run_id, self.id, "fix"), cb(self.on_fix))
+                )
+            cc = zenoh.CongestionControl
             self.command = session.declare_publisher(
-                zenoh_key(self.run_id, self.id, "command"),
-                congestion_control=zenoh.CongestionControl.BLOCK,
+                self.command_key,
+                congestion_control=cc.DROP if self.free else cc.BLOCK,
                 express=True,
             )
             self.ports.append(self.command)
             self.clock.admit()
         except zenoh.ZError as e:
+            self.close()
             raise Failure(f"cannot declare my zenoh ports: {e}") from None
 
     def on_sense(self, sample):
@@ -1508,64 +1551,83 @@ class ZenohPorts:
 
     def on_fix(self, sample):
         b = sample.payload.to_bytes()
+        if len(b) != ctypes.sizeof(Fix):
+            return  # not a fix: the last one stays
         with self.cond:
             self.fix_bytes, self.fix_new = b, True
             self.cond.notify()
 
     def on_world(self, sample):
+        alive = sample.kind == self.zenoh.SampleKind.PUT
         with self.cond:
-            self.world_seen = sample.kind == self.zenoh.SampleKind.PUT
+            if alive != self.world_alive:
+                self.world_alive, self.world_since = alive, time.monotonic()
 
     def send(self, c):
-        """Puts a command; the bridge notifies the world (lockstep, realtime, hellos)."""
-        self.publish(c)
+        """Puts a command that must arrive (lockstep, realtime, a hello): it waits for room
+        on a congested link. The bridge notifies the world."""
+        try:
+            if self.free:
+                self.session.put(
+                    self.command_key,
+                    bytes(c),
+                    attachment=self.attachment,
+                    congestion_control=self.zenoh.CongestionControl.BLOCK,
+                    express=True,
+                )
+            else:
+                self.command.put(bytes(c), attachment=self.attachment)
+        except self.zenoh.ZError as e:
+            raise Failure(f"cannot send a command: {e}") from None
 
     def publish(self, c):
-        """Puts a command (free mode: the bridge notifies nobody)."""
+        """Puts a command of free mode (the bridge notifies nobody)."""
         try:
             self.command.put(bytes(c), attachment=self.attachment)
         except self.zenoh.ZError as e:
             raise Failure(f"cannot send a command: {e}") from None
 
     def wait(self, seconds):
-        """Blocks until a sense sample or a new fix is there, for at most `seconds`."""
+        """Blocks for at most `seconds` until a sense sample is there (lockstep, realtime)
+        or a new fix came (free mode: the inbox waits for the tick)."""
         with self.cond:
-            if not self.inbox and not self.fix_new:
+            if not (self.fix_new if self.free else self.inbox):
                 self.cond.wait(seconds)
 
     def receive(self):
-        """The next sense sample as (header tuple, [message tuples]), or None."""
-        with self.cond:
-            if not self.inbox:
-                return None
-            b = self.inbox.popleft()
-        return decode_sense(b)
+        """The next sense sample as (header tuple, [message tuples]), or None. A malformed
+        one fails the agent in lockstep and realtime; in free mode it is ignored."""
+        while True:
+            with self.cond:
+                if not self.inbox:
+                    return None
+                b = self.inbox.popleft()
+            try:
+                return decode_sense(b)
+            except Failure as e:
+                if not self.free:
+                    raise
+                print(f"flocking_agent.py {self.id}: ignoring an inbox sample: {e}", file=sys.stderr)
 
     def fix(self):
-        """The last fix the world put (free mode), or a zero one (no epoch yet) before."""
+        """The newest fix the world put (free mode), or a zero one (no epoch) before any."""
         with self.cond:
             b, self.fix_new = self.fix_bytes, False
-        if b is None:
-            return Fix()
-        if len(b) != ctypes.sizeof(Fix):
-            raise Failure(f"a malformed message from the world: a fix of {len(b)} bytes (a fix is 120)")
-        return Fix.from_buffer_copy(b)
+        return Fix() if b is None else Fix.from_buffer_copy(b)
 
     def local_ns(self, world_ns):
         """A time on the world's CLOCK_MONOTONIC on this one's: world − offset."""
         return min(max(world_ns - self.clock.offset_ns(), 0), U64)
 
-    def check_world(self):
-        """Raises WorldGone when the world's liveliness token is gone (asked again, as
-        remote_agent.rs `world_alive`, when the subscriber last saw it go)."""
+    def world_reachable(self):
         with self.cond:
-            if self.world_seen:
-                return
-        try:
-            replies = list(self.session.liveliness().get(f"swarm/{self.run_id}/world", timeout=1.0))
-        except self.zenoh.ZError:
-            replies = []
-        if not any(r.ok is not None for r in replies):
+            return self.world_alive
+
+    def check_world(self):
+        """Raises WorldGone once the world's token has been gone for JOIN_WAIT_S."""
+        with self.cond:
+            alive, since = self.world_alive, self.world_since
+        if not alive and time.monotonic() - since >= JOIN_WAIT_S:
             raise WorldGone(f"the world of run {self.run_id} is gone")
 
     def close(self):
@@ -1576,10 +1638,6 @@ class ZenohPorts:
             except Exception:
                 pass
         self.ports = []
-        try:
-            self.session.close()
-        except Exception:
-            pass
 
 
 # ---------------------------------------------------------------------------------------
@@ -1590,6 +1648,9 @@ class ZenohPorts:
 def run_lockstep(args, cfg, ports):
     agent = Agent(args.id, cfg)
     ports.send(agent.hello())
+    # The last sample (or hello), once flying: before the first sample the world may wait
+    # for the others to join as long as it likes.
+    heard = None
     while True:
         if INTERRUPTED:
             return 0
@@ -1600,6 +1661,7 @@ def run_lockstep(args, cfg, ports):
             if s is None:
                 break
             got = True
+            heard = time.monotonic()
             h, msgs = s
             flags = h[15]
             if flags & SENSE_FLAG_SHUTDOWN:
@@ -1616,6 +1678,18 @@ def run_lockstep(args, cfg, ports):
                 ports.send(c)
         if not got:
             ports.check_world()
+            quiet = ports.rejoin_after
+            if quiet is not None and heard is not None and time.monotonic() - heard >= quiet:
+                # Over a network (the link cut, the REJOIN sample lost with it): a hello
+                # is always accepted.
+                print(
+                    f"flocking_agent.py {args.id}: no sense sample for {quiet:.0f} s (the world "
+                    f"{'is there' if ports.world_reachable() else 'is out of reach'}): joining again",
+                    file=sys.stderr,
+                )
+                agent = Agent(args.id, cfg)
+                ports.send(agent.hello())
+                heard = time.monotonic()
 
 
 # ---------------------------------------------------------------------------------------
@@ -1883,7 +1957,7 @@ def run_remote(args):
     check_wire_sizes()
     if sys.byteorder != "little":
         raise Failure("the protocol's bytes are little-endian and so must this machine be")
-    joined = join(zenoh, args, token)
+    joined = join(zenoh, zenoh_client_config(zenoh, args.connect, args.zenoh_config), args, token)
     if joined is None:
         return 0
     session, session_key, config = joined
@@ -1893,13 +1967,12 @@ def run_remote(args):
         except Usage as e:
             raise Refused(str(e)) from None
         ports = ZenohPorts(zenoh, session, args, session_key, cfg)
-    except BaseException:
-        session.close()
-        raise
-    try:
-        return fly(args, cfg, ports)
+        try:
+            return fly(args, cfg, ports)
+        finally:
+            ports.close()
     finally:
-        ports.close()
+        session.close()
 
 
 def main(argv):

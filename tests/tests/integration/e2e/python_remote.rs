@@ -3,7 +3,7 @@
 //! --remote` prints), on loopback with a port picked free: a lockstep flock of local Rust
 //! agents, remote Rust agents and remote Python agents is byte-identical to the in-process
 //! engine; a Python agent with a wrong token is refused and exits 2 as ours does; its bad
-//! input is worded as ours. No run leaves a process or a shared-memory file behind.
+//! input (a zenoh configuration file zenoh cannot read too) is worded as ours. No run leaves a process or a shared-memory file behind.
 
 use std::path::Path;
 use std::process::{Child, Command as Process, Stdio};
@@ -169,6 +169,20 @@ fn python_remote_bad_input_is_exit_2_worded_as_swarm_agent_connect() {
             "cannot read the token file /no/such/token",
         ),
     ];
+    // A zenoh configuration file that zenoh cannot read (after the token file is read).
+    let tmp = scratch();
+    let token = tmp.path().join("t");
+    std::fs::write(&token, "0123456789abcdef0123456789abcdef\n").unwrap();
+    let bad = tmp.path().join("z.json5");
+    std::fs::write(&bad, "{ mode: ").unwrap();
+    let with_file = format!(
+        "--connect tcp/127.0.0.1:7447 --run etoe1x1 --id 0 --token-file {} --zenoh-config {}",
+        token.display(),
+        bad.display()
+    );
+    let file_says = format!("the zenoh configuration file {}", bad.display());
+    let mut cases = cases.to_vec();
+    cases.push((&with_file, &file_says));
     for (line, says) in cases {
         let args: Vec<String> = line.split_whitespace().map(String::from).collect();
         let (code, err) = exit_of(python_agent(&args));
@@ -176,7 +190,8 @@ fn python_remote_bad_input_is_exit_2_worded_as_swarm_agent_connect() {
         assert!(err.contains(says), "{line}: {err}");
         assert!(
             err.contains("usage: flocking_agent.py --connect tcp/HOST:PORT --run RUN --id K")
-                || says.contains("token file"),
+                || says.contains("token file")
+                || says.contains("configuration file"),
             "{line}: {err}"
         );
     }
