@@ -118,6 +118,17 @@ fn local_remote_rust_and_remote_python_agents_in_lockstep_match_in_process_and_a
         summary(&t.join("ip"))["agent_ticks"],
         "{s}"
     );
+    // The refusal is counted for agent 3, and every remote agent measured the world's
+    // clock (which a lockstep run never uses).
+    let agents = s["remote"]["agents"]
+        .as_array()
+        .unwrap_or_else(|| panic!("{s}"));
+    assert_eq!(agents.len(), 3, "{s}");
+    for (a, id) in agents.iter().zip([1, 3, 4]) {
+        assert_eq!(a["agent"], id, "{s}");
+        assert_eq!(a["refused_hellos"], u64::from(id == 3), "{a}");
+        assert!(a["exchanges"].as_u64().unwrap() >= 4, "{a}");
+    }
     let events = String::from_utf8(read(&dir, "events.log")).unwrap();
     for needle in [
         "bridge refused a hello for agent 3: wrong token",
@@ -194,5 +205,104 @@ fn python_remote_bad_input_is_exit_2_worded_as_swarm_agent_connect() {
                 || says.contains("configuration file"),
             "{line}: {err}"
         );
+    }
+}
+
+/// The speed of robot `id` in the last row of `dir`'s trajectory.
+fn final_speed(dir: &Path, id: u32) -> f64 {
+    let traj = String::from_utf8(read(dir, "trajectory.csv")).unwrap();
+    let row = traj
+        .lines()
+        .rev()
+        .find(|l| l.split(',').nth(1) == Some(&id.to_string()))
+        .unwrap_or_else(|| panic!("agent {id} is not in the trajectory"));
+    let v: Vec<f64> = row.split(',').skip(5).map(|x| x.parse().unwrap()).collect();
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+#[test]
+fn realtime_and_free_runs_with_remote_python_agents_complete_and_report_their_clocks() {
+    let _g = serial();
+    let tmp = scratch();
+    let t = tmp.path();
+    for mode in ["realtime", "free"] {
+        let endpoint = free_endpoint();
+        let out = format!("{mode}-zp");
+        // No robot may time out on a loaded machine while the Python agents start.
+        let args = [
+            "run",
+            "-q",
+            "--mode",
+            mode,
+            "--agents",
+            "4",
+            "--duration",
+            "6",
+            "--set",
+            "clock.agent_timeout=30",
+            "--out",
+            &out,
+            "--remote",
+            "1-3",
+            "--listen",
+            &endpoint,
+        ];
+        let mut run = RemoteRun::start(t, &args, &[]);
+        // 1 and 2 in Python, 3 ours; 0 local.
+        let python: Vec<_> = [1, 2]
+            .iter()
+            .map(|&id| start_python(&run, id, None))
+            .collect();
+        let rust = run.start_agent(3, None);
+        let status = wait_or_kill(&mut run.child, Duration::from_secs(120));
+        assert!(status.success(), "{mode}: {status:?}: {}", run.stderr());
+        for (id, p) in [1, 2].iter().zip(python) {
+            let (code, err) = exit_of(p);
+            assert_eq!(code, Some(0), "{mode}: remote Python agent {id}: {err}");
+        }
+        let (code, err) = exit_of(rust);
+        assert_eq!(code, Some(0), "{mode}: remote agent 3: {err}");
+        let dir = t.join(&out);
+        let s = summary(&dir);
+        assert_eq!(s["status"], "completed", "{mode}: {s}");
+        assert_eq!(s["engine"], mode, "{s}");
+        assert_eq!(s["restarts"], 0, "{mode}: {s}");
+        assert_eq!(s["rejected_commands"], 0, "{mode}: {s}");
+        let events = String::from_utf8(read(&dir, "events.log")).unwrap();
+        assert!(events.contains("all 4 agents joined"), "{mode}: {events}");
+        assert!(!events.contains("timed out"), "{mode}: {events}");
+        // Their own sensor clocks drove them: 6 s / 0.2 s ticks each, less a late start.
+        let ticks = s["agent_ticks"].as_u64().unwrap();
+        assert!(
+            (80..=4 * 31 + 8).contains(&ticks),
+            "{mode}: agent ticks {ticks}: {s}"
+        );
+        for id in 0..4 {
+            let speed = final_speed(&dir, id);
+            assert!(speed > 0.5, "{mode}: agent {id} does not fly: {speed} m/s");
+        }
+        // Every remote agent measured the world's clock, and on one machine the offset
+        // of an exchange is within half its round trip of 0 (t1 ≤ t2 ≤ t3 ≤ t4).
+        let remote = &s["remote"];
+        let agents = remote["agents"].as_array().unwrap_or_else(|| panic!("{s}"));
+        let ids: Vec<u64> = agents
+            .iter()
+            .map(|a| a["agent"].as_u64().unwrap())
+            .collect();
+        assert_eq!(ids, [1, 2, 3], "{mode}: {remote}");
+        for a in agents {
+            assert!(a["exchanges"].as_u64().unwrap() >= 4, "{mode}: {a}");
+            assert_eq!(a["dropped_commands"], 0, "{mode}: {a}");
+            let rtt_max = a["rtt_ms"]["max"].as_f64().unwrap();
+            let (lo, hi) = (
+                a["offset_ms"]["min"].as_f64().unwrap(),
+                a["offset_ms"]["max"].as_f64().unwrap(),
+            );
+            assert!(
+                rtt_max > 0.0 && -rtt_max / 2.0 - 1e-6 <= lo && hi <= rtt_max / 2.0 + 1e-6,
+                "{mode}: {a}"
+            );
+        }
+        assert_nothing_left(&dir, run.child.id());
     }
 }
