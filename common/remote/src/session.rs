@@ -10,7 +10,8 @@
 //! file's own listen endpoints replaced. Scouting stays off as without a file, unless
 //! the file names `multicast` or `gossip`: then that part of scouting is the file's
 //! (zenoh's defaults for what it leaves out). A file that is missing or that zenoh
-//! refuses is bad input, named.
+//! refuses is bad input, named. (The far end's file has its own rule, see
+//! [`client_config`].)
 //! Not for: what the sessions carry (see `bridge` and `agent`).
 
 use crate::error::RemoteError;
@@ -39,7 +40,7 @@ pub fn user_config(path: &Path) -> Result<zenoh::Config, RemoteError> {
         source,
     };
     let text = std::fs::read_to_string(path).map_err(|e| bad(e.into()))?;
-    let mut c = zenoh::Config::from_file(path).map_err(bad)?;
+    let mut c = config_file(path)?;
     let mut set = |key: &str, value: &str| c.insert_json5(key, value).map_err(bad);
     set("mode", "\"peer\"")?;
     for part in ["multicast", "gossip"] {
@@ -50,9 +51,17 @@ pub fn user_config(path: &Path) -> Result<zenoh::Config, RemoteError> {
     Ok(c)
 }
 
+/// The bridge's session without a configuration file: a peer listening on `endpoint`.
+pub fn listen(endpoint: &Endpoint) -> Result<zenoh::Session, RemoteError> {
+    listen_with(endpoint, None)
+}
+
 /// The bridge's session: a peer listening on `endpoint`, from the user's zenoh
 /// configuration file if given.
-pub fn listen(endpoint: &Endpoint, file: Option<&Path>) -> Result<zenoh::Session, RemoteError> {
+pub fn listen_with(
+    endpoint: &Endpoint,
+    file: Option<&Path>,
+) -> Result<zenoh::Session, RemoteError> {
     let mut c = match file {
         Some(f) => user_config(f)?,
         None => base("peer")?,
@@ -113,7 +122,7 @@ pub fn client_config(
 }
 
 /// A zenoh configuration file (JSON5, zenoh's format); a bad one is bad input naming it.
-pub fn config_file(path: &Path) -> Result<zenoh::Config, RemoteError> {
+fn config_file(path: &Path) -> Result<zenoh::Config, RemoteError> {
     zenoh::Config::from_file(path).map_err(|source| RemoteError::ZenohConfig {
         path: path.to_path_buf(),
         source,

@@ -49,6 +49,7 @@ mod e2e {
     mod python;
     mod python_remote;
     mod remote;
+    mod remote_world;
     mod soak;
     mod supervision;
     mod view;
