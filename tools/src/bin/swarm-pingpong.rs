@@ -1,6 +1,7 @@
-//! swarm-pingpong: raw iceoryx2 (0.10) event-driven ping-pong between two processes.
+//! swarm-pingpong: raw iceoryx2 (0.10) event-driven ping-pong between two processes, or
+//! (`--transport zenoh`) the same over zenoh on loopback.
 //!
-//! `swarm-pingpong [--iterations N] [--warmup N] [--timeout-ms MS] [--spin-us US | --busy] [--verbose]`
+//! `swarm-pingpong [--transport iceoryx2|zenoh] [--iterations N] [--warmup N] [--timeout-ms MS] [--spin-us US | --busy] [--verbose]`
 //!
 //! The program re-executes itself (`std::env::current_exe`) as the "pong" child. Ping publishes
 //! a 64-byte `#[repr(C)]` payload on pub/sub service `pp/ping` and notifies event `pp/ping_ev`;
@@ -19,9 +20,21 @@
 //! both sides and removes everything of its prefix on exit (including the global management
 //! segment that iceoryx2 leaves in /dev/shm by design).
 //!
+//! **Over zenoh** (module `over_zenoh`, with the `remote` feature): ping is a peer that
+//! listens on a free loopback tcp port, as the bridge of `swarm run --remote` does, and
+//! pong a client that connects to it, as `swarm agent --connect` does; both configured
+//! in code as theirs (no scouting), publishers with `CongestionControl::Block` and
+//! `express`, subscribers with zenoh's default FIFO handler. Ping puts a sense sample's
+//! size (a `SenseHeader`, 112 bytes, no radio messages) on `swarm-pingpong/ping`, pong
+//! answers with a `Command`'s (144 bytes) on `swarm-pingpong/pong`. Cold blocks in the
+//! subscriber's `recv_timeout`, warm polls `try_recv` first, busy never blocks (zenoh's
+//! own threads block in the kernel whatever the way). Nothing is left behind (no shared
+//! memory: a killed pair leaves only closed sockets).
+//!
 //! Dependencies: `iceoryx2` (with the run's settings from `swarm_ipc`; `thiserror` and
-//! `anyhow` for its errors), no libc: the child is spawned *before* this process creates
-//! any iceoryx2 resource, so no iceoryx2 file descriptor leaks into it.
+//! `anyhow` for its errors), `zenoh` with the `remote` feature, no libc: the child is
+//! spawned *before* this process creates any iceoryx2 resource or zenoh session, so no
+//! file descriptor of theirs leaks into it.
 //! Not for: the run's own services (see `swarm_ipc`); `swarm bench` reports this
 //! round trip as the baseline of a lockstep agent tick.
 
@@ -49,6 +62,13 @@ enum PingError {
     /// A call failed (iceoryx2's, the system's, an argument's parse): which one.
     #[error("{what}")]
     Call {
+        what: &'static str,
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+    /// A zenoh call failed: which one.
+    #[error("{what}")]
+    Zenoh {
         what: &'static str,
         #[source]
         source: Box<dyn std::error::Error + Send + Sync>,
@@ -508,6 +528,55 @@ fn leftovers(prefix: &str, root: &str) -> usize {
     shm + std::path::Path::new(root).exists() as usize
 }
 
+/// Starts this program again as the pong child with `args` (its transport's), the
+/// parent's pid, the timeout and the way of waiting.
+fn spawn_pong(args: &[&str], timeout: Duration, wait: Wait) -> Res<Child> {
+    let exe = std::env::current_exe().map_err(err("current_exe"))?;
+    Command::new(exe)
+        .arg("--pong")
+        .args(args)
+        .args(["--parent", &std::process::id().to_string()])
+        .arg("--timeout-ms")
+        .arg(timeout.as_millis().to_string())
+        .args(match wait {
+            Wait::Busy => vec!["--busy".to_string()],
+            Wait::Spin(d) => vec!["--spin-us".to_string(), d.as_micros().to_string()],
+        })
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .spawn()
+        .map_err(err("spawn pong"))
+}
+
+/// The report on stdout, one JSON line: the round trips' statistics (µs), the counts,
+/// the payload's size, the way of waiting, then `tail` (the transport's own fields).
+fn print_report(
+    rtt: Vec<f64>,
+    iterations: usize,
+    warmup: usize,
+    payload_bytes: usize,
+    wait: Wait,
+    tail: &str,
+) {
+    let measured = rtt.len();
+    let s = stats(rtt);
+    println!(
+        "{{\"round_trip_us\":{{\"p50\":{:.2},\"p99\":{:.2},\"mean\":{:.2},\"min\":{:.2},\"max\":{:.2}}},\
+         \"iterations\":{},\"measured\":{},\"warmup\":{},\"payload_bytes\":{},\"wait\":\"{}\",{}}}",
+        s.p50,
+        s.p99,
+        s.mean,
+        s.min,
+        s.max,
+        iterations,
+        measured,
+        warmup,
+        payload_bytes,
+        wait.name(),
+        tail
+    );
+}
+
 fn run_ping(
     iterations: usize,
     warmup: usize,
@@ -525,20 +594,7 @@ fn run_ping(
     let cfg = make_config(&prefix, &root)?;
 
     // Spawn the child while this process holds no iceoryx2 resource (fds are not CLOEXEC).
-    let exe = std::env::current_exe().map_err(err("current_exe"))?;
-    let mut child = Command::new(exe)
-        .args(["--pong", "--prefix", &prefix, "--root", &root])
-        .args(["--parent", &pid.to_string()])
-        .arg("--timeout-ms")
-        .arg(timeout.as_millis().to_string())
-        .args(match wait {
-            Wait::Busy => vec!["--busy".to_string()],
-            Wait::Spin(d) => vec!["--spin-us".to_string(), d.as_micros().to_string()],
-        })
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .spawn()
-        .map_err(err("spawn pong"))?;
+    let mut child = spawn_pong(&["--prefix", &prefix, "--root", &root], timeout, wait)?;
 
     let result = ping_session(&cfg, &mut child, iterations, warmup, timeout, wait);
     if result.is_err() {
@@ -551,24 +607,17 @@ fn run_ping(
         eprintln!("prefix {prefix} root {root}; removed at exit: {removed:?}; leftovers: {left}");
     }
     let rtt = result?;
-    let measured = rtt.len();
-    let s = stats(rtt);
-    println!(
-        "{{\"round_trip_us\":{{\"p50\":{:.2},\"p99\":{:.2},\"mean\":{:.2},\"min\":{:.2},\"max\":{:.2}}},\
-         \"iterations\":{},\"measured\":{},\"warmup\":{},\"payload_bytes\":{},\"wait\":\"{}\",\
-         \"removed_at_exit\":{},\"leftovers\":{}}}",
-        s.p50,
-        s.p99,
-        s.mean,
-        s.min,
-        s.max,
+    print_report(
+        rtt,
         iterations,
-        measured,
         warmup,
         core::mem::size_of::<Msg>(),
-        wait.name(),
-        removed.len(),
-        left
+        wait,
+        &format!(
+            "\"removed_at_exit\":{},\"leftovers\":{}",
+            removed.len(),
+            left
+        ),
     );
     if left != 0 {
         return Err(PingError::Failed(format!(
@@ -576,6 +625,308 @@ fn run_ping(
         )));
     }
     Ok(())
+}
+
+// ---------------------------------------------------------------- over zenoh
+
+/// The round trip over zenoh on loopback: ping a listening peer (the bridge's side), pong
+/// a client (a remote agent's side), with the payload sizes of a sense sample and a
+/// command. See the top of the file.
+#[cfg(feature = "remote")]
+mod over_zenoh {
+    use super::{print_report, spawn_pong, PingError, Res, Wait};
+    use std::process::Child;
+    use std::time::{Duration, Instant};
+    use zenoh::pubsub::{Publisher, Subscriber};
+    use zenoh::qos::CongestionControl;
+    use zenoh::sample::Sample;
+    use zenoh::Wait as _;
+
+    /// Ping → pong: the size of a sense sample without radio messages (a `SenseHeader`).
+    pub const PING_BYTES: usize = 112;
+    /// Pong → ping: the size of a `Command`.
+    pub const PONG_BYTES: usize = 144;
+    const KEY_PING: &str = "swarm-pingpong/ping";
+    const KEY_PONG: &str = "swarm-pingpong/pong";
+    /// Sequence numbers of the probes that ping sends until pong answers (this bit set).
+    const PROBE: u64 = 1 << 62;
+    const STOP: u64 = u64::MAX;
+
+    type Sub = Subscriber<zenoh::handlers::FifoChannelHandler<Sample>>;
+
+    fn zerr(what: &'static str) -> impl FnOnce(zenoh::Error) -> PingError {
+        move |source| PingError::Zenoh { what, source }
+    }
+
+    /// A session configured in code as `swarm_remote`'s: `mode`, no scouting, and
+    /// `key` (`listen/endpoints` or `connect/endpoints`) set to `endpoint`.
+    fn open(mode: &str, key: &str, endpoint: &str) -> Res<zenoh::Session> {
+        let mut c = zenoh::Config::default();
+        for (k, v) in [
+            ("mode", format!("{mode:?}")),
+            ("scouting/multicast/enabled", "false".into()),
+            ("scouting/gossip/enabled", "false".into()),
+            (key, format!("[\"{endpoint}\"]")),
+        ] {
+            c.insert_json5(k, &v).map_err(zerr("zenoh config"))?;
+        }
+        zenoh::open(c).wait().map_err(zerr("zenoh open"))
+    }
+
+    /// A publisher as the bridge's and the remote agent's.
+    fn publisher(session: &zenoh::Session, key: &'static str) -> Res<Publisher<'static>> {
+        session
+            .declare_publisher(key)
+            .congestion_control(CongestionControl::Block)
+            .express(true)
+            .wait()
+            .map_err(zerr("declare publisher"))
+    }
+
+    fn subscriber(session: &zenoh::Session, key: &'static str) -> Res<Sub> {
+        session
+            .declare_subscriber(key)
+            .wait()
+            .map_err(zerr("declare subscriber"))
+    }
+
+    fn send(p: &Publisher<'_>, seq: u64, bytes: usize) -> Res<()> {
+        let mut v = vec![0u8; bytes];
+        v[..8].copy_from_slice(&seq.to_le_bytes());
+        p.put(v).wait().map_err(zerr("put"))
+    }
+
+    /// The next sample's sequence number, waited for as `wait` says; `None` after
+    /// `timeout`. Every `SLICE` without a sample it calls `alive`.
+    fn recv(
+        sub: &Sub,
+        wait: Wait,
+        timeout: Duration,
+        alive: &mut dyn FnMut() -> Res<()>,
+    ) -> Res<Option<u64>> {
+        const SLICE: Duration = Duration::from_millis(100);
+        let start = Instant::now();
+        let deadline = start + timeout;
+        let mut polls = 0u64;
+        let seq = |s: Sample| -> Res<u64> {
+            let b = s.payload().to_bytes();
+            let head: [u8; 8] = b
+                .get(..8)
+                .and_then(|h| h.try_into().ok())
+                .ok_or_else(|| PingError::Failed(format!("a sample of {} bytes", b.len())))?;
+            Ok(u64::from_le_bytes(head))
+        };
+        loop {
+            let polling = match wait {
+                Wait::Busy => true,
+                Wait::Spin(d) => start.elapsed() < d,
+            };
+            if polling {
+                if let Some(s) = sub.try_recv().map_err(zerr("try_recv"))? {
+                    return seq(s).map(Some);
+                }
+                polls += 1;
+                if polls.is_multiple_of(100_000) {
+                    alive()?;
+                    if Instant::now() >= deadline {
+                        return Ok(None);
+                    }
+                }
+                std::thread::yield_now();
+                continue;
+            }
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return Ok(None);
+            }
+            match sub
+                .recv_timeout(left.min(SLICE))
+                .map_err(zerr("recv_timeout"))?
+            {
+                Some(s) => return seq(s).map(Some),
+                None => alive()?,
+            }
+        }
+    }
+
+    /// A free loopback endpoint: a port the system just gave out and took back.
+    fn free_endpoint() -> Res<String> {
+        let l = std::net::TcpListener::bind("127.0.0.1:0").map_err(super::err("bind"))?;
+        let port = l.local_addr().map_err(super::err("local_addr"))?.port();
+        Ok(format!("tcp/127.0.0.1:{port}"))
+    }
+
+    /// Pong: connects to ping's endpoint (retrying until ping listens), then answers
+    /// every ping with a command-sized reply of the same sequence number, until STOP.
+    pub fn pong(endpoint: &str, parent: u32, timeout: Duration, wait: Wait) -> Res<()> {
+        let parent_died = || std::os::unix::process::parent_id() != parent;
+        let t0 = Instant::now();
+        let session = loop {
+            match open("client", "connect/endpoints", endpoint) {
+                Ok(s) => break s,
+                Err(_) if parent_died() => return Err(PingError::ParentDied),
+                Err(e) if t0.elapsed() > timeout => return Err(PingError::Pong(Box::new(e))),
+                Err(_) => std::thread::sleep(Duration::from_millis(20)),
+            }
+        };
+        let sub = subscriber(&session, KEY_PING)?;
+        let publ = publisher(&session, KEY_PONG)?;
+        let mut alive = || -> Res<()> {
+            if parent_died() {
+                return Err(PingError::ParentDied);
+            }
+            Ok(())
+        };
+        loop {
+            match recv(&sub, wait, timeout, &mut alive)? {
+                Some(STOP) => break,
+                Some(seq) => send(&publ, seq, PONG_BYTES)?,
+                None => return Err(PingError::Failed("pong: no ping within the timeout".into())),
+            }
+        }
+        drop((sub, publ));
+        session.close().wait().map_err(zerr("close"))
+    }
+
+    fn session(
+        child: &mut Child,
+        endpoint: &str,
+        iterations: usize,
+        warmup: usize,
+        timeout: Duration,
+        wait: Wait,
+    ) -> Res<Vec<f64>> {
+        let session = open("peer", "listen/endpoints", endpoint)?;
+        let publ = publisher(&session, KEY_PING)?;
+        let sub = subscriber(&session, KEY_PONG)?;
+        let mut alive = || -> Res<()> {
+            if let Some(status) = child.try_wait().map_err(super::err("try_wait"))? {
+                return Err(PingError::Failed(format!("pong exited: {status}")));
+            }
+            Ok(())
+        };
+        // Probes until pong answers one: then both sides' declarations have arrived.
+        let t0 = Instant::now();
+        for k in 0.. {
+            if t0.elapsed() > timeout {
+                return Err(PingError::Failed("timed out waiting for pong".into()));
+            }
+            alive()?;
+            send(&publ, PROBE | k, PING_BYTES)?;
+            if sub
+                .recv_timeout(Duration::from_millis(20))
+                .map_err(zerr("recv_timeout"))?
+                .is_some()
+            {
+                break;
+            }
+        }
+        let mut rtt = Vec::with_capacity(iterations);
+        for i in 0..(warmup + iterations) as u64 {
+            let t = Instant::now();
+            send(&publ, i, PING_BYTES)?;
+            loop {
+                match recv(&sub, wait, timeout, &mut alive)? {
+                    Some(seq) if seq == i => break,
+                    Some(seq) if seq & PROBE != 0 => {} // a late answer to a probe
+                    Some(seq) => {
+                        return Err(PingError::Failed(format!(
+                            "out of order: sent {i}, got {seq}"
+                        )))
+                    }
+                    None => return Err(PingError::Failed(format!("timeout at iteration {i}"))),
+                }
+            }
+            if i as usize >= warmup {
+                rtt.push(t.elapsed().as_nanos() as f64 / 1000.0);
+            }
+        }
+        send(&publ, STOP, PING_BYTES)?;
+        let t0 = Instant::now();
+        loop {
+            if let Some(status) = child.try_wait().map_err(super::err("try_wait"))? {
+                if !status.success() {
+                    return Err(PingError::Failed(format!("pong failed: {status}")));
+                }
+                break;
+            }
+            if t0.elapsed() > timeout {
+                return Err(PingError::Failed("pong did not exit".into()));
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        drop((sub, publ));
+        session.close().wait().map_err(zerr("close"))?;
+        Ok(rtt)
+    }
+
+    /// Ping: starts pong, listens, measures and prints the report.
+    pub fn ping(
+        iterations: usize,
+        warmup: usize,
+        timeout: Duration,
+        wait: Wait,
+        verbose: bool,
+    ) -> Res<()> {
+        let endpoint = free_endpoint()?;
+        // Spawned before the session exists: no socket of zenoh's leaks into it.
+        let mut child = spawn_pong(
+            &["--transport", "zenoh", "--endpoint", &endpoint],
+            timeout,
+            wait,
+        )?;
+        let result = session(&mut child, &endpoint, iterations, warmup, timeout, wait);
+        if result.is_err() {
+            let _ = child.kill();
+        }
+        let _ = child.wait();
+        if verbose {
+            eprintln!("zenoh over {endpoint}");
+        }
+        print_report(
+            result?,
+            iterations,
+            warmup,
+            PING_BYTES,
+            wait,
+            &format!(
+                "\"transport\":\"zenoh\",\"reply_bytes\":{PONG_BYTES},\"endpoint\":\"{endpoint}\""
+            ),
+        );
+        Ok(())
+    }
+}
+
+/// The zenoh transport's pong or ping (only ever called with the `remote` feature:
+/// `--transport zenoh` is refused without it).
+#[allow(clippy::too_many_arguments)]
+fn run_zenoh(
+    pong: bool,
+    endpoint: &str,
+    parent: u32,
+    iterations: usize,
+    warmup: usize,
+    timeout: Duration,
+    wait: Wait,
+    verbose: bool,
+) -> Res<()> {
+    #[cfg(feature = "remote")]
+    {
+        if pong {
+            over_zenoh::pong(endpoint, parent, timeout, wait)
+        } else {
+            over_zenoh::ping(iterations, warmup, timeout, wait, verbose)
+        }
+    }
+    #[cfg(not(feature = "remote"))]
+    {
+        let _ = (
+            pong, endpoint, parent, iterations, warmup, timeout, wait, verbose,
+        );
+        Err(PingError::Usage(
+            "built without the `remote` feature".into(),
+        ))
+    }
 }
 
 fn main() -> ExitCode {
@@ -587,8 +938,10 @@ fn main() -> ExitCode {
     let mut verbose = false;
     let mut parent = 0u32;
     let mut wait = Wait::Spin(Duration::ZERO);
+    let mut zenoh = false;
+    let mut endpoint = String::new();
     let mut args = std::env::args().skip(1);
-    let usage = "usage: swarm-pingpong [--iterations N] [--warmup N] [--timeout-ms MS] [--spin-us US | --busy] [--verbose]";
+    let usage = "usage: swarm-pingpong [--transport iceoryx2|zenoh] [--iterations N] [--warmup N] [--timeout-ms MS] [--spin-us US | --busy] [--verbose]";
     while let Some(a) = args.next() {
         let mut val = || {
             args.next()
@@ -607,6 +960,22 @@ fn main() -> ExitCode {
                     ))
                 }
                 "--busy" => wait = Wait::Busy,
+                "--transport" => {
+                    match val()?.as_str() {
+                        "iceoryx2" => zenoh = false,
+                        "zenoh" if cfg!(feature = "remote") => zenoh = true,
+                        "zenoh" => return Err(PingError::Usage(
+                            "--transport zenoh: built without the `remote` feature of swarm-tools"
+                                .into(),
+                        )),
+                        other => {
+                            return Err(PingError::Usage(format!(
+                                "--transport {other}: iceoryx2 or zenoh\n{usage}"
+                            )))
+                        }
+                    }
+                }
+                "--endpoint" => endpoint = val()?,
                 "--pong" => pong = true,
                 "--verbose" => verbose = true,
                 "--prefix" => prefix = val()?,
@@ -633,7 +1002,11 @@ fn main() -> ExitCode {
         eprintln!("swarm-pingpong: --iterations must be at least 1");
         return ExitCode::from(2);
     }
-    let r = if pong {
+    let r = if zenoh {
+        run_zenoh(
+            pong, &endpoint, parent, iterations, warmup, timeout, wait, verbose,
+        )
+    } else if pong {
         let r = run_pong(&prefix, &root, parent, timeout, wait);
         if matches!(&r, Err(PingError::ParentDied)) {
             // We are the last process of this run: remove everything of its prefix.
