@@ -37,10 +37,12 @@ mod tools {
 }
 
 /// The real `swarm` executable end to end: bad input, the command's contract, hostile
-/// processes, multi-process runs, free mode, soaks, the terminal view.
+/// processes, multi-process runs, free mode, soaks, the terminal view, the bench's rows
+/// with remote agents.
 mod e2e {
     mod agent_cmd;
     mod bad_input;
+    mod bench;
     mod cli;
     mod conveniences;
     mod free;

@@ -2,14 +2,17 @@
 //! round trip of `swarm-pingpong` waited for three ways — cold (both sides block at once,
 //! so an idle vCPU may halt into the hypervisor), warm (both poll, yielding, for 300 µs
 //! before blocking, as the lockstep world waits for answers) and busy (poll, never block:
-//! the floor) — each repeated, interleaved, with min / median / max of the runs' p50s.
+//! the floor) — each repeated, interleaved, with min / median / max of the runs' p50s;
+//! interleaved with them, the same program's round trip over zenoh on loopback
+//! (`--transport zenoh`: sense- and command-sized payloads), cold and warm, the baseline
+//! of the rows with remote agents (absent in a build without the `remote` feature).
 //! Also whether other swarm runs share the machine while the bench measures, from the
 //! command lines of `/proc` ([`processes`], which the bench also finds its runs by).
 //! Not for: the runs being judged (see the parent module).
 
 use serde::Serialize;
 
-/// How many times each way of waiting is measured.
+/// How many times each way of waiting is measured (but in a smoke test).
 pub const REPEATS: usize = 5;
 
 /// The warm wait's polling time: the lockstep world's (`SWARM_SPIN_US` default).
@@ -50,6 +53,10 @@ pub struct Baseline {
     pub cold_us: Spread,
     pub warm_us: Spread,
     pub busy_us: Spread,
+    /// Over zenoh on loopback, cold and warm (`None`: not measured, e.g. a build
+    /// without the `remote` feature).
+    pub zenoh_cold_us: Option<Spread>,
+    pub zenoh_warm_us: Option<Spread>,
     pub warm_spin_us: u32,
     pub repeats: usize,
     pub iterations: u32,
@@ -78,44 +85,80 @@ fn pingpong(iterations: u32, wait: &[String]) -> Option<f64> {
     v["round_trip_us"]["p50"].as_f64()
 }
 
-/// Measures the baseline (`None` if `swarm-pingpong` is missing or fails) and prints it.
-pub fn measure(iterations: u32) -> Option<Baseline> {
-    let ways: [Vec<String>; 3] = [
+/// Measures the baseline (`None` if `swarm-pingpong` is missing or fails) and prints it;
+/// with `zenoh`, the round trip over zenoh too (left out if it fails); each way
+/// `repeats` times.
+pub fn measure(iterations: u32, zenoh: bool, repeats: usize) -> Option<Baseline> {
+    let warm = || vec!["--spin-us".to_string(), WARM_SPIN_US.to_string()];
+    let over_zenoh = |mut w: Vec<String>| {
+        w.extend(["--transport".to_string(), "zenoh".to_string()]);
+        w
+    };
+    let ways: [Vec<String>; 5] = [
         vec![],
-        vec!["--spin-us".into(), WARM_SPIN_US.to_string()],
+        warm(),
         vec!["--busy".into()],
+        over_zenoh(vec![]),
+        over_zenoh(warm()),
     ];
-    let mut p50s: [Vec<f64>; 3] = Default::default();
+    let mut p50s: [Vec<f64>; 5] = Default::default();
+    let mut zenoh_ok = zenoh;
     // Interleaved, so that a change of the machine's state hits every way alike.
-    for _ in 0..REPEATS {
-        for (way, v) in ways.iter().zip(p50s.iter_mut()) {
-            v.push(pingpong(iterations, way)?);
+    for _ in 0..repeats.max(1) {
+        for (i, (way, v)) in ways.iter().zip(p50s.iter_mut()).enumerate() {
+            if i < 3 {
+                v.push(pingpong(iterations, way)?);
+            } else if zenoh_ok {
+                match pingpong(iterations, way) {
+                    Some(p) => v.push(p),
+                    None => zenoh_ok = false,
+                }
+            }
         }
     }
-    let [cold, warm, busy] = p50s.map(|v| Spread::of(v).expect("REPEATS > 0"));
+    let [cold, warm, busy, z_cold, z_warm] = p50s.map(Spread::of);
+    let (cold, warm, busy) = (cold?, warm?, busy?);
+    let (z_cold, z_warm) = if zenoh_ok {
+        (z_cold, z_warm)
+    } else {
+        (None, None)
+    };
     let b = Baseline {
         cold_us: cold,
         warm_us: warm,
         busy_us: busy,
+        zenoh_cold_us: z_cold,
+        zenoh_warm_us: z_warm,
         warm_spin_us: WARM_SPIN_US,
-        repeats: REPEATS,
+        repeats: repeats.max(1),
         iterations,
     };
     println!(
-        "raw iceoryx2 round trip (swarm-pingpong, 64 B, p50 of {iterations} round trips; min / median / max of {REPEATS} runs):"
+        "raw iceoryx2 round trip (swarm-pingpong, 64 B, p50 of {iterations} round trips; min / median / max of {} runs):",
+        b.repeats
     );
-    for (name, s) in [
-        ("cold (block at once)", cold),
-        (
-            &format!("warm (poll {WARM_SPIN_US} us, then block)") as &str,
-            warm,
-        ),
-        ("busy (poll, never block)", busy),
-    ] {
+    let row = |name: &str, s: Spread| {
         println!(
             "  {name:<32} {:>8.2} {:>8.2} {:>8.2} us",
             s.min, s.median, s.max
+        )
+    };
+    row("cold (block at once)", cold);
+    row(&format!("warm (poll {WARM_SPIN_US} us, then block)"), warm);
+    row("busy (poll, never block)", busy);
+    if let (Some(zc), Some(zw)) = (z_cold, z_warm) {
+        println!(
+            "zenoh round trip over loopback tcp (swarm-pingpong --transport zenoh, 112 B there, 144 B back; same runs), and its ratio to iceoryx2's (medians):"
         );
+        row("cold (block at once)", zc);
+        row(&format!("warm (poll {WARM_SPIN_US} us, then block)"), zw);
+        println!(
+            "  zenoh / iceoryx2: cold {:.1}x, warm {:.1}x",
+            zc.median / cold.median,
+            zw.median / warm.median
+        );
+    } else if zenoh {
+        println!("zenoh round trip: swarm-pingpong --transport zenoh failed (a build without the `remote` feature?)");
     }
     Some(b)
 }

@@ -1,14 +1,20 @@
 //! `swarm bench`: the speed figures of docs/PERFORMANCE.md, measured as ratios within
-//! one run so that a noisy, shared machine still gives comparable numbers.
+//! one run so that a noisy, shared machine still gives comparable numbers. The rows with
+//! remote agents run them over zenoh on this machine (module `remote_run`) and judge
+//! them against the same rows with local agents and the zenoh round trip of the same
+//! bench (module `remote_figures`).
 //! Not for: pass/fail assertions (tests never time anything).
 
 mod baseline;
 mod fixes;
+mod remote_figures;
+mod remote_run;
 
 use crate::error::{Result, SwarmError};
 use anyhow::Context;
 use baseline::{Baseline, Spread};
 use clap::Args;
+use remote_figures::{TimedFigures, TimedRow};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -37,6 +43,16 @@ pub struct BenchArgs {
     /// 100 agents against the same table with ours, and with --free the free-mode table.
     #[arg(long = "agent-cmd", value_name = "CMD")]
     pub agent_cmd: Option<String>,
+    /// Only the rows with remote agents (over zenoh, on this machine), at these agent
+    /// counts, e.g. `--remote 10,100`: the round trip over zenoh against iceoryx2's, the
+    /// lockstep agent tick over zenoh against the local one at each N, and realtime and
+    /// free with remote against local agents at the largest N (--free-duration s each).
+    #[arg(long, value_delimiter = ',', value_name = "N")]
+    pub remote: Vec<u32>,
+    /// (testing) With --remote: every row once, the round trips over 200 iterations:
+    /// checks that the rows run, measures nothing.
+    #[arg(long, hide = true, requires = "remote")]
+    pub smoke: bool,
 }
 
 /// A free-mode run at one N, speed 1: what the agents' timers and the world's pacing did.
@@ -117,6 +133,42 @@ pub struct ProcessRow {
     pub ratio_to_warm: Option<f64>,
 }
 
+/// The lockstep agent tick with every agent remote over zenoh against local agents.
+#[derive(Debug, Clone, Serialize)]
+pub struct RemoteLockstepRow {
+    pub agents: u32,
+    pub sim_s: f64,
+    /// The local lockstep tick at the same N and duration in the same bench (median of
+    /// [`PROCESS_REPEATS`] runs).
+    pub local_us_per_agent_tick: f64,
+    /// Every agent remote (median of [`PROCESS_REPEATS`] runs, with the spread).
+    pub remote: ProcessRow,
+    /// The remote tick over the local one: the figure the target is judged by.
+    pub ratio_to_local: f64,
+    /// The remote tick over the median cold / warm zenoh round trip of the same bench.
+    pub ratio_to_zenoh_cold: Option<f64>,
+    pub ratio_to_zenoh_warm: Option<f64>,
+    /// `ratio_to_local` within the target (judged at N = 100).
+    pub within_target: bool,
+}
+
+impl RemoteLockstepRow {
+    fn new(local: &ProcessRow, remote: ProcessRow, base: Option<&Baseline>) -> RemoteLockstepRow {
+        let us = remote.us_per_agent_tick;
+        let ratio = us / local.us_per_agent_tick;
+        RemoteLockstepRow {
+            agents: remote.agents,
+            sim_s: remote.sim_s,
+            local_us_per_agent_tick: local.us_per_agent_tick,
+            ratio_to_local: ratio,
+            ratio_to_zenoh_cold: base.and_then(|b| b.zenoh_cold_us).map(|z| us / z.median),
+            ratio_to_zenoh_warm: base.and_then(|b| b.zenoh_warm_us).map(|z| us / z.median),
+            within_target: remote_figures::lockstep_on_target(ratio),
+            remote,
+        }
+    }
+}
+
 /// Each lockstep multi-process run is repeated this often.
 const PROCESS_REPEATS: usize = 3;
 
@@ -142,6 +194,19 @@ pub struct Report {
     pub free: Vec<FreeRow>,
     /// Free mode's fixes: one blackboard against a pub/sub service per agent.
     pub fix_transport: Vec<fixes::FixCost>,
+    /// The lockstep agent tick with every agent remote, over zenoh, against the local
+    /// one at the same N.
+    pub remote_lockstep: Vec<RemoteLockstepRow>,
+    /// Realtime and free at speed 1 with every agent remote against local.
+    pub remote_timed: Vec<TimedRow>,
+}
+
+/// Where a bench run's agents are: processes of the run, or remote over zenoh (started
+/// by the bench on this machine with the lines the run prints).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Agents {
+    Local,
+    Remote,
 }
 
 /// A configuration at the paper's density, scaled to `n` agents: the start square and
@@ -234,6 +299,7 @@ fn scaled_run(
     dir: &Path,
     mode: &str,
     agent_cmd: Option<&str>,
+    agents: Agents,
 ) -> Result<std::process::Command> {
     let cfg = scaled_config(n);
     let exe = std::env::current_exe().context("cannot find my own executable")?;
@@ -250,23 +316,63 @@ fn scaled_run(
     if let Some(cmd) = agent_cmd {
         c.args(["--agent-cmd", cmd]);
     }
+    if agents == Agents::Remote {
+        let endpoint = remote_run::free_endpoint().context("a run with remote agents")?;
+        c.args(["--remote", "all", "--listen", &endpoint]);
+    }
     Ok(c)
 }
 
+/// Runs `c` (a [`scaled_run`] of `n` agents, in `mode`), its agents remote or not, to
+/// its end; a failure is an error naming `what`.
+fn run_to_end(
+    c: std::process::Command,
+    n: u32,
+    sim_s: f64,
+    agents: Agents,
+    what: &str,
+) -> Result<()> {
+    match agents {
+        Agents::Local => {
+            let mut c = c;
+            let status = c
+                .status()
+                .with_context(|| format!("cannot start a {what} run"))?;
+            if !status.success() {
+                return Err(
+                    anyhow::anyhow!("the {what} run of {n} agents failed ({status})").into(),
+                );
+            }
+        }
+        Agents::Remote => {
+            let exe = std::env::current_exe().context("cannot find my own executable")?;
+            // Joining, then the run at no less than a tenth of real time.
+            let deadline = std::time::Duration::from_secs_f64(120.0 + sim_s * 10.0);
+            remote_run::run(c, n, &exe, deadline).map_err(|e| {
+                anyhow::Error::new(e).context(format!("the {what} run with remote agents"))
+            })?;
+        }
+    }
+    Ok(())
+}
+
 /// A lockstep multi-process run of `n` agents (random phases, no trajectory), repeated
-/// [`PROCESS_REPEATS`] times; the row of the median run, with the spread.
+/// `repeats` times ([`PROCESS_REPEATS`] but in a smoke test); the row of the median run,
+/// with the spread.
 fn process_row(
     n: u32,
     sim_s: f64,
     base: Option<&Baseline>,
     agent_cmd: Option<&str>,
+    agents: Agents,
+    repeats: usize,
 ) -> Result<ProcessRow> {
     let mut runs = Vec::new();
-    for _ in 0..PROCESS_REPEATS {
-        runs.push(process_run(n, sim_s, base, agent_cmd)?);
+    for _ in 0..repeats.max(1) {
+        runs.push(process_run(n, sim_s, base, agent_cmd, agents)?);
     }
-    let spread = Spread::of(runs.iter().map(|r| r.us_per_agent_tick).collect())
-        .expect("PROCESS_REPEATS > 0");
+    let spread =
+        Spread::of(runs.iter().map(|r| r.us_per_agent_tick).collect()).expect("at least one run");
     runs.sort_by(|a, b| a.us_per_agent_tick.total_cmp(&b.us_per_agent_tick));
     let mut row = runs.swap_remove(runs.len() / 2);
     row.us_per_agent_tick_spread = spread;
@@ -279,16 +385,11 @@ fn process_run(
     sim_s: f64,
     base: Option<&Baseline>,
     agent_cmd: Option<&str>,
+    agents: Agents,
 ) -> Result<ProcessRow> {
     let dir = bench_dir("processes", n);
-    let status = scaled_run(n, sim_s, &dir, "lockstep", agent_cmd)?
-        .status()
-        .context("cannot start a multi-process run")?;
-    if !status.success() {
-        return Err(
-            anyhow::anyhow!("the multi-process run of {n} agents failed ({status})").into(),
-        );
-    }
+    let c = scaled_run(n, sim_s, &dir, "lockstep", agent_cmd, agents)?;
+    run_to_end(c, n, sim_s, agents, "multi-process")?;
     let s = swarm_rundir::Summary::read(&dir)?;
     let events = std::fs::read_to_string(dir.join(files::EVENTS)).unwrap_or_default();
     let join_s = events
@@ -335,7 +436,7 @@ fn pid_with(words: &[&str]) -> Option<u32> {
 /// trajectory), with the world's and agent 0's PSS taken halfway through.
 fn free_row(n: u32, sim_s: f64, agent_cmd: Option<&str>) -> Result<FreeRow> {
     let dir = bench_dir("free", n);
-    let mut child = scaled_run(n, sim_s, &dir, "free", agent_cmd)?
+    let mut child = scaled_run(n, sim_s, &dir, "free", agent_cmd, Agents::Local)?
         .spawn()
         .context("cannot start a free-mode run")?;
     // Halfway through the stepping (joining takes up to a few seconds).
@@ -483,6 +584,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         processes_agent_cmd: Vec::new(),
         free: Vec::new(),
         fix_transport: Vec::new(),
+        remote_lockstep: Vec::new(),
+        remote_timed: Vec::new(),
     };
     if let Some(cmd) = &args.agent_cmd {
         AgentCmds::parse(std::slice::from_ref(cmd), 1)?;
@@ -507,13 +610,44 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             report.other_runs_at_start
         );
     }
-    if !args.free.is_empty() {
+    if args.remote.contains(&0) {
+        return Err(SwarmError::bad(
+            "--remote: every agent count must be at least 1, e.g. --remote 10,100",
+        ));
+    }
+    if !args.remote.is_empty() && (!args.free.is_empty() || ext.is_some()) {
+        return Err(SwarmError::bad(
+            "--remote measures only the rows with remote agents: drop --free and --agent-cmd (or run them apart)",
+        ));
+    }
+    if !args.remote.is_empty() && !cfg!(feature = "remote") {
+        return Err(SwarmError::bad(
+            "--remote: this swarm was built without remote agents (the `remote` feature of swarm-tools, on by default); rebuild without --no-default-features",
+        ));
+    }
+    if !args.remote.is_empty() {
+        if args.smoke {
+            report.baseline = baseline::measure(200, true, 1);
+        } else {
+            measure_baseline(&mut report, args.quick, true);
+        }
+        let repeats = if args.smoke { 1 } else { PROCESS_REPEATS };
+        let plan: Vec<(u32, f64)> = args
+            .remote
+            .iter()
+            .map(|&n| (n, lockstep_sim_s(n, args.quick)))
+            .collect();
+        report.remote_lockstep =
+            remote_lockstep_table(&plan, report.baseline.as_ref(), &[], repeats)?;
+        let largest = *args.remote.iter().max().expect("not empty");
+        report.remote_timed = timed_table(largest, args.free_duration)?;
+    } else if !args.free.is_empty() {
         if ext.is_none() {
             report.fix_transport = fix_table(&args.free)?;
         }
         report.free = free_table(&args.free, args.free_duration, ext)?;
     } else if let Some(cmd) = ext {
-        measure_baseline(&mut report, args.quick);
+        measure_baseline(&mut report, args.quick, false);
         let plan: &[(u32, f64)] = if args.quick {
             &[(10, 20.0), (50, 10.0)]
         } else {
@@ -537,16 +671,31 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         if !args.quick {
             report.reference = reference_table()?;
         }
-        measure_baseline(&mut report, args.quick);
+        measure_baseline(&mut report, args.quick, true);
         let plan: &[(u32, f64)] = if args.quick {
             &[(10, 30.0), (100, 10.0)]
         } else {
             &[(10, 120.0), (100, 60.0), (1000, 20.0)]
         };
         report.processes = process_table(plan, report.baseline.as_ref(), None)?;
+        if cfg!(feature = "remote") {
+            let remote_plan: Vec<(u32, f64)> =
+                plan.iter().copied().filter(|&(n, _)| n <= 100).collect();
+            report.remote_lockstep = remote_lockstep_table(
+                &remote_plan,
+                report.baseline.as_ref(),
+                &report.processes,
+                PROCESS_REPEATS,
+            )?;
+        } else {
+            println!("rows with remote agents: left out (a build without the `remote` feature)");
+        }
         if !args.quick {
             report.fix_transport = fix_table(&[100, 1000])?;
             report.free = free_table(&[100, 1000], args.free_duration, None)?;
+            if cfg!(feature = "remote") {
+                report.remote_timed = timed_table(100, args.free_duration)?;
+            }
         }
     }
     if let Some(path) = &args.json {
@@ -559,9 +708,26 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     Ok(())
 }
 
-/// The round-trip baseline of the lockstep tables, into `report` (and printed).
-fn measure_baseline(report: &mut Report, quick: bool) {
-    report.baseline = baseline::measure(if quick { 3000 } else { 20_000 });
+/// The simulated seconds of a lockstep run of `n` agents in the rows with remote agents:
+/// those of the lockstep table at the same N.
+fn lockstep_sim_s(n: u32, quick: bool) -> f64 {
+    match (quick, n) {
+        (true, ..=10) => 30.0,
+        (true, _) => 10.0,
+        (false, ..=10) => 120.0,
+        (false, ..=100) => 60.0,
+        (false, _) => 20.0,
+    }
+}
+
+/// The round-trip baseline of the lockstep tables, into `report` (and printed); with
+/// `zenoh`, over zenoh too when this build has remote agents.
+fn measure_baseline(report: &mut Report, quick: bool, zenoh: bool) {
+    report.baseline = baseline::measure(
+        if quick { 3000 } else { 20_000 },
+        zenoh && cfg!(feature = "remote"),
+        baseline::REPEATS,
+    );
     if report.baseline.is_none() {
         println!("raw iceoryx2 round trip: swarm-pingpong not found next to this executable, or it failed");
     }
@@ -646,7 +812,7 @@ fn process_table(
         "/warm"
     );
     for &(n, s) in plan {
-        let r = process_row(n, s, base, agent_cmd)?;
+        let r = process_row(n, s, base, agent_cmd, Agents::Local, PROCESS_REPEATS)?;
         let f =
             |x: Option<f64>, p: usize| x.map(|v| format!("{v:.p$}")).unwrap_or_else(|| "-".into());
         println!(
@@ -687,4 +853,128 @@ mod tests {
         assert_eq!(kept_pace(Some(1)), Some(false));
         assert_eq!(kept_pace(None), None);
     }
+}
+
+/// The lockstep agent tick with every agent remote over zenoh at each N of `plan`
+/// against the local one (the row of `local` at the same N and duration if there is one,
+/// measured here otherwise), printed as a table.
+fn remote_lockstep_table(
+    plan: &[(u32, f64)],
+    base: Option<&Baseline>,
+    local: &[ProcessRow],
+    repeats: usize,
+) -> Result<Vec<RemoteLockstepRow>> {
+    println!(
+        "lockstep with every agent remote over zenoh (loopback tcp, started here), against local agents (us/agent-tick, median of {repeats} runs; target: within {}x of local at N = 100):",
+        remote_figures::LOCKSTEP_TARGET
+    );
+    println!(
+        "{:>7} {:>8} {:>10} {:>11} {:>15} {:>9} {:>9} {:>11} {:>6}",
+        "N",
+        "sim s",
+        "local us",
+        "remote us",
+        "remote min-max",
+        "/local",
+        "join s",
+        "/zenoh warm",
+        "<=3x"
+    );
+    let mut rows = Vec::new();
+    for &(n, sim_s) in plan {
+        let l = match local.iter().find(|r| r.agents == n && r.sim_s == sim_s) {
+            Some(r) => r.clone(),
+            None => process_row(n, sim_s, base, None, Agents::Local, repeats)?,
+        };
+        let r = process_row(n, sim_s, base, None, Agents::Remote, repeats)?;
+        let row = RemoteLockstepRow::new(&l, r, base);
+        let f =
+            |x: Option<f64>, p: usize| x.map(|v| format!("{v:.p$}")).unwrap_or_else(|| "-".into());
+        println!(
+            "{:>7} {:>8} {:>10.1} {:>11.1} {:>15} {:>9.2} {:>9} {:>11} {:>6}",
+            row.agents,
+            row.sim_s,
+            row.local_us_per_agent_tick,
+            row.remote.us_per_agent_tick,
+            format!(
+                "{:.1}-{:.1}",
+                row.remote.us_per_agent_tick_spread.min, row.remote.us_per_agent_tick_spread.max
+            ),
+            row.ratio_to_local,
+            f(row.remote.join_s, 2),
+            f(row.ratio_to_zenoh_warm, 2),
+            if row.within_target { "yes" } else { "no" }
+        );
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
+/// One run of `n` agents in `mode` (realtime or free) at speed 1 for `sim_s` seconds,
+/// its agents local or remote: what its clocks did.
+fn timed_run(n: u32, sim_s: f64, mode: &str, agents: Agents) -> Result<TimedFigures> {
+    let dir = bench_dir(mode, n);
+    let c = scaled_run(n, sim_s, &dir, mode, None, agents)?;
+    run_to_end(c, n, sim_s, agents, mode)?;
+    let s = swarm_rundir::Summary::read(&dir)?;
+    let raw: serde_json::Value = std::fs::read(dir.join(files::SUMMARY))
+        .ok()
+        .and_then(|b| serde_json::from_slice(&b).ok())
+        .unwrap_or_default();
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(TimedFigures::of(&s, &raw))
+}
+
+/// Realtime and free at speed 1 with `n` agents, local and then remote, `sim_s` seconds
+/// each, printed as a table.
+fn timed_table(n: u32, sim_s: f64) -> Result<Vec<TimedRow>> {
+    println!(
+        "realtime and free, speed 1, {n} agents, {sim_s} s each, local against remote over zenoh (latency: sense to command, realtime; timer: timer lateness, free; RTT: the clock exchanges' round trips, remote only; free target: timer p99 <= {} ms and no late tick):",
+        remote_figures::FREE_TIMER_P99_MS
+    );
+    println!(
+        "{:>9} {:>7} {:>11} {:>10} {:>10} {:>9} {:>7} {:>8} {:>8} {:>8} {:>5}",
+        "mode",
+        "agents",
+        "latency p99",
+        "timer p99",
+        "ticks",
+        "late",
+        "behind",
+        "rtt p50",
+        "rtt p99",
+        "rtt max",
+        "ok"
+    );
+    let mut rows = Vec::new();
+    for mode in ["realtime", "free"] {
+        let local = timed_run(n, sim_s, mode, Agents::Local)?;
+        let remote = timed_run(n, sim_s, mode, Agents::Remote)?;
+        let row = TimedRow::new(mode, n, sim_s, local, remote);
+        for (who, t) in [("local", &row.local), ("remote", &row.remote)] {
+            let f = |x: Option<f64>, p: usize| {
+                x.map(|v| format!("{v:.p$}")).unwrap_or_else(|| "-".into())
+            };
+            println!(
+                "{:>9} {:>7} {:>11} {:>10} {:>10} {:>9} {:>7} {:>8} {:>8} {:>8} {:>5}",
+                mode,
+                who,
+                f(t.latency_p99_ms, 3),
+                f(t.timer_late_p99_ms, 3),
+                t.agent_ticks,
+                t.late_ticks,
+                t.behind_steps.map_or("-".into(), |b| b.to_string()),
+                f(t.rtt_ms.map(|r| r.p50), 3),
+                f(t.rtt_ms.map(|r| r.p99), 3),
+                f(t.rtt_ms.map(|r| r.max), 3),
+                match t.meets_target {
+                    Some(true) => "yes",
+                    Some(false) => "no",
+                    None => "-",
+                }
+            );
+        }
+        rows.push(row);
+    }
+    Ok(rows)
 }
