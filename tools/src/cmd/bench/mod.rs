@@ -836,25 +836,6 @@ fn process_table(
     Ok(rows)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_free_rows_judge_timers_and_pacing_apart() {
-        assert!(timers_on_target(Some(2.0), 0.1));
-        assert!(!timers_on_target(Some(2.01), 0.0));
-        assert!(!timers_on_target(Some(0.5), 0.11));
-        assert!(
-            !timers_on_target(None, 0.0),
-            "no lateness figure is no pass"
-        );
-        assert_eq!(kept_pace(Some(0)), Some(true));
-        assert_eq!(kept_pace(Some(1)), Some(false));
-        assert_eq!(kept_pace(None), None);
-    }
-}
-
 /// The lockstep agent tick with every agent remote over zenoh at each N of `plan`
 /// against the local one (the row of `local` at the same N and duration if there is one,
 /// measured here otherwise), printed as a table.
@@ -977,4 +958,23 @@ fn timed_table(n: u32, sim_s: f64) -> Result<Vec<TimedRow>> {
         rows.push(row);
     }
     Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_free_rows_judge_timers_and_pacing_apart() {
+        assert!(timers_on_target(Some(2.0), 0.1));
+        assert!(!timers_on_target(Some(2.01), 0.0));
+        assert!(!timers_on_target(Some(0.5), 0.11));
+        assert!(
+            !timers_on_target(None, 0.0),
+            "no lateness figure is no pass"
+        );
+        assert_eq!(kept_pace(Some(0)), Some(true));
+        assert_eq!(kept_pace(Some(1)), Some(false));
+        assert_eq!(kept_pace(None), None);
+    }
 }
