@@ -898,12 +898,8 @@ fn timed_run(n: u32, sim_s: f64, mode: &str, agents: Agents) -> Result<TimedFigu
     let c = scaled_run(n, sim_s, &dir, mode, None, agents)?;
     run_to_end(c, n, sim_s, agents, mode)?;
     let s = swarm_rundir::Summary::read(&dir)?;
-    let raw: serde_json::Value = std::fs::read(dir.join(files::SUMMARY))
-        .ok()
-        .and_then(|b| serde_json::from_slice(&b).ok())
-        .unwrap_or_default();
     let _ = std::fs::remove_dir_all(&dir);
-    Ok(TimedFigures::of(&s, &raw))
+    Ok(TimedFigures::of(&s))
 }
 
 /// Realtime and free at speed 1 with `n` agents, local and then remote, `sim_s` seconds

@@ -7,6 +7,7 @@
 //! Not for: running anything (see the parent module and `remote_run`).
 
 use serde::Serialize;
+use swarm_rundir::remote::Remote;
 use swarm_rundir::Summary;
 
 /// The lockstep tick over zenoh may cost at most this many local ones (at N = 100).
@@ -48,9 +49,8 @@ pub struct TimedFigures {
 }
 
 impl TimedFigures {
-    /// The figures of the run whose summary is `s`, read again as plain JSON in `raw`
-    /// for its `"remote"` object.
-    pub fn of(s: &Summary, raw: &serde_json::Value) -> TimedFigures {
+    /// The figures of the run whose summary is `s`.
+    pub fn of(s: &Summary) -> TimedFigures {
         let timer = s.free.and_then(|f| f.timer_late_us).map(|l| l.p99 * 1e-3);
         TimedFigures {
             latency_p99_ms: s.latency_us.map(|l| l.p99 * 1e-3),
@@ -58,7 +58,7 @@ impl TimedFigures {
             agent_ticks: s.agent_ticks,
             late_ticks: s.late_ticks,
             behind_steps: s.pacing.map(|p| p.behind_steps),
-            rtt_ms: rtt_of(raw),
+            rtt_ms: rtt_of(s.remote.as_ref()),
             meets_target: s
                 .free
                 .map(|_| timer.is_some_and(|p| p <= FREE_TIMER_P99_MS) && s.late_ticks == 0),
@@ -67,12 +67,12 @@ impl TimedFigures {
 }
 
 /// The total round-trip times of a summary's `"remote"` object.
-fn rtt_of(raw: &serde_json::Value) -> Option<Rtt> {
-    let r = &raw["remote"]["total"]["rtt_ms"];
+fn rtt_of(remote: Option<&Remote>) -> Option<Rtt> {
+    let r = remote?.total.rtt_ms?;
     Some(Rtt {
-        p50: r["p50"].as_f64()?,
-        p99: r["p99"].as_f64()?,
-        max: r["max"].as_f64()?,
+        p50: r.p50,
+        p99: r.p99,
+        max: r.max,
     })
 }
 
@@ -115,18 +115,22 @@ mod tests {
     }
 
     #[test]
-    fn the_round_trips_are_read_from_the_remote_object_or_absent() {
-        let with: serde_json::Value = serde_json::json!({
-            "remote": {"total": {"rtt_ms": {"p50": 0.1, "p99": 0.5, "max": 2.0}}}
+    fn the_round_trips_are_the_remote_objects_total_or_absent() {
+        let mut remote = Remote::default();
+        assert_eq!(rtt_of(Some(&remote)), None, "no exchange, no round trip");
+        remote.total.rtt_ms = Some(swarm_rundir::Latency {
+            p50: 0.1,
+            p99: 0.5,
+            max: 2.0,
         });
         assert_eq!(
-            rtt_of(&with),
+            rtt_of(Some(&remote)),
             Some(Rtt {
                 p50: 0.1,
                 p99: 0.5,
                 max: 2.0
             })
         );
-        assert_eq!(rtt_of(&serde_json::json!({"agents": 3})), None);
+        assert_eq!(rtt_of(None), None);
     }
 }
