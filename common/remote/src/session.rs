@@ -9,9 +9,9 @@
 //! `listen/endpoints` is the `--listen` endpoint (the one the agents' lines name), the
 //! file's own listen endpoints replaced. Scouting stays off as without a file, unless
 //! the file names `multicast` or `gossip`: then that part of scouting is the file's
-//! (zenoh's defaults for what it leaves out). A file that is missing or that zenoh
-//! refuses is bad input, named. (The far end's file has its own rule, see
-//! [`client_config`].)
+//! (zenoh's defaults for what it leaves out). The far end's file follows the same rule
+//! (and its quick link retry is ours unless the file names `retry`), see
+//! [`client_config`]. A file that is missing or that zenoh refuses is bad input, named.
 //! Not for: what the sessions carry (see `bridge` and `agent`).
 
 use crate::error::RemoteError;
@@ -21,34 +21,52 @@ use zenoh::Wait;
 
 fn base(mode: &str) -> Result<zenoh::Config, RemoteError> {
     let mut c = zenoh::Config::default();
-    for (key, value) in [
-        ("mode", format!("{mode:?}")),
-        ("scouting/multicast/enabled", "false".into()),
-        ("scouting/gossip/enabled", "false".into()),
-    ] {
-        c.insert_json5(key, &value)
-            .map_err(RemoteError::zenoh(format!("cannot set zenoh's {key}")))?;
-    }
+    ours_unless_named(&mut c, None, &SCOUTING_OFF)?;
+    set(&mut c, "mode", &format!("{mode:?}"))?;
     Ok(c)
 }
 
 /// The user's zenoh configuration file, read and checked by zenoh, with the run's
 /// settings on top (see the module's doc): bad input if zenoh refuses it.
 pub fn user_config(path: &Path) -> Result<zenoh::Config, RemoteError> {
-    let bad = |source| RemoteError::ZenohConfig {
-        path: path.to_path_buf(),
-        source,
-    };
-    let text = std::fs::read_to_string(path).map_err(|e| bad(e.into()))?;
     let mut c = config_file(path)?;
-    let mut set = |key: &str, value: &str| c.insert_json5(key, value).map_err(bad);
-    set("mode", "\"peer\"")?;
-    for part in ["multicast", "gossip"] {
-        if !text.contains(part) {
-            set(&format!("scouting/{part}/enabled"), "false")?;
+    ours_unless_named(&mut c, Some(path), &SCOUTING_OFF)?;
+    set(&mut c, "mode", "\"peer\"")?;
+    Ok(c)
+}
+
+/// Scouting off: a session reaches exactly the endpoint it was given.
+const SCOUTING_OFF: [(&str, &str, &str); 2] = [
+    ("scouting/multicast/enabled", "false", "multicast"),
+    ("scouting/gossip/enabled", "false", "gossip"),
+];
+
+/// Sets each `(key, value, word)` of ours, unless the user's file names `word` (then
+/// that part is the file's, with zenoh's defaults for what it leaves out). One rule for
+/// both ends' `--zenoh-config`.
+fn ours_unless_named(
+    c: &mut zenoh::Config,
+    file: Option<&Path>,
+    ours: &[(&str, &str, &str)],
+) -> Result<(), RemoteError> {
+    let text = match file {
+        Some(path) => std::fs::read_to_string(path).map_err(|e| RemoteError::ZenohConfig {
+            path: path.to_path_buf(),
+            source: e.into(),
+        })?,
+        None => String::new(),
+    };
+    for (key, value, word) in ours {
+        if !text.contains(word) {
+            set(c, key, value)?;
         }
     }
-    Ok(c)
+    Ok(())
+}
+
+fn set(c: &mut zenoh::Config, key: &str, value: &str) -> Result<(), RemoteError> {
+    c.insert_json5(key, value)
+        .map_err(RemoteError::zenoh(format!("cannot set zenoh's {key}")))
 }
 
 /// The bridge's session without a configuration file: a peer listening on `endpoint`
@@ -90,34 +108,27 @@ pub fn connect(config: &zenoh::Config, endpoint: &Endpoint) -> Result<zenoh::Ses
         .map_err(RemoteError::zenoh(format!("cannot connect to {endpoint}")))
 }
 
-/// The configuration [`connect`] opens: ours, or `file`'s (a key the file sets to other
-/// than zenoh's default is the file's), a client of `endpoint` only.
+/// The configuration [`connect`] opens: ours, or `file`'s with ours on top except
+/// where the file names it (scouting off, our quick link retry; the same rule as the
+/// bridge's, [`user_config`]), a client of `endpoint` only.
 pub fn client_config(
     endpoint: &Endpoint,
     file: Option<&Path>,
 ) -> Result<zenoh::Config, RemoteError> {
     let ours = [
-        ("scouting/multicast/enabled", "false"),
-        ("scouting/gossip/enabled", "false"),
+        SCOUTING_OFF[0],
+        SCOUTING_OFF[1],
         (
             "connect/retry",
             "{period_init_ms: 250, period_max_ms: 1000, period_increase_factor: 2}",
+            "retry",
         ),
     ];
     let mut c = match file {
         Some(path) => config_file(path)?,
         None => zenoh::Config::default(),
     };
-    let default = zenoh::Config::default();
-    let set = |c: &mut zenoh::Config, key: &str, value: &str| {
-        c.insert_json5(key, value)
-            .map_err(RemoteError::zenoh(format!("cannot set zenoh's {key}")))
-    };
-    for (key, value) in ours {
-        if file.is_none() || c.get_json(key).ok() == default.get_json(key).ok() {
-            set(&mut c, key, value)?;
-        }
-    }
+    ours_unless_named(&mut c, file, &ours)?;
     set(&mut c, "mode", "\"client\"")?;
     set(&mut c, "connect/endpoints", &format!("[\"{endpoint}\"]"))?;
     Ok(c)
@@ -169,7 +180,7 @@ mod tests {
             .unwrap()
             .contains(r#""period_max_ms":3000"#));
         assert_eq!(theirs.get_json("mode").unwrap(), "\"client\"");
-        // What the file leaves at zenoh's default is ours.
+        // What the file does not name is ours.
         assert_eq!(theirs.get_json("scouting/gossip/enabled").unwrap(), "false");
         std::fs::write(&file, "{ mode: ").unwrap();
         let e = client_config(&ep, Some(&file)).unwrap_err();
