@@ -145,7 +145,11 @@ mod tests {
         };
         let r = summary(&c, &[1, 4], Some(said), |_| 0, 0);
         assert_eq!(r.agents[1].figures.exchanges, 3);
-        assert!(r.warnings.is_empty(), "lockstep hides any network: {:?}", r.warnings);
+        assert!(
+            r.warnings.is_empty(),
+            "lockstep hides any network: {:?}",
+            r.warnings
+        );
     }
 
     #[test]

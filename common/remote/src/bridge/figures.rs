@@ -100,7 +100,10 @@ mod tests {
         assert_eq!((b.exchanges, b.rtt_ms, b.offset_ms), (0, None, None));
         assert_eq!((b.dropped_commands, b.dropped_clock_queries), (1, 4));
         assert_eq!(f.total.exchanges, 2);
-        assert_eq!((f.total.dropped_commands, f.total.dropped_clock_queries), (1, 4));
+        assert_eq!(
+            (f.total.dropped_commands, f.total.dropped_clock_queries),
+            (1, 4)
+        );
         let json = serde_json::to_string(&f).unwrap();
         assert_eq!(serde_json::from_str::<Remote>(&json).unwrap(), f);
     }

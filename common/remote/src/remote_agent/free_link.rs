@@ -4,9 +4,9 @@
 //! the samples on `agent/<i>/sense` (kept as the local subscriber's buffer keeps them:
 //! the newest, up to its size), its commands go to `agent/<i>/command` with the session
 //! key attached (dropped, never waited for, when the link is congested; a hello waits),
-//! the world's start is the first fix with the epoch, the world gone is its liveliness
-//! token gone for `JOIN_WAIT`, and the world's instants are put on this machine's clock
-//! by the clock exchange's offset.
+//! the world's start is the first fix with the epoch, the world gone is as
+//! `world_watch` says, and the world's instants are put on this machine's clock by the
+//! clock exchange's offset.
 //! Not for: the loop (see `swarm_agent::run_free`).
 
 use super::clock_client::ClockClient;

@@ -3,7 +3,7 @@
 //! agent process. Over a network it also heals by itself: after
 //! `max(2 s, 2 × clock.agent_timeout)` without a sample once flying (the link cut, the
 //! REJOIN sample lost with it) it says hello again, which the world always accepts; the
-//! world is gone only when its token has been gone for `JOIN_WAIT`.
+//! world is gone only when `world_watch` says so.
 //! Not for: free mode (see `free_link`), the admission (see `join`).
 
 use super::world_watch::WorldWatch;

@@ -9,8 +9,9 @@
 //! over zenoh (`free_link`), the world's epoch on this machine's clock.
 //!
 //! It exits on the world's shutdown flag, on SIGINT/SIGTERM, or (exit 3, as a local
-//! agent) when the world's liveliness token has been gone for [`JOIN_WAIT`]; a link cut
-//! for less is waited out (zenoh reconnects, `world_watch`) and the agent joins again.
+//! agent) when the world's liveliness token has been gone for [`JOIN_WAIT`] (sooner if
+//! the world's endpoint refuses connections: nothing listens there); a link cut for less
+//! is waited out (zenoh reconnects, `world_watch`) and the agent joins again.
 //! Not for: the world's side (see `bridge`).
 
 mod clock_client;
@@ -62,7 +63,7 @@ fn run(args: &ConnectArgs) -> Result<(), RemoteError> {
         Config::from_toml(&welcome.config).map_err(|e| RemoteError::BadConfig(Box::new(e)))?;
     let (run, id) = (args.run.as_str(), args.id);
     let result = (|| {
-        let watch = WorldWatch::declare(&session, run)?;
+        let watch = WorldWatch::declare(&session, run, &args.connect)?;
         let clock = ClockClient::start(&session, run, id, &welcome.session);
         if cfg.clock.mode == ClockMode::Free {
             let inbox = limits::sense_buffer(&cfg);

@@ -163,7 +163,7 @@ fn check_free_figures(s: &Value, r: Free, min_ticks: f64) {
 }
 
 /// Agent `id`'s speed (m/s) in the last row of the run's trajectory.
-fn final_speed(dir: &Path, id: u32) -> f64 {
+pub(super) fn final_speed(dir: &Path, id: u32) -> f64 {
     let text = String::from_utf8(read(dir, "trajectory.csv")).unwrap();
     let row = text
         .lines()

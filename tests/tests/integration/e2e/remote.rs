@@ -2,15 +2,26 @@
 //! agent --connect`), on loopback with a port picked free: a lockstep run with some agents
 //! local and some remote is byte-identical to the in-process engine; hellos with a wrong
 //! token, run id or agent id are refused, counted, and the run names the missing agent;
-//! bad input at both ends is exit 2 naming what was wrong and what is valid. No run
-//! leaves a process or a shared-memory file behind.
+//! bad input at both ends is exit 2 naming what was wrong and what is valid. Realtime and
+//! free runs with remote agents (free: mixed with local ones) complete with the remote
+//! robots flying and their links' figures in summary.json; a remote agent killed and
+//! started again rejoins under its id, one stopped past its timeout goes on failsafe and
+//! flies again when let go. No run leaves a process or a shared-memory file behind.
 
+use super::free::final_speed;
+use serde_json::Value;
 use std::os::unix::fs::PermissionsExt;
 use std::path::Path;
+use std::process::Child;
 use std::time::{Duration, Instant};
-use swarm_e2e::process::{assert_no_process_of, leftovers_of, wait_or_kill};
+use swarm_e2e::process::{
+    assert_no_process_of, leftovers_of, signal, wait_or_kill, SIGCONT, SIGKILL, SIGSTOP,
+};
 use swarm_e2e::remote::{free_endpoint, RemoteRun};
-use swarm_e2e::run::{read, run_ok, scratch, swarm_bin, swarm_cmd, EVERYTHING_ON};
+use swarm_e2e::run::{
+    read, run_ok, scratch, summary, swarm_bin, swarm_cmd, wait_for_event, wait_for_metrics_rows,
+    EVERYTHING_ON,
+};
 use swarm_e2e::serial::serial;
 
 fn stderr_of(child: std::process::Child) -> (Option<i32>, String) {
@@ -203,14 +214,6 @@ fn bad_remote_input_is_exit_2_naming_what_was_wrong_and_what_is_valid() {
             "--listen and --token-file are for remote agents: add --remote IDS",
         ),
         (
-            &["--remote", "1", "--mode", "realtime"],
-            "runs in lockstep only",
-        ),
-        (
-            &["--remote", "1", "--mode", "free"],
-            "runs in lockstep only",
-        ),
-        (
             &["--remote", "1", "--agent-cmd", "1=true"],
             "1: that agent runs an --agent-cmd program",
         ),
@@ -268,6 +271,23 @@ fn bad_remote_input_is_exit_2_naming_what_was_wrong_and_what_is_valid() {
             "cannot read the token file /no/such/token",
         ),
     ];
+    // A zenoh configuration file that zenoh refuses is named (the token is fine).
+    std::fs::write(t.join("ok.token"), "0123456789abcdef\n").unwrap();
+    std::fs::write(t.join("bad.json5"), "{ mode: ").unwrap();
+    let zenoh_bad = format!(
+        "--connect tcp/127.0.0.1:7447 --run etoe1x1 --id 0 --token-file {} --zenoh-config {}",
+        t.join("ok.token").display(),
+        t.join("bad.json5").display()
+    );
+    let zenoh_says = format!(
+        "the zenoh configuration file {}",
+        t.join("bad.json5").display()
+    );
+    let agent_cases: Vec<(&str, &str)> = agent_cases
+        .iter()
+        .copied()
+        .chain([(zenoh_bad.as_str(), zenoh_says.as_str())])
+        .collect();
     for (line, says) in agent_cases {
         let mut args = vec!["agent"];
         args.extend(line.split_whitespace());
@@ -277,7 +297,8 @@ fn bad_remote_input_is_exit_2_naming_what_was_wrong_and_what_is_valid() {
         assert!(err.contains(says), "{line}: {err}");
         assert!(
             err.contains("usage: swarm agent --connect tcp/HOST:PORT")
-                || says.contains("token file"),
+                || says.contains("token file")
+                || says.contains("zenoh configuration file"),
             "{line}: {err}"
         );
     }
@@ -359,6 +380,256 @@ fn ctrl_c_stops_the_run_and_its_remote_agents_and_leaves_nothing() {
     assert_eq!(code, Some(0), "{err}");
     events_with(&dir, &["run interrupted"]);
     assert_nothing_left(&dir, run.child.id());
+}
+
+/// A run `swarm run -q --mode MODE --out OUT --remote IDS --listen … extra…` in `t`
+/// and its remote agents, each started as its printed line says.
+fn start_with_remote(
+    t: &Path,
+    mode: &str,
+    out: &str,
+    remote: &[u32],
+    extra: &[&str],
+) -> (RemoteRun, Vec<Child>) {
+    let endpoint = free_endpoint();
+    let ids = remote
+        .iter()
+        .map(|i| i.to_string())
+        .collect::<Vec<_>>()
+        .join(",");
+    let mut args = vec![
+        "run", "-q", "--mode", mode, "--out", out, "--remote", &ids, "--listen", &endpoint,
+    ];
+    args.extend_from_slice(extra);
+    let run = RemoteRun::start(t, &args, &[]);
+    let agents = remote.iter().map(|&id| run.start_agent(id, None)).collect();
+    (run, agents)
+}
+
+/// The run completes (hang guard 120 s), every remote agent exits 0, nothing is left;
+/// returns the summary.
+fn completes_with(run: &mut RemoteRun, agents: Vec<Child>, dir: &Path) -> Value {
+    let status = wait_or_kill(&mut run.child, Duration::from_secs(120));
+    assert!(status.success(), "{status:?}: {}", run.stderr());
+    for a in agents {
+        let (code, err) = stderr_of(a);
+        assert_eq!(code, Some(0), "a remote agent: {err}");
+    }
+    let s = summary(dir);
+    assert_eq!(s["status"], "completed", "{s}");
+    assert_nothing_left(dir, run.child.id());
+    s
+}
+
+/// Each of `remote` measured its link: the admission's exchanges and more, rtt
+/// percentiles in order, and (one host, one clock) an offset within NTP's bound of half
+/// the round trip.
+fn check_links(s: &Value, remote: &[u32]) {
+    let r = &s["remote"];
+    let agents = r["agents"].as_array().unwrap_or_else(|| panic!("{s}"));
+    let ids: Vec<u64> = agents
+        .iter()
+        .map(|a| a["agent"].as_u64().unwrap())
+        .collect();
+    assert_eq!(
+        ids,
+        remote.iter().map(|&i| i as u64).collect::<Vec<_>>(),
+        "{r}"
+    );
+    for a in agents {
+        assert!(a["exchanges"].as_u64().unwrap() >= 8, "{a}");
+        let rtt = &a["rtt_ms"];
+        let (p50, p99, max) = (
+            rtt["p50"].as_f64().unwrap(),
+            rtt["p99"].as_f64().unwrap(),
+            rtt["max"].as_f64().unwrap(),
+        );
+        assert!(0.0 <= p50 && p50 <= p99 && p99 <= max, "{a}");
+        let off = &a["offset_ms"];
+        for k in ["last", "min", "max"] {
+            let o = off[k].as_f64().unwrap();
+            assert!(
+                o.abs() <= max / 2.0 + 0.01,
+                "offset {k} {o} ms, rtt max {max}: {a}"
+            );
+        }
+        assert_eq!(a["dropped_commands"], 0, "{a}");
+    }
+}
+
+/// No line of `events` says `agent id timed out`.
+fn never_timed_out(events: &str, ids: &[u32]) {
+    for id in ids {
+        assert!(
+            !events.contains(&format!("agent {id} timed out")),
+            "agent {id} went on failsafe:\n{events}"
+        );
+    }
+}
+
+#[test]
+fn a_realtime_run_with_remote_agents_completes_and_they_fly() {
+    let _g = serial();
+    let tmp = scratch();
+    let t = tmp.path();
+    let (mut run, agents) = start_with_remote(
+        t,
+        "realtime",
+        "rt",
+        &[1, 3],
+        &["--agents", "4", "--duration", "6", "--seed", "3"],
+    );
+    let dir = t.join("rt");
+    let s = completes_with(&mut run, agents, &dir);
+    assert_eq!(s["engine"], "realtime", "{s}");
+    let events = events_with(
+        &dir,
+        &[
+            "bridge admitted the hello of agent 1",
+            "bridge admitted the hello of agent 3",
+            "all 4 agents joined",
+            "run completed",
+        ],
+    );
+    never_timed_out(&events, &[0, 1, 2, 3]);
+    for id in [1, 3] {
+        let v = final_speed(&dir, id);
+        assert!(v > 0.5, "remote agent {id}'s robot does not fly: {v} m/s");
+    }
+    check_links(&s, &[1, 3]);
+}
+
+#[test]
+fn a_free_run_of_local_and_remote_agents_completes_and_the_remote_ones_fly() {
+    let _g = serial();
+    let tmp = scratch();
+    let t = tmp.path();
+    let (mut run, agents) = start_with_remote(
+        t,
+        "free",
+        "fr",
+        &[0, 2],
+        &["--agents", "4", "--duration", "6", "--seed", "5"],
+    );
+    let dir = t.join("fr");
+    let s = completes_with(&mut run, agents, &dir);
+    assert_eq!(s["engine"], "free", "{s}");
+    let events = events_with(
+        &dir,
+        &[
+            "process start agent 1",
+            "process start agent 3",
+            "bridge admitted the hello of agent 0",
+            "bridge admitted the hello of agent 2",
+            "run completed",
+        ],
+    );
+    assert!(!events.contains("process start agent 0"), "{events}");
+    never_timed_out(&events, &[0, 1, 2, 3]);
+    for id in [0, 2] {
+        let v = final_speed(&dir, id);
+        assert!(v > 0.5, "remote agent {id}'s robot does not fly: {v} m/s");
+    }
+    // Each agent's clock ticked all through the run: 6 s / 0.2 s = 30 ticks each, 120
+    // in all, less a few for a loaded machine.
+    let ticks = s["agent_ticks"].as_u64().unwrap();
+    assert!(ticks >= 100, "{ticks} ticks: {s}");
+    check_links(&s, &[0, 2]);
+}
+
+#[test]
+fn a_remote_agent_killed_and_started_again_rejoins_under_its_id() {
+    let _g = serial();
+    let tmp = scratch();
+    let t = tmp.path();
+    let (mut run, mut agents) = start_with_remote(
+        t,
+        "realtime",
+        "rk",
+        &[1],
+        &[
+            "--agents",
+            "3",
+            "--duration",
+            "8",
+            "--set",
+            "clock.agent_timeout=0.5",
+        ],
+    );
+    let dir = t.join("rk");
+    wait_for_metrics_rows(&dir, 5);
+    let mut victim = agents.pop().unwrap();
+    signal(victim.id(), SIGKILL);
+    let _ = victim.wait();
+    wait_for_event(&dir, "agent 1 timed out");
+    // The same line again: admitted again, and its hello takes the robot back.
+    let again = run.start_agent(1, None);
+    wait_for_event(&dir, "agent 1 rejoined");
+    let _ = completes_with(&mut run, vec![again], &dir);
+    let events = std::fs::read_to_string(dir.join("events.log")).unwrap();
+    assert_eq!(
+        events
+            .matches("bridge admitted the hello of agent 1")
+            .count(),
+        2,
+        "{events}"
+    );
+    let back = events.find("agent 1 rejoined").unwrap();
+    assert!(!events[back..].contains("agent 1 timed out"), "{events}");
+    let v = final_speed(&dir, 1);
+    assert!(
+        v > 0.5,
+        "agent 1's robot does not fly after its rejoin: {v} m/s"
+    );
+}
+
+#[test]
+fn a_remote_agent_stopped_past_its_timeout_goes_on_failsafe_and_flies_again() {
+    let _g = serial();
+    let tmp = scratch();
+    let t = tmp.path();
+    let (mut run, agents) = start_with_remote(
+        t,
+        "free",
+        "rs",
+        &[2],
+        &[
+            "--agents",
+            "3",
+            "--duration",
+            "8",
+            "--set",
+            "clock.agent_timeout=0.5",
+        ],
+    );
+    let dir = t.join("rs");
+    wait_for_metrics_rows(&dir, 5);
+    // Stopped until the world gives up on it; the run goes on without it.
+    signal(agents[0].id(), SIGSTOP);
+    wait_for_event(&dir, "agent 2 timed out");
+    signal(agents[0].id(), SIGCONT);
+    // Let go: its fix says it was put on failsafe, it says hello again.
+    wait_for_event(&dir, "agent 2 rejoined");
+    let _ = completes_with(&mut run, agents, &dir);
+    let events = std::fs::read_to_string(dir.join("events.log")).unwrap();
+    assert_eq!(
+        events
+            .matches("bridge admitted the hello of agent 2")
+            .count(),
+        1,
+        "the same process, the same session:\n{events}"
+    );
+    let last = events.rfind("agent 2 rejoined").unwrap();
+    assert!(
+        last > events.rfind("agent 2 timed out").unwrap(),
+        "{events}"
+    );
+    never_timed_out(&events, &[0, 1]);
+    let v = final_speed(&dir, 2);
+    assert!(
+        v > 0.5,
+        "agent 2's robot does not fly after its rejoin: {v} m/s"
+    );
 }
 
 /// `dir`'s events.log, which must hold every one of `needles`.

@@ -9,8 +9,8 @@
 
 use super::run::{describe, BridgeProc, Run};
 use crate::error::{LaunchError, Result};
-use crate::role::role;
 use crate::remote_figures;
+use crate::role::role;
 use crossbeam_channel::{unbounded, Receiver};
 use std::io::{BufRead, BufReader};
 use std::process::Stdio;
