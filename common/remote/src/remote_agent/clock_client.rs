@@ -156,7 +156,7 @@ mod tests {
         let ep = Endpoint::parse(&format!("tcp/127.0.0.1:{port}")).unwrap();
         let (run, id) = ("sw1x1", 3);
         let ahead_ns: u64 = 5_000_000_000_000;
-        let world = session::listen(&ep, None).unwrap();
+        let world = session::listen(&ep).unwrap();
         let reported = Arc::new(Mutex::new(Vec::new()));
         let queries = Arc::new(AtomicI64::new(0));
         let (to, n) = (reported.clone(), queries.clone());

@@ -181,7 +181,7 @@ mod tests {
             .port();
         let ep = Endpoint::parse(&format!("tcp/127.0.0.1:{port}")).unwrap();
         let run = "sw1x1";
-        let world = session::listen(&ep, None).unwrap();
+        let world = session::listen(&ep).unwrap();
         let token = world
             .liveliness()
             .declare_token(keys::world(run))
@@ -202,7 +202,7 @@ mod tests {
         assert!(gone >= PROBE_AFTER - Duration::from_millis(100), "{gone:?}");
         // A world on the same endpoint again: the client reconnects by itself and
         // declares its liveliness subscriber again, within a retry period or two.
-        let world = session::listen(&ep, None).unwrap();
+        let world = session::listen(&ep).unwrap();
         let _token = world
             .liveliness()
             .declare_token(keys::world(run))
