@@ -48,6 +48,7 @@ mod e2e {
     mod processes;
     mod python;
     mod remote;
+    mod remote_netns;
     mod soak;
     mod supervision;
     mod view;
