@@ -12,7 +12,8 @@
 //! in them and deletes both namespaces, and so the veth pair. Making the namespaces needs
 //! root (the tests and CI run as root): when `ip netns add` fails the test fails, unless
 //! `SWARM_SKIP_NETNS=1` is set, then [`NetnsPair::create`] gives `None` and the test
-//! says it skipped.
+//! says it skipped. A test process killed before the drop leaves its pair: the next
+//! pair made deletes those of processes that are gone.
 //!
 //! iceoryx2's shared memory is not behind a network namespace (the mount namespace is
 //! the same): a run's world, bridge and supervisor in A share it as on one host.
@@ -27,6 +28,9 @@ use std::time::{Duration, Instant};
 /// The environment variable that turns "cannot make network namespaces" from a failure
 /// into a skip.
 pub const SKIP_VAR: &str = "SWARM_SKIP_NETNS";
+
+/// The names of the tests' namespaces start so, then the pid of the test process.
+const PREFIX: &str = "swarm-e2e-";
 
 /// One of the two namespaces of a pair.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -67,8 +71,8 @@ impl NetnsPair {
         let (x, y) = ((block / 64) as u8, (block % 64 * 4) as u8);
         let pair = NetnsPair {
             names: [
-                format!("swarm-e2e-{pid}-{k}-a"),
-                format!("swarm-e2e-{pid}-{k}-b"),
+                format!("{PREFIX}{pid}-{k}-a"),
+                format!("{PREFIX}{pid}-{k}-b"),
             ],
             links: ["veth-a".into(), "veth-b".into()],
             addrs: [
@@ -76,6 +80,7 @@ impl NetnsPair {
                 Ipv4Addr::new(10, 231, x, y + 2),
             ],
         };
+        sweep_stale();
         let first = ip(&["netns", "add", &pair.names[0]]);
         if !first.status.success() {
             let why = String::from_utf8_lossy(&first.stderr).trim().to_string();
@@ -154,12 +159,26 @@ impl NetnsPair {
 
     /// Pulls the link down (from inside A: both ends lose their carrier).
     pub fn link_down(&self) {
-        self.ip_ok(&["-n", self.name(Side::A), "link", "set", &self.links[0], "down"]);
+        self.ip_ok(&[
+            "-n",
+            self.name(Side::A),
+            "link",
+            "set",
+            &self.links[0],
+            "down",
+        ]);
     }
 
     /// Brings the link up again and waits until B reaches A over it.
     pub fn link_up(&self) {
-        self.ip_ok(&["-n", self.name(Side::A), "link", "set", &self.links[0], "up"]);
+        self.ip_ok(&[
+            "-n",
+            self.name(Side::A),
+            "link",
+            "set",
+            &self.links[0],
+            "up",
+        ]);
         self.wait_reachable();
     }
 
@@ -187,8 +206,9 @@ impl NetnsPair {
     /// address: the link carries traffic.
     fn wait_reachable(&self) {
         let listener = self.within(Side::A, || {
-            std::net::TcpListener::bind((self.addr(Side::A), 0))
-                .unwrap_or_else(|e| panic!("bind {} in {}: {e}", self.addr(Side::A), self.name(Side::A)))
+            std::net::TcpListener::bind((self.addr(Side::A), 0)).unwrap_or_else(|e| {
+                panic!("bind {} in {}: {e}", self.addr(Side::A), self.name(Side::A))
+            })
         });
         let to = listener.local_addr().unwrap();
         let until = Instant::now() + Duration::from_secs(10);
@@ -233,6 +253,29 @@ impl Drop for NetnsPair {
             }
             let _ = ip(&["netns", "del", self.name(side)]);
         }
+    }
+}
+
+/// Deletes the namespaces of test processes that are gone (killed before their pair's
+/// drop could run), when nothing runs in them any more.
+fn sweep_stale() {
+    let Ok(dir) = std::fs::read_dir("/run/netns") else {
+        return;
+    };
+    for e in dir.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(pid) = name
+            .strip_prefix(PREFIX)
+            .and_then(|rest| rest.split('-').next())
+            .and_then(|p| p.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        let running = ip(&["netns", "pids", &name]);
+        if std::path::Path::new(&format!("/proc/{pid}")).exists() || !running.stdout.is_empty() {
+            continue;
+        }
+        let _ = ip(&["netns", "del", &name]);
     }
 }
 

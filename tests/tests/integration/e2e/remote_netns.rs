@@ -35,7 +35,10 @@ fn the_namespace_pair_carries_traffic_between_its_sides_only_and_is_removed_even
     assert!(connect().is_err(), "{to} is reachable from the host");
     // Cut, B cannot reach it; back up, it can.
     net.link_down();
-    assert!(net.within(Side::B, connect).is_err(), "reached {to} over a cut link");
+    assert!(
+        net.within(Side::B, connect).is_err(),
+        "reached {to} over a cut link"
+    );
     net.link_up();
     assert!(net.within(Side::B, connect).is_ok());
     // A process in a namespace, and a test that panics: both namespaces go.
@@ -135,7 +138,9 @@ fn partition(mode: &str, duration: &str) {
             let ev = events(&dir);
             remote
                 .iter()
-                .all(|id| ev[during.len()..].contains(&format!("agent {id} rejoined: robot flies on")))
+                .all(|id| {
+                    ev[during.len()..].contains(&format!("agent {id} rejoined: robot flies on"))
+                })
                 .then_some(ev)
         },
     );
@@ -175,7 +180,10 @@ fn partition(mode: &str, duration: &str) {
     }
     let names = net.names();
     drop(net);
-    assert!(names.iter().all(|n| !NetnsPair::exists(n)), "{names:?} left");
+    assert!(
+        names.iter().all(|n| !NetnsPair::exists(n)),
+        "{names:?} left"
+    );
 }
 
 /// The run's events.log so far.
