@@ -67,7 +67,7 @@ const CUT: Duration = Duration::from_secs(4);
 
 #[test]
 fn a_partition_puts_the_cut_side_on_failsafe_the_world_runs_on_and_the_agents_fly_again() {
-    partition("lockstep", "1500");
+    partition("lockstep", "4000");
 }
 
 /// A run of 4 agents, 2 and 3 remote in B, in `mode` for `duration` simulated seconds;
