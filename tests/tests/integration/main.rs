@@ -49,6 +49,7 @@ mod e2e {
     mod python;
     mod remote;
     mod remote_netns;
+    mod remote_world;
     mod soak;
     mod supervision;
     mod view;
