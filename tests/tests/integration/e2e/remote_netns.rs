@@ -66,13 +66,20 @@ fn the_namespace_pair_carries_traffic_between_its_sides_only_and_is_removed_even
 const CUT: Duration = Duration::from_secs(4);
 
 #[test]
-fn a_partition_puts_the_cut_side_on_failsafe_the_world_runs_on_and_the_agents_fly_again() {
-    partition("lockstep", "4000");
+fn a_partition_in_realtime_puts_the_cut_side_on_failsafe_the_world_runs_on_and_the_agents_fly_again(
+) {
+    partition("realtime");
 }
 
-/// A run of 4 agents, 2 and 3 remote in B, in `mode` for `duration` simulated seconds;
-/// the link is cut for [`CUT`] a second after every agent joined.
-fn partition(mode: &str, duration: &str) {
+#[test]
+fn a_partition_in_free_mode_puts_the_cut_side_on_failsafe_the_world_runs_on_and_the_agents_fly_again(
+) {
+    partition("free");
+}
+
+/// A 14 s run (at 1×) of 4 agents, 2 and 3 remote in B, in `mode`; the link is cut for
+/// [`CUT`] a second after every agent joined.
+fn partition(mode: &str) {
     let _g = serial();
     let Some(net) = NetnsPair::create() else {
         return;
@@ -89,7 +96,7 @@ fn partition(mode: &str, duration: &str) {
         "--agents",
         "4",
         "--duration",
-        duration,
+        "14",
         "--seed",
         "5",
         "--out",
