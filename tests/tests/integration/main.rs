@@ -51,6 +51,7 @@ mod e2e {
     mod python;
     mod python_remote;
     mod remote;
+    mod remote_netns;
     mod remote_world;
     mod soak;
     mod supervision;
