@@ -118,7 +118,7 @@ mod tests {
     fn the_round_trips_are_the_remote_objects_total_or_absent() {
         let mut remote = Remote::default();
         assert_eq!(rtt_of(Some(&remote)), None, "no exchange, no round trip");
-        remote.total.rtt_ms = Some(swarm_rundir::Latency {
+        remote.total.rtt_ms = Some(swarm_rundir::remote::RttMs {
             p50: 0.1,
             p99: 0.5,
             max: 2.0,
