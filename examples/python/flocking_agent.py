@@ -1011,16 +1011,21 @@ class RemoteArgs:
 
     @staticmethod
     def endpoint(s, usage):
-        """tcp/HOST:PORT, HOST an address, [an IPv6 address] or a name."""
+        """tcp/HOST:PORT or tls/HOST:PORT, HOST an address, [an IPv6 address] or a name."""
         e, q = "e.g. tcp/127.0.0.1:7447", json.dumps(s)
-        if not s.startswith("tcp/"):
-            raise usage(f"--connect {q}: only tcp endpoints are built in; give tcp/HOST:PORT, {e}")
-        host, sep, port = s[len("tcp/") :].rpartition(":")
+        transport = s[:4]
+        if transport not in ("tcp/", "tls/"):
+            raise usage(
+                f"--connect {q}: only tcp and tls endpoints are built in; give tcp/HOST:PORT ({e}) or tls/HOST:PORT"
+            )
+        host, sep, port = s[len(transport) :].rpartition(":")
         if not sep or not host or host == "[]" or "/" in host:
-            raise usage(f"--connect {q}: no HOST:PORT after tcp/; give tcp/HOST:PORT, {e} (IPv6: tcp/[::1]:7447)")
+            raise usage(
+                f"--connect {q}: no HOST:PORT after the transport; give tcp/HOST:PORT, {e} (IPv6: tcp/[::1]:7447)"
+            )
         if not (port.isascii() and port.isdigit()) or not 1 <= int(port) <= 65535:
             raise usage(f"--connect {q}: the port must be a number from 1 to 65535, {e}")
-        return f"tcp/{host}:{int(port)}"
+        return f"{transport}{host}:{int(port)}"
 
     def token(self):
         """The run's token: the token file's first line, trimmed (common/remote/src/token.rs)."""

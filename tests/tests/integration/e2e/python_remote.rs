@@ -153,7 +153,7 @@ fn python_remote_bad_input_is_exit_2_worded_as_swarm_agent_connect() {
         ),
         (
             "--connect udp/127.0.0.1:7447 --run etoe1x1 --id 0 --token-file t",
-            "only tcp endpoints are built in; give tcp/HOST:PORT",
+            "only tcp and tls endpoints are built in; give tcp/HOST:PORT",
         ),
         (
             "--connect tcp/127.0.0.1:0 --run etoe1x1 --id 0 --token-file t",

@@ -199,7 +199,7 @@ fn bad_remote_input_is_exit_2_naming_what_was_wrong_and_what_is_valid() {
         (&["--remote", "1", "--in-process"], "drop --in-process"),
         (
             &["--remote", "1", "--listen", "udp/127.0.0.1:7447"],
-            "only tcp endpoints are built in; give tcp/HOST:PORT",
+            "only tcp and tls endpoints are built in; give tcp/HOST:PORT",
         ),
         (
             &["--remote", "1", "--listen", "tcp/127.0.0.1:0"],
@@ -207,7 +207,7 @@ fn bad_remote_input_is_exit_2_naming_what_was_wrong_and_what_is_valid() {
         ),
         (
             &["--remote", "1", "--listen", "tcp/127.0.0.1"],
-            "no HOST:PORT after tcp/",
+            "no HOST:PORT after the transport",
         ),
         (
             &["--listen", "tcp/127.0.0.1:7000"],

@@ -154,6 +154,11 @@ fn partition(mode: &str) {
     eprintln!("rejoined {:?} after the link came back", up.elapsed());
     let status = wait_or_kill(&mut run.child, Duration::from_secs(120));
     assert!(status.success(), "{status:?}: {}", run.stderr());
+    assert!(
+        run.stderr().contains("beyond this machine, without TLS"),
+        "listening on a non-loopback tcp endpoint is warned about: {}",
+        run.stderr()
+    );
     for (id, a) in remote.iter().zip(agents) {
         let out = a.wait_with_output().unwrap();
         assert_eq!(

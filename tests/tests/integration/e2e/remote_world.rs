@@ -413,3 +413,103 @@ fn a_bad_zenoh_config_is_exit_2_naming_the_file() {
         );
     }
 }
+
+/// TLS: the bridge listens on `tls/…` with the test certificates of `tests/fixtures/tls`
+/// given in a `--zenoh-config` file, the far end trusts their authority through its own
+/// file, and the lockstep run is byte-identical to the in-process engine; a far end
+/// that does not trust the authority is never admitted.
+#[test]
+fn lockstep_over_tls_is_byte_identical_and_an_untrusting_agent_is_not_admitted() {
+    let _g = serial();
+    let tmp = scratch();
+    let t = tmp.path();
+    let certs = swarm_e2e::python::workspace().join("tests/fixtures/tls");
+    let world_cfg = t.join("world.json5");
+    std::fs::write(
+        &world_cfg,
+        format!(
+            "{{ transport: {{ link: {{ tls: {{ listen_private_key: {:?}, listen_certificate: {:?} }} }} }} }}\n",
+            certs.join("server.key"),
+            certs.join("server.crt")
+        ),
+    )
+    .unwrap();
+    let agent_cfg = t.join("agent.json5");
+    std::fs::write(
+        &agent_cfg,
+        format!(
+            "{{ transport: {{ link: {{ tls: {{ root_ca_certificate: {:?} }} }} }} }}\n",
+            certs.join("ca.crt")
+        ),
+    )
+    .unwrap();
+    let endpoint = free_endpoint().replacen("tcp/", "tls/", 1);
+    let common = ["--agents", "3", "--duration", "4", "-q"];
+    let mut local = vec!["run", "--in-process", "--out", "ip"];
+    local.extend(common);
+    run_ok(t, &local);
+    let (wc, ac) = (
+        world_cfg.display().to_string(),
+        agent_cfg.display().to_string(),
+    );
+    let mut args = vec![
+        "run",
+        "--out",
+        "tls",
+        "--remote",
+        "1",
+        "--listen",
+        &endpoint,
+        "--zenoh-config",
+        &wc,
+    ];
+    args.extend(common);
+    let mut run = RemoteRun::start(t, &args, &[]);
+    let line = run.agent_line(1);
+    assert!(line.iter().any(|a| a.starts_with("tls/")), "{line:?}");
+    // Without the authority the TLS handshake fails: never admitted (killed after 3 s).
+    let mut untrusting = std::process::Command::new(swarm_e2e::run::swarm_bin())
+        .args(&line)
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_secs(3));
+    // Admitted, it would have answered the whole 4 s lockstep run in well under 3 s.
+    assert!(
+        run.child.try_wait().unwrap().is_none(),
+        "the run ended with only an agent that does not trust the authority: {}",
+        run.stderr()
+    );
+    assert!(
+        !matches!(untrusting.try_wait().unwrap(), Some(s) if s.success()),
+        "an agent without the authority flew the run"
+    );
+    let _ = untrusting.kill();
+    let _ = untrusting.wait();
+    let far = std::process::Command::new(swarm_e2e::run::swarm_bin())
+        .args(&line)
+        .args(["--zenoh-config", &ac])
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let status = wait_or_kill(&mut run.child, Duration::from_secs(120));
+    assert!(status.success(), "{status:?}: {}", run.stderr());
+    let out = far.wait_with_output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in ["trajectory.csv", "metrics.csv"] {
+        assert!(
+            read(&t.join("ip"), f) == read(&t.join("tls"), f),
+            "{f} differs over TLS"
+        );
+    }
+    assert_measured(&summary(&t.join("tls")), 1);
+}

@@ -46,9 +46,9 @@ impl Run<'_> {
             ids.join(",")
         ));
         self.bridge = Some(BridgeProc { child, reports });
-        if !remote.listen().is_loopback() {
+        if !remote.listen().is_loopback() && !remote.listen().is_tls() {
             swarm_ipc::eline!(
-                "swarm: warning: listening on {} beyond this machine, without TLS: anyone who can reach it and has the token file can fly these robots",
+                "swarm: warning: listening on {} beyond this machine, without TLS: anyone on the network can read the traffic, and whoever has the token file can fly these robots (for TLS: --listen tls/HOST:PORT and its certificates in --zenoh-config)",
                 remote.listen()
             );
         }
