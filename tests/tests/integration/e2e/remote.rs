@@ -653,3 +653,37 @@ fn assert_nothing_left(dir: &Path, pid: u32) {
     );
     assert_eq!(leftovers_of(pid), Vec::<String>::new());
 }
+
+/// Ctrl-C on the agent's side: the remote agent ends cleanly (exit 0) at once, its robot
+/// goes on failsafe, the run goes on and completes, the other remote agent never times
+/// out, and nothing is left on either side.
+#[test]
+fn ctrl_c_on_a_remote_agent_ends_it_alone_and_the_run_goes_on() {
+    let _g = serial();
+    let tmp = scratch();
+    let t = tmp.path();
+    let (mut run, mut agents) = start_with_remote(
+        t,
+        "realtime",
+        "cc",
+        &[1, 2],
+        &[
+            "--agents",
+            "3",
+            "--duration",
+            "6",
+            "--set",
+            "clock.agent_timeout=0.5",
+        ],
+    );
+    let dir = t.join("cc");
+    wait_for_metrics_rows(&dir, 5);
+    let mut one = agents.remove(0);
+    signal(one.id(), swarm_e2e::process::SIGINT);
+    let status = wait_or_kill(&mut one, Duration::from_secs(5));
+    assert_eq!(status.code(), Some(0), "Ctrl-C ends a remote agent cleanly");
+    wait_for_event(&dir, "agent 1 timed out");
+    let _ = completes_with(&mut run, agents, &dir);
+    let events = std::fs::read_to_string(dir.join("events.log")).unwrap();
+    never_timed_out(&events, &[0, 2]);
+}
