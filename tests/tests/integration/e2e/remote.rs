@@ -227,28 +227,7 @@ fn bad_remote_input_is_exit_2_naming_what_was_wrong_and_what_is_valid() {
         ),
         (&["--remote", "1", "--world-restart"], "--world-restart"),
     ];
-    for (i, (extra, says)) in cases.iter().enumerate() {
-        let out_dir = format!("b{i}");
-        let mut args = vec![
-            "run",
-            "-q",
-            "--agents",
-            "3",
-            "--duration",
-            "1",
-            "--out",
-            &out_dir,
-        ];
-        args.extend_from_slice(extra);
-        let out = swarm_cmd(t, &args).output().unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{extra:?}: {err}");
-        assert!(err.contains(says), "{extra:?}: {err}");
-        assert!(
-            !t.join(&out_dir).exists(),
-            "{extra:?} wrote its run directory"
-        );
-    }
+    each_run_is_bad_input(t, "b", cases);
     let agent_cases: &[(&str, &str)] = &[
         (
             "--connect tcp/127.0.0.1 --run etoe1x1 --id 0 --token-file t",
@@ -686,4 +665,31 @@ fn ctrl_c_on_a_remote_agent_ends_it_alone_and_the_run_goes_on() {
     let _ = completes_with(&mut run, agents, &dir);
     let events = std::fs::read_to_string(dir.join("events.log")).unwrap();
     never_timed_out(&events, &[0, 2]);
+}
+
+/// Each `swarm run` with one of `cases`' extra arguments (3 agents, 1 s) exits 2 saying
+/// its text, and writes no run directory (`PREFIX<i>`).
+pub(super) fn each_run_is_bad_input(t: &Path, prefix: &str, cases: &[(&[&str], &str)]) {
+    for (i, (extra, says)) in cases.iter().enumerate() {
+        let out_dir = format!("{prefix}{i}");
+        let mut args = vec![
+            "run",
+            "-q",
+            "--agents",
+            "3",
+            "--duration",
+            "1",
+            "--out",
+            &out_dir,
+        ];
+        args.extend_from_slice(extra);
+        let out = swarm_cmd(t, &args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{extra:?}: {err}");
+        assert!(err.contains(says), "{extra:?}: {err}");
+        assert!(
+            !t.join(&out_dir).exists(),
+            "{extra:?} wrote its run directory"
+        );
+    }
 }

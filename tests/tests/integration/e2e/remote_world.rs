@@ -12,7 +12,7 @@ use serde_json::Value;
 use std::time::{Duration, Instant};
 use swarm_e2e::process::wait_or_kill;
 use swarm_e2e::remote::{free_endpoint, RemoteRun};
-use swarm_e2e::run::{read, run_ok, scratch, summary, swarm_cmd};
+use swarm_e2e::run::{read, run_ok, scratch, summary};
 use swarm_e2e::serial::serial;
 use swarm_model::protocol::{Command, PROTOCOL_VERSION};
 use zenoh::qos::CongestionControl;
@@ -390,28 +390,7 @@ fn a_bad_zenoh_config_is_exit_2_naming_the_file() {
             "--zenoh-config is for remote agents: add --remote IDS",
         ),
     ];
-    for (i, (extra, says)) in cases.iter().enumerate() {
-        let out_dir = format!("z{i}");
-        let mut args = vec![
-            "run",
-            "-q",
-            "--agents",
-            "3",
-            "--duration",
-            "1",
-            "--out",
-            &out_dir,
-        ];
-        args.extend_from_slice(extra);
-        let out = swarm_cmd(t, &args).output().unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{extra:?}: {err}");
-        assert!(err.contains(says), "{extra:?}: {err}");
-        assert!(
-            !t.join(&out_dir).exists(),
-            "{extra:?} wrote its run directory"
-        );
-    }
+    super::remote::each_run_is_bad_input(t, "z", &cases);
 }
 
 /// TLS: the bridge listens on `tls/…` with the test certificates of `tests/fixtures/tls`
