@@ -400,9 +400,38 @@ fn completes_with(run: &mut RemoteRun, agents: Vec<Child>, dir: &Path) -> Value 
     s
 }
 
-/// Each of `remote` measured its link: the admission's exchanges and more, rtt
-/// percentiles in order, and (one host, one clock) an offset within NTP's bound of half
-/// the round trip.
+/// `summary["remote"]["agents"]`'s entry of agent `id`.
+pub(super) fn link(s: &Value, id: u32) -> &Value {
+    s["remote"]["agents"]
+        .as_array()
+        .unwrap_or_else(|| panic!("no remote agents in {s:#}"))
+        .iter()
+        .find(|a| a["agent"] == id)
+        .unwrap_or_else(|| panic!("no remote agent {id} in {s:#}"))
+}
+
+/// An agent's rtt figures are ordered and its offsets within half the slowest round
+/// trip of the truth, 0 (one machine, one CLOCK_MONOTONIC).
+pub(super) fn assert_measured(s: &Value, id: u32) {
+    let l = link(s, id);
+    assert!(l["exchanges"].as_u64().unwrap() >= 1, "agent {id}: {l:#}");
+    let (p50, p99, max) = (
+        l["rtt_ms"]["p50"].as_f64().unwrap(),
+        l["rtt_ms"]["p99"].as_f64().unwrap(),
+        l["rtt_ms"]["max"].as_f64().unwrap(),
+    );
+    assert!(0.0 <= p50 && p50 <= p99 && p99 <= max, "agent {id}: {l:#}");
+    for k in ["last", "min", "max"] {
+        let off = l["offset_ms"][k].as_f64().unwrap();
+        assert!(
+            off.abs() <= max / 2.0 + 1e-3,
+            "agent {id} offset {k}: {l:#}"
+        );
+    }
+}
+
+/// Each of `remote` measured its link ([`assert_measured`]), the admission's
+/// exchanges and more, and had no command dropped.
 fn check_links(s: &Value, remote: &[u32]) {
     let r = &s["remote"];
     let agents = r["agents"].as_array().unwrap_or_else(|| panic!("{s}"));
@@ -415,23 +444,10 @@ fn check_links(s: &Value, remote: &[u32]) {
         remote.iter().map(|&i| i as u64).collect::<Vec<_>>(),
         "{r}"
     );
-    for a in agents {
+    for &id in remote {
+        assert_measured(s, id);
+        let a = link(s, id);
         assert!(a["exchanges"].as_u64().unwrap() >= 8, "{a}");
-        let rtt = &a["rtt_ms"];
-        let (p50, p99, max) = (
-            rtt["p50"].as_f64().unwrap(),
-            rtt["p99"].as_f64().unwrap(),
-            rtt["max"].as_f64().unwrap(),
-        );
-        assert!(0.0 <= p50 && p50 <= p99 && p99 <= max, "{a}");
-        let off = &a["offset_ms"];
-        for k in ["last", "min", "max"] {
-            let o = off[k].as_f64().unwrap();
-            assert!(
-                o.abs() <= max / 2.0 + 0.01,
-                "offset {k} {o} ms, rtt max {max}: {a}"
-            );
-        }
         assert_eq!(a["dropped_commands"], 0, "{a}");
     }
 }

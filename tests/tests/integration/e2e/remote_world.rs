@@ -8,6 +8,7 @@
 //! bytes (docs/AGENT_PROTOCOL.md) without our far end. A `--zenoh-config` file is taken;
 //! a bad one is exit 2.
 
+use super::remote::{assert_measured, link};
 use serde_json::Value;
 use std::time::{Duration, Instant};
 use swarm_e2e::process::wait_or_kill;
@@ -152,36 +153,6 @@ impl Client {
 fn opt<'a>(line: &'a [String], opt: &str) -> &'a str {
     let at = line.iter().position(|a| a == opt).unwrap();
     &line[at + 1]
-}
-
-/// `summary["remote"]["agents"]`'s entry of agent `id`.
-fn link(s: &Value, id: u32) -> &Value {
-    s["remote"]["agents"]
-        .as_array()
-        .unwrap_or_else(|| panic!("no remote agents in {s:#}"))
-        .iter()
-        .find(|a| a["agent"] == id)
-        .unwrap_or_else(|| panic!("no remote agent {id} in {s:#}"))
-}
-
-/// An agent's rtt figures are ordered and its offsets within half the slowest round
-/// trip of the truth, 0 (one machine, one CLOCK_MONOTONIC).
-fn assert_measured(s: &Value, id: u32) {
-    let l = link(s, id);
-    assert!(l["exchanges"].as_u64().unwrap() >= 1, "agent {id}: {l:#}");
-    let (p50, p99, max) = (
-        l["rtt_ms"]["p50"].as_f64().unwrap(),
-        l["rtt_ms"]["p99"].as_f64().unwrap(),
-        l["rtt_ms"]["max"].as_f64().unwrap(),
-    );
-    assert!(0.0 <= p50 && p50 <= p99 && p99 <= max, "agent {id}: {l:#}");
-    for k in ["last", "min", "max"] {
-        let off = l["offset_ms"][k].as_f64().unwrap();
-        assert!(
-            off.abs() <= max / 2.0 + 1e-3,
-            "agent {id} offset {k}: {l:#}"
-        );
-    }
 }
 
 #[test]
