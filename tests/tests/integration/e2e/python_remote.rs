@@ -145,12 +145,9 @@ fn local_remote_rust_and_remote_python_agents_in_lockstep_match_in_process_and_a
 
 #[test]
 fn python_remote_bad_input_is_exit_2_worded_as_swarm_agent_connect() {
-    // The cases of e2e::remote's bad input for `swarm agent --connect`, and the same words.
-    let cases: &[(&str, &str)] = &[
-        (
-            "--connect tcp/127.0.0.1 --run etoe1x1 --id 0 --token-file t",
-            "--connect \"tcp/127.0.0.1\": no HOST:PORT",
-        ),
+    // The cases of e2e::remote's bad input for `swarm agent --connect`, and the same words,
+    // and a few more.
+    let more: &[(&str, &str)] = &[
         (
             "--connect udp/127.0.0.1:7447 --run etoe1x1 --id 0 --token-file t",
             "only tcp and tls endpoints are built in; give tcp/HOST:PORT",
@@ -160,24 +157,8 @@ fn python_remote_bad_input_is_exit_2_worded_as_swarm_agent_connect() {
             "the port must be a number from 1 to 65535",
         ),
         (
-            "--connect tcp/127.0.0.1:7447 --run x --id 0 --token-file t",
-            "--run: run id \"x\"",
-        ),
-        (
-            "--connect tcp/127.0.0.1:7447 --run etoe1x1 --id -1 --token-file t",
-            "--id \"-1\": not an agent id",
-        ),
-        (
-            "--connect tcp/127.0.0.1:7447 --run etoe1x1 --id 0",
-            "missing --token-file FILE",
-        ),
-        (
             "--connect tcp/127.0.0.1:7447 --run etoe1x1 --id 0 --token-file t --world-pid 1",
             "unknown argument \"--world-pid\"",
-        ),
-        (
-            "--connect tcp/127.0.0.1:7447 --run etoe1x1 --id 0 --token-file /no/such/token",
-            "cannot read the token file /no/such/token",
         ),
     ];
     // A zenoh configuration file that zenoh cannot read (after the token file is read).
@@ -192,7 +173,7 @@ fn python_remote_bad_input_is_exit_2_worded_as_swarm_agent_connect() {
         bad.display()
     );
     let file_says = format!("the zenoh configuration file {}", bad.display());
-    let mut cases = cases.to_vec();
+    let mut cases = [super::remote::CONNECT_BAD_INPUT, more].concat();
     cases.push((&with_file, &file_says));
     for (line, says) in cases {
         let args: Vec<String> = line.split_whitespace().map(String::from).collect();

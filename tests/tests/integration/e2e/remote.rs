@@ -185,6 +185,31 @@ fn hellos_with_a_wrong_token_run_or_id_are_refused_and_the_run_names_the_missing
     assert_nothing_left(&t.join("wt"), run.child.id());
 }
 
+/// Bad `--connect …` lines (after `swarm agent`, or a Python agent's arguments) and what
+/// the refusal says: every far end words them alike.
+pub(super) const CONNECT_BAD_INPUT: &[(&str, &str)] = &[
+    (
+        "--connect tcp/127.0.0.1 --run etoe1x1 --id 0 --token-file t",
+        "--connect \"tcp/127.0.0.1\": no HOST:PORT",
+    ),
+    (
+        "--connect tcp/127.0.0.1:7447 --run x --id 0 --token-file t",
+        "--run: run id \"x\"",
+    ),
+    (
+        "--connect tcp/127.0.0.1:7447 --run etoe1x1 --id -1 --token-file t",
+        "--id \"-1\": not an agent id",
+    ),
+    (
+        "--connect tcp/127.0.0.1:7447 --run etoe1x1 --id 0",
+        "missing --token-file FILE",
+    ),
+    (
+        "--connect tcp/127.0.0.1:7447 --run etoe1x1 --id 0 --token-file /no/such/token",
+        "cannot read the token file /no/such/token",
+    ),
+];
+
 #[test]
 fn bad_remote_input_is_exit_2_naming_what_was_wrong_and_what_is_valid() {
     let _g = serial();
@@ -228,28 +253,7 @@ fn bad_remote_input_is_exit_2_naming_what_was_wrong_and_what_is_valid() {
         (&["--remote", "1", "--world-restart"], "--world-restart"),
     ];
     each_run_is_bad_input(t, "b", cases);
-    let agent_cases: &[(&str, &str)] = &[
-        (
-            "--connect tcp/127.0.0.1 --run etoe1x1 --id 0 --token-file t",
-            "--connect \"tcp/127.0.0.1\": no HOST:PORT",
-        ),
-        (
-            "--connect tcp/127.0.0.1:7447 --run x --id 0 --token-file t",
-            "--run: run id \"x\"",
-        ),
-        (
-            "--connect tcp/127.0.0.1:7447 --run etoe1x1 --id -1 --token-file t",
-            "--id \"-1\": not an agent id",
-        ),
-        (
-            "--connect tcp/127.0.0.1:7447 --run etoe1x1 --id 0",
-            "missing --token-file FILE",
-        ),
-        (
-            "--connect tcp/127.0.0.1:7447 --run etoe1x1 --id 0 --token-file /no/such/token",
-            "cannot read the token file /no/such/token",
-        ),
-    ];
+    let agent_cases = CONNECT_BAD_INPUT;
     // A zenoh configuration file that zenoh refuses is named (the token is fine).
     std::fs::write(t.join("ok.token"), "0123456789abcdef\n").unwrap();
     std::fs::write(t.join("bad.json5"), "{ mode: ").unwrap();
