@@ -25,11 +25,16 @@ pub enum SwarmError {
 
 impl SwarmError {
     pub fn exit_code(&self) -> ExitCode {
-        ExitCode::from(match self {
+        ExitCode::from(self.exit_code_u8())
+    }
+
+    /// The exit code as a number: 2 bad input, 1 failed, 130 interrupted.
+    pub fn exit_code_u8(&self) -> u8 {
+        match self {
             SwarmError::BadInput(_) | SwarmError::BadInputError(_) => 2,
             SwarmError::Failed(_) => 1,
             SwarmError::Interrupted => 130,
-        })
+        }
     }
 
     /// Whether the user gave something invalid (exit 2), in the CLI's words or a library's.

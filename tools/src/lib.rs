@@ -10,6 +10,8 @@
 //!   and `soak`, resolved into a validated configuration.
 //! * `log_setup` ([`log_setup`]): the log level of the command and of every process it
 //!   starts (`-v`, `SWARM_LOG`).
+//! * `roles` ([`role_main`]): the hidden roles a run re-executes its program in, for
+//!   `swarm` and for the Python package's role runner alike.
 //! * `error` ([`SwarmError`]): how a command ends, and its exit code (2 bad input, 1
 //!   failed, 130 interrupted).
 //!
@@ -26,8 +28,10 @@ pub mod cmd;
 mod config_args;
 mod error;
 mod log_setup;
+mod roles;
 
 pub use config_args::ConfigArgs;
 pub use error::{Result, SwarmError};
 pub use log_setup::log_setup;
+pub use roles::role_main;
 pub use swarm_launch::{role_args, Summary};

@@ -7,7 +7,7 @@
 use clap::{CommandFactory, Parser, Subcommand};
 use std::process::ExitCode;
 use swarm_tools::cmd::{bench, clean, export, manual, plot, run, soak, sweep, view};
-use swarm_tools::{Result, SwarmError};
+use swarm_tools::Result;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -84,11 +84,7 @@ fn main() -> ExitCode {
     // command-line parser of every subcommand, which cost each agent process about a
     // tenth of its start-up (docs/PERFORMANCE.md, "Start-up").
     if let Some((role, args)) = swarm_tools::role_args(std::env::args_os()) {
-        return match role.as_str() {
-            "world" => world(&args),
-            "bridge" => bridge(&args),
-            _ => agent(&args),
-        };
+        return ExitCode::from(swarm_tools::role_main(&role, &args) as u8);
     }
     let cli = Cli::parse();
     if !matches!(
@@ -123,63 +119,18 @@ fn main() -> ExitCode {
             println!("{}", env!("SWARM_SOURCE_ID"));
             Ok(())
         }
-        Command::World { args } => return world(args),
-        Command::Agent { args } => return agent(args),
-        Command::Bridge { args } => return bridge(args),
+        Command::World { args } => {
+            return ExitCode::from(swarm_tools::role_main("world", args) as u8)
+        }
+        Command::Agent { args } => {
+            return ExitCode::from(swarm_tools::role_main("agent", args) as u8)
+        }
+        Command::Bridge { args } => {
+            return ExitCode::from(swarm_tools::role_main("bridge", args) as u8)
+        }
     };
     exit(result)
 }
-
-/// (internal) The world role of a run, started by its supervisor.
-fn world(args: &[String]) -> ExitCode {
-    match swarm_ipc::WorldArgs::parse(args) {
-        Ok(a) => ExitCode::from(swarm_world::process::main(a) as u8),
-        Err(e) => exit(Err(SwarmError::from(e))),
-    }
-}
-
-/// (internal) An agent role of a run, started by its supervisor, or with `--connect`
-/// our agent on another machine.
-fn agent(args: &[String]) -> ExitCode {
-    if args.iter().any(|a| a == "--connect") {
-        return remote_agent(args);
-    }
-    match swarm_ipc::AgentArgs::parse(args) {
-        Ok(a) => ExitCode::from(swarm_agent::process::main(a) as u8),
-        Err(e) => exit(Err(SwarmError::from(e))),
-    }
-}
-
-/// `swarm agent --connect …`: our agent over zenoh.
-#[cfg(feature = "remote")]
-fn remote_agent(args: &[String]) -> ExitCode {
-    match swarm_remote::ConnectArgs::parse(args) {
-        Ok(a) => ExitCode::from(swarm_remote::run_agent(a) as u8),
-        Err(e) => exit(Err(SwarmError::bad_input(e))),
-    }
-}
-
-/// (internal) The bridge role of a run with remote agents, started by its supervisor.
-#[cfg(feature = "remote")]
-fn bridge(args: &[String]) -> ExitCode {
-    match swarm_ipc::BridgeArgs::parse(args) {
-        Ok(a) => ExitCode::from(swarm_remote::run_bridge(a) as u8),
-        Err(e) => exit(Err(SwarmError::from(e))),
-    }
-}
-
-#[cfg(not(feature = "remote"))]
-fn remote_agent(_args: &[String]) -> ExitCode {
-    exit(Err(SwarmError::bad(WITHOUT_REMOTE)))
-}
-
-#[cfg(not(feature = "remote"))]
-fn bridge(_args: &[String]) -> ExitCode {
-    exit(Err(SwarmError::bad(WITHOUT_REMOTE)))
-}
-
-#[cfg(not(feature = "remote"))]
-const WITHOUT_REMOTE: &str = "this swarm was built without remote agents (the `remote` feature of swarm-tools, on by default); rebuild without --no-default-features";
 
 /// The exit of a command: 0, or its error on stderr as one line (`swarm: <what>: …:
 /// caused by <root>`) and its exit code.

@@ -11,6 +11,7 @@ use crate::error::{LaunchError, Result};
 use crate::interrupt::Interrupt;
 use crate::observe::{Observer, Progress};
 use crate::remote::RemoteAgents;
+use crate::role::Program;
 use crate::run_files;
 use crate::supervisor::{self, Options, Run, Watch};
 use std::path::{Path, PathBuf};
@@ -123,7 +124,15 @@ impl Launch {
     /// world`, `swarm agent`); by default this process's own, which must then be `swarm`
     /// (a front end of its own names the installed one).
     pub fn program(mut self, swarm: impl Into<PathBuf>) -> Launch {
-        self.opts.program = Some(swarm.into());
+        self.opts.program = Some(Program::swarm(swarm));
+        self
+    }
+
+    /// The program re-executed in the roles, with arguments before the role's: for a
+    /// front end whose roles are not a `swarm` executable's (the Python package runs
+    /// `python -m swarm._role world …`).
+    pub fn program_with_args(mut self, program: Program) -> Launch {
+        self.opts.program = Some(program);
         self
     }
 

@@ -54,7 +54,7 @@ pub use launch::{Finished, Launch, Mode, Running};
 pub use observe::{Observer, Progress};
 pub use progress::ProgressLine;
 pub use remote::{RemoteAgents, TOKEN_FILE};
-pub use role::{role, role_args};
+pub use role::{role, role_args, Program};
 pub use run_files::provenance::{host_name, now as provenance_now};
 pub use run_files::summary::{print as print_summary, steady_after_warning, why_no_means};
 pub use run_files::{create as create_run_dir, fresh, timestamp, EventLog, Sample, SOAK_HEADER};

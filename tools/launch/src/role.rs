@@ -7,9 +7,30 @@
 
 use crate::error::{LaunchError, Result};
 use std::os::unix::process::CommandExt;
-use std::path::Path;
+use std::path::PathBuf;
 use std::process::Command;
 use swarm_ipc::sys;
+
+/// The program a run re-executes in its roles: an executable and the arguments that
+/// come before the role's (none for `swarm` itself; `python -m swarm._role` for the
+/// Python package, whose extension module holds the roles).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Program {
+    /// The executable.
+    pub exe: PathBuf,
+    /// Its arguments before the role (`world`, `agent`, ...) and the role's own.
+    pub args: Vec<String>,
+}
+
+impl Program {
+    /// A `swarm` executable: the role is its first argument.
+    pub fn swarm(exe: impl Into<PathBuf>) -> Program {
+        Program {
+            exe: exe.into(),
+            args: Vec::new(),
+        }
+    }
+}
 
 /// A command that re-executes `program` (`None`: this executable) in a role, isolated
 /// as [`isolate`] does,
@@ -17,12 +38,15 @@ use swarm_ipc::sys;
 /// library starts it with `posix_spawn` (a `vfork`: nothing of the supervisor's memory
 /// is copied) instead of `fork`. Spawn it right away: the descriptors it must not
 /// inherit are marked close-on-exec when it is made.
-pub fn role(program: Option<&Path>, args: &[String]) -> Result<Command> {
-    let exe = match program {
-        Some(p) => p.to_path_buf(),
-        None => std::env::current_exe().map_err(LaunchError::OwnExecutable)?,
+pub fn role(program: Option<&Program>, args: &[String]) -> Result<Command> {
+    let mut c = match program {
+        Some(p) => {
+            let mut c = Command::new(&p.exe);
+            c.args(&p.args);
+            c
+        }
+        None => Command::new(std::env::current_exe().map_err(LaunchError::OwnExecutable)?),
     };
-    let mut c = Command::new(exe);
     c.args(args);
     isolate_spawned(&mut c);
     Ok(c)

@@ -31,7 +31,7 @@ impl Run<'_> {
         let args = remote.bridge_args(self.dir, &self.run_id, self.world_pid, &token_file);
         let mut argv = vec!["bridge".to_string()];
         argv.extend(args.to_argv());
-        let mut child = role(self.opts.program.as_deref(), &argv)?
+        let mut child = role(self.opts.program.as_ref(), &argv)?
             .stdin(Stdio::null())
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit())

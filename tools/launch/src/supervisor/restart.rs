@@ -82,7 +82,7 @@ impl Run<'_> {
             ));
             return Ok(None);
         }
-        let program = self.opts.program.as_deref();
+        let program = self.opts.program.as_ref();
         let mut world = spawn_world(program, self.dir, &self.run_id, true, true)?;
         self.world_restarts += 1;
         self.world_pid = world.child.id();

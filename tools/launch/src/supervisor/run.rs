@@ -7,10 +7,11 @@
 use crate::agent_cmd::AgentCmds;
 use crate::interrupt::Interrupt;
 use crate::remote::RemoteAgents;
+use crate::role::Program;
 use crate::run_files::EventLog;
 use std::io::Write;
 use std::os::unix::process::ExitStatusExt;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, ChildStdin, ExitStatus};
 use std::time::Instant;
 use swarm_ipc::RunId;
@@ -29,9 +30,9 @@ pub struct Options {
     pub world_restart: bool,
     /// The agents that run an external program (`--agent-cmd`) instead of ours.
     pub agent_cmds: AgentCmds,
-    /// The executable re-executed in the roles of the run (`swarm world`, `swarm
-    /// agent`); `None`: this one.
-    pub program: Option<PathBuf>,
+    /// The program re-executed in the roles of the run (`swarm world`, `swarm
+    /// agent`); `None`: this executable.
+    pub program: Option<Program>,
     /// The iceoryx2 namespace of the run's id; `None`: `SWARM_NAMESPACE` or the default.
     pub namespace: Option<String>,
     /// Stops the run as SIGINT/SIGTERM does.

@@ -7,7 +7,7 @@
 use super::run::{AgentProc, Options, Run};
 use crate::agent_cmd;
 use crate::error::{LaunchError, Result};
-use crate::role::role;
+use crate::role::{role, Program};
 use crate::run_files::EventLog;
 use crossbeam_channel::{unbounded, Receiver};
 use std::io::{BufRead, BufReader};
@@ -76,7 +76,7 @@ pub(super) fn set_up<'a>(
     }
     let _ = ipc::raise_fd_limit();
     let run_id = RunId::new(ns);
-    let program = opts.program.as_deref();
+    let program = opts.program.as_ref();
     let mut world = spawn_world(program, dir, &run_id, opts.world_restart, false)?;
     let mut run = Run {
         cfg,
@@ -110,7 +110,7 @@ pub(super) fn set_up<'a>(
 /// Starts the world role of run `run_id` in `dir`, with its control line (`program`:
 /// the executable, `None` this one).
 pub(super) fn spawn_world(
-    program: Option<&Path>,
+    program: Option<&Program>,
     dir: &Path,
     run_id: &RunId,
     write_resume: bool,
@@ -175,10 +175,7 @@ impl Run<'_> {
             }
             None => {
                 args.hostile = self.opts.hostile.contains(&id);
-                let mut c = role(
-                    self.opts.program.as_deref(),
-                    &RoleArgs::Agent(args).to_argv(),
-                )?;
+                let mut c = role(self.opts.program.as_ref(), &RoleArgs::Agent(args).to_argv())?;
                 c.stdout(Stdio::null());
                 c
             }

@@ -1,0 +1,5 @@
+"""Type stubs of the extension module ``swarm._swarm``."""
+
+__version__: str
+
+def role_main(argv: list[str]) -> int: ...
