@@ -131,18 +131,19 @@ pub(crate) fn parse_ids(list: &str, agents: u32) -> Result<Vec<u32>, Problem> {
 }
 
 /// A simple command whose program cannot be found is bad input, found before the run.
-/// Command lines with shell syntax, variable assignments or shell builtins are left to
-/// the shell (their failure shows as the agent's exit).
+/// The program is the first word after the leading `NAME=value` words (which become its
+/// environment). Command lines with shell syntax, quoted program names or shell builtins
+/// are left to the shell (their failure shows as the agent's exit).
 fn check_program(cmd: &str) -> Result<(), Problem> {
     if !is_simple(cmd) {
         return Ok(());
     }
-    let Some(prog) = cmd.split_whitespace().next() else {
-        return Ok(());
+    let (assignments, rest) = split_assignments(cmd);
+    let Some(prog) = rest.split_whitespace().next() else {
+        return Err(Problem::OnlyAssignments(assignments.to_string()));
     };
-    // Quoted or escaped words (a path with spaces), assignments and builtins: the
-    // shell's to resolve.
-    if prog.contains(['=', '\'', '"', '\\'])
+    // Quoted or escaped words (a path with spaces) and builtins: the shell's to resolve.
+    if prog.contains(['\'', '"', '\\'])
         || matches!(prog, "exec" | "env" | "nice" | "cd" | "." | "command")
     {
         return Ok(());
@@ -162,6 +163,62 @@ fn check_program(cmd: &str) -> Result<(), Problem> {
     }
 }
 
+/// `FOO=1 BAR='a b' prog x` → (`FOO=1 BAR='a b'`, `prog x`): the leading words of a
+/// simple command that are variable assignments (`NAME=value`, NAME a shell name), and
+/// the rest. Words are split as the shell splits them: blanks inside quotes or after a
+/// backslash do not end a word.
+fn split_assignments(cmd: &str) -> (&str, &str) {
+    let cmd = cmd.trim_start();
+    let mut end = 0; // end of the last assignment word
+    let mut rest = cmd;
+    loop {
+        let word_len = shell_word_len(rest);
+        if word_len == 0 || !is_assignment(&rest[..word_len]) {
+            break;
+        }
+        end = cmd.len() - rest.len() + word_len;
+        rest = rest[word_len..].trim_start();
+    }
+    (&cmd[..end], cmd[end..].trim_start())
+}
+
+/// The length in bytes of the shell word `s` starts with (`s` starts with no blank).
+fn shell_word_len(s: &str) -> usize {
+    let mut quote: Option<char> = None;
+    let mut escaped = false;
+    for (i, c) in s.char_indices() {
+        if escaped {
+            escaped = false;
+        } else if let Some(q) = quote {
+            if c == q {
+                quote = None;
+            } else if c == '\\' && q == '"' {
+                escaped = true;
+            }
+        } else if c == '\\' {
+            escaped = true;
+        } else if c == '\'' || c == '"' {
+            quote = Some(c);
+        } else if c.is_whitespace() {
+            return i;
+        }
+    }
+    s.len()
+}
+
+/// `NAME=value` with NAME a shell variable name (a letter or `_`, then letters, digits
+/// and `_`).
+fn is_assignment(word: &str) -> bool {
+    let Some((name, _)) = word.split_once('=') else {
+        return false;
+    };
+    let mut chars = name.chars();
+    chars
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
 fn is_executable(p: &Path) -> bool {
     use std::os::unix::fs::PermissionsExt;
     std::fs::metadata(p).is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
@@ -173,11 +230,20 @@ fn is_simple(cmd: &str) -> bool {
 
 /// The process of an external agent: `/bin/sh -c '[exec ]CMD "$@"' sh ARGS...` with
 /// ARGS our agent's arguments (`args.to_argv()`: `--run-dir DIR --run-id ID --id N
-/// --world-pid PID`) and their values in the environment too. A simple command is `exec`ed (unless it says
-/// `exec` itself), so the pid the supervisor watches and signals is the program's.
+/// --world-pid PID`) and their values in the environment too. A simple command is
+/// `exec`ed (unless it says `exec` itself; its leading `NAME=value` words go before the
+/// `exec`, so they are the program's environment), so the pid the supervisor watches and
+/// signals is the program's.
 pub fn external(cmd: &str, args: &AgentArgs) -> Command {
-    let script = if is_simple(cmd) && cmd.split_whitespace().next() != Some("exec") {
-        format!("exec {cmd} \"$@\"")
+    let script = if is_simple(cmd) {
+        let (assignments, rest) = split_assignments(cmd);
+        match (assignments, rest.split_whitespace().next()) {
+            (_, Some("exec")) => format!("{cmd} \"$@\""),
+            ("", _) => format!("exec {cmd} \"$@\""),
+            // `exec FOO=1 prog` would run a program named `FOO=1`; `FOO=1 exec prog`
+            // execs prog with FOO=1 in its environment.
+            (assignments, _) => format!("{assignments} exec {rest} \"$@\""),
+        }
     } else {
         format!("{cmd} \"$@\"")
     };
@@ -243,6 +309,46 @@ mod tests {
     fn a_variable_assignment_is_a_command_not_an_id_list() {
         let c = parse(&["FOO=1 true"], 2).unwrap();
         assert_eq!(c.for_agent(0), Some("FOO=1 true"));
+    }
+
+    #[test]
+    fn leading_assignments_are_the_programs_environment_and_it_must_exist() {
+        assert_eq!(split_assignments("FOO=1 prog x"), ("FOO=1", "prog x"));
+        assert_eq!(
+            split_assignments("  A_1='x y'  B=\"p q\" C=a\\ b prog"),
+            ("A_1='x y'  B=\"p q\" C=a\\ b", "prog")
+        );
+        assert_eq!(split_assignments("prog A=1"), ("", "prog A=1"));
+        assert_eq!(split_assignments("1A=1 prog"), ("", "1A=1 prog"));
+        // The program after the assignments is checked like any other.
+        let e = parse(&["FOO=1 no-such-program-here"], 2)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no-such-program-here is not in PATH"), "{e}");
+        let e = parse(&["1=FOO=1 BAR=2"], 2).unwrap_err().to_string();
+        assert!(e.contains("only sets variables"), "{e}");
+        // It runs with the variables set and our four arguments, and is exec'd: its
+        // `$$` is the pid of the process the supervisor started.
+        let dir = std::env::temp_dir().join(format!("swarm-agent-cmd-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let prog = dir.join("show");
+        std::fs::write(&prog, "#!/bin/sh\nprintf '%s|%s|%s|%s' \"$FOO\" \"$BAR\" \"$$\" \"$*\"\n")
+            .unwrap();
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&prog, std::fs::Permissions::from_mode(0o755)).unwrap();
+        let line = format!("FOO='a b' BAR=2 {}", prog.display());
+        let c = parse(&[line.as_str()], 1).unwrap();
+        let child = external(c.for_agent(0).unwrap(), &agent_args())
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let pid = child.id();
+        let out = child.wait_with_output().unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(
+            String::from_utf8_lossy(&out.stdout),
+            format!("a b|2|{pid}|--run-dir /r --run-id sw1x2 --id 4 --world-pid 9")
+        );
     }
 
     #[test]

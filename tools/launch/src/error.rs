@@ -225,6 +225,9 @@ pub enum Problem {
     /// The program of a simple command is not found in `PATH`.
     #[error("the program {0} is not in PATH")]
     NotInPath(String),
+    /// A command of variable assignments only (`FOO=1`): no program to start.
+    #[error("the command {0} only sets variables; give the program after them, e.g. 'FOO=1 python3 my_agent.py'")]
+    OnlyAssignments(String),
 }
 
 pub type Result<T> = std::result::Result<T, LaunchError>;

@@ -97,6 +97,59 @@ fn our_agent_as_an_external_program_reproduces_the_in_process_engine_alone_and_m
 }
 
 #[test]
+fn leading_variable_assignments_are_the_programs_environment_and_the_program_must_exist() {
+    // `--agent-cmd 'FOO=1 prog'` (§2a): prog runs with FOO=1, exec'd (its pid is the
+    // agent's), and changes nothing; `FOO=1 no-such-prog` is bad input found up front.
+    let _g = serial();
+    let tmp = scratch();
+    let t = tmp.path();
+    let script = t.join("with-foo.sh");
+    std::fs::write(
+        &script,
+        format!(
+            "#!/bin/sh\nprintf '%s pid=%s\\n' \"$SWARM_TEST_FOO\" \"$$\" > {}/seen-$SWARM_AGENT_ID\nexec {} \"$@\"\n",
+            t.display(),
+            ours()
+        ),
+    )
+    .unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&script, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let base = ["-q", "--agents", "4", "--duration", "5"];
+    let mut a = vec!["run", "--out", "in-process", "--in-process"];
+    a.extend_from_slice(&base);
+    run_ok(t, &a);
+    let spec = format!("1-2=SWARM_TEST_FOO='a b' {}", script.display());
+    let mut a = vec!["run", "--out", "foo", "--agent-cmd", &spec];
+    a.extend_from_slice(&base);
+    run_ok(t, &a);
+    let dir = t.join("foo");
+    assert!(read(&dir, "trajectory.csv") == read(&t.join("in-process"), "trajectory.csv"));
+    let events = std::fs::read_to_string(dir.join("events.log")).unwrap();
+    for id in [1, 2] {
+        let seen = std::fs::read_to_string(t.join(format!("seen-{id}"))).unwrap();
+        let pid = seen.trim().strip_prefix("a b pid=").unwrap_or_else(|| panic!("{seen}"));
+        assert!(
+            events.contains(&format!("process start agent {id} pid={pid} cmd=")),
+            "agent {id} is the program's own pid {pid}: {events}"
+        );
+    }
+    assert!(!t.join("seen-0").exists() && !t.join("seen-3").exists());
+    let o = swarm_guarded(
+        t,
+        &["run", "--out", "none", "--agent-cmd", "FOO=1 no-such-prog"],
+        Duration::from_secs(30),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("the program no-such-prog is not in PATH"),
+        "{}",
+        text(&o.stderr)
+    );
+    assert!(!t.join("none").exists(), "no run directory for bad input");
+}
+
+#[test]
 fn external_programs_fly_in_realtime_and_free_mode_and_stop_on_ctrl_c() {
     let _g = serial();
     let tmp = scratch();
