@@ -83,11 +83,13 @@ pub enum LaunchError {
         ids: String,
         why: String,
     },
-    /// An agent kept dying before the run started (`last`: how its last process ended).
-    #[error("{agent} died {times} times before the run started (the last: {last}); see its errors above")]
+    /// An agent kept dying before the run started: `times` exits of its processes, of
+    /// which `restarts` were restarted (`last`: how its last process ended).
+    #[error("{agent} died {times} times ({restarts} restarts) before the run started (the last: {last}); see its errors above")]
     AgentKeepsDying {
         agent: String,
         times: usize,
+        restarts: usize,
         last: String,
     },
     /// The in-process engine cannot run this clock mode (bad input).

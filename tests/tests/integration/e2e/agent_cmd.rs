@@ -306,9 +306,20 @@ fn programs_that_exit_at_once_or_open_the_wrong_type_fail_the_run_by_name_in_eve
         );
         assert!(
             err.contains(
-                "agent 3 (`false`) died 5 times before the run started (the last: exit code 1)"
+                "agent 3 (`false`) died 6 times (5 restarts) before the run started (the last: exit code 1)"
             ),
             "{mode}: {err}"
+        );
+        // The numbers are events.log's: 6 starts, 6 exits, 5 restarts.
+        let ev = String::from_utf8(read(&t.join(mode), "events.log")).unwrap();
+        let count = |what: &str| ev.lines().filter(|l| l.contains(what)).count();
+        assert_eq!(count("process start agent 3 "), 6, "{mode}: {ev}");
+        assert_eq!(count("process exit agent 3 "), 6, "{mode}: {ev}");
+        assert_eq!(count("restart agent 3"), 5, "{mode}: {ev}");
+        assert_eq!(
+            count("agent 3 died 6 times (5 restarts) before the run started"),
+            1,
+            "{mode}: {ev}"
         );
     }
     let wrong = format!("0={}", rogue("wrong-type"));
@@ -332,7 +343,10 @@ fn programs_that_exit_at_once_or_open_the_wrong_type_fail_the_run_by_name_in_eve
         err.contains("IncompatibleTypes"),
         "the program's own error shows: {err}"
     );
-    assert!(err.contains("died 5 times before the run started"), "{err}");
+    assert!(
+        err.contains("died 6 times (5 restarts) before the run started"),
+        "{err}"
+    );
     // A program that is not there is bad input, found before anything starts.
     let o = swarm_guarded(
         t,

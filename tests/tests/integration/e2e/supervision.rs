@@ -40,9 +40,11 @@ fn an_agent_in_a_crash_loop_is_restarted_five_times_then_left_on_failsafe() {
         pid = next_agent_pid(&dir, 3, pid);
     }
     signal(pid, SIGKILL);
-    let ev = wait_for_event(&dir, "agent 3 died 5 times within 10 s");
+    let ev = wait_for_event(&dir, "agent 3 died 6 times (5 restarts within 10 s)");
     assert!(ev.contains("robot stays on failsafe"), "{ev}");
+    // The message's numbers are events.log's: 6 exits, 5 restarts.
     assert_eq!(ev.matches("restart agent 3").count(), 5, "{ev}");
+    assert_eq!(ev.matches("process exit agent 3 ").count(), 6, "{ev}");
     // No sixth process: nobody runs as agent 3 any more, the others fly on.
     let dir_s = dir.display().to_string();
     assert!(pids_with(&["agent", "--run-dir", &dir_s, "--id 3 "]).is_empty());

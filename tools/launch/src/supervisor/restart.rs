@@ -19,27 +19,31 @@ const MAX_WORLD_RESTARTS: u32 = 3;
 
 impl Run<'_> {
     /// The world has put `agent` down: restarts its process if it died and restarts are
-    /// on. An agent that dies [`MAX_RESTARTS_IN_WINDOW`] times before the run started
-    /// fails the run; after the start it is left on failsafe.
+    /// on. An agent restarted [`MAX_RESTARTS_IN_WINDOW`] times within [`RESTART_WINDOW`]
+    /// that dies again (so it died one time more than it was restarted) fails the run
+    /// before the run started; after the start it is left on failsafe.
     pub(super) fn restart_agent(&mut self, agent: u32) -> Result<()> {
         let a = &mut self.agents[agent as usize];
         if a.awaiting_clean && a.child.is_none() && self.opts.restart && !self.stopping {
             a.recent_restarts.retain(|t| t.elapsed() < RESTART_WINDOW);
             if a.recent_restarts.len() >= MAX_RESTARTS_IN_WINDOW {
                 a.awaiting_clean = false;
+                // Its first process and the 5 restarted ones: 6 starts, 6 exits.
+                let died = MAX_RESTARTS_IN_WINDOW + 1;
                 if !self.joined {
                     let last = a.last_exit.clone().unwrap_or_default();
                     self.event(&format!(
-                        "agent {agent} died {MAX_RESTARTS_IN_WINDOW} times before the run started"
+                        "agent {agent} died {died} times ({MAX_RESTARTS_IN_WINDOW} restarts) before the run started"
                     ));
                     return Err(LaunchError::AgentKeepsDying {
                         agent: self.agent_name(agent),
-                        times: MAX_RESTARTS_IN_WINDOW,
+                        times: died,
+                        restarts: MAX_RESTARTS_IN_WINDOW,
                         last,
                     });
                 }
                 let what = format!(
-                    "died {MAX_RESTARTS_IN_WINDOW} times within {} s: not restarted again, robot stays on failsafe",
+                    "died {died} times ({MAX_RESTARTS_IN_WINDOW} restarts within {} s): not restarted again, robot stays on failsafe",
                     RESTART_WINDOW.as_secs()
                 );
                 self.event(&format!("agent {agent} {what}"));
