@@ -34,6 +34,13 @@ pub const COMMAND_PUBLISHERS: usize = 1;
 pub const COMMAND_SUBSCRIBERS: usize = 1;
 /// Room for a burst of bad commands before the valid answer.
 pub const COMMAND_BUFFER: usize = 16;
+/// Lockstep: an agent flying under its controller whose commands are rejected this many
+/// times in a row (no accepted command between them; a hello does not break the row) is
+/// put on failsafe at once, and the world stops waiting for it until it says hello
+/// again. One more than [`COMMAND_BUFFER`]: a burst of bad commands that fits the buffer
+/// before a valid answer (as `--hostile` sends) is harmless, so only an agent that no
+/// longer answers validly reaches it.
+pub const REJECTED_IN_A_ROW: u32 = COMMAND_BUFFER as u32 + 1;
 /// World + agent + a dead predecessor still being cleaned + a viewer.
 pub const PER_AGENT_NODES: usize = 4;
 pub const WAKE_NOTIFIERS: usize = 1;

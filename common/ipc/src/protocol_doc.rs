@@ -253,6 +253,7 @@ fn limits_are_on_the_page_as_in_the_code() {
         ("COMMAND_PUBLISHERS", v(COMMAND_PUBLISHERS)),
         ("COMMAND_SUBSCRIBERS", v(COMMAND_SUBSCRIBERS)),
         ("COMMAND_BUFFER", v(COMMAND_BUFFER)),
+        ("REJECTED_IN_A_ROW", u64::from(REJECTED_IN_A_ROW)),
         ("PER_AGENT_NODES", v(PER_AGENT_NODES)),
         ("WAKE_NOTIFIERS", v(WAKE_NOTIFIERS)),
         ("WAKE_LISTENERS", v(WAKE_LISTENERS)),

@@ -8,6 +8,10 @@
 //!   random bytes, every other one with the right version, agent and sequence number so
 //!   that the world's later checks see it (and says a valid hello again whenever the
 //!   world puts it on failsafe); in free mode, where nothing asks, every 100 ms;
+//! * `flood`: says a valid hello, then answers every sense sample with 40 commands of the
+//!   right version, agent and sequence number but too fast (`TooFast`), one a
+//!   millisecond (so that the world reads them all, `COMMAND_BUFFER` at a time), and
+//!   never a valid one: more than `limits::REJECTED_IN_A_ROW` in a row at its first tick;
 //! * `mute`: says a valid hello, then never answers (not even a failsafe's call to rejoin),
 //!   ignores SIGTERM and SIGINT, the shutdown flag and the world's death: only SIGKILL
 //!   ends it;
@@ -28,6 +32,9 @@ use swarm_model::protocol::{
     SENSE_FLAG_SHUTDOWN,
 };
 
+/// `flood`: the rejected commands it sends per sense sample.
+const FLOOD: usize = 40;
+
 struct Args {
     mode: String,
     run_dir: PathBuf,
@@ -40,10 +47,10 @@ fn parse(args: &[String]) -> Result<Args, String> {
     let mode = args.first().ok_or("missing MODE")?.clone();
     if !matches!(
         mode.as_str(),
-        "bad-hello" | "garbage" | "mute" | "wrong-type"
+        "bad-hello" | "garbage" | "flood" | "mute" | "wrong-type"
     ) {
         return Err(format!(
-            "unknown MODE {mode:?}; expected bad-hello, garbage, mute or wrong-type"
+            "unknown MODE {mode:?}; expected bad-hello, garbage, flood, mute or wrong-type"
         ));
     }
     let value = |name: &str| -> Result<String, String> {
@@ -186,6 +193,20 @@ fn run(a: &Args) -> Result<(), String> {
                     (c.version, c.agent, c.seq) = (PROTOCOL_VERSION, a.id, h.seq);
                 }
                 send(c)?;
+            } else if a.mode == "flood" {
+                for _ in 0..FLOOD {
+                    let c = Command {
+                        version: PROTOCOL_VERSION,
+                        agent: a.id,
+                        seq: h.seq,
+                        tick_at: h.t,
+                        next_tick: h.t + cfg.robot.sensor_period,
+                        desired_vel: [cfg.robot.v_max * 2.0, 0.0, 0.0],
+                        ..Default::default()
+                    };
+                    send(c)?;
+                    std::thread::sleep(Duration::from_millis(1));
+                }
             }
         }
         if a.mode == "garbage" && cfg.clock.mode == ClockMode::Free {

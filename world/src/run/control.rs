@@ -34,6 +34,10 @@ pub enum ToSupervisor {
     Rejoined { agent: u32, t: f64 },
     /// A command was refused.
     Rejected { agent: u32, t: f64, reason: String },
+    /// Lockstep: an agent's commands were refused `count` times in a row
+    /// (`limits::REJECTED_IN_A_ROW`): its robot hovers on failsafe and the world no longer
+    /// waits for it, until it says hello again.
+    RejectedInARow { agent: u32, t: f64, count: u32 },
     /// The answer to `ToWorld::Sample`.
     Health { health: Box<Health> },
     /// The run ended; the world exits next.

@@ -10,6 +10,7 @@ use crate::run::driver::Exchange;
 use crate::run::error::ExchangeError;
 use crate::run::free_state::FreeRun;
 use crate::run::ports::Ports;
+use crate::run::rejection_row::RejectionRow;
 use crate::run::report::Health;
 use crate::run::supervisor_link::SupervisorLink;
 use crate::run::telemetry::Telemetry;
@@ -29,6 +30,8 @@ pub(super) struct IpcExchange {
     pub(super) agent_timeout: Duration,
     /// Whom the world waits for, and since when.
     awaited: Awaited,
+    /// Lockstep: each agent's rejected commands in a row.
+    rejection_row: RejectionRow,
     /// Latency and pacing.
     pub(super) timing: Timing,
     /// Control messages in, throttled reports out.
@@ -85,6 +88,7 @@ impl IpcExchange {
             mode: cfg.clock.mode,
             agent_timeout: Duration::from_secs_f64(cfg.clock.agent_timeout),
             awaited: Awaited::new(n),
+            rejection_row: RejectionRow::new(n),
             timing: Timing::default(),
             link: SupervisorLink::new(control, iox, n),
             telemetry,
@@ -153,8 +157,16 @@ impl IpcExchange {
                         self.timing.add_latency(at.elapsed().as_secs_f64() * 1e6);
                     }
                     self.awaited.forget(id);
+                    self.rejection_row.accepted(id);
                 }
-                Err(r) => self.link.report_rejection(world, id, &r),
+                Err(r) => {
+                    self.link.report_rejection(world, id, &r);
+                    if self.mode == ClockMode::Lockstep {
+                        if let Some(count) = self.rejection_row.rejected(id) {
+                            self.rejected_in_a_row(world, id, count);
+                        }
+                    }
+                }
             }
         }
         self.cmds = cmds;
@@ -210,6 +222,25 @@ impl IpcExchange {
         emit(&ToSupervisor::AgentTimeout {
             agent: id,
             t: world.time(),
+        });
+    }
+
+    /// Lockstep: agent `id`'s commands were rejected `count` times in a row
+    /// (`limits::REJECTED_IN_A_ROW` or more). If its robot flies under its controller it
+    /// goes on failsafe, as on a timeout, but at once and without a call to rejoin: the
+    /// world waits for it no more (each wait would cost `clock.agent_timeout` of wall
+    /// time) until it says hello again by itself.
+    fn rejected_in_a_row(&mut self, world: &mut World, id: u32, count: u32) {
+        if world.slot_state(id) != Some(SlotState::Active) {
+            return;
+        }
+        world.set_down(id);
+        self.telemetry.stalled(id);
+        self.awaited.forget(id);
+        emit(&ToSupervisor::RejectedInARow {
+            agent: id,
+            t: world.time(),
+            count,
         });
     }
 

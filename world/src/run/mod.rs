@@ -14,6 +14,7 @@ mod free_state;
 mod ports;
 pub mod process;
 pub mod record;
+mod rejection_row;
 pub mod report;
 pub mod resume;
 mod sense_port;

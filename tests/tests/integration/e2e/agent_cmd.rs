@@ -481,6 +481,82 @@ fn garbage_and_silence_after_hello_put_only_those_robots_on_failsafe_in_every_mo
 }
 
 #[test]
+fn in_lockstep_an_agent_rejected_17_times_in_a_row_is_put_on_failsafe_and_no_longer_waited_for() {
+    // docs/AGENT_PROTOCOL.md §7: a rejected command is no answer, so a lockstep world
+    // waited clock.agent_timeout for a faulty agent at each of its ticks, again and again
+    // (it is called back to rejoin after each timeout). After REJECTED_IN_A_ROW = 17
+    // rejections in a row it is put on failsafe and not waited for any more.
+    let _g = serial();
+    let tmp = scratch();
+    let t = tmp.path();
+    let base = [
+        "run",
+        "-q",
+        "--agents",
+        "5",
+        "--set",
+        "clock.agent_timeout=0.5",
+    ];
+    // One garbage answer per sample: 16 timeouts (each one rejection, 0.5 s of waiting
+    // and a call to rejoin), then the 17th rejection in a row. 200 s of simulated time
+    // are 1000 of its ticks: waiting 0.5 s at each would take over 500 s.
+    let garbage = format!("1={}", rogue("garbage"));
+    let mut a = base.to_vec();
+    a.extend(["--duration", "200", "--out", "garbage", "--agent-cmd", &garbage]);
+    let start = Instant::now();
+    let o = swarm_guarded(t, &a, Duration::from_secs(120));
+    let wall = start.elapsed();
+    let err = text(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        wall < Duration::from_secs(50),
+        "200 s in lockstep took {wall:?}: the world kept waiting for the faulty agent"
+    );
+    let dir = t.join("garbage");
+    assert_eq!(summary(&dir)["status"], "completed");
+    let events = std::fs::read_to_string(dir.join("events.log")).unwrap();
+    let count = |what: &str| events.lines().filter(|l| l.contains(what)).count();
+    assert_eq!(count("agent 1 timed out"), 16, "{events}");
+    assert_eq!(
+        count("agent 1: the world rejected 17 of its commands in a row: robot on failsafe hover, no longer waited for, until it says hello again"),
+        1,
+        "{events}"
+    );
+    assert!(
+        err.contains(&format!(
+            "agent 1 (`{}`): the world rejected 17 of its commands in a row",
+            rogue("garbage")
+        )),
+        "{err}"
+    );
+    assert_eq!(count("timed out"), 16, "only agent 1 was waited for: {events}");
+    // 40 rejected commands per sample: on failsafe at its first tick, without a wait,
+    // which is exactly the run in which it says hello and then never answers (put on
+    // failsafe at the same tick by the timeout).
+    let mut runs = Vec::new();
+    for mode in ["flood", "mute"] {
+        let spec = format!("1={}", rogue(mode));
+        let mut a = base.to_vec();
+        a.extend(["--duration", "20", "--out", mode, "--agent-cmd", &spec]);
+        let o = swarm_guarded(t, &a, Duration::from_secs(120));
+        assert!(o.status.success(), "{mode}: {}", text(&o.stderr));
+        runs.push(t.join(mode));
+    }
+    for f in ["trajectory.csv", "metrics.csv"] {
+        assert!(
+            read(&runs[0], f) == read(&runs[1], f),
+            "{f}: the flooding agent's run is not the run of an agent on failsafe from its first tick"
+        );
+    }
+    let flood = std::fs::read_to_string(runs[0].join("events.log")).unwrap();
+    assert!(!flood.contains("agent 1 timed out"), "{flood}");
+    assert!(flood.contains("agent 1: the world rejected 17 of its commands in a row"), "{flood}");
+    let mute = std::fs::read_to_string(runs[1].join("events.log")).unwrap();
+    assert_eq!(mute.matches("agent 1 timed out").count(), 1, "{mute}");
+    assert_no_process_of(&t.display().to_string(), Instant::now() + Duration::from_secs(30));
+}
+
+#[test]
 fn sweeps_and_soaks_run_external_programs() {
     let _g = serial();
     let tmp = scratch();

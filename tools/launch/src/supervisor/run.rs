@@ -54,6 +54,9 @@ pub(super) struct AgentProc {
     pub(super) first_rejection: Option<String>,
     /// Times the world put it on failsafe for silence.
     pub(super) timeouts: u64,
+    /// Times the world put it on failsafe for `limits::REJECTED_IN_A_ROW` rejections in
+    /// a row (lockstep).
+    pub(super) rejected_in_a_row: u64,
     /// A remote agent: hellos the bridge refused, and the first reason.
     pub(super) refused: u64,
     pub(super) first_refusal: Option<String>,
@@ -71,6 +74,7 @@ impl AgentProc {
             rejected: 0,
             first_rejection: None,
             timeouts: 0,
+            rejected_in_a_row: 0,
             refused: 0,
             first_refusal: None,
             admitted: false,

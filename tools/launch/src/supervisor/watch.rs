@@ -230,6 +230,16 @@ impl Run<'_> {
                     self.tell_user(agent, &format!("the world rejected its command: {reason} (the first; the others are in events.log)"));
                 }
             }
+            ToSupervisor::RejectedInARow { agent, t, count } => {
+                self.sim_t = t;
+                let what = format!("the world rejected {count} of its commands in a row: robot on failsafe hover, no longer waited for, until it says hello again");
+                self.event(&format!("agent {agent}: {what}"));
+                let a = &mut self.agents[agent as usize];
+                a.rejected_in_a_row += 1;
+                if a.rejected_in_a_row == 1 {
+                    self.tell_user(agent, &format!("{what} (the first time; the others are in events.log)"));
+                }
+            }
             ToSupervisor::Done { report } => {
                 self.sim_t = report.sim_s;
                 return Ok(Some(*report));
