@@ -21,6 +21,14 @@ pub enum LaunchError {
         #[source]
         source: std::io::Error,
     },
+    /// A file an earlier run left in the `--out` directory cannot be removed (bad input:
+    /// the path the user gave).
+    #[error("cannot remove {} that an earlier run left there", .path.display())]
+    RemoveStale {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
     /// `config.toml` cannot be written into the run directory.
     #[error("cannot write {}/config.toml", .dir.display())]
     WriteConfig {
@@ -166,6 +174,7 @@ impl LaunchError {
         match self {
             LaunchError::RunDirTaken(_)
             | LaunchError::CreateDir { .. }
+            | LaunchError::RemoveStale { .. }
             | LaunchError::NeedsProcesses(_)
             | LaunchError::ProcessesOnly(_)
             | LaunchError::AgentCmd(_)

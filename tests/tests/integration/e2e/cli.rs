@@ -289,6 +289,53 @@ fn refuses_to_overwrite_a_run() {
 }
 
 #[test]
+fn an_out_directory_without_a_run_is_reused_with_only_the_new_runs_files() {
+    // A run that failed before it recorded anything (here an agent that keeps dying)
+    // leaves config.toml and events.log; a run into the same --out starts a fresh
+    // events.log and removes what the earlier run, soak or remote run left and it would
+    // not write itself. Files of other names stay; recorded results are never removed.
+    let _g = serial();
+    let tmp = scratch();
+    let t = tmp.path();
+    let out = swarm(
+        t,
+        &["run", "-q", "--agents", "3", "--out", "r", "--agent-cmd", "1=false"],
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let r = t.join("r");
+    let old = String::from_utf8(read(&r, "events.log")).unwrap();
+    assert!(old.contains("died 6 times"), "{old}");
+    for f in ["soak.csv", "soak.json", "remote.token", "resume.json", "aoi.csv", "notes.txt"] {
+        std::fs::write(r.join(f), "from before\n").unwrap();
+    }
+    let args = |dir: &'static str| ["run", "--in-process", "--duration", "1", "--out", dir, "-q"];
+    run_ok(t, &args("r"));
+    run_ok(t, &args("fresh"));
+    let fresh = t.join("fresh");
+    let events = String::from_utf8(read(&r, "events.log")).unwrap();
+    assert!(!events.contains("agent 1"), "the old run's lines stayed: {events}");
+    assert_eq!(
+        events.lines().count(),
+        String::from_utf8(read(&fresh, "events.log")).unwrap().lines().count(),
+        "{events}"
+    );
+    for f in ["trajectory.csv", "metrics.csv", "aoi.csv", "config.toml"] {
+        assert!(read(&r, f) == read(&fresh, f), "{f}");
+    }
+    for f in ["soak.csv", "soak.json", "remote.token", "resume.json"] {
+        assert!(!r.join(f).exists(), "{f} of the earlier run is still there");
+    }
+    assert_eq!(read(&r, "notes.txt"), b"from before\n");
+    // metrics.csv alone (a world that died with record.interval = 0) is a recorded run.
+    std::fs::create_dir(t.join("m")).unwrap();
+    std::fs::write(t.join("m/metrics.csv"), "t\n").unwrap();
+    let out = swarm(t, &args("m"));
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("already holds a run"));
+    assert_eq!(read(&t.join("m"), "metrics.csv"), b"t\n");
+}
+
+#[test]
 fn default_run_directory_is_under_runs() {
     let _g = serial();
     let tmp = scratch();

@@ -8,6 +8,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 use swarm_model::Config;
+use swarm_rundir::files;
 
 /// The civil UTC date and time of now: year, month, day, hour, minute, second.
 fn utc_now() -> [i64; 6] {
@@ -53,15 +54,44 @@ pub fn fresh(name: &str) -> PathBuf {
     dir
 }
 
-/// Creates the run directory: `out` if given (it must not already hold a run), else
+/// The files whose presence means a directory holds a run, with results recorded (a
+/// completed or interrupted run, or one whose world died): `--out` refuses it.
+const A_RUN: &[&str] = &[files::SUMMARY, files::TRAJECTORY, files::METRICS];
+
+/// What a run, a soak or a run with remote agents writes into its directory besides
+/// [`A_RUN`] and `config.toml`: an earlier run that failed before it recorded anything (an
+/// agent that kept dying, a join timeout) leaves some of them, and a new run into the
+/// same `--out` removes them first, so that every such file there is its own (an
+/// `events.log` of this run alone, no `soak.json` of an earlier soak). Files of other
+/// names (the user's, a sweep's `stderr.log`) stay.
+const STALE: &[&str] = &[
+    files::EVENTS,
+    files::AOI,
+    files::RESUME,
+    files::SOAK_CSV,
+    files::SOAK_JSON,
+    files::TRAJECTORY_PARQUET,
+    files::METRICS_PARQUET,
+    crate::remote::TOKEN_FILE,
+];
+
+/// Creates the run directory: `out` if given (it must not already hold a run; what an
+/// earlier run that failed before recording left there is removed), else
 /// `runs/<timestamp>-<scenario>` (with a numeric suffix if taken).
 pub fn create(out: Option<&Path>, cfg: &Config) -> Result<PathBuf> {
     let dir = match out {
         Some(p) => {
-            if p.join(swarm_rundir::files::SUMMARY).exists()
-                || p.join(swarm_rundir::files::TRAJECTORY).exists()
-            {
+            if A_RUN.iter().any(|f| p.join(f).exists()) {
                 return Err(LaunchError::RunDirTaken(p.to_path_buf()));
+            }
+            for f in STALE {
+                let path = p.join(f);
+                match std::fs::remove_file(&path) {
+                    Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                        return Err(LaunchError::RemoveStale { path, source: e });
+                    }
+                    _ => {}
+                }
             }
             p.to_path_buf()
         }
