@@ -99,3 +99,36 @@ pub const TELEMETRY_NODES: usize = 1 + TELEMETRY_SUBSCRIBERS + 2;
 pub const TELEMETRY_BUFFER: usize = 2;
 pub const TELEMETRY_BORROWED: usize = 2;
 pub const TELEMETRY_HISTORY: usize = 1;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The worked examples of docs/AGENT_PROTOCOL.md §3.
+    #[test]
+    fn the_free_sense_buffer_is_the_pages_worked_example() {
+        let mut cfg = Config::default();
+        assert_eq!(sense_buffer(&cfg), SENSE_BUFFER, "lockstep");
+        cfg.clock.mode = ClockMode::Realtime;
+        assert_eq!(sense_buffer(&cfg), SENSE_BUFFER, "realtime");
+        // The default configuration in free mode: t_s = 0.2 s, dt = 0.01 s, no drift,
+        // no jitter: ⌈0.2 / 0.01⌉ + 4 = 20 + 4.
+        cfg.clock.mode = ClockMode::Free;
+        assert_eq!(sense_buffer(&cfg), 24);
+        // drift_ppm = 100, clock.jitter = 5 ms: ⌈(0.2 · 1.0001 + 3 · 0.005) / 0.01⌉ + 4
+        // = ⌈21.502⌉ + 4 = 22 + 4. `radio.jitter` plays no part.
+        cfg.clock.drift_ppm = 100.0;
+        cfg.clock.jitter = 0.005;
+        assert_eq!(sense_buffer(&cfg), 26);
+        cfg.radio.jitter = 0.5;
+        assert_eq!(sense_buffer(&cfg), 26);
+        // Clamped to 8..=FREE_SENSE_BUFFER_MAX: t_s = dt gives ⌈1⌉ + 4 = 5 → 8; a jitter
+        // of 1 s gives ⌈320.02⌉ + 4 → 256.
+        let mut short = Config::default();
+        short.clock.mode = ClockMode::Free;
+        short.robot.sensor_period = short.clock.dt;
+        assert_eq!(sense_buffer(&short), 8);
+        cfg.clock.jitter = 1.0;
+        assert_eq!(sense_buffer(&cfg), FREE_SENSE_BUFFER_MAX);
+    }
+}
