@@ -11,8 +11,9 @@
 /// docs/ARCHITECTURE.md's code map against the modules of every crate.
 mod code_map;
 
-/// The agent's equations and `Agent::on_sense`.
+/// The agent's equations and `Agent::on_sense`, and the first draws of its clock.
 mod agent {
+    mod clock;
     mod properties;
 }
 
