@@ -332,8 +332,11 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("swarm-agent-cmd-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let prog = dir.join("show");
-        std::fs::write(&prog, "#!/bin/sh\nprintf '%s|%s|%s|%s' \"$FOO\" \"$BAR\" \"$$\" \"$*\"\n")
-            .unwrap();
+        std::fs::write(
+            &prog,
+            "#!/bin/sh\nprintf '%s|%s|%s|%s' \"$FOO\" \"$BAR\" \"$$\" \"$*\"\n",
+        )
+        .unwrap();
         use std::os::unix::fs::PermissionsExt;
         std::fs::set_permissions(&prog, std::fs::Permissions::from_mode(0o755)).unwrap();
         let line = format!("FOO='a b' BAR=2 {}", prog.display());

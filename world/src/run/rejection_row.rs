@@ -56,6 +56,9 @@ mod tests {
         assert_eq!(r.rejected(0), Some(REJECTED_IN_A_ROW + 1));
         r.accepted(0);
         assert_eq!(r.rejected(0), None);
-        assert_eq!(REJECTED_IN_A_ROW as usize, swarm_ipc::limits::COMMAND_BUFFER + 1);
+        assert_eq!(
+            REJECTED_IN_A_ROW as usize,
+            swarm_ipc::limits::COMMAND_BUFFER + 1
+        );
     }
 }

@@ -128,7 +128,10 @@ fn leading_variable_assignments_are_the_programs_environment_and_the_program_mus
     let events = std::fs::read_to_string(dir.join("events.log")).unwrap();
     for id in [1, 2] {
         let seen = std::fs::read_to_string(t.join(format!("seen-{id}"))).unwrap();
-        let pid = seen.trim().strip_prefix("a b pid=").unwrap_or_else(|| panic!("{seen}"));
+        let pid = seen
+            .trim()
+            .strip_prefix("a b pid=")
+            .unwrap_or_else(|| panic!("{seen}"));
         assert!(
             events.contains(&format!("process start agent {id} pid={pid} cmd=")),
             "agent {id} is the program's own pid {pid}: {events}"
@@ -408,8 +411,10 @@ fn garbage_and_silence_after_hello_put_only_those_robots_on_failsafe_in_every_mo
     let garbage = format!("1={}", rogue("garbage"));
     let mute = format!("2={}", rogue("mute"));
     // In lockstep the world waits clock.agent_timeout for the garbage speaker at each of
-    // its ticks: one simulated second is enough there.
-    for (mode, duration) in [("lockstep", "1"), ("realtime", "3"), ("free", "3")] {
+    // its ticks, until REJECTED_IN_A_ROW (17) of its commands in a row put it on failsafe
+    // at once (after about 1 s here, the test below): half a simulated second stays short
+    // of that.
+    for (mode, duration) in [("lockstep", "0.5"), ("realtime", "3"), ("free", "3")] {
         let o = swarm_guarded(
             t,
             &[
@@ -502,7 +507,14 @@ fn in_lockstep_an_agent_rejected_17_times_in_a_row_is_put_on_failsafe_and_no_lon
     // are 1000 of its ticks: waiting 0.5 s at each would take over 500 s.
     let garbage = format!("1={}", rogue("garbage"));
     let mut a = base.to_vec();
-    a.extend(["--duration", "200", "--out", "garbage", "--agent-cmd", &garbage]);
+    a.extend([
+        "--duration",
+        "200",
+        "--out",
+        "garbage",
+        "--agent-cmd",
+        &garbage,
+    ]);
     let start = Instant::now();
     let o = swarm_guarded(t, &a, Duration::from_secs(120));
     let wall = start.elapsed();
@@ -529,7 +541,11 @@ fn in_lockstep_an_agent_rejected_17_times_in_a_row_is_put_on_failsafe_and_no_lon
         )),
         "{err}"
     );
-    assert_eq!(count("timed out"), 16, "only agent 1 was waited for: {events}");
+    assert_eq!(
+        count("timed out"),
+        16,
+        "only agent 1 was waited for: {events}"
+    );
     // 40 rejected commands per sample: on failsafe at its first tick, without a wait,
     // which is exactly the run in which it says hello and then never answers (put on
     // failsafe at the same tick by the timeout).
@@ -550,10 +566,16 @@ fn in_lockstep_an_agent_rejected_17_times_in_a_row_is_put_on_failsafe_and_no_lon
     }
     let flood = std::fs::read_to_string(runs[0].join("events.log")).unwrap();
     assert!(!flood.contains("agent 1 timed out"), "{flood}");
-    assert!(flood.contains("agent 1: the world rejected 17 of its commands in a row"), "{flood}");
+    assert!(
+        flood.contains("agent 1: the world rejected 17 of its commands in a row"),
+        "{flood}"
+    );
     let mute = std::fs::read_to_string(runs[1].join("events.log")).unwrap();
     assert_eq!(mute.matches("agent 1 timed out").count(), 1, "{mute}");
-    assert_no_process_of(&t.display().to_string(), Instant::now() + Duration::from_secs(30));
+    assert_no_process_of(
+        &t.display().to_string(),
+        Instant::now() + Duration::from_secs(30),
+    );
 }
 
 #[test]

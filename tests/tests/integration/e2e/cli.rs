@@ -299,13 +299,29 @@ fn an_out_directory_without_a_run_is_reused_with_only_the_new_runs_files() {
     let t = tmp.path();
     let out = swarm(
         t,
-        &["run", "-q", "--agents", "3", "--out", "r", "--agent-cmd", "1=false"],
+        &[
+            "run",
+            "-q",
+            "--agents",
+            "3",
+            "--out",
+            "r",
+            "--agent-cmd",
+            "1=false",
+        ],
     );
     assert_eq!(out.status.code(), Some(1));
     let r = t.join("r");
     let old = String::from_utf8(read(&r, "events.log")).unwrap();
     assert!(old.contains("died 6 times"), "{old}");
-    for f in ["soak.csv", "soak.json", "remote.token", "resume.json", "aoi.csv", "notes.txt"] {
+    for f in [
+        "soak.csv",
+        "soak.json",
+        "remote.token",
+        "resume.json",
+        "aoi.csv",
+        "notes.txt",
+    ] {
         std::fs::write(r.join(f), "from before\n").unwrap();
     }
     let args = |dir: &'static str| ["run", "--in-process", "--duration", "1", "--out", dir, "-q"];
@@ -313,10 +329,16 @@ fn an_out_directory_without_a_run_is_reused_with_only_the_new_runs_files() {
     run_ok(t, &args("fresh"));
     let fresh = t.join("fresh");
     let events = String::from_utf8(read(&r, "events.log")).unwrap();
-    assert!(!events.contains("agent 1"), "the old run's lines stayed: {events}");
+    assert!(
+        !events.contains("agent 1"),
+        "the old run's lines stayed: {events}"
+    );
     assert_eq!(
         events.lines().count(),
-        String::from_utf8(read(&fresh, "events.log")).unwrap().lines().count(),
+        String::from_utf8(read(&fresh, "events.log"))
+            .unwrap()
+            .lines()
+            .count(),
         "{events}"
     );
     for f in ["trajectory.csv", "metrics.csv", "aoi.csv", "config.toml"] {

@@ -237,7 +237,10 @@ impl Run<'_> {
                 let a = &mut self.agents[agent as usize];
                 a.rejected_in_a_row += 1;
                 if a.rejected_in_a_row == 1 {
-                    self.tell_user(agent, &format!("{what} (the first time; the others are in events.log)"));
+                    self.tell_user(
+                        agent,
+                        &format!("{what} (the first time; the others are in events.log)"),
+                    );
                 }
             }
             ToSupervisor::Done { report } => {
