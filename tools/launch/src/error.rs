@@ -21,6 +21,14 @@ pub enum LaunchError {
         #[source]
         source: std::io::Error,
     },
+    /// A file an earlier run left in the `--out` directory cannot be removed (bad input:
+    /// the path the user gave).
+    #[error("cannot remove {} that an earlier run left there", .path.display())]
+    RemoveStale {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
     /// `config.toml` cannot be written into the run directory.
     #[error("cannot write {}/config.toml", .dir.display())]
     WriteConfig {
@@ -83,11 +91,13 @@ pub enum LaunchError {
         ids: String,
         why: String,
     },
-    /// An agent kept dying before the run started (`last`: how its last process ended).
-    #[error("{agent} died {times} times before the run started (the last: {last}); see its errors above")]
+    /// An agent kept dying before the run started: `times` exits of its processes, of
+    /// which `restarts` were restarted (`last`: how its last process ended).
+    #[error("{agent} died {times} times ({restarts} restarts) before the run started (the last: {last}); see its errors above")]
     AgentKeepsDying {
         agent: String,
         times: usize,
+        restarts: usize,
         last: String,
     },
     /// The in-process engine cannot run this clock mode (bad input).
@@ -164,6 +174,7 @@ impl LaunchError {
         match self {
             LaunchError::RunDirTaken(_)
             | LaunchError::CreateDir { .. }
+            | LaunchError::RemoveStale { .. }
             | LaunchError::NeedsProcesses(_)
             | LaunchError::ProcessesOnly(_)
             | LaunchError::AgentCmd(_)
@@ -225,6 +236,9 @@ pub enum Problem {
     /// The program of a simple command is not found in `PATH`.
     #[error("the program {0} is not in PATH")]
     NotInPath(String),
+    /// A command of variable assignments only (`FOO=1`): no program to start.
+    #[error("the command {0} only sets variables; give the program after them, e.g. 'FOO=1 python3 my_agent.py'")]
+    OnlyAssignments(String),
 }
 
 pub type Result<T> = std::result::Result<T, LaunchError>;

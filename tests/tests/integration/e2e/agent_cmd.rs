@@ -97,6 +97,62 @@ fn our_agent_as_an_external_program_reproduces_the_in_process_engine_alone_and_m
 }
 
 #[test]
+fn leading_variable_assignments_are_the_programs_environment_and_the_program_must_exist() {
+    // `--agent-cmd 'FOO=1 prog'` (§2a): prog runs with FOO=1, exec'd (its pid is the
+    // agent's), and changes nothing; `FOO=1 no-such-prog` is bad input found up front.
+    let _g = serial();
+    let tmp = scratch();
+    let t = tmp.path();
+    let script = t.join("with-foo.sh");
+    std::fs::write(
+        &script,
+        format!(
+            "#!/bin/sh\nprintf '%s pid=%s\\n' \"$SWARM_TEST_FOO\" \"$$\" > {}/seen-$SWARM_AGENT_ID\nexec {} \"$@\"\n",
+            t.display(),
+            ours()
+        ),
+    )
+    .unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&script, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let base = ["-q", "--agents", "4", "--duration", "5"];
+    let mut a = vec!["run", "--out", "in-process", "--in-process"];
+    a.extend_from_slice(&base);
+    run_ok(t, &a);
+    let spec = format!("1-2=SWARM_TEST_FOO='a b' {}", script.display());
+    let mut a = vec!["run", "--out", "foo", "--agent-cmd", &spec];
+    a.extend_from_slice(&base);
+    run_ok(t, &a);
+    let dir = t.join("foo");
+    assert!(read(&dir, "trajectory.csv") == read(&t.join("in-process"), "trajectory.csv"));
+    let events = std::fs::read_to_string(dir.join("events.log")).unwrap();
+    for id in [1, 2] {
+        let seen = std::fs::read_to_string(t.join(format!("seen-{id}"))).unwrap();
+        let pid = seen
+            .trim()
+            .strip_prefix("a b pid=")
+            .unwrap_or_else(|| panic!("{seen}"));
+        assert!(
+            events.contains(&format!("process start agent {id} pid={pid} cmd=")),
+            "agent {id} is the program's own pid {pid}: {events}"
+        );
+    }
+    assert!(!t.join("seen-0").exists() && !t.join("seen-3").exists());
+    let o = swarm_guarded(
+        t,
+        &["run", "--out", "none", "--agent-cmd", "FOO=1 no-such-prog"],
+        Duration::from_secs(30),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("the program no-such-prog is not in PATH"),
+        "{}",
+        text(&o.stderr)
+    );
+    assert!(!t.join("none").exists(), "no run directory for bad input");
+}
+
+#[test]
 fn external_programs_fly_in_realtime_and_free_mode_and_stop_on_ctrl_c() {
     let _g = serial();
     let tmp = scratch();
@@ -253,9 +309,20 @@ fn programs_that_exit_at_once_or_open_the_wrong_type_fail_the_run_by_name_in_eve
         );
         assert!(
             err.contains(
-                "agent 3 (`false`) died 5 times before the run started (the last: exit code 1)"
+                "agent 3 (`false`) died 6 times (5 restarts) before the run started (the last: exit code 1)"
             ),
             "{mode}: {err}"
+        );
+        // The numbers are events.log's: 6 starts, 6 exits, 5 restarts.
+        let ev = String::from_utf8(read(&t.join(mode), "events.log")).unwrap();
+        let count = |what: &str| ev.lines().filter(|l| l.contains(what)).count();
+        assert_eq!(count("process start agent 3 "), 6, "{mode}: {ev}");
+        assert_eq!(count("process exit agent 3 "), 6, "{mode}: {ev}");
+        assert_eq!(count("restart agent 3"), 5, "{mode}: {ev}");
+        assert_eq!(
+            count("agent 3 died 6 times (5 restarts) before the run started"),
+            1,
+            "{mode}: {ev}"
         );
     }
     let wrong = format!("0={}", rogue("wrong-type"));
@@ -279,7 +346,10 @@ fn programs_that_exit_at_once_or_open_the_wrong_type_fail_the_run_by_name_in_eve
         err.contains("IncompatibleTypes"),
         "the program's own error shows: {err}"
     );
-    assert!(err.contains("died 5 times before the run started"), "{err}");
+    assert!(
+        err.contains("died 6 times (5 restarts) before the run started"),
+        "{err}"
+    );
     // A program that is not there is bad input, found before anything starts.
     let o = swarm_guarded(
         t,
@@ -341,8 +411,10 @@ fn garbage_and_silence_after_hello_put_only_those_robots_on_failsafe_in_every_mo
     let garbage = format!("1={}", rogue("garbage"));
     let mute = format!("2={}", rogue("mute"));
     // In lockstep the world waits clock.agent_timeout for the garbage speaker at each of
-    // its ticks: one simulated second is enough there.
-    for (mode, duration) in [("lockstep", "1"), ("realtime", "3"), ("free", "3")] {
+    // its ticks, until REJECTED_IN_A_ROW (17) of its commands in a row put it on failsafe
+    // at once (after about 1 s here, the test below): half a simulated second stays short
+    // of that.
+    for (mode, duration) in [("lockstep", "0.5"), ("realtime", "3"), ("free", "3")] {
         let o = swarm_guarded(
             t,
             &[
@@ -411,6 +483,99 @@ fn garbage_and_silence_after_hello_put_only_those_robots_on_failsafe_in_every_mo
             assert!(reasons > 0, "{events}");
         }
     }
+}
+
+#[test]
+fn in_lockstep_an_agent_rejected_17_times_in_a_row_is_put_on_failsafe_and_no_longer_waited_for() {
+    // docs/AGENT_PROTOCOL.md §7: a rejected command is no answer, so a lockstep world
+    // waited clock.agent_timeout for a faulty agent at each of its ticks, again and again
+    // (it is called back to rejoin after each timeout). After REJECTED_IN_A_ROW = 17
+    // rejections in a row it is put on failsafe and not waited for any more.
+    let _g = serial();
+    let tmp = scratch();
+    let t = tmp.path();
+    let base = [
+        "run",
+        "-q",
+        "--agents",
+        "5",
+        "--set",
+        "clock.agent_timeout=0.5",
+    ];
+    // One garbage answer per sample: 16 timeouts (each one rejection, 0.5 s of waiting
+    // and a call to rejoin), then the 17th rejection in a row. 200 s of simulated time
+    // are 1000 of its ticks: waiting 0.5 s at each would take over 500 s.
+    let garbage = format!("1={}", rogue("garbage"));
+    let mut a = base.to_vec();
+    a.extend([
+        "--duration",
+        "200",
+        "--out",
+        "garbage",
+        "--agent-cmd",
+        &garbage,
+    ]);
+    let start = Instant::now();
+    let o = swarm_guarded(t, &a, Duration::from_secs(120));
+    let wall = start.elapsed();
+    let err = text(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        wall < Duration::from_secs(50),
+        "200 s in lockstep took {wall:?}: the world kept waiting for the faulty agent"
+    );
+    let dir = t.join("garbage");
+    assert_eq!(summary(&dir)["status"], "completed");
+    let events = std::fs::read_to_string(dir.join("events.log")).unwrap();
+    let count = |what: &str| events.lines().filter(|l| l.contains(what)).count();
+    assert_eq!(count("agent 1 timed out"), 16, "{events}");
+    assert_eq!(
+        count("agent 1: the world rejected 17 of its commands in a row: robot on failsafe hover, no longer waited for, until it says hello again"),
+        1,
+        "{events}"
+    );
+    assert!(
+        err.contains(&format!(
+            "agent 1 (`{}`): the world rejected 17 of its commands in a row",
+            rogue("garbage")
+        )),
+        "{err}"
+    );
+    assert_eq!(
+        count("timed out"),
+        16,
+        "only agent 1 was waited for: {events}"
+    );
+    // 40 rejected commands per sample: on failsafe at its first tick, without a wait,
+    // which is exactly the run in which it says hello and then never answers (put on
+    // failsafe at the same tick by the timeout).
+    let mut runs = Vec::new();
+    for mode in ["flood", "mute"] {
+        let spec = format!("1={}", rogue(mode));
+        let mut a = base.to_vec();
+        a.extend(["--duration", "20", "--out", mode, "--agent-cmd", &spec]);
+        let o = swarm_guarded(t, &a, Duration::from_secs(120));
+        assert!(o.status.success(), "{mode}: {}", text(&o.stderr));
+        runs.push(t.join(mode));
+    }
+    for f in ["trajectory.csv", "metrics.csv"] {
+        assert!(
+            read(&runs[0], f) == read(&runs[1], f),
+            "{f}: the flooding agent's run is not the run of an agent on failsafe from its first tick"
+        );
+    }
+    let flood = std::fs::read_to_string(runs[0].join("events.log")).unwrap();
+    assert!(!flood.contains("agent 1 timed out"), "{flood}");
+    assert!(
+        flood.contains("agent 1: the world rejected 17 of its commands in a row"),
+        "{flood}"
+    );
+    let mute = std::fs::read_to_string(runs[1].join("events.log")).unwrap();
+    assert_eq!(mute.matches("agent 1 timed out").count(), 1, "{mute}");
+    assert_no_process_of(
+        &t.display().to_string(),
+        Instant::now() + Duration::from_secs(30),
+    );
 }
 
 #[test]
