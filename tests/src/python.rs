@@ -1,11 +1,11 @@
-//! The Python of the tests of the Python agent (`examples/python/flocking_agent.py`): a
+//! The Python of the tests of the Python agent (`examples/python/raw/flocking_agent.py`): a
 //! virtual environment with the pinned iceoryx2 and zenoh bindings of
 //! `examples/python/requirements.txt`, made once from PyPI in
 //! `<workspace>/target/py-venv-0.10.0` (`python3 -m venv` + `python -m pip install -r`)
 //! under a file lock, and made again whenever the requirements change (the file it was
 //! made from is kept beside it). A test that needs it fails with what went wrong when it
 //! cannot be made; it is never skipped.
-//! Not for: running the agent (the tests give `PY examples/python/flocking_agent.py` to
+//! Not for: running the agent (the tests give `PY examples/python/raw/flocking_agent.py` to
 //! `swarm run --agent-cmd`).
 
 use std::fs::{self, File};
@@ -22,7 +22,7 @@ pub fn workspace() -> PathBuf {
 }
 
 /// The agent program, relative to the workspace root (the tests run `swarm` there).
-pub const AGENT: &str = "examples/python/flocking_agent.py";
+pub const AGENT: &str = "examples/python/raw/flocking_agent.py";
 
 /// The path of the virtual environment's python, made first if need be.
 ///

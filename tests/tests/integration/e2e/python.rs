@@ -1,4 +1,4 @@
-//! End-to-end tests of the Python agent (`examples/python/flocking_agent.py`, the
+//! End-to-end tests of the Python agent (`examples/python/raw/flocking_agent.py`, the
 //! iceoryx2 0.10 Python bindings of a virtual environment made by
 //! `swarm_e2e::python::venv_python`): its random streams, clock and controller against
 //! the Rust crates without a world (`--self-test`), its refusals, and real runs started by

@@ -1,4 +1,4 @@
-//! End-to-end tests of the Python agent over zenoh (`examples/python/flocking_agent.py
+//! End-to-end tests of the Python agent over zenoh (`examples/python/raw/flocking_agent.py
 //! --connect …`, the arguments of the `swarm agent --connect …` line that `swarm run
 //! --remote` prints), on loopback with a port picked free: a lockstep flock of local Rust
 //! agents, remote Rust agents and remote Python agents is byte-identical to the in-process
