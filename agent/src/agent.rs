@@ -6,7 +6,7 @@
 //! [`Agent::on_sense`]) or physics.
 
 use crate::clock::SensorClock;
-use crate::controller::{Controller, Measured};
+use crate::controller::{Controller, ControllerError, Measured};
 use crate::controllers;
 use crate::neighbours::NeighbourTable;
 use std::sync::Arc;
@@ -22,6 +22,8 @@ pub enum SenseError {
     Version { got: u32 },
     WrongAgent { got: u32, mine: u32 },
     NonFinite,
+    /// The controller failed (a controller outside the registry): the agent must stop.
+    Controller(ControllerError),
 }
 
 impl std::fmt::Display for SenseError {
@@ -40,6 +42,7 @@ impl std::fmt::Display for SenseError {
                 f,
                 "sense sample holds a non-finite time, position or velocity"
             ),
+            SenseError::Controller(e) => write!(f, "{e}"),
         }
     }
 }
@@ -59,9 +62,15 @@ pub struct Agent {
 impl Agent {
     /// Agent `id` of a validated configuration, running the controller it names.
     pub fn new(id: u32, cfg: &Config) -> Self {
+        Self::with_controller(id, cfg, controllers::from_config(cfg))
+    }
+
+    /// Agent `id` of a validated configuration, running `controller` (built by the
+    /// caller, e.g. a Python controller) instead of the one the configuration names.
+    pub fn with_controller(id: u32, cfg: &Config, controller: Arc<dyn Controller>) -> Self {
         Agent {
             id,
-            controller: controllers::from_config(cfg),
+            controller,
             v_max: cfg.robot.v_max,
             neighbour_timeout: cfg.radio.neighbour_timeout,
             table: NeighbourTable::new(),
@@ -154,12 +163,19 @@ impl Agent {
         }
         self.table.merge(self.id, msgs);
         self.table.expire(s.t, self.neighbour_timeout);
-        let v_d = self.desired_velocity(&Measured {
+        let own = Measured {
             t: s.t,
             pos: v3(s.pos),
             vel: v3(s.vel),
             target: v3(s.target),
-        });
+        };
+        let v_d = saturate(
+            &self
+                .controller
+                .try_desired_velocity(&own, &self.table)
+                .map_err(SenseError::Controller)?,
+            self.v_max,
+        );
         self.ticks += 1;
         Ok(Command {
             version: PROTOCOL_VERSION,

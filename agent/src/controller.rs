@@ -6,8 +6,11 @@
 //! parameters are fixed for the run, the dimension among them) and is a pure function
 //! of its inputs afterwards: `&self`, no state carried from one tick to the next, so
 //! equal inputs give bit-equal outputs in every engine. The name-to-constructor table is
-//! [`crate::controllers`]. Not for: the v_max saturation, the clock, the neighbour table's
-//! upkeep (see `agent`) or choosing a controller by name (see `controllers`).
+//! [`crate::controllers`]. A controller built outside the registry (the Python package's,
+//! which calls a Python object) may fail at a tick ([`Controller::try_desired_velocity`],
+//! [`ControllerError`]): the agent then stops. Not for: the v_max saturation, the clock,
+//! the neighbour table's upkeep (see `agent`) or choosing a controller by name (see
+//! `controllers`).
 
 use crate::neighbours::NeighbourTable;
 use swarm_model::Vec3;
@@ -38,4 +41,28 @@ pub trait Controller: std::fmt::Debug + Send + Sync {
     /// The desired velocity `v_i^d` for the measured state `own` and the neighbours heard,
     /// before the Agent saturates it at v_max. Must be finite for finite inputs.
     fn desired_velocity(&self, own: &Measured, neighbours: &NeighbourTable) -> Vec3;
+
+    /// What the [`Agent`](crate::Agent) calls: the desired velocity, or why there is
+    /// none, which ends the agent (its ports closed, exit 1). The registry's controllers
+    /// never fail (the default calls [`Controller::desired_velocity`]); one that calls
+    /// into another language (a Python controller that raised or returned a wrong value)
+    /// does.
+    fn try_desired_velocity(
+        &self,
+        own: &Measured,
+        neighbours: &NeighbourTable,
+    ) -> Result<Vec3, ControllerError> {
+        Ok(self.desired_velocity(own, neighbours))
+    }
+}
+
+/// Why a controller gave no desired velocity, or could not be built.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ControllerError {
+    /// The controller could not be built from the run's configuration (its words).
+    #[error("cannot build the controller: {0}")]
+    Build(String),
+    /// The controller failed at a tick (its words: what it raised or returned).
+    #[error("the controller failed: {0}")]
+    Failed(String),
 }

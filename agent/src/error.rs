@@ -3,6 +3,7 @@
 //! was doing and why.
 //! Not for: a sense sample the controller refuses (the agent says so and goes on).
 
+use crate::controller::ControllerError;
 use std::path::PathBuf;
 use swarm_ipc::IpcError;
 
@@ -29,6 +30,10 @@ pub enum AgentError {
     /// Its node, a service or a port failed (iceoryx2 says why).
     #[error(transparent)]
     Ipc(#[from] IpcError),
+    /// The controller could not be built, or failed at a tick (a controller from
+    /// outside the registry: a Python one).
+    #[error(transparent)]
+    Controller(#[from] ControllerError),
     /// The world process went away without saying the run is over.
     #[error("the world (pid {0}) is gone")]
     WorldGone(u32),

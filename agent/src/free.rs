@@ -9,15 +9,17 @@
 //! Once flying it never waits for the world; nothing wakes it but its timer.
 //!
 //! It starts over (a fresh controller and a hello) when its fix says the world put its
-//! robot on failsafe, and exits on the shutdown flag, SIGINT/SIGTERM, or when the world
-//! is gone. The loop is the same over any transport ([`FreeLink`]): iceoryx2 on the
+//! robot on failsafe, and exits on the shutdown flag, SIGINT/SIGTERM, when the world
+//! is gone, or when its controller fails. The loop is the same over any transport ([`FreeLink`]): iceoryx2 on the
 //! world's machine, zenoh on another (whose world instants it puts on its own clock).
 //! Not for: the lockstep and realtime loop (see `process`), a transport's details (see
 //! `free_ipc`).
 
-use crate::agent::Agent;
+use crate::agent::{Agent, SenseError};
+use crate::controller::Controller;
 use crate::free_link::FreeLink;
 use crate::hostile::garbage;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 use swarm_ipc::signals;
 use swarm_ipc::timer::{monotonic_ns, sleep_until, Epoch, Wake};
@@ -32,10 +34,12 @@ const EPOCH_WAIT: Duration = Duration::from_millis(500);
 /// How often the agent checks that the world is still there.
 const WORLD_CHECK: Duration = Duration::from_millis(500);
 
-/// Who this agent is: its id and whether it is hostile.
+/// Who this agent is: its id, whether it is hostile, and its controller (the
+/// registry's, `controllers::from_config`, or one its caller built).
 pub struct Me {
     pub id: u32,
     pub hostile: bool,
+    pub controller: Arc<dyn Controller>,
 }
 
 struct FreeAgent<'a, L: FreeLink> {
@@ -61,7 +65,7 @@ pub fn run<L: FreeLink>(args: &Me, cfg: &Config, link: &mut L) -> Result<(), L::
         args,
         cfg,
         link,
-        agent: Agent::new(args.id, cfg),
+        agent: Agent::with_controller(args.id, cfg, args.controller.clone()),
         seq: 0,
         rejoin,
         epoch_world_ns: 0,
@@ -84,7 +88,7 @@ impl<L: FreeLink> FreeAgent<'_, L> {
     /// with the first tick to serve, its inbox emptied (a new controller starts with an
     /// empty table). `None`: the run is over.
     fn hello(&mut self) -> Result<Option<(Epoch, f64)>, L::Error> {
-        self.agent = Agent::new(self.args.id, self.cfg);
+        self.agent = Agent::with_controller(self.args.id, self.cfg, self.args.controller.clone());
         self.seq = 0;
         self.link.hello(&self.agent.hello())?;
         loop {
@@ -213,6 +217,7 @@ impl<L: FreeLink> FreeAgent<'_, L> {
                     c.compute_ns = monotonic_ns().saturating_sub(woke);
                     self.link.publish(&c)?;
                 }
+                Err(SenseError::Controller(e)) => return Err(e.into()),
                 Err(e) => {
                     // A fix the controller refuses (not yet published, say): keep the
                     // schedule, skip this tick's command.

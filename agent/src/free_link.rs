@@ -5,13 +5,14 @@
 //! zenoh (in `swarm-remote`).
 //! Not for: the loop itself (see `free`).
 
+use crate::controller::ControllerError;
 use std::time::Duration;
 use swarm_model::protocol::{Command, Fix, RadioMsg, SenseHeader};
 
 /// The free-mode agent's end of its world, whatever carries it.
 pub trait FreeLink {
-    /// Why the link failed (the world gone is one of them).
-    type Error: std::error::Error;
+    /// Why the link failed (the world gone is one of them), or the controller did.
+    type Error: std::error::Error + From<ControllerError>;
 
     /// My robot's newest fix (all zero before the world published one).
     fn fix(&mut self) -> Fix;

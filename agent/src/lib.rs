@@ -30,7 +30,9 @@
 //! | `vasarhelyi2018` | [`controllers::vasarhelyi2018::Vasarhelyi2018`], the successor model of Vásárhelyi et al. 2018 (keys of `[vasarhelyi]`) |
 //!
 //! Adding one is a file in `controllers/` and its row in the registry
-//! (docs/ARCHITECTURE.md, *Adding a controller*).
+//! (docs/ARCHITECTURE.md, *Adding a controller*). A controller from outside the registry
+//! (the Python package's agent helper) runs in the same agent process through
+//! [`process::main_with`] (and `swarm_remote::run_agent_with` over zenoh).
 //!
 //! In free mode the agent runs on its own timer over a [`FreeLink`] ([`run_free`]): the
 //! local process's is iceoryx2, a remote agent's (crate `swarm-remote`) zenoh.
@@ -56,6 +58,7 @@ pub mod sigmoid;
 pub mod tracking;
 
 pub use agent::Agent;
+pub use controller::{Controller, ControllerError};
 pub use error::AgentError;
 pub use free::{run as run_free, Me as FreeMe};
 pub use free_link::FreeLink;

@@ -6,14 +6,21 @@
 //! It exits on the world's shutdown flag, on SIGINT/SIGTERM, when its parent dies, or
 //! when the world process is gone. A `--hostile` agent sends a burst of malformed
 //! commands before each valid one: it exists to test that the world refuses them.
+//!
+//! [`main`] runs the controller the configuration names (the registry's); [`main_with`]
+//! runs one its caller builds from the run's configuration (the Python package's agent
+//! helper: a Python object as the controller), which may fail and so end the agent.
 //! Not for: anything the world decides (range, delay, physics).
 
-use crate::agent::Agent;
+use crate::agent::{Agent, SenseError};
+use crate::controller::{Controller, ControllerError};
+use crate::controllers;
 use crate::error::AgentError;
 use crate::free_ipc::IpcLink;
 use crate::hostile::garbage;
 use crate::ports::Ports;
 use iceoryx2::prelude::*;
+use std::sync::Arc;
 use std::time::Duration;
 use swarm_ipc::signals;
 use swarm_ipc::{self as run_ipc, AgentArgs, IpcError};
@@ -27,9 +34,19 @@ pub const EXIT_WORLD_GONE: i32 = 3;
 
 /// Entry point of the agent role; returns the process exit code.
 pub fn main(args: AgentArgs) -> i32 {
+    main_with(args, |cfg| Ok(controllers::from_config(cfg)))
+}
+
+/// The agent role with the controller `make` builds from the run's configuration (once,
+/// before the ports open; a restart on failsafe keeps it). A failure to build it, or of
+/// the controller at a tick, ends the agent with exit 1 and its one line on stderr.
+pub fn main_with(
+    args: AgentArgs,
+    make: impl FnOnce(&Config) -> Result<Arc<dyn Controller>, ControllerError>,
+) -> i32 {
     run_ipc::die_with_parent();
     signals::install();
-    match run(&args) {
+    match run(&args, make) {
         Ok(()) => 0,
         // Whatever failed, the world's death is why (a send to it fails too).
         Err(e) if !run_ipc::process_alive(args.world_pid) => {
@@ -43,7 +60,10 @@ pub fn main(args: AgentArgs) -> i32 {
     }
 }
 
-fn run(args: &AgentArgs) -> Result<(), AgentError> {
+fn run(
+    args: &AgentArgs,
+    make: impl FnOnce(&Config) -> Result<Arc<dyn Controller>, ControllerError>,
+) -> Result<(), AgentError> {
     let path = args.run_dir.join("config.toml");
     let text = std::fs::read_to_string(&path).map_err(|source| AgentError::ReadConfig {
         path: path.clone(),
@@ -59,6 +79,7 @@ fn run(args: &AgentArgs) -> Result<(), AgentError> {
             agents: cfg.agents,
         });
     }
+    let controller = make(&cfg)?;
     let iox = run_ipc::iceoryx_config(&args.run_id)?;
     swarm_ipc::log::init(&format!("agent {}", args.id));
     let node = NodeBuilder::new()
@@ -75,11 +96,13 @@ fn run(args: &AgentArgs) -> Result<(), AgentError> {
         let me = crate::free::Me {
             id: args.id,
             hostile: args.hostile,
+            controller,
         };
         let mut link = IpcLink::open(&node, &ports, args.id, cfg.agents as usize, args.world_pid)?;
         return crate::free::run(&me, &cfg, &mut link);
     }
-    let mut agent = Agent::new(args.id, &cfg);
+    let new_agent = || Agent::with_controller(args.id, &cfg, controller.clone());
+    let mut agent = new_agent();
     ports.send(&agent.hello())?;
     swarm_ipc::debug!(
         "ports open, said hello; clock.mode = {}",
@@ -105,7 +128,7 @@ fn run(args: &AgentArgs) -> Result<(), AgentError> {
             if h.flags & SENSE_FLAG_REJOIN != 0 {
                 swarm_ipc::info!("the world put my robot on failsafe: joining again");
                 // The world put this robot on failsafe: start over on a clean slate.
-                agent = Agent::new(args.id, &cfg);
+                agent = new_agent();
                 ports.send(&agent.hello())?;
                 continue;
             }
@@ -124,6 +147,7 @@ fn run(args: &AgentArgs) -> Result<(), AgentError> {
                     }
                     ports.send(&c)?;
                 }
+                Err(SenseError::Controller(e)) => return Err(e.into()),
                 Err(e) => {
                     swarm_ipc::eline!("swarm agent {}: ignoring a sense sample: {e}", args.id)
                 }

@@ -89,6 +89,10 @@ pub enum RemoteError {
     /// The world's iceoryx2 side (the bridge).
     #[error(transparent)]
     Ipc(#[from] swarm_ipc::IpcError),
+    /// The agent's controller could not be built or failed at a tick (a controller from
+    /// outside the registry: a Python one).
+    #[error(transparent)]
+    Controller(#[from] swarm_agent::ControllerError),
 }
 
 impl RemoteError {

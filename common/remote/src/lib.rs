@@ -11,7 +11,8 @@
 //! * the **far end** ([`run_agent`], `swarm agent --connect ENDPOINT --run RUN
 //!   --id K --token-file F`, [`ConnectArgs`]) is our `swarm_agent::Agent` on another
 //!   machine, in every mode (free mode: the local free agent's loop over zenoh), which
-//!   rides out a cut link of up to [`JOIN_WAIT`] and joins again;
+//!   rides out a cut link of up to [`JOIN_WAIT`] and joins again; [`run_agent_with`]
+//!   runs it with a controller its caller builds (the Python package's agent helper);
 //! * the **clock exchange** (NTP style, [`ClockSample`], [`ClockEstimator`],
 //!   [`ClockStats`]) measures each remote agent's round-trip time and clock offset; the
 //!   far end puts the world's instants on its own clock with it;
@@ -45,6 +46,6 @@ pub use connect_args::ConnectArgs;
 pub use error::{RemoteError, WireError};
 pub use gate::Gate;
 pub use hello::{Hello, Refusal, Welcome};
-pub use remote_agent::{main as run_agent, JOIN_WAIT};
+pub use remote_agent::{main as run_agent, main_with as run_agent_with, JOIN_WAIT};
 pub use session::user_config as read_zenoh_config;
 pub use token::read as read_token;

@@ -11,7 +11,9 @@ use crate::error::RemoteError;
 use crate::keys;
 use crate::wire;
 use std::time::{Duration, Instant};
-use swarm_agent::Agent;
+use std::sync::Arc;
+use swarm_agent::agent::SenseError;
+use swarm_agent::{Agent, Controller};
 use swarm_ipc::signals;
 use swarm_model::config::Config;
 use swarm_model::protocol::{Command, SENSE_FLAG_REJOIN, SENSE_FLAG_SHUTDOWN};
@@ -25,15 +27,22 @@ pub(super) fn rejoin_after(cfg: &Config) -> Duration {
     Duration::from_secs(2).max(Duration::from_secs_f64(2.0 * cfg.clock.agent_timeout))
 }
 
-/// Answers the world's sense samples until the run ends.
+/// Who this agent is: its id and its controller.
+pub(super) struct Me {
+    pub id: u32,
+    pub controller: Arc<dyn Controller>,
+}
+
+/// Answers the world's sense samples until the run ends (or its controller fails).
 pub(super) fn run(
     session: &zenoh::Session,
     run: &str,
-    id: u32,
+    me: &Me,
     cfg: &Config,
     session_key: &str,
     watch: &WorldWatch,
 ) -> Result<(), RemoteError> {
+    let id = me.id;
     let sense = session
         .declare_subscriber(keys::sense(run, id))
         .wait()
@@ -52,7 +61,8 @@ pub(super) fn run(
             .map_err(RemoteError::zenoh("cannot send a command"))
     };
     let quiet = rejoin_after(cfg);
-    let mut agent = Agent::new(id, cfg);
+    let new_agent = || Agent::with_controller(id, cfg, me.controller.clone());
+    let mut agent = new_agent();
     send(&agent.hello())?;
     swarm_ipc::debug!("admitted by the world, said hello");
     // The last sample (or hello), once flying: before the first sample the world may
@@ -78,7 +88,7 @@ pub(super) fn run(
                         "is out of reach"
                     }
                 );
-                agent = Agent::new(id, cfg);
+                agent = new_agent();
                 send(&agent.hello())?;
                 heard = Some(Instant::now());
             }
@@ -92,12 +102,13 @@ pub(super) fn run(
         }
         if h.flags & SENSE_FLAG_REJOIN != 0 {
             swarm_ipc::info!("the world put my robot on failsafe: joining again");
-            agent = Agent::new(id, cfg);
+            agent = new_agent();
             send(&agent.hello())?;
             continue;
         }
         match agent.on_sense(&h, msgs.as_slice()) {
             Ok(c) => send(&c)?,
+            Err(SenseError::Controller(e)) => return Err(e.into()),
             Err(e) => swarm_ipc::eline!("swarm agent {id}: ignoring a sense sample: {e}"),
         }
     }

@@ -12,6 +12,10 @@
 //! agent) when the world's liveliness token has been gone for [`JOIN_WAIT`] (sooner if
 //! the world's endpoint refuses connections: nothing listens there); a link cut for less
 //! is waited out (zenoh reconnects, `world_watch`) and the agent joins again.
+//!
+//! [`main`] runs the controller the run's configuration names; [`main_with`] one its
+//! caller builds from it once admitted (the Python package's agent helper), whose
+//! failure ends the agent with exit 1.
 //! Not for: the world's side (see `bridge`).
 
 mod clock_client;
@@ -27,6 +31,8 @@ use crate::token;
 use clock_client::ClockClient;
 use free_link::ZenohLink;
 use swarm_ipc::{self as run_ipc, limits, signals};
+use std::sync::Arc;
+use swarm_agent::{Controller, ControllerError};
 use swarm_model::config::{ClockMode, Config};
 use world_watch::WorldWatch;
 use zenoh::Wait;
@@ -35,9 +41,19 @@ pub use join::JOIN_WAIT;
 
 /// Entry point of `swarm agent --connect …`; returns the process exit code.
 pub fn main(args: ConnectArgs) -> i32 {
+    main_with(args, |cfg| Ok(swarm_agent::controllers::from_config(cfg)))
+}
+
+/// `swarm agent --connect …` with the controller `make` builds from the run's
+/// configuration (once, when the welcome brings it); a failure to build it, or of the
+/// controller at a tick, ends the agent with exit 1.
+pub fn main_with(
+    args: ConnectArgs,
+    make: impl FnOnce(&Config) -> Result<Arc<dyn Controller>, ControllerError>,
+) -> i32 {
     signals::install();
     swarm_ipc::log::init(&format!("agent {}", args.id));
-    match run(&args) {
+    match run(&args, make) {
         Ok(()) => 0,
         Err(e) => {
             let code = match &e {
@@ -55,7 +71,10 @@ pub fn main(args: ConnectArgs) -> i32 {
     }
 }
 
-fn run(args: &ConnectArgs) -> Result<(), RemoteError> {
+fn run(
+    args: &ConnectArgs,
+    make: impl FnOnce(&Config) -> Result<Arc<dyn Controller>, ControllerError>,
+) -> Result<(), RemoteError> {
     let token = token::read(&args.token_file)?;
     let config = session::client_config(&args.connect, args.zenoh_config.as_deref())?;
     let (session, welcome) = join::join(args, &config, &token)?;
@@ -63,16 +82,22 @@ fn run(args: &ConnectArgs) -> Result<(), RemoteError> {
         Config::from_toml(&welcome.config).map_err(|e| RemoteError::BadConfig(Box::new(e)))?;
     let (run, id) = (args.run.as_str(), args.id);
     let result = (|| {
+        let controller = make(&cfg)?;
         let watch = WorldWatch::declare(&session, run, &args.connect)?;
         let clock = ClockClient::start(&session, run, id, &welcome.session);
         if cfg.clock.mode == ClockMode::Free {
             let inbox = limits::sense_buffer(&cfg);
             let mut link =
                 ZenohLink::open(&session, run, id, inbox, &welcome.session, &watch, &clock)?;
-            let me = swarm_agent::FreeMe { id, hostile: false };
+            let me = swarm_agent::FreeMe {
+                id,
+                hostile: false,
+                controller,
+            };
             swarm_agent::run_free(&me, &cfg, &mut link)
         } else {
-            lockstep::run(&session, run, id, &cfg, &welcome.session, &watch)
+            let me = lockstep::Me { id, controller };
+            lockstep::run(&session, run, &me, &cfg, &welcome.session, &watch)
         }
     })();
     let _ = session.close().wait();
