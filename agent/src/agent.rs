@@ -19,8 +19,13 @@ use swarm_model::Vec3;
 /// Why a sense sample was refused.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum SenseError {
-    Version { got: u32 },
-    WrongAgent { got: u32, mine: u32 },
+    Version {
+        got: u32,
+    },
+    WrongAgent {
+        got: u32,
+        mine: u32,
+    },
     NonFinite,
     /// The controller failed (a controller outside the registry): the agent must stop.
     Controller(ControllerError),
