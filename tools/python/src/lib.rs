@@ -7,9 +7,13 @@
 //!   into the module, so that a process run started from Python re-executes the Python
 //!   interpreter (`python -m swarm._role`) and needs no `swarm` executable.
 //!
+//! * `agent` ([`agent_main`], [`Own`], [`Neighbours`]): the agent helper's native half,
+//!   our agent process (both transports) with a Python controller (`swarm.agent`).
+//!
 //! Not for: anything the Rust libraries do themselves (configs: `swarm-model`; runs:
 //! `swarm-launch`; run directories: `swarm-rundir`); this crate only carries them over.
 
+mod agent;
 mod role;
 
 use pyo3::prelude::*;
@@ -19,5 +23,8 @@ use pyo3::prelude::*;
 fn _swarm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(role::role_main, m)?)?;
+    m.add_function(wrap_pyfunction!(agent::agent_main, m)?)?;
+    m.add_class::<agent::Own>()?;
+    m.add_class::<agent::Neighbours>()?;
     Ok(())
 }
