@@ -100,3 +100,30 @@ fn step(what: &str, cmd: &mut Command) {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// The venv's python with the package (`swarm`, tools/python) installed from this
+/// checkout, once per test process (`pip install ./tools/python`, under the venv's lock).
+/// A stop-gap of the agent helper's tests until the package helper's venv lands.
+///
+/// # Panics
+/// When the venv cannot be made or the package not installed.
+pub fn venv_python_with_package() -> PathBuf {
+    static PY: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    PY.get_or_init(|| {
+        let python = venv_python();
+        let target = workspace().join("target");
+        let lock =
+            File::create(target.join("py-venv-0.10.0.lock")).expect("create the venv's lock file");
+        // SAFETY: flock on a descriptor this function owns; released when `lock` is dropped.
+        let r = unsafe { libc::flock(lock.as_raw_fd(), libc::LOCK_EX) };
+        assert_eq!(r, 0, "flock: {}", std::io::Error::last_os_error());
+        step(
+            "install the package from the checkout (pip install ./tools/python)",
+            Command::new(&python)
+                .args(["-m", "pip", "install", "--disable-pip-version-check", "-q"])
+                .arg(workspace().join("tools/python")),
+        );
+        python
+    })
+    .clone()
+}

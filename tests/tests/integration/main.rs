@@ -49,6 +49,7 @@ mod e2e {
     mod intruder;
     mod processes;
     mod python;
+    mod python_helper;
     mod python_remote;
     mod remote;
     mod remote_netns;
