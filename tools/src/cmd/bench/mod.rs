@@ -2,11 +2,13 @@
 //! one run so that a noisy, shared machine still gives comparable numbers. The rows with
 //! remote agents run them over zenoh on this machine (module `remote_run`) and judge
 //! them against the same rows with local agents and the zenoh round trip of the same
-//! bench (module `remote_figures`).
+//! bench (module `remote_figures`). The Python agent row (module `python_agents`) puts
+//! the helper-based agent against the raw-bindings one and ours.
 //! Not for: pass/fail assertions (tests never time anything).
 
 mod baseline;
 mod fixes;
+mod python_agents;
 mod remote_figures;
 mod remote_run;
 
@@ -49,6 +51,17 @@ pub struct BenchArgs {
     /// free with remote against local agents at the largest N (--free-duration s each).
     #[arg(long, value_delimiter = ',', value_name = "N")]
     pub remote: Vec<u32>,
+    /// Only the Python agent row: the lockstep tick of a Python agent on the helper
+    /// (examples/python/flocking_agent.py) against the raw-bindings one
+    /// (examples/python/raw/flocking_agent.py) and ours, every robot the program, at 10
+    /// agents (also at the end of the default bench; left out with a note when --python
+    /// cannot run them).
+    #[arg(long)]
+    pub python_agents: bool,
+    /// The Python of the Python agent row, with the package (`pip install ./tools/python`)
+    /// and examples/python/requirements.txt installed.
+    #[arg(long, value_name = "PY", default_value = ".venv/bin/python")]
+    pub python: PathBuf,
     /// (testing) With --remote: every row once, the round trips over 200 iterations:
     /// checks that the rows run, measures nothing.
     #[arg(long, hide = true, requires = "remote")]
@@ -199,6 +212,10 @@ pub struct Report {
     pub remote_lockstep: Vec<RemoteLockstepRow>,
     /// Realtime and free at speed 1 with every agent remote against local.
     pub remote_timed: Vec<TimedRow>,
+    /// The Python agent on the helper against the raw-bindings one and ours.
+    pub python_agents: Option<python_agents::PythonAgentsRow>,
+    /// Why the Python agent row was left out.
+    pub python_agents_note: Option<String>,
 }
 
 /// Where a bench run's agents are: processes of the run, or remote over zenoh (started
@@ -586,6 +603,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         fix_transport: Vec::new(),
         remote_lockstep: Vec::new(),
         remote_timed: Vec::new(),
+        python_agents: None,
+        python_agents_note: None,
     };
     if let Some(cmd) = &args.agent_cmd {
         AgentCmds::parse(std::slice::from_ref(cmd), 1)?;
@@ -625,7 +644,22 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             "--remote: this swarm was built without remote agents (the `remote` feature of swarm-tools, on by default); rebuild without --no-default-features",
         ));
     }
-    if !args.remote.is_empty() {
+    if args.python_agents && (!args.remote.is_empty() || !args.free.is_empty() || ext.is_some()) {
+        return Err(SwarmError::bad(
+            "--python-agents measures only the Python agent row: drop --remote, --free and --agent-cmd (or run them apart)",
+        ));
+    }
+    let python_row = |report: &mut Report| -> Result<()> {
+        let sim_s = if args.quick { 10.0 } else { 60.0 };
+        match python_agents::row(&args.python, 10, sim_s, report.baseline.as_ref())? {
+            Ok(r) => report.python_agents = Some(r),
+            Err(note) => report.python_agents_note = Some(note),
+        }
+        Ok(())
+    };
+    if args.python_agents {
+        python_row(&mut report)?;
+    } else if !args.remote.is_empty() {
         if args.smoke {
             report.baseline = baseline::measure(200, true, 1);
         } else {
@@ -697,6 +731,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 report.remote_timed = timed_table(100, args.free_duration)?;
             }
         }
+        python_row(&mut report)?;
     }
     if let Some(path) = &args.json {
         std::fs::write(
