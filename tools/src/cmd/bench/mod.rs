@@ -213,7 +213,7 @@ pub struct Report {
     /// Realtime and free at speed 1 with every agent remote against local.
     pub remote_timed: Vec<TimedRow>,
     /// The Python agent on the helper against the raw-bindings one and ours.
-    pub python_agents: Option<python_agents::PythonAgentsRow>,
+    pub python_agents: Option<python_agents::PythonAgentsRow<ProcessRow>>,
     /// Why the Python agent row was left out.
     pub python_agents_note: Option<String>,
 }
@@ -388,12 +388,37 @@ fn process_row(
     for _ in 0..repeats.max(1) {
         runs.push(process_run(n, sim_s, base, agent_cmd, agents)?);
     }
+    Ok(median_row(runs))
+}
+
+/// The median of `runs` (at least one) by agent tick, with their spread.
+fn median_row(mut runs: Vec<ProcessRow>) -> ProcessRow {
     let spread =
         Spread::of(runs.iter().map(|r| r.us_per_agent_tick).collect()).expect("at least one run");
     runs.sort_by(|a, b| a.us_per_agent_tick.total_cmp(&b.us_per_agent_tick));
     let mut row = runs.swap_remove(runs.len() / 2);
     row.us_per_agent_tick_spread = spread;
-    Ok(row)
+    row
+}
+
+impl python_agents::TickCost for ProcessRow {
+    fn us_per_agent_tick(&self) -> f64 {
+        self.us_per_agent_tick
+    }
+
+    fn line(&self) -> String {
+        let s = &self.us_per_agent_tick_spread;
+        format!(
+            "{:>10.1} us  ({:.1}-{:.1})  {:>8} ticks  join {}",
+            self.us_per_agent_tick,
+            s.min,
+            s.max,
+            self.agent_ticks,
+            self.join_s
+                .map(|j| format!("{j:.2} s"))
+                .unwrap_or_else(|| "-".into())
+        )
+    }
 }
 
 /// One lockstep multi-process run of `n` agents.
@@ -651,7 +676,14 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     }
     let python_row = |report: &mut Report| -> Result<()> {
         let sim_s = if args.quick { 10.0 } else { 60.0 };
-        match python_agents::row(&args.python, 10, sim_s, report.baseline.as_ref())? {
+        let base = report.baseline.clone();
+        let measure = |cmd: Option<&str>| process_run(10, sim_s, base.as_ref(), cmd, Agents::Local);
+        match python_agents::row(
+            &args.python,
+            (10, sim_s, PROCESS_REPEATS),
+            measure,
+            median_row,
+        )? {
             Ok(r) => report.python_agents = Some(r),
             Err(note) => report.python_agents_note = Some(note),
         }

@@ -4,11 +4,10 @@
 //! program, in the same bench run, the three interleaved run by run. It needs a Python
 //! with the package (`pip install ./tools/python`) and the raw bindings
 //! (`examples/python/requirements.txt`), and the examples (the bench runs from the
-//! checkout); without them the row is left out with a note saying why.
+//! checkout); without them the row is left out with a note saying why. The bench gives
+//! it the way to measure one lockstep run ([`TickCost`]).
 //! Not for: the lockstep tables of one agent program (see `process_table`).
 
-use super::baseline::{Baseline, Spread};
-use super::{process_run, Agents, ProcessRow, PROCESS_REPEATS};
 use crate::error::Result;
 use serde::Serialize;
 use std::path::Path;
@@ -18,13 +17,21 @@ const HELPER: &str = "examples/python/flocking_agent.py";
 /// The raw-bindings example, from the checkout.
 const RAW: &str = "examples/python/raw/flocking_agent.py";
 
+/// What the row needs of a measured lockstep run (the bench's `ProcessRow`).
+pub trait TickCost {
+    /// The median run's wall time per agent tick (us).
+    fn us_per_agent_tick(&self) -> f64;
+    /// Its figures on one line: the tick, the spread, the ticks, the join.
+    fn line(&self) -> String;
+}
+
 /// Ours, the raw-bindings Python agent and the helper's at one N.
 #[derive(Debug, Clone, Serialize)]
-pub struct PythonAgentsRow {
+pub struct PythonAgentsRow<R> {
     pub python: String,
-    pub ours: ProcessRow,
-    pub raw: ProcessRow,
-    pub helper: ProcessRow,
+    pub ours: R,
+    pub raw: R,
+    pub helper: R,
     /// The helper's tick over the raw agent's, and over ours (medians).
     pub helper_over_raw: f64,
     pub helper_over_ours: f64,
@@ -56,26 +63,18 @@ fn missing(python: &Path) -> Option<String> {
     })
 }
 
-/// The median of `runs` with their spread.
-fn median_row(mut runs: Vec<ProcessRow>) -> ProcessRow {
-    let spread =
-        Spread::of(runs.iter().map(|r| r.us_per_agent_tick).collect()).expect("at least one run");
-    runs.sort_by(|a, b| a.us_per_agent_tick.total_cmp(&b.us_per_agent_tick));
-    let mut row = runs.swap_remove(runs.len() / 2);
-    row.us_per_agent_tick_spread = spread;
-    row
-}
-
 /// Measures and prints the row with `python` at `n` agents for `sim_s` simulated
-/// seconds; `Err(note)` (printed) when it cannot run.
-pub(super) fn row(
+/// seconds, `repeats` runs of each program interleaved: `measure(agent_cmd)` runs one,
+/// `median` takes the median run with the spread. `Err(note)` (printed) when it cannot
+/// run.
+pub(super) fn row<R: TickCost>(
     python: &Path,
-    n: u32,
-    sim_s: f64,
-    base: Option<&Baseline>,
-) -> Result<std::result::Result<PythonAgentsRow, String>> {
+    (n, sim_s, repeats): (u32, f64, usize),
+    mut measure: impl FnMut(Option<&str>) -> Result<R>,
+    median: impl Fn(Vec<R>) -> R,
+) -> Result<std::result::Result<PythonAgentsRow<R>, String>> {
     println!(
-        "Python agents, every robot, lockstep at N = {n}, {sim_s} s (us/agent-tick, median of {PROCESS_REPEATS} interleaved runs, min-max):"
+        "Python agents, every robot, lockstep at N = {n}, {sim_s} s (us/agent-tick, median of {repeats} interleaved runs, min-max):"
     );
     if let Some(note) = missing(python) {
         println!("  left out: {note}");
@@ -84,40 +83,25 @@ pub(super) fn row(
     let cmd = |f: &str| format!("{} {f}", python.display());
     let (raw_cmd, helper_cmd) = (cmd(RAW), cmd(HELPER));
     let (mut ours, mut raw, mut helper) = (Vec::new(), Vec::new(), Vec::new());
-    for _ in 0..PROCESS_REPEATS {
-        ours.push(process_run(n, sim_s, base, None, Agents::Local)?);
-        raw.push(process_run(n, sim_s, base, Some(&raw_cmd), Agents::Local)?);
-        helper.push(process_run(
-            n,
-            sim_s,
-            base,
-            Some(&helper_cmd),
-            Agents::Local,
-        )?);
+    for _ in 0..repeats.max(1) {
+        ours.push(measure(None)?);
+        raw.push(measure(Some(&raw_cmd))?);
+        helper.push(measure(Some(&helper_cmd))?);
     }
-    let (ours, raw, helper) = (median_row(ours), median_row(raw), median_row(helper));
+    let (ours, raw, helper) = (median(ours), median(raw), median(helper));
     for (name, r) in [
         ("ours (Rust)", &ours),
         ("raw bindings", &raw),
         ("helper", &helper),
     ] {
-        let s = &r.us_per_agent_tick_spread;
-        println!(
-            "  {name:<14} {:>10.1} us  ({:.1}-{:.1})  {:>8} ticks  join {}",
-            r.us_per_agent_tick,
-            s.min,
-            s.max,
-            r.agent_ticks,
-            r.join_s
-                .map(|j| format!("{j:.2} s"))
-                .unwrap_or_else(|| "-".into())
-        );
+        println!("  {name:<14} {}", r.line());
     }
+    let us = |r: &R| r.us_per_agent_tick();
     let row = PythonAgentsRow {
         python: python.display().to_string(),
-        helper_over_raw: helper.us_per_agent_tick / raw.us_per_agent_tick,
-        helper_over_ours: helper.us_per_agent_tick / ours.us_per_agent_tick,
-        raw_over_ours: raw.us_per_agent_tick / ours.us_per_agent_tick,
+        helper_over_raw: us(&helper) / us(&raw),
+        helper_over_ours: us(&helper) / us(&ours),
+        raw_over_ours: us(&raw) / us(&ours),
         ours,
         raw,
         helper,
