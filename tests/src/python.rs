@@ -102,8 +102,9 @@ fn step(what: &str, cmd: &mut Command) {
 }
 
 /// The venv's python with the package (`swarm`, tools/python) installed from this
-/// checkout, once per test process (`pip install ./tools/python`, under the venv's lock).
-/// A stop-gap of the agent helper's tests until the package helper's venv lands.
+/// checkout (`pip install ./tools/python`, under the venv's lock), again whenever a
+/// source of the workspace is newer than the installed module. A stop-gap of the agent
+/// helper's tests until the package helper's venv lands.
 ///
 /// # Panics
 /// When the venv cannot be made or the package not installed.
@@ -117,13 +118,57 @@ pub fn venv_python_with_package() -> PathBuf {
         // SAFETY: flock on a descriptor this function owns; released when `lock` is dropped.
         let r = unsafe { libc::flock(lock.as_raw_fd(), libc::LOCK_EX) };
         assert_eq!(r, 0, "flock: {}", std::io::Error::last_os_error());
-        step(
-            "install the package from the checkout (pip install ./tools/python)",
-            Command::new(&python)
-                .args(["-m", "pip", "install", "--disable-pip-version-check", "-q"])
-                .arg(workspace().join("tools/python")),
-        );
+        let installed = installed_module(&target.join("py-venv-0.10.0"));
+        let sources = [
+            "agent",
+            "common",
+            "world",
+            "tools",
+            "Cargo.toml",
+            "Cargo.lock",
+        ]
+        .iter()
+        .filter_map(|d| newest(&workspace().join(d)))
+        .max();
+        if installed.is_none() || sources > installed {
+            step(
+                "install the package from the checkout (pip install ./tools/python)",
+                Command::new(&python)
+                    .args(["-m", "pip", "install", "--disable-pip-version-check", "-q"])
+                    .arg(workspace().join("tools/python")),
+            );
+        }
         python
     })
     .clone()
+}
+
+/// When the venv's `swarm/_swarm*.so` was written, if it is there.
+fn installed_module(venv: &Path) -> Option<std::time::SystemTime> {
+    let lib = fs::read_dir(venv.join("lib")).ok()?;
+    lib.flatten()
+        .filter_map(|py| fs::read_dir(py.path().join("site-packages/swarm")).ok())
+        .flat_map(|d| d.flatten())
+        .filter(|f| f.file_name().to_string_lossy().starts_with("_swarm"))
+        .filter_map(|f| f.metadata().and_then(|m| m.modified()).ok())
+        .max()
+}
+
+/// The newest modification time of the sources (`.rs`, `.py`, `.toml`, `.lock`) at or
+/// under `path`.
+fn newest(path: &Path) -> Option<std::time::SystemTime> {
+    let meta = fs::metadata(path).ok()?;
+    if meta.is_file() {
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+        return ["rs", "py", "pyi", "toml", "lock"]
+            .contains(&ext)
+            .then(|| meta.modified().ok())
+            .flatten();
+    }
+    fs::read_dir(path)
+        .ok()?
+        .flatten()
+        .filter(|e| e.file_name() != "target")
+        .filter_map(|e| newest(&e.path()))
+        .max()
 }

@@ -371,6 +371,8 @@ fn python_agent(args: &[String]) -> Child {
 #[test]
 fn a_remote_helper_agent_in_lockstep_matches_in_process() {
     let _g = serial();
+    // The package first: its install must not eat the run's join timeout.
+    venv_python_with_package();
     let tmp = scratch();
     let t = tmp.path();
     let mut common: Vec<&str> = vec!["--agents", "4", "--duration", "10", "--seed", "3"];
