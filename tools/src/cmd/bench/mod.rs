@@ -2,11 +2,13 @@
 //! one run so that a noisy, shared machine still gives comparable numbers. The rows with
 //! remote agents run them over zenoh on this machine (module `remote_run`) and judge
 //! them against the same rows with local agents and the zenoh round trip of the same
-//! bench (module `remote_figures`).
+//! bench (module `remote_figures`). The Python agent row (module `python_agents`) puts
+//! the helper-based agent against the raw-bindings one and ours.
 //! Not for: pass/fail assertions (tests never time anything).
 
 mod baseline;
 mod fixes;
+mod python_agents;
 mod remote_figures;
 mod remote_run;
 
@@ -49,6 +51,17 @@ pub struct BenchArgs {
     /// free with remote against local agents at the largest N (--free-duration s each).
     #[arg(long, value_delimiter = ',', value_name = "N")]
     pub remote: Vec<u32>,
+    /// Only the Python agent row: the lockstep tick of a Python agent on the helper
+    /// (examples/python/flocking_agent.py) against the raw-bindings one
+    /// (examples/python/raw/flocking_agent.py) and ours, every robot the program, at 10
+    /// agents (also at the end of the default bench; left out with a note when --python
+    /// cannot run them).
+    #[arg(long)]
+    pub python_agents: bool,
+    /// The Python of the Python agent row, with the package (`pip install ./tools/python`)
+    /// and examples/python/requirements.txt installed.
+    #[arg(long, value_name = "PY", default_value = ".venv/bin/python")]
+    pub python: PathBuf,
     /// (testing) With --remote: every row once, the round trips over 200 iterations:
     /// checks that the rows run, measures nothing.
     #[arg(long, hide = true, requires = "remote")]
@@ -199,6 +212,10 @@ pub struct Report {
     pub remote_lockstep: Vec<RemoteLockstepRow>,
     /// Realtime and free at speed 1 with every agent remote against local.
     pub remote_timed: Vec<TimedRow>,
+    /// The Python agent on the helper against the raw-bindings one and ours.
+    pub python_agents: Option<python_agents::PythonAgentsRow<ProcessRow>>,
+    /// Why the Python agent row was left out.
+    pub python_agents_note: Option<String>,
 }
 
 /// Where a bench run's agents are: processes of the run, or remote over zenoh (started
@@ -371,12 +388,37 @@ fn process_row(
     for _ in 0..repeats.max(1) {
         runs.push(process_run(n, sim_s, base, agent_cmd, agents)?);
     }
+    Ok(median_row(runs))
+}
+
+/// The median of `runs` (at least one) by agent tick, with their spread.
+fn median_row(mut runs: Vec<ProcessRow>) -> ProcessRow {
     let spread =
         Spread::of(runs.iter().map(|r| r.us_per_agent_tick).collect()).expect("at least one run");
     runs.sort_by(|a, b| a.us_per_agent_tick.total_cmp(&b.us_per_agent_tick));
     let mut row = runs.swap_remove(runs.len() / 2);
     row.us_per_agent_tick_spread = spread;
-    Ok(row)
+    row
+}
+
+impl python_agents::TickCost for ProcessRow {
+    fn us_per_agent_tick(&self) -> f64 {
+        self.us_per_agent_tick
+    }
+
+    fn line(&self) -> String {
+        let s = &self.us_per_agent_tick_spread;
+        format!(
+            "{:>10.1} us  ({:.1}-{:.1})  {:>8} ticks  join {}",
+            self.us_per_agent_tick,
+            s.min,
+            s.max,
+            self.agent_ticks,
+            self.join_s
+                .map(|j| format!("{j:.2} s"))
+                .unwrap_or_else(|| "-".into())
+        )
+    }
 }
 
 /// One lockstep multi-process run of `n` agents.
@@ -586,6 +628,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         fix_transport: Vec::new(),
         remote_lockstep: Vec::new(),
         remote_timed: Vec::new(),
+        python_agents: None,
+        python_agents_note: None,
     };
     if let Some(cmd) = &args.agent_cmd {
         AgentCmds::parse(std::slice::from_ref(cmd), 1)?;
@@ -625,7 +669,29 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             "--remote: this swarm was built without remote agents (the `remote` feature of swarm-tools, on by default); rebuild without --no-default-features",
         ));
     }
-    if !args.remote.is_empty() {
+    if args.python_agents && (!args.remote.is_empty() || !args.free.is_empty() || ext.is_some()) {
+        return Err(SwarmError::bad(
+            "--python-agents measures only the Python agent row: drop --remote, --free and --agent-cmd (or run them apart)",
+        ));
+    }
+    let python_row = |report: &mut Report| -> Result<()> {
+        let sim_s = if args.quick { 10.0 } else { 60.0 };
+        let base = report.baseline.clone();
+        let measure = |cmd: Option<&str>| process_run(10, sim_s, base.as_ref(), cmd, Agents::Local);
+        match python_agents::row(
+            &args.python,
+            (10, sim_s, PROCESS_REPEATS),
+            measure,
+            median_row,
+        )? {
+            Ok(r) => report.python_agents = Some(r),
+            Err(note) => report.python_agents_note = Some(note),
+        }
+        Ok(())
+    };
+    if args.python_agents {
+        python_row(&mut report)?;
+    } else if !args.remote.is_empty() {
         if args.smoke {
             report.baseline = baseline::measure(200, true, 1);
         } else {
@@ -697,6 +763,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 report.remote_timed = timed_table(100, args.free_duration)?;
             }
         }
+        python_row(&mut report)?;
     }
     if let Some(path) = &args.json {
         std::fs::write(
