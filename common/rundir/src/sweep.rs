@@ -221,9 +221,65 @@ impl SweepRuns {
     }
 }
 
+/// Either table of a sweep directory (`sweep.csv` or `sweep-summary.csv`) read whole,
+/// every field as written, for a reader that wants every column (the Python package's
+/// sweep table): the header, and the rows, each as long as the header.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepTable {
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<String>>,
+}
+
+impl SweepTable {
+    /// Reads `path`, a table [`write_table`] wrote.
+    pub fn read(path: &Path) -> Result<SweepTable, RunDirError> {
+        let bad = |line: usize, what: String| RunDirError::Row {
+            path: path.to_path_buf(),
+            line,
+            what,
+        };
+        let mut r = csv::ReaderBuilder::new()
+            .from_path(path)
+            .map_err(|e| bad(1, e.to_string()))?;
+        let header: Vec<String> = r
+            .headers()
+            .map_err(|e| bad(1, e.to_string()))?
+            .iter()
+            .map(String::from)
+            .collect();
+        let mut rows = Vec::new();
+        for (k, rec) in r.records().enumerate() {
+            let rec = rec.map_err(|e| bad(k + 2, e.to_string()))?;
+            rows.push(rec.iter().map(String::from).collect());
+        }
+        Ok(SweepTable { header, rows })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_table_reads_back_whole_as_written() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("sweep.csv");
+        let header = runs_header(&["target.position".to_string()]);
+        let mut row = vec![
+            "[1,2,3]".to_string(),
+            "1".into(),
+            "failed".into(),
+            "a, \"b\"".into(),
+        ];
+        row.resize(header.len(), String::new());
+        write_table(&path, &header, std::slice::from_ref(&row)).unwrap();
+        let t = SweepTable::read(&path).unwrap();
+        assert_eq!(t.header, header);
+        assert_eq!(t.rows, [row]);
+        std::fs::write(&path, "a,b\n1\n").unwrap();
+        let e = SweepTable::read(&path).unwrap_err().to_string();
+        assert!(e.contains("line 2"), "{e}");
+    }
 
     #[test]
     fn a_summary_table_written_reads_back_with_its_keys_and_empty_fields() {

@@ -154,6 +154,13 @@ impl Launch {
         self.opts.interrupt.clone()
     }
 
+    /// Stops the run when `stop` is set (instead of a handle of its own): one handle for
+    /// several runs, such as a sweep's.
+    pub fn interrupt_with(mut self, stop: Interrupt) -> Launch {
+        self.opts.interrupt = stop;
+        self
+    }
+
     /// The configuration the run uses (with the mode's `clock.mode`).
     pub fn config(&self) -> &Config {
         &self.cfg

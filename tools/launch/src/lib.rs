@@ -56,7 +56,9 @@ pub use progress::ProgressLine;
 pub use remote::{RemoteAgents, TOKEN_FILE};
 pub use role::{role, role_args, Program};
 pub use run_files::provenance::{host_name, now as provenance_now};
-pub use run_files::summary::{print as print_summary, steady_after_warning, why_no_means};
+pub use run_files::summary::{
+    print as print_summary, steady_after_warning, text as summary_text, why_no_means,
+};
 pub use run_files::{create as create_run_dir, fresh, timestamp, EventLog, Sample, SOAK_HEADER};
 pub use supervisor::{clean_stale, Run, Watch};
 pub use swarm_rundir::Summary;

@@ -6,11 +6,23 @@
 //! * `role` ([`role_main`]): the process roles of a run (world, agent, bridge), linked
 //!   into the module, so that a process run started from Python re-executes the Python
 //!   interpreter (`python -m swarm._role`) and needs no `swarm` executable.
+//! * `config` (`swarm.Config`): a configuration built and checked as `swarm run` does.
+//! * `run` (`swarm.run`): one run through `swarm-launch`, the GIL released while it
+//!   goes, Ctrl-C stopping it cleanly; `progress`: that wait, and the progress callable.
+//! * `result`: the run directory's files read back as numpy arrays and dicts.
+//! * `sweep` (`swarm.sweep`): `swarm sweep`'s own code, and its tables as columns.
+//! * `error` (`swarm.ConfigError`, `swarm.RunError`): the errors, in the CLI's words.
 //!
 //! Not for: anything the Rust libraries do themselves (configs: `swarm-model`; runs:
 //! `swarm-launch`; run directories: `swarm-rundir`); this crate only carries them over.
 
+mod config;
+mod error;
+mod progress;
+mod result;
 mod role;
+mod run;
+mod sweep;
 
 use pyo3::prelude::*;
 
@@ -19,5 +31,14 @@ use pyo3::prelude::*;
 fn _swarm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(role::role_main, m)?)?;
+    error::register(m)?;
+    m.add_class::<config::PyConfig>()?;
+    m.add_function(wrap_pyfunction!(run::run, m)?)?;
+    m.add_function(wrap_pyfunction!(run::steady_after_warning, m)?)?;
+    m.add_function(wrap_pyfunction!(result::read_trajectory, m)?)?;
+    m.add_function(wrap_pyfunction!(result::read_metrics, m)?)?;
+    m.add_function(wrap_pyfunction!(result::read_summary, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::read_sweep_table, m)?)?;
     Ok(())
 }

@@ -116,38 +116,59 @@ fn config(args: &RunArgs) -> Result<(Config, AgentCmds)> {
         extra.push(format!("clock.mode={name}"));
     }
     let cfg = args.cfg.resolve(&extra)?;
-    if let Some(&bad) = args.hostile.iter().find(|&&h| h >= cfg.agents) {
+    let cmds = check(
+        &cfg,
+        &args.agent_cmd,
+        &args.hostile,
+        args.in_process,
+        args.world_restart,
+    )?;
+    Ok((cfg, cmds))
+}
+
+/// The checks of `swarm run` of a resolved configuration against its options (the
+/// `--agent-cmd` programs, `--hostile` agents, `--in-process`, `--world-restart`) and
+/// against an impossible start, all bad input found before any file is written; gives
+/// the external agent programs. Also for a front end of its own (the Python package).
+pub fn check(
+    cfg: &Config,
+    agent_cmd: &[String],
+    hostile: &[u32],
+    in_process: bool,
+    world_restart: bool,
+) -> Result<AgentCmds> {
+    if let Some(&bad) = hostile.iter().find(|&&h| h >= cfg.agents) {
         return Err(SwarmError::BadInput(format!(
             "--hostile {bad}: no such agent (agents are 0..{})",
             cfg.agents
         )));
     }
-    let cmds = AgentCmds::parse(&args.agent_cmd, cfg.agents)?;
-    if let Some(&both) = args.hostile.iter().find(|&&h| cmds.for_agent(h).is_some()) {
+    let cmds = AgentCmds::parse(agent_cmd, cfg.agents)?;
+    if let Some(&both) = hostile.iter().find(|&&h| cmds.for_agent(h).is_some()) {
         return Err(SwarmError::BadInput(format!(
             "--hostile {both}: that agent runs an --agent-cmd program; only our own agents can be made hostile"
         )));
     }
-    if args.in_process && !cmds.is_empty() {
+    if in_process && !cmds.is_empty() {
         return Err(SwarmError::BadInput(
             "--agent-cmd starts agent processes: drop --in-process (the in-process engine runs our controllers only)".into(),
         ));
     }
-    if args.in_process && args.world_restart {
+    if in_process && world_restart {
         return Err(SwarmError::BadInput(
             "--world-restart restarts a world process: drop --in-process (one process has no world to restart)".into(),
         ));
     }
-    if args.in_process {
-        swarm_launch::check_in_process(&cfg)
+    if in_process {
+        swarm_launch::check_in_process(cfg)
             .map_err(|e| SwarmError::BadInput(format!("{e}; drop --in-process")))?;
     }
-    if !args.in_process {
+    if !in_process {
         swarm_ipc::limits::sense_slice_override()?;
     }
     // Pre-flight: an impossible start is bad input, found before any file is written.
-    swarm_world::initial_state(&cfg)?;
-    Ok((cfg, cmds))
+    swarm_world::initial_state(cfg)?;
+    Ok(cmds)
 }
 
 /// The remote agents of `--remote`, `--listen` and `--token-file`, checked (the rest of

@@ -37,27 +37,41 @@ pub fn steady_after_warning(cfg: &swarm_model::Config) -> Option<String> {
 
 /// The few lines printed at the end of a run.
 pub fn print(s: &Summary, dir: &Path) {
+    print!("{}", text(s, dir));
+}
+
+/// The few lines printed at the end of a run, as text (each line ends with a newline),
+/// for a front end that prints them its own way (the Python package).
+pub fn text(s: &Summary, dir: &Path) -> String {
+    use std::fmt::Write;
+    let mut o = String::new();
     let f = |x: Option<f64>| x.map(|v| format!("{v:.3}")).unwrap_or_else(|| "-".into());
-    println!(
+    writeln!(
+        o,
         "{} {} run of {} agents, {:.1} s simulated in {:.2} s wall ({:.0}x real time)",
         s.status, s.engine, s.agents, s.sim_s, s.wall_s, s.speedup
-    );
-    println!(
+    )
+    .unwrap();
+    writeln!(
+        o,
         "  psi_scal {}  psi_vel {} m/s  (means over t >= {} s)  min distance {} m  collisions {}",
         f(s.order.psi_scal_mean),
         f(s.order.psi_vel_mean),
         s.steady_after,
         f(s.order.min_dist_min),
         s.collisions
-    );
+    )
+    .unwrap();
     if let Some(why) = why_no_means(s) {
-        println!("  ({why})");
+        writeln!(o, "  ({why})").unwrap();
     }
     if let Some(a) = s.more.age_of_information_s {
-        println!(
+        writeln!(
+            o,
             "  age of information p50 {} s  p99 {} s  max {} s",
             a.p50, a.p99, a.max
-        );
+        )
+        .unwrap();
     }
     if let Some(fr) = &s.free {
         let ms = |l: Option<swarm_rundir::Latency>, scale: f64| {
@@ -71,30 +85,39 @@ pub fn print(s: &Summary, dir: &Path) {
             })
             .unwrap_or_else(|| "-".into())
         };
-        println!("  agents' timer lateness {}", ms(fr.timer_late_us, 1e-3));
-        println!("  agents' compute time   {}", ms(fr.compute_us, 1e-3));
-        println!(
+        writeln!(o, "  agents' timer lateness {}", ms(fr.timer_late_us, 1e-3)).unwrap();
+        writeln!(o, "  agents' compute time   {}", ms(fr.compute_us, 1e-3)).unwrap();
+        writeln!(
+            o,
             "  command age at effect  {} (simulated)",
             ms(fr.command_age_s, 1e3)
-        );
-        println!(
+        )
+        .unwrap();
+        writeln!(
+            o,
             "  late ticks {} of {} ({} superseded, {} skipped)",
             s.late_ticks, s.agent_ticks, fr.superseded, fr.skipped_ticks
-        );
+        )
+        .unwrap();
     } else if let Some(l) = s.latency_us {
-        println!(
+        writeln!(
+            o,
             "  sense-to-command latency p50 {:.1} us  p99 {:.1} us  max {:.1} us  late ticks {}",
             l.p50, l.p99, l.max, s.late_ticks
-        );
+        )
+        .unwrap();
     }
     if let Some(p) = s.pacing {
-        println!(
+        writeln!(
+            o,
             "  pacing: {} step(s) began more than a step late, worst lag {:.1} ms",
             p.behind_steps,
             p.max_lag_s * 1e3
-        );
+        )
+        .unwrap();
     }
-    println!("  run directory {}", dir.display());
+    writeln!(o, "  run directory {}", dir.display()).unwrap();
+    o
 }
 
 #[cfg(test)]

@@ -10,8 +10,10 @@ use super::results::write_results;
 use super::sweep_dir::prepare_dir;
 use crate::error::{Result, SwarmError};
 use anyhow::anyhow;
+use std::path::PathBuf;
 use std::time::Instant;
 use swarm_ipc::signals;
+use swarm_launch::Interrupt;
 
 /// Runs the sweep (see the module documentation). Exit codes: 2 for a bad grid, bad
 /// values or a `--out` holding another sweep (found before anything runs), 1 when any
@@ -19,19 +21,28 @@ use swarm_ipc::signals;
 /// that finished).
 pub fn run(args: &SweepArgs) -> Result<()> {
     signals::install();
+    run_with(args, &Interrupt::new()).map(|_| ())
+}
+
+/// Runs the sweep as [`run`] does, without installing the SIGINT handler: it stops as at
+/// Ctrl-C when `stop` is set (or SIGINT arrives, once a handler is installed), for a
+/// front end of its own (the Python package). Gives the sweep directory.
+pub fn run_with(args: &SweepArgs, stop: &Interrupt) -> Result<PathBuf> {
     let started = Instant::now();
     let plan = plan(args)?;
     prepare_dir(&plan.dir, &plan.file)?;
     if args.list {
-        return list(&plan, args);
+        list(&plan, args)?;
+        return Ok(plan.dir);
     }
-    let done = execute(&plan, args);
+    let done = execute(&plan, args, stop);
     // A part of a sharded sweep leaves the tables to the merge: another part may be
     // writing runs into the same directory right now.
     if args.shard.is_none() {
         write_results(&plan, &done.outcomes)?;
     }
-    report(args, &plan, &done, started)
+    report(args, &plan, &done, started)?;
+    Ok(plan.dir)
 }
 
 /// Says what ran (unless `--quiet`), and ends as the runs did: interrupted, failed or

@@ -14,8 +14,7 @@ use std::process::{Command, ExitStatus, Stdio};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
-use swarm_ipc::signals;
-use swarm_launch::{Launch, Mode};
+use swarm_launch::{Interrupt, Launch, Mode};
 use swarm_rundir::Summary;
 
 /// How one run ended.
@@ -44,7 +43,7 @@ pub(super) struct Execution {
 /// Runs every run of `plan` (of its `--shard`) that has not completed before, `--jobs`
 /// at a time, until all are done or Ctrl-C; failures are reported on stderr as they
 /// come.
-pub(super) fn execute(plan: &Plan, args: &SweepArgs) -> Execution {
+pub(super) fn execute(plan: &Plan, args: &SweepArgs, stop: &Interrupt) -> Execution {
     let (runs, dir) = (&plan.runs, &plan.dir);
     let mut outcomes = completed_before(plan);
     let mine = mine(plan, args);
@@ -67,13 +66,13 @@ pub(super) fn execute(plan: &Plan, args: &SweepArgs) -> Execution {
             let processes = args.processes;
             let agent_cmd = &args.agent_cmd;
             scope.spawn(move || loop {
-                if signals::interrupted() {
+                if stop.is_set() {
                     break;
                 }
                 let Some(&i) = pending.get(next.fetch_add(1, Ordering::SeqCst)) else {
                     break;
                 };
-                let outcome = run_one(&runs[i], processes, agent_cmd);
+                let outcome = run_one(&runs[i], processes, agent_cmd, stop);
                 if tx.send((i, outcome)).is_err() {
                     break;
                 }
@@ -204,7 +203,11 @@ fn last_error_line(log: &Path) -> Option<String> {
 
 /// Runs one experiment as a multi-process `swarm run` child (its stderr goes to the run
 /// directory's `stderr.log`, removed when empty); Ctrl-C is passed on to it.
-fn run_child(run: &RunSpec, agent_cmd: &[String]) -> std::result::Result<Outcome, RunFailure> {
+fn run_child(
+    run: &RunSpec,
+    agent_cmd: &[String],
+    stop: &Interrupt,
+) -> std::result::Result<Outcome, RunFailure> {
     let exe = std::env::current_exe().map_err(RunFailure::Exe)?;
     let log_path = run.dir.join("stderr.log");
     let log = std::fs::File::create(&log_path).map_err(|source| RunFailure::Log {
@@ -228,7 +231,7 @@ fn run_child(run: &RunSpec, agent_cmd: &[String]) -> std::result::Result<Outcome
         match child.try_wait() {
             Ok(Some(s)) => break s,
             Ok(None) => {
-                if signals::interrupted() && !told {
+                if stop.is_set() && !told {
                     // Our own child's pid, which we have not reaped.
                     let _ = swarm_ipc::sys::signal_process(child.id(), swarm_ipc::sys::SIGINT);
                     told = true;
@@ -244,7 +247,7 @@ fn run_child(run: &RunSpec, agent_cmd: &[String]) -> std::result::Result<Outcome
     if status.success() {
         return read_summary(&run.dir).map(|s| Outcome::Completed(Box::new(s)));
     }
-    if signals::interrupted() {
+    if stop.is_set() {
         return Ok(Outcome::Interrupted);
     }
     let why = last_error_line(&log_path).unwrap_or_else(|| "no message".to_string());
@@ -255,7 +258,7 @@ fn run_child(run: &RunSpec, agent_cmd: &[String]) -> std::result::Result<Outcome
 }
 
 /// Runs one experiment into its (fresh) directory.
-fn run_one(run: &RunSpec, processes: bool, agent_cmd: &[String]) -> Outcome {
+fn run_one(run: &RunSpec, processes: bool, agent_cmd: &[String], stop: &Interrupt) -> Outcome {
     let start = Instant::now();
     let failed = |e: String| Outcome::Failed(e, start.elapsed().as_secs_f64());
     if run.dir.exists() {
@@ -270,11 +273,12 @@ fn run_one(run: &RunSpec, processes: bool, agent_cmd: &[String]) -> Outcome {
         if let Err(e) = swarm_launch::create_run_dir(Some(&run.dir), &run.cfg) {
             return failed(SwarmError::from(e).to_string());
         }
-        return run_child(run, agent_cmd).unwrap_or_else(|e| failed(e.text()));
+        return run_child(run, agent_cmd, stop).unwrap_or_else(|e| failed(e.text()));
     }
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         Launch::new(run.cfg.clone(), Mode::InProcess)
             .out(&run.dir)
+            .interrupt_with(stop.clone())
             .run(&mut ())
     }));
     match result {

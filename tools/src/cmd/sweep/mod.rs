@@ -35,6 +35,6 @@ mod shard;
 mod sweep_dir;
 
 pub use args::SweepArgs;
-pub use command::run;
+pub use command::{run, run_with};
 pub use grid::{expand_grid, Point};
 pub use shard::Shard;
