@@ -58,7 +58,8 @@ fn program_of(py: Python<'_>, program: Option<PathBuf>) -> PyResult<Program> {
 /// working directory when None, as `swarm run`) and gives a dict: `run_dir`, `interrupted`
 /// and `summary_text` (the lines `swarm run` prints at the end). `progress(t, duration)`
 /// is called about five times a second while it runs. Raises `RunError` when it cannot
-/// start or fails, `KeyboardInterrupt` (after the run has ended cleanly) on Ctrl-C.
+/// start or fails, `KeyboardInterrupt` (after the run has ended cleanly, its `run_dir`
+/// attribute naming the run directory) on Ctrl-C.
 #[pyfunction]
 #[pyo3(signature = (config, mode, out=None, agent_cmd=Vec::new(), program=None, restart=true, world_restart=false, namespace=None, progress=None))]
 #[allow(clippy::too_many_arguments)]
@@ -115,9 +116,14 @@ pub fn run<'py>(
     if waited.is_err() {
         running.interrupt();
     }
+    let dir = running.dir().to_path_buf();
     let ended = py.detach(|| running.wait());
-    // After Ctrl-C the run has ended and cleaned up: what it recorded is kept.
-    waited?;
+    // After Ctrl-C the run has ended and cleaned up: what it recorded is kept, in the
+    // directory the exception names (`run_dir`).
+    if let Err(raised) = waited {
+        let _ = raised.value(py).setattr("run_dir", dir);
+        return Err(raised);
+    }
     let finished = ended.map_err(|e| run_error(py, &SwarmError::from(e)))?;
     let d = PyDict::new(py);
     d.set_item("run_dir", &finished.dir)?;
