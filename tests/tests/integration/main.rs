@@ -24,13 +24,14 @@ mod world {
 }
 
 /// The tools library: age of information, Parquet export, the launch API, plots, the
-/// paper's scenarios, sweeps (and their cluster side: shards, `--list`, linked axes,
+/// Python package's pytest tests, the paper's scenarios, sweeps (and their cluster side: shards, `--list`, linked axes,
 /// provenance).
 mod tools {
     mod aoi;
     mod export;
     mod launch_api;
     mod plot;
+    mod python_package;
     mod scenarios;
     mod sweep;
     mod sweep_cluster;

@@ -7,6 +7,7 @@
 
 mod baseline;
 mod fixes;
+mod python;
 mod remote_figures;
 mod remote_run;
 
@@ -53,6 +54,11 @@ pub struct BenchArgs {
     /// checks that the rows run, measures nothing.
     #[arg(long, hide = true, requires = "remote")]
     pub smoke: bool,
+    /// Only the Python row: `swarm.run` of the reference run against `swarm run
+    /// --in-process` (60 s instead of 600 s with --quick); the Python is $SWARM_PYTHON, else
+    /// target/py-venv-0.10.0's.
+    #[arg(long)]
+    pub python: bool,
 }
 
 /// A free-mode run at one N, speed 1: what the agents' timers and the world's pacing did.
@@ -199,6 +205,8 @@ pub struct Report {
     pub remote_lockstep: Vec<RemoteLockstepRow>,
     /// Realtime and free at speed 1 with every agent remote against local.
     pub remote_timed: Vec<TimedRow>,
+    /// `swarm.run` (Python) against `swarm run --in-process`; None when skipped.
+    pub python: Option<python::PythonRow>,
 }
 
 /// Where a bench run's agents are: processes of the run, or remote over zenoh (started
@@ -586,6 +594,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         fix_transport: Vec::new(),
         remote_lockstep: Vec::new(),
         remote_timed: Vec::new(),
+        python: None,
     };
     if let Some(cmd) = &args.agent_cmd {
         AgentCmds::parse(std::slice::from_ref(cmd), 1)?;
@@ -625,7 +634,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             "--remote: this swarm was built without remote agents (the `remote` feature of swarm-tools, on by default); rebuild without --no-default-features",
         ));
     }
-    if !args.remote.is_empty() {
+    if args.python {
+        report.python = python::python_row(args.quick)?;
+    } else if !args.remote.is_empty() {
         if args.smoke {
             report.baseline = baseline::measure(200, true, 1);
         } else {
@@ -670,6 +681,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         report.scale = scale_table(args.quick)?;
         if !args.quick {
             report.reference = reference_table()?;
+            report.python = python::python_row(false)?;
         }
         measure_baseline(&mut report, args.quick, true);
         let plan: &[(u32, f64)] = if args.quick {
