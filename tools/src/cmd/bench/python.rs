@@ -7,7 +7,6 @@
 //! Not for: the package (see tools/python).
 
 use super::baseline::Spread;
-use super::bench_dir;
 use crate::error::Result;
 use anyhow::{anyhow, Context};
 use serde::Serialize;
@@ -68,7 +67,8 @@ pub fn python_row(quick: bool) -> Result<Option<PythonRow>> {
     if quick {
         cfg.duration = 60.0;
     }
-    let dir = bench_dir("python", cfg.agents);
+    let dir = std::env::temp_dir().join(format!("swarm-bench-{}-python", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let file = dir.join("config.toml");
     std::fs::write(&file, cfg.to_toml())
