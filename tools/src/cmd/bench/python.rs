@@ -1,7 +1,8 @@
 //! The bench's Python row: `swarm.run` of the reference run (in-process, 100 agents at
 //! the paper's density, 600 s; 60 s with `--quick`) against `swarm run --in-process` of
-//! the same config.toml, alternated, [`REPEATS`] times each, wall time of each process
-//! (the interpreter's start and `import swarm` included). The Python is `$SWARM_PYTHON`,
+//! the same config.toml, alternated, [`REPEATS`] times each: the wall time of the
+//! `swarm run` process against that of the `swarm.run` call (timed in Python: the
+//! interpreter's start and `import swarm`, about 0.1 s, are not the run's). The Python is `$SWARM_PYTHON`,
 //! else the tests' venv (`target/py-venv-0.10.0`, which the README's test command makes);
 //! without one that imports `swarm` the row is skipped with a note saying how to get it.
 //! Not for: the package (see tools/python).
@@ -26,7 +27,7 @@ pub struct PythonRow {
     pub python: String,
     /// Wall seconds of `swarm run --in-process`, min / median / max.
     pub cli_wall_s: Spread,
-    /// Wall seconds of `python -c 'swarm.run(...)'`.
+    /// Wall seconds of the call `swarm.run(...)`.
     pub python_wall_s: Spread,
     /// Median over median; the target is within 5 % (<= 1.05).
     pub ratio: f64,
@@ -87,13 +88,13 @@ pub fn python_row(quick: bool) -> Result<Option<PythonRow>> {
         cli.push(timed(&mut c)?);
         let out = dir.join(format!("py-{k}"));
         let script = format!(
-            "import swarm\nswarm.run(swarm.Config.load({:?}), out={:?}, quiet=True)\n",
+            "import time, swarm\nc = swarm.Config.load({:?})\nt = time.perf_counter()\nswarm.run(c, out={:?}, quiet=True)\nprint(time.perf_counter() - t)\n",
             file.display().to_string(),
             out.display().to_string()
         );
         let mut c = Command::new(&py);
         c.arg("-c").arg(script);
-        pyw.push(timed(&mut c)?);
+        pyw.push(printed(&mut c)?);
     }
     let _ = std::fs::remove_dir_all(&dir);
     let (cli_wall_s, python_wall_s) = (
@@ -127,8 +128,23 @@ pub fn python_row(quick: bool) -> Result<Option<PythonRow>> {
 /// The wall seconds of `c`, which must succeed.
 fn timed(c: &mut Command) -> Result<f64> {
     let t = Instant::now();
+    output(c)?;
+    Ok(t.elapsed().as_secs_f64())
+}
+
+/// The seconds `c`, which must succeed, prints on its last line.
+fn printed(c: &mut Command) -> Result<f64> {
+    let out = output(c)?;
+    let text = String::from_utf8_lossy(&out);
+    let last = text.lines().last().unwrap_or("").trim();
+    last.parse()
+        .map_err(|_| anyhow!("{c:?} printed {last:?}, not its seconds").into())
+}
+
+/// The stdout of `c`, which must succeed.
+fn output(c: &mut Command) -> Result<Vec<u8>> {
     let out = c
-        .stdout(Stdio::null())
+        .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .output()
         .with_context(|| format!("cannot start {c:?}"))?;
@@ -140,5 +156,5 @@ fn timed(c: &mut Command) -> Result<f64> {
         )
         .into());
     }
-    Ok(t.elapsed().as_secs_f64())
+    Ok(out.stdout)
 }
