@@ -148,12 +148,11 @@ class _Bar:
         except ImportError:
             self.plain = tty
             return
-        self.bar = tqdm(total=round(total, 3), unit="s sim", leave=False, dynamic_ncols=True)
+        self.bar = tqdm(total=round(total, 3), unit="s sim", leave=False)
 
     def __call__(self, t: float, total: float) -> None:
         if self.bar is not None:
-            self.bar.n = round(min(t, total), 3)
-            self.bar.refresh()
+            self.bar.update(round(min(t, total), 3) - self.bar.n)
         elif self.plain:
             sys.stderr.write(f"\rt = {t:.1f} / {total:.1f} s")
             sys.stderr.flush()
