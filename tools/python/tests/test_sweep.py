@@ -45,3 +45,35 @@ def test_a_bad_grid_value_is_a_config_error_naming_its_key(tmp_path):
     else:
         raise AssertionError("no ConfigError")
     assert not (tmp_path / "s").exists()
+
+
+def test_ctrl_c_stops_a_sweep_as_swarm_sweep_stops(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "s"
+    script = (
+        "import swarm\n"
+        "c = swarm.Config()\n"
+        "c.update({'agents': 10, 'duration': 600.0})\n"
+        f"swarm.sweep(c, grid={{'flocking.friction': list(range(10, 40))}}, seeds=1, out={str(out)!r}, jobs=1, quiet=True)\n"
+    )
+    p = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not list(out.glob("*/seed=1/summary.json")):
+        assert p.poll() is None, f"the sweep ended early: {p.stderr.read()}"
+        assert time.monotonic() < deadline, "no run finished within 60 s"
+        time.sleep(0.05)
+    os.kill(p.pid, signal.SIGINT)
+    try:
+        _, err = p.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        raise AssertionError("the interrupted sweep did not end within 60 s")
+    assert p.returncode == -signal.SIGINT and "KeyboardInterrupt" in err, err
+    t = swarm.SweepTable(out)
+    # The runs that finished are tabulated, the others are not: a rerun resumes them.
+    assert 1 <= len(t) < 30 and set(t["status"]) == {"completed"}
