@@ -4,7 +4,9 @@
 //! `<workspace>/target/py-venv-0.10.0` (`python3 -m venv` + `python -m pip install -r`)
 //! under a file lock, and made again whenever the requirements change (the file it was
 //! made from is kept beside it). A test that needs it fails with what went wrong when it
-//! cannot be made; it is never skipped.
+//! cannot be made; it is never skipped. The package's tests get the same environment
+//! with the package (tools/python) installed from this checkout ([`package_python`]),
+//! again whenever its sources change.
 //! Not for: running the agent (the tests give `PY examples/python/raw/flocking_agent.py` to
 //! `swarm run --agent-cmd`).
 
@@ -101,74 +103,102 @@ fn step(what: &str, cmd: &mut Command) {
     );
 }
 
-/// The venv's python with the package (`swarm`, tools/python) installed from this
-/// checkout (`pip install ./tools/python`, under the venv's lock), again whenever a
-/// source of the workspace is newer than the installed module. A stop-gap of the agent
-/// helper's tests until the package helper's venv lands.
+/// The same virtual environment's python with the package `swarm` (tools/python, pip
+/// installed from this checkout: maturin comes from PyPI) and pytest, installed again
+/// whenever the package's sources changed (a stamp of them is kept beside it,
+/// [`package_stamp`]).
 ///
 /// # Panics
-/// When the venv cannot be made or the package not installed.
-pub fn venv_python_with_package() -> PathBuf {
+/// As [`venv_python`], and when `pip install ./tools/python` fails (its output is in the
+/// message).
+pub fn package_python() -> PathBuf {
     static PY: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
-    PY.get_or_init(|| {
-        let python = venv_python();
-        let target = workspace().join("target");
-        let lock =
-            File::create(target.join("py-venv-0.10.0.lock")).expect("create the venv's lock file");
-        // SAFETY: flock on a descriptor this function owns; released when `lock` is dropped.
-        let r = unsafe { libc::flock(lock.as_raw_fd(), libc::LOCK_EX) };
-        assert_eq!(r, 0, "flock: {}", std::io::Error::last_os_error());
-        let installed = installed_module(&target.join("py-venv-0.10.0"));
-        let sources = [
-            "agent",
-            "common",
-            "world",
-            "tools",
-            "Cargo.toml",
-            "Cargo.lock",
-        ]
-        .iter()
-        .filter_map(|d| newest(&workspace().join(d)))
-        .max();
-        if installed.is_none() || sources > installed {
-            step(
-                "install the package from the checkout (pip install ./tools/python)",
-                Command::new(&python)
-                    .args(["-m", "pip", "install", "--disable-pip-version-check", "-q"])
-                    .arg(workspace().join("tools/python")),
-            );
-        }
-        python
-    })
-    .clone()
+    PY.get_or_init(install_package).clone()
 }
 
-/// When the venv's `swarm/_swarm*.so` was written, if it is there.
-fn installed_module(venv: &Path) -> Option<std::time::SystemTime> {
-    let lib = fs::read_dir(venv.join("lib")).ok()?;
-    lib.flatten()
-        .filter_map(|py| fs::read_dir(py.path().join("site-packages/swarm")).ok())
-        .flat_map(|d| d.flatten())
-        .filter(|f| f.file_name().to_string_lossy().starts_with("_swarm"))
-        .filter_map(|f| f.metadata().and_then(|m| m.modified()).ok())
-        .max()
-}
-
-/// The newest modification time of the sources (`.rs`, `.py`, `.toml`, `.lock`) at or
-/// under `path`.
-fn newest(path: &Path) -> Option<std::time::SystemTime> {
-    let meta = fs::metadata(path).ok()?;
-    if meta.is_file() {
-        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
-        return ["rs", "py", "pyi", "toml", "lock"]
-            .contains(&ext)
-            .then(|| meta.modified().ok())
-            .flatten();
+fn install_package() -> PathBuf {
+    let python = venv_python();
+    let ws = workspace();
+    let target = ws.join("target");
+    let lock =
+        File::create(target.join("py-venv-0.10.0.lock")).expect("create the venv's lock file");
+    // SAFETY: flock on a descriptor this function owns; released when `lock` is dropped.
+    let r = unsafe { libc::flock(lock.as_raw_fd(), libc::LOCK_EX) };
+    assert_eq!(r, 0, "flock: {}", std::io::Error::last_os_error());
+    let stamp_file = target.join("py-venv-0.10.0/swarm-flock.installed");
+    let stamp = package_stamp();
+    if fs::read_to_string(&stamp_file).ok().as_deref() == Some(stamp.as_str()) {
+        return python;
     }
-    fs::read_dir(path)
-        .ok()?
-        .flatten()
-        .filter(|e| e.file_name() != "target")
-        .filter_map(|e| newest(&e.path()))
-        .max()
+    step(
+        "install numpy and pytest from PyPI into the venv",
+        Command::new(&python).args([
+            "-m",
+            "pip",
+            "install",
+            "--disable-pip-version-check",
+            "-q",
+            "numpy>=1.24",
+            "pytest>=8",
+        ]),
+    );
+    step(
+        "pip install ./tools/python (maturin from PyPI builds it)",
+        Command::new(&python).current_dir(&ws).args([
+            "-m",
+            "pip",
+            "install",
+            "--disable-pip-version-check",
+            "-q",
+            "--force-reinstall",
+            "--no-deps",
+            "./tools/python",
+        ]),
+    );
+    step(
+        "import the package and numpy",
+        Command::new(&python).args(["-c", "import swarm, numpy"]),
+    );
+    fs::write(&stamp_file, &stamp).expect("write the package's stamp");
+    python
+}
+
+/// A stamp of everything the installed package is built from: the Rust sources
+/// (`SWARM_SOURCE_ID`, which covers tools/python/src) and, hashed here, the Python
+/// sources, pyproject.toml and the presets (scenarios/, built into the module).
+pub fn package_stamp() -> String {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        let Ok(rd) = fs::read_dir(dir) else {
+            return;
+        };
+        for e in rd.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                if p.file_name().is_some_and(|n| n != "__pycache__") {
+                    walk(&p, out);
+                }
+            } else {
+                out.push(p);
+            }
+        }
+    }
+    let ws = workspace();
+    let mut files = vec![ws.join("tools/python/pyproject.toml")];
+    walk(&ws.join("tools/python/python"), &mut files);
+    walk(&ws.join("scenarios"), &mut files);
+    files.sort();
+    // FNV-1a (64 bit) over each file's path and bytes.
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for f in &files {
+        let rel = f
+            .strip_prefix(&ws)
+            .unwrap_or(f)
+            .to_string_lossy()
+            .into_owned();
+        for b in rel.bytes().chain(fs::read(f).unwrap_or_default()) {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    format!("{} {h:016x}\n", env!("SWARM_SOURCE_ID"))
 }

@@ -15,7 +15,7 @@ use std::time::{Duration, Instant};
 use swarm_e2e::process::{
     agent_pid, assert_no_process_of, leftovers_of, signal, wait_or_kill, SIGINT, SIGKILL, SIGTERM,
 };
-use swarm_e2e::python::{venv_python_with_package, workspace};
+use swarm_e2e::python::{package_python, workspace};
 use swarm_e2e::remote::{free_endpoint, RemoteRun};
 use swarm_e2e::run::{
     read, run_ok, scratch, summary, swarm_cmd, wait_for_event, wait_for_metrics_rows, EVERYTHING_ON,
@@ -29,11 +29,7 @@ fn example() -> PathBuf {
 
 /// `--agent-cmd` running `script` on the helper for agents `ids`.
 fn agent_cmd(ids: &str, script: &Path) -> String {
-    format!(
-        "{ids}={} {}",
-        venv_python_with_package().display(),
-        script.display()
-    )
+    format!("{ids}={} {}", package_python().display(), script.display())
 }
 
 /// The byte-equality runs: everything on and an arena small enough that its walls act.
@@ -358,7 +354,7 @@ fn signals_and_the_world_s_death_end_helper_agents_as_ours() {
 
 /// `examples/python/flocking_agent.py ARGS` on the helper, its stderr piped.
 fn python_agent(args: &[String]) -> Child {
-    Process::new(venv_python_with_package())
+    Process::new(package_python())
         .arg(example())
         .args(args)
         .stdin(Stdio::null())
@@ -372,7 +368,7 @@ fn python_agent(args: &[String]) -> Child {
 fn a_remote_helper_agent_in_lockstep_matches_in_process() {
     let _g = serial();
     // The package first: its install must not eat the run's join timeout.
-    venv_python_with_package();
+    package_python();
     let tmp = scratch();
     let t = tmp.path();
     let mut common: Vec<&str> = vec!["--agents", "4", "--duration", "10", "--seed", "3"];

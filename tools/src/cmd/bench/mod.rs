@@ -8,6 +8,7 @@
 
 mod baseline;
 mod fixes;
+mod python;
 mod python_agents;
 mod remote_figures;
 mod remote_run;
@@ -58,14 +59,19 @@ pub struct BenchArgs {
     /// cannot run them).
     #[arg(long)]
     pub python_agents: bool,
-    /// The Python of the Python agent row, with the package (`pip install ./tools/python`)
-    /// and examples/python/requirements.txt installed.
-    #[arg(long, value_name = "PY", default_value = ".venv/bin/python")]
-    pub python: PathBuf,
+    /// The Python of the Python rows (--python-run, --python-agents), with the package
+    /// (`pip install ./tools/python`) and examples/python/requirements.txt installed;
+    /// default $SWARM_PYTHON, else .venv/bin/python, else the tests' target/py-venv-0.10.0.
+    #[arg(long, value_name = "PY")]
+    pub python: Option<PathBuf>,
     /// (testing) With --remote: every row once, the round trips over 200 iterations:
     /// checks that the rows run, measures nothing.
     #[arg(long, hide = true, requires = "remote")]
     pub smoke: bool,
+    /// Only the Python run row: `swarm.run` of the reference run against `swarm run
+    /// --in-process` (60 s instead of 600 s with --quick), with the Python of --python.
+    #[arg(long)]
+    pub python_run: bool,
 }
 
 /// A free-mode run at one N, speed 1: what the agents' timers and the world's pacing did.
@@ -216,6 +222,8 @@ pub struct Report {
     pub python_agents: Option<python_agents::PythonAgentsRow<ProcessRow>>,
     /// Why the Python agent row was left out.
     pub python_agents_note: Option<String>,
+    /// `swarm.run` (Python) against `swarm run --in-process`; None when skipped.
+    pub python: Option<python::PythonRow>,
 }
 
 /// Where a bench run's agents are: processes of the run, or remote over zenoh (started
@@ -630,6 +638,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         remote_timed: Vec::new(),
         python_agents: None,
         python_agents_note: None,
+        python: None,
     };
     if let Some(cmd) = &args.agent_cmd {
         AgentCmds::parse(std::slice::from_ref(cmd), 1)?;
@@ -669,28 +678,31 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             "--remote: this swarm was built without remote agents (the `remote` feature of swarm-tools, on by default); rebuild without --no-default-features",
         ));
     }
-    if args.python_agents && (!args.remote.is_empty() || !args.free.is_empty() || ext.is_some()) {
+    if (args.python_agents || args.python_run)
+        && (!args.remote.is_empty() || !args.free.is_empty() || ext.is_some())
+    {
         return Err(SwarmError::bad(
-            "--python-agents measures only the Python agent row: drop --remote, --free and --agent-cmd (or run them apart)",
+            "--python-agents and --python-run measure only the Python rows: drop --remote, --free and --agent-cmd (or run them apart)",
         ));
     }
+    let py = python::python(args.python.as_deref());
     let python_row = |report: &mut Report| -> Result<()> {
         let sim_s = if args.quick { 10.0 } else { 60.0 };
         let base = report.baseline.clone();
         let measure = |cmd: Option<&str>| process_run(10, sim_s, base.as_ref(), cmd, Agents::Local);
-        match python_agents::row(
-            &args.python,
-            (10, sim_s, PROCESS_REPEATS),
-            measure,
-            median_row,
-        )? {
+        match python_agents::row(&py, (10, sim_s, PROCESS_REPEATS), measure, median_row)? {
             Ok(r) => report.python_agents = Some(r),
             Err(note) => report.python_agents_note = Some(note),
         }
         Ok(())
     };
-    if args.python_agents {
-        python_row(&mut report)?;
+    if args.python_agents || args.python_run {
+        if args.python_run {
+            report.python = python::python_row(&py, args.quick)?;
+        }
+        if args.python_agents {
+            python_row(&mut report)?;
+        }
     } else if !args.remote.is_empty() {
         if args.smoke {
             report.baseline = baseline::measure(200, true, 1);
@@ -736,6 +748,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         report.scale = scale_table(args.quick)?;
         if !args.quick {
             report.reference = reference_table()?;
+            report.python = python::python_row(&py, false)?;
         }
         measure_baseline(&mut report, args.quick, true);
         let plan: &[(u32, f64)] = if args.quick {
