@@ -103,7 +103,7 @@ pub fn python_row(py: &Path, quick: bool) -> Result<Option<PythonRow>> {
             file.display().to_string(),
             out.display().to_string()
         );
-        let mut c = Command::new(&py);
+        let mut c = Command::new(py);
         c.arg("-c").arg(script);
         pyw.push(printed(&mut c)?);
     }
