@@ -263,7 +263,7 @@ fn a_failing_controller_ends_its_agent_with_exit_1_and_says_why() {
             "{how}:\n{events}"
         );
         assert!(
-            events.contains("process exit agent 0 exit code 0"),
+            events.contains("world put agent 1 down"),
             "{how}:\n{events}"
         );
         assert!(
