@@ -89,7 +89,7 @@ def test_a_run_that_cannot_start_is_a_run_error_with_bad_input(tmp_path):
 
 def test_a_python_thread_keeps_running_while_a_run_steps(tmp_path):
     c = swarm.Config()
-    c.update({"agents": 40, "duration": 240.0})
+    c.update({"agents": 40, "duration": 1200.0})
     count = [0]
     stop = threading.Event()
 
@@ -114,13 +114,15 @@ def test_a_python_thread_keeps_running_while_a_run_steps(tmp_path):
 
 
 def test_ctrl_c_in_python_stops_a_process_run_and_leaves_nothing(tmp_path):
+    # Realtime: 600 s of wall time, certainly still going when Ctrl-C comes (a lockstep
+    # run of 3 agents ends in a fraction of a second).
     out = tmp_path / "r"
     script = textwrap.dedent(
         f"""
         import swarm
         c = swarm.Config()
         c.update({{"agents": 3, "duration": 600.0}})
-        swarm.run(c, mode="lockstep", out={str(out)!r}, quiet=True)
+        swarm.run(c, mode="realtime", out={str(out)!r}, quiet=True)
         """
     )
     p = subprocess.Popen(
@@ -162,7 +164,7 @@ def test_ctrl_c_in_python_stops_a_process_run_and_leaves_nothing(tmp_path):
 def test_a_progress_callable_is_told_the_simulated_time(tmp_path):
     seen = []
     c = swarm.Config()
-    c.update({"agents": 40, "duration": 240.0})
+    c.update({"agents": 40, "duration": 1200.0})
     swarm.run(c, out=tmp_path / "r", quiet=True, progress=lambda t, d: seen.append((t, d)))
-    assert seen and all(d == 240.0 for _, d in seen)
+    assert seen and all(d == 1200.0 for _, d in seen)
     assert all(a[0] <= b[0] for a, b in zip(seen, seen[1:]))
