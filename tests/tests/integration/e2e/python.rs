@@ -485,12 +485,12 @@ fn agent_cmd(ids: Option<&str>) -> String {
 
 /// The byte-equality runs: everything on (`swarm_e2e::run::EVERYTHING_ON`) and an arena
 /// small enough that its walls act.
-const WALLS_ACT: &[&str] = &["--set", "flocking.arena_size=40"];
+pub(super) const WALLS_ACT: &[&str] = &["--set", "flocking.arena_size=40"];
 
 /// Runs the same lockstep flock with `agent_cmd` and in-process; asserts that
 /// trajectory.csv and metrics.csv are byte-identical and returns the multi-process
 /// run's summary.
-fn assert_matches_in_process(
+pub(super) fn assert_matches_in_process(
     tmp: &Path,
     name: &str,
     agent_cmds: &[String],

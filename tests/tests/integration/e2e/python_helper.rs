@@ -32,38 +32,10 @@ fn agent_cmd(ids: &str, script: &Path) -> String {
     format!("{ids}={} {}", package_python().display(), script.display())
 }
 
-/// The byte-equality runs: everything on and an arena small enough that its walls act.
-const WALLS_ACT: &[&str] = &["--set", "flocking.arena_size=40"];
-
 /// Runs the lockstep flock `extra` with helper agents `ids` and in-process; asserts that
-/// trajectory.csv and metrics.csv are byte-identical.
+/// trajectory.csv and metrics.csv are byte-identical (the raw example's check).
 fn assert_matches_in_process(tmp: &Path, name: &str, ids: &str, extra: &[&str]) {
-    let cmd = agent_cmd(ids, &example());
-    let (mp, ip) = (format!("{name}-helper"), format!("{name}-in-process"));
-    let mut a: Vec<&str> = vec!["run", "-q", "--out", &mp, "--agent-cmd", &cmd];
-    a.extend_from_slice(EVERYTHING_ON);
-    a.extend_from_slice(WALLS_ACT);
-    a.extend_from_slice(extra);
-    run_ok(tmp, &a);
-    let mut b: Vec<&str> = vec!["run", "-q", "--in-process", "--out", &ip];
-    b.extend_from_slice(EVERYTHING_ON);
-    b.extend_from_slice(WALLS_ACT);
-    b.extend_from_slice(extra);
-    run_ok(tmp, &b);
-    let (mp, ip) = (tmp.join(mp), tmp.join(ip));
-    for f in ["trajectory.csv", "metrics.csv"] {
-        let (x, y) = (read(&mp, f), read(&ip, f));
-        assert!(x.len() > 1000, "{name}: {f} holds a run");
-        assert!(
-            x == y,
-            "{name}: {f} with helper agents {ids} differs from in-process"
-        );
-    }
-    let s = summary(&mp);
-    assert_eq!(s["status"], "completed", "{s}");
-    assert_eq!(s["restarts"], 0, "{s}");
-    assert_eq!(s["rejected_commands"], 0, "{s}");
-    assert_eq!(s["agent_ticks"], summary(&ip)["agent_ticks"], "{s}");
+    super::python::assert_matches_in_process(tmp, name, &[agent_cmd(ids, &example())], extra);
 }
 
 #[test]
@@ -373,7 +345,7 @@ fn a_remote_helper_agent_in_lockstep_matches_in_process() {
     let t = tmp.path();
     let mut common: Vec<&str> = vec!["--agents", "4", "--duration", "10", "--seed", "3"];
     common.extend_from_slice(EVERYTHING_ON);
-    common.extend_from_slice(WALLS_ACT);
+    common.extend_from_slice(super::python::WALLS_ACT);
     let mut ip = vec!["run", "-q", "--in-process", "--out", "ip"];
     ip.extend_from_slice(&common);
     run_ok(t, &ip);
