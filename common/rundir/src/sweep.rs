@@ -173,20 +173,8 @@ impl SweepRuns {
     /// metrics (or, as sweeps wrote before those existed, [`RUN_COLUMNS`] alone), one row
     /// per run.
     pub fn read(path: &Path) -> Result<SweepRuns, RunDirError> {
-        let bad = |line: usize, what: String| RunDirError::Row {
-            path: path.to_path_buf(),
-            line,
-            what,
-        };
-        let mut r = csv::ReaderBuilder::new()
-            .from_path(path)
-            .map_err(|e| bad(1, e.to_string()))?;
-        let header: Vec<String> = r
-            .headers()
-            .map_err(|e| bad(1, e.to_string()))?
-            .iter()
-            .map(String::from)
-            .collect();
+        let bad = |line: usize, what: String| row_error(path, line, what);
+        let (mut r, header) = open_table(path)?;
         let seed = header.iter().position(|h| h == "seed");
         let now = runs_header(&[]);
         let Some(seed) = seed.filter(|&i| {
@@ -221,6 +209,29 @@ impl SweepRuns {
     }
 }
 
+/// A sweep table's CSV reader, past its header, and the header; an error is line 1's.
+fn open_table(path: &Path) -> Result<(csv::Reader<std::fs::File>, Vec<String>), RunDirError> {
+    let mut r = csv::ReaderBuilder::new()
+        .from_path(path)
+        .map_err(|e| row_error(path, 1, e.to_string()))?;
+    let header = r
+        .headers()
+        .map_err(|e| row_error(path, 1, e.to_string()))?
+        .iter()
+        .map(String::from)
+        .collect();
+    Ok((r, header))
+}
+
+/// What is wrong with line `line` of the table `path`.
+fn row_error(path: &Path, line: usize, what: String) -> RunDirError {
+    RunDirError::Row {
+        path: path.to_path_buf(),
+        line,
+        what,
+    }
+}
+
 /// Either table of a sweep directory (`sweep.csv` or `sweep-summary.csv`) read whole,
 /// every field as written, for a reader that wants every column (the Python package's
 /// sweep table): the header, and the rows, each as long as the header.
@@ -233,23 +244,10 @@ pub struct SweepTable {
 impl SweepTable {
     /// Reads `path`, a table [`write_table`] wrote.
     pub fn read(path: &Path) -> Result<SweepTable, RunDirError> {
-        let bad = |line: usize, what: String| RunDirError::Row {
-            path: path.to_path_buf(),
-            line,
-            what,
-        };
-        let mut r = csv::ReaderBuilder::new()
-            .from_path(path)
-            .map_err(|e| bad(1, e.to_string()))?;
-        let header: Vec<String> = r
-            .headers()
-            .map_err(|e| bad(1, e.to_string()))?
-            .iter()
-            .map(String::from)
-            .collect();
+        let (mut r, header) = open_table(path)?;
         let mut rows = Vec::new();
         for (k, rec) in r.records().enumerate() {
-            let rec = rec.map_err(|e| bad(k + 2, e.to_string()))?;
+            let rec = rec.map_err(|e| row_error(path, k + 2, e.to_string()))?;
             rows.push(rec.iter().map(String::from).collect());
         }
         Ok(SweepTable { header, rows })
